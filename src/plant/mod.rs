@@ -1,0 +1,147 @@
+//! Linear plants, closed loops and plants that are affine in an uncertain parameter vector δ.
+//!
+//! ```text
+//!   x' = A x + B1 w + B2 u,     z = C1 x + D11 w + D12 u,     u = -K x
+//! ```
+//! An [`UncertainPlant`] is `plant(δ) = nominal + Σ_i δ_i · direction_i` with each δ_i in a closed
+//! interval; the box's 2^k vertices are enumerated lazily by [`UncertainPlant::vertex`].
+
+mod uncertain;
+
+pub use uncertain::{
+    BoxPoint, PlantDirection, SampleIter, UncertainParameter, UncertainPlant, VertexIter,
+    MAX_PARAMETERS,
+};
+
+use nalgebra::DMatrix;
+
+/// A continuous-time generalized plant in state-feedback form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    pub a: DMatrix<f64>,
+    pub b1: DMatrix<f64>,
+    pub b2: DMatrix<f64>,
+    pub c1: DMatrix<f64>,
+    pub d11: DMatrix<f64>,
+    pub d12: DMatrix<f64>,
+}
+
+/// A closed loop (or any) LTI system `x' = A x + B w`, `z = C x + D w`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+}
+
+/// Inconsistent dimensions between the matrices of a plant or a gain.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DimensionError {
+    #[error("{matrix} must be {expected_rows}x{expected_cols}, found {found_rows}x{found_cols}")]
+    WrongShape {
+        matrix: &'static str,
+        expected_rows: usize,
+        expected_cols: usize,
+        found_rows: usize,
+        found_cols: usize,
+    },
+    #[error("A must be square, found {rows}x{cols}")]
+    NotSquare { rows: usize, cols: usize },
+}
+
+fn check_shape(
+    matrix: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), DimensionError> {
+    if m.nrows() == rows && m.ncols() == cols {
+        Ok(())
+    } else {
+        Err(DimensionError::WrongShape {
+            matrix,
+            expected_rows: rows,
+            expected_cols: cols,
+            found_rows: m.nrows(),
+            found_cols: m.ncols(),
+        })
+    }
+}
+
+impl Plant {
+    /// Builds a plant, checking that all dimensions agree. `d11 = None` means zeros.
+    pub fn new(
+        a: DMatrix<f64>,
+        b1: DMatrix<f64>,
+        b2: DMatrix<f64>,
+        c1: DMatrix<f64>,
+        d11: Option<DMatrix<f64>>,
+        d12: DMatrix<f64>,
+    ) -> Result<Self, DimensionError> {
+        if a.nrows() != a.ncols() {
+            return Err(DimensionError::NotSquare { rows: a.nrows(), cols: a.ncols() });
+        }
+        let n = a.nrows();
+        check_shape("B1", &b1, n, b1.ncols())?;
+        check_shape("B2", &b2, n, b2.ncols())?;
+        check_shape("C1", &c1, c1.nrows(), n)?;
+        let (nz, nw, nu) = (c1.nrows(), b1.ncols(), b2.ncols());
+        let d11 = d11.unwrap_or_else(|| DMatrix::zeros(nz, nw));
+        check_shape("D11", &d11, nz, nw)?;
+        check_shape("D12", &d12, nz, nu)?;
+        Ok(Plant { a, b1, b2, c1, d11, d12 })
+    }
+
+    /// Number of states n.
+    pub fn n_states(&self) -> usize {
+        self.a.nrows()
+    }
+    /// Number of disturbance inputs (columns of B1).
+    pub fn n_disturbances(&self) -> usize {
+        self.b1.ncols()
+    }
+    /// Number of control inputs (columns of B2).
+    pub fn n_inputs(&self) -> usize {
+        self.b2.ncols()
+    }
+    /// Number of performance outputs (rows of C1).
+    pub fn n_outputs(&self) -> usize {
+        self.c1.nrows()
+    }
+
+    /// Checks that a gain has the shape `n_inputs × n_states`.
+    pub fn check_gain(&self, k: &DMatrix<f64>) -> Result<(), DimensionError> {
+        check_shape("K", k, self.n_inputs(), self.n_states())
+    }
+
+    /// The closed loop under `u = -K x`: `(A - B2 K, B1, C1 - D12 K, D11)`.
+    ///
+    /// Panics if `K` has the wrong shape; call [`Plant::check_gain`] on user input first.
+    pub fn closed_loop(&self, k: &DMatrix<f64>) -> StateSpace {
+        assert_eq!(
+            (k.nrows(), k.ncols()),
+            (self.n_inputs(), self.n_states()),
+            "gain shape"
+        );
+        StateSpace {
+            a: &self.a - &self.b2 * k,
+            b: self.b1.clone(),
+            c: &self.c1 - &self.d12 * k,
+            d: self.d11.clone(),
+        }
+    }
+
+    /// True when every entry of every matrix is finite.
+    pub fn is_finite(&self) -> bool {
+        [&self.a, &self.b1, &self.b2, &self.c1, &self.d11, &self.d12]
+            .iter()
+            .all(|m| m.iter().all(|v| v.is_finite()))
+    }
+}
+
+impl StateSpace {
+    pub fn n_states(&self) -> usize {
+        self.a.nrows()
+    }
+}
