@@ -1,1 +1,58 @@
-//! (module under construction)
+//! Problem files: TOML → validated [`Problem`] (an [`UncertainPlant`] plus optional sections).
+//!
+//! The generic format is GUIDE §2: `[plant]` with `A, B1, B2, C1, D11 (optional), D12` as arrays of
+//! rows, and zero or more `[[uncertainty]]` tables `{ name, range = [lo, hi], A?, B1?, B2?, C1?, D11?,
+//! D12? }` with `plant(δ) = nominal + Σ δ_i · direction_i`. Every validation failure is one
+//! [`ProblemError`] naming the file, the field and what was expected.
+
+mod error;
+mod generic;
+
+pub use error::ProblemError;
+
+use crate::plant::UncertainPlant;
+use std::path::{Path, PathBuf};
+
+/// A validated problem.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// `name` from the file, else the file stem.
+    pub name: String,
+    pub description: Option<String>,
+    /// Where it was loaded from (for messages), if from a file.
+    pub source: Option<PathBuf>,
+    /// The plant and its uncertainty box.
+    pub plant: UncertainPlant,
+}
+
+/// Top-level keys a problem file may have.
+pub const TOP_LEVEL_KEYS: &[&str] = &["name", "description", "plant", "uncertainty"];
+
+impl Problem {
+    /// Reads and validates a problem file.
+    pub fn from_file(path: &Path) -> Result<Problem, ProblemError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ProblemError::Io {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let mut problem = Problem::from_toml_str(&text, &path.display().to_string())?;
+        if problem.name.is_empty() {
+            problem.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        problem.source = Some(path.to_path_buf());
+        Ok(problem)
+    }
+
+    /// Parses and validates problem text; `file` is used in messages only.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Problem, ProblemError> {
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ProblemError::Toml {
+            file: file.to_string(),
+            message: e.message().lines().map(str::trim).collect::<Vec<_>>().join("; "),
+            line: e.span().map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count()),
+        })?;
+        generic::parse(&table, file)
+    }
+}

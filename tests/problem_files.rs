@@ -1,0 +1,142 @@
+//! Problem-file loading: every COMPleib plant loads, and every kind of bad input is one clear error.
+
+use lmisyn::problem::{Problem, ProblemError};
+use std::path::Path;
+
+const GOOD: &str = r#"
+name = "example"
+[plant]
+A   = [[0.0, 1.0], [2.0, -1.0]]
+B1  = [[0.0], [1.0]]
+B2  = [[0.0], [1.0]]
+C1  = [[1.0, 0.0], [0.0, 0.0]]
+D12 = [[0.0], [1.0]]
+[[uncertainty]]
+name  = "a21"
+range = [-0.2, 0.2]
+A     = [[0.0, 0.0], [2.0, 0.0]]
+"#;
+
+fn load(text: &str) -> Result<Problem, ProblemError> {
+    Problem::from_toml_str(text, "test.toml")
+}
+
+fn message(text: &str) -> String {
+    let e = load(text).expect_err("must be rejected");
+    let m = e.to_string();
+    assert!(!m.contains('\n'), "one line: {m}");
+    assert!(m.starts_with("test.toml"), "names the file: {m}");
+    m
+}
+
+#[test]
+fn the_guide_example_loads() {
+    let p = load(GOOD).unwrap();
+    assert_eq!(p.name, "example");
+    assert_eq!(p.plant.nominal.n_states(), 2);
+    assert_eq!(p.plant.n_parameters(), 1);
+    assert_eq!(p.plant.nominal.d11.shape(), (2, 1));
+    let hi = p.plant.vertex(1);
+    assert_eq!(hi.plant.a[(1, 0)], 2.0 + 0.2 * 2.0);
+}
+
+#[test]
+fn all_compleib_plants_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/compleib");
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let p = Problem::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(p.plant.nominal.n_states() > 0);
+            assert!(p.plant.nominal.is_finite());
+            count += 1;
+        }
+    }
+    assert_eq!(count, 93);
+}
+
+#[test]
+fn malformed_toml() {
+    let m = message("[plant\nA = 1");
+    assert!(m.contains("malformed TOML"), "{m}");
+}
+
+#[test]
+fn missing_matrix() {
+    let m = message(&GOOD.replace("B2  = [[0.0], [1.0]]\n", ""));
+    assert!(m.contains("plant.B2") && m.contains("missing"), "{m}");
+}
+
+#[test]
+fn ragged_rows() {
+    let m = message(&GOOD.replace("[[0.0, 1.0], [2.0, -1.0]]", "[[0.0, 1.0], [2.0]]"));
+    assert!(m.contains("plant.A row 2") && m.contains("ragged"), "{m}");
+}
+
+#[test]
+fn wrong_dimensions_between_matrices() {
+    let m = message(&GOOD.replace("B1  = [[0.0], [1.0]]", "B1  = [[0.0], [1.0], [3.0]]"));
+    assert!(m.contains("plant.B1") && m.contains("2 rows") && m.contains("3x1"), "{m}");
+    let m = message(&GOOD.replace("D12 = [[0.0], [1.0]]", "D12 = [[0.0, 1.0], [1.0, 0.0]]"));
+    assert!(m.contains("plant.D12") && m.contains("2x1"), "{m}");
+    let m = message(&GOOD.replace("[[0.0, 1.0], [2.0, -1.0]]", "[[0.0, 1.0]]"));
+    assert!(m.contains("plant.A") && m.contains("square"), "{m}");
+}
+
+#[test]
+fn nan_and_inf() {
+    let m = message(&GOOD.replace("[2.0, -1.0]", "[nan, -1.0]"));
+    assert!(m.contains("plant.A[2][1]") && m.contains("finite"), "{m}");
+    let m = message(&GOOD.replace("range = [-0.2, 0.2]", "range = [-inf, 0.2]"));
+    assert!(m.contains("range") && m.contains("finite"), "{m}");
+}
+
+#[test]
+fn empty_or_reversed_range() {
+    let m = message(&GOOD.replace("[-0.2, 0.2]", "[0.2, -0.2]"));
+    assert!(m.contains("uncertainty \"a21\".range") && m.contains("lo < hi"), "{m}");
+    let m = message(&GOOD.replace("[-0.2, 0.2]", "[0.1, 0.1]"));
+    assert!(m.contains("lo < hi"), "{m}");
+    let m = message(&GOOD.replace("[-0.2, 0.2]", "[0.1]"));
+    assert!(m.contains("[lo, hi]"), "{m}");
+}
+
+#[test]
+fn direction_of_wrong_shape() {
+    let m = message(&GOOD.replace("A     = [[0.0, 0.0], [2.0, 0.0]]", "B2 = [[1.0, 2.0]]"));
+    assert!(m.contains("uncertainty \"a21\".B2") && m.contains("1x2"), "{m}");
+}
+
+#[test]
+fn duplicate_parameter_names() {
+    let twice = format!("{GOOD}\n[[uncertainty]]\nname = \"a21\"\nrange = [0.0, 1.0]\n");
+    let m = message(&twice);
+    assert!(m.contains("duplicate") && m.contains("a21"), "{m}");
+}
+
+#[test]
+fn unknown_keys_get_hints() {
+    let m = message(&GOOD.replace("[plant]", "[plnt]"));
+    assert!(m.contains("unknown key `plnt`") && m.contains("did you mean `plant`"), "{m}");
+    let m = message(&GOOD.replace("D12 =", "D21 ="));
+    assert!(m.contains("plant.D21"), "{m}");
+    let m = message(&GOOD.replace("range =", "rnage ="));
+    assert!(m.contains("rnage") && m.contains("range"), "{m}");
+}
+
+#[test]
+fn empty_matrices_are_rejected_not_panicking() {
+    let m = message(&GOOD.replace("[[0.0, 1.0], [2.0, -1.0]]", "[]"));
+    assert!(m.contains("plant.A") && m.contains("non-empty"), "{m}");
+    let m = message(&GOOD.replace("B1  = [[0.0], [1.0]]", "B1 = [[], []]"));
+    assert!(m.contains("plant.B1 row 1") && m.contains("non-empty"), "{m}");
+}
+
+#[test]
+fn wrong_types() {
+    let m = message(&GOOD.replace("[[0.0, 1.0], [2.0, -1.0]]", "\"eye(2)\""));
+    assert!(m.contains("plant.A") && m.contains("array of rows"), "{m}");
+    let m = message(&GOOD.replace("[2.0, -1.0]", "[2.0, true]"));
+    assert!(m.contains("plant.A[2][2]") && m.contains("a number"), "{m}");
+}
