@@ -1,3 +1,31 @@
+//! `lmisyn`: a thin binary over the library. Parse flags, run the job, print, exit with the code
+//! of the contract (0 ok, 1 infeasible, 2 bad input, 3 numerical failure).
+
+mod cli;
+
+use clap::Parser;
+use cli::args::{Cli, Command};
+use cli::ExitCode;
+
 fn main() {
-    println!("lmisyn");
+    let args = match Cli::try_parse() {
+        Ok(a) => a,
+        Err(e) => {
+            // Help and version go to stdout with code 0; usage errors are code 2.
+            let code = if e.use_stderr() { ExitCode::BadInput as i32 } else { 0 };
+            let _ = e.print();
+            std::process::exit(code);
+        }
+    };
+    let result = match args.command {
+        Command::Analyze(a) => cli::analyze::run(a),
+    };
+    let code = match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("lmisyn: error: {e}");
+            e.code
+        }
+    };
+    std::process::exit(code as i32);
 }

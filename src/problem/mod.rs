@@ -7,6 +7,7 @@
 
 mod error;
 mod generic;
+pub mod gain_file;
 
 pub use error::ProblemError;
 

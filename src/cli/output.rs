@@ -1,0 +1,51 @@
+//! Writing result files atomically (temp file in the same directory, then rename) and stdout.
+
+use super::CliError;
+use anyhow::Context;
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `path` atomically: the content goes to a temporary file beside it, which is renamed
+/// over `path` only once complete, so a failure never leaves a partial file.
+pub fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), CliError> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create directory {}", dir.display()))
+        .map_err(CliError::bad_input)?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))
+        .map_err(CliError::bad_input)?;
+    {
+        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
+        fill(&mut w)
+            .and_then(|_| w.flush())
+            .with_context(|| format!("cannot write {}", path.display()))
+            .map_err(CliError::bad_input)?;
+    }
+    tmp.persist(path)
+        .map_err(|e| e.error)
+        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(CliError::bad_input)?;
+    Ok(())
+}
+
+/// Serialises `value` as pretty JSON into `path` atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), CliError> {
+    write_atomic(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, value).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })
+}
+
+/// Prints one JSON object on stdout.
+pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    serde_json::to_writer_pretty(&mut lock, value)
+        .map_err(|e| CliError::numerical(anyhow::anyhow!("cannot serialise JSON: {e}")))?;
+    let _ = writeln!(lock);
+    Ok(())
+}
