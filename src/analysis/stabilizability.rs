@@ -1,0 +1,160 @@
+//! Stabilizability of (A, B) by the Popov–Belevitch–Hautus test:
+//!
+//! ```text
+//!   (A, B) stabilizable  ⇔  rank [A − λI, B] = n  for every eigenvalue λ of A with Re λ ≥ 0.
+//! ```
+//! "Re λ ≥ 0" uses the stability tolerance of [`super::eigen`]: every eigenvalue that is not
+//! strictly stable is tested (so marginal modes must be controllable too). The rank is numerical:
+//! `rank < n` when the n-th singular value of the complex matrix `[A − λI, B]` is at most
+//! `ε_rank · σ_1` ([`RANK_TOLERANCE`]). ε_rank is √ε-sized because eigenvalues of defective
+//! (Jordan) modes, such as a double integrator, are only accurate to about √ε.
+//! Only one eigenvalue of each conjugate pair (Im λ ≥ 0) is tested: the ranks agree.
+
+use super::eigen::Spectrum;
+use super::error::AnalysisError;
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use serde::Serialize;
+
+/// Default relative rank tolerance ε_rank of the PBH test.
+pub const RANK_TOLERANCE: f64 = 1e-7;
+
+/// A mode that is not strictly stable and fails the PBH rank test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct UncontrollableMode {
+    /// The eigenvalue λ as `[re, im]`.
+    #[serde(serialize_with = "super::json::complex_pair")]
+    pub eigenvalue: Complex64,
+    /// `σ_n([A − λI, B]) / σ_1([A − λI, B])`.
+    pub relative_sigma_min: f64,
+}
+
+/// Result of the PBH test.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stabilizability {
+    pub stabilizable: bool,
+    /// The non-stable eigenvalues that failed the rank test (empty iff stabilizable).
+    pub uncontrollable_unstable_modes: Vec<UncontrollableMode>,
+    /// Smallest `σ_n/σ_1` over all tested eigenvalues (1 when none was tested): how close the
+    /// pair is to losing stabilizability.
+    pub worst_relative_sigma_min: f64,
+}
+
+/// PBH stabilizability test with the default tolerances.
+pub fn pbh_stabilizability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Stabilizability, AnalysisError> {
+    pbh_stabilizability_with(a, b, RANK_TOLERANCE)
+}
+
+/// PBH stabilizability test with relative rank tolerance `rank_tolerance`.
+pub fn pbh_stabilizability_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    rank_tolerance: f64,
+) -> Result<Stabilizability, AnalysisError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(AnalysisError::Dimension { what: "A must be square" });
+    }
+    if b.nrows() != n {
+        return Err(AnalysisError::Dimension { what: "B must have as many rows as A" });
+    }
+    if b.iter().any(|v| !v.is_finite()) {
+        return Err(AnalysisError::NonFinitePlant);
+    }
+    let spectrum = Spectrum::of(a)
+        .map_err(|source| AnalysisError::Eigenvalues { point: "the nominal A".into(), source })?;
+    let m = b.ncols();
+    let mut modes = Vec::new();
+    let mut worst = 1.0f64;
+    for &lambda in spectrum.eigenvalues.iter() {
+        if lambda.re < -spectrum.tolerance || lambda.im < 0.0 {
+            continue;
+        }
+        let pencil = DMatrix::from_fn(n, n + m, |i, j| {
+            if j < n {
+                let shift = if i == j { lambda } else { Complex64::new(0.0, 0.0) };
+                Complex64::from(a[(i, j)]) - shift
+            } else {
+                Complex64::from(b[(i, j - n)])
+            }
+        });
+        let svd = nalgebra::SVD::try_new(pencil, false, false, f64::EPSILON, 1000)
+            .ok_or(AnalysisError::SingularValues { re: lambda.re, im: lambda.im })?;
+        let sigma = &svd.singular_values; // length n = min(n, n + m)
+        let largest = sigma.iter().copied().fold(0.0, f64::max);
+        let smallest = sigma.iter().copied().fold(f64::INFINITY, f64::min);
+        let relative = if largest > 0.0 { smallest / largest } else { 0.0 };
+        worst = worst.min(relative);
+        if relative <= rank_tolerance {
+            modes.push(UncontrollableMode { eigenvalue: lambda, relative_sigma_min: relative });
+        }
+    }
+    Ok(Stabilizability {
+        stabilizable: modes.is_empty(),
+        uncontrollable_unstable_modes: modes,
+        worst_relative_sigma_min: worst,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A = T diag(…) T⁻¹, B = T B̂: a mode is uncontrollable exactly when its row of B̂ is zero.
+    fn hidden_modes(diag: &[f64], b_hat: &DMatrix<f64>, seed: u64) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = diag.len();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let t = DMatrix::from_fn(n, n, |i, j| rng.gen_range(-1.0..1.0) + if i == j { 3.0 } else { 0.0 });
+        let t_inv = t.clone().try_inverse().unwrap();
+        (&t * DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(diag)) * t_inv, &t * b_hat)
+    }
+
+    #[test]
+    fn uncontrollable_unstable_mode_is_not_stabilizable() {
+        // Modes 2 (unstable), −1, −3; B̂ has no entry on mode 2.
+        let b_hat = DMatrix::from_row_slice(3, 1, &[0.0, 1.0, 1.0]);
+        let (a, b) = hidden_modes(&[2.0, -1.0, -3.0], &b_hat, 5);
+        let r = pbh_stabilizability(&a, &b).unwrap();
+        assert!(!r.stabilizable);
+        assert_eq!(r.uncontrollable_unstable_modes.len(), 1);
+        let mode = r.uncontrollable_unstable_modes[0];
+        assert!((mode.eigenvalue - Complex64::new(2.0, 0.0)).norm() < 1e-10);
+    }
+
+    #[test]
+    fn uncontrollable_stable_mode_is_fine() {
+        // Mode −1 hidden from B, the unstable modes 2 and 0.5 are reachable.
+        let b_hat = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 0.0, 0.3, 1.0]);
+        let (a, b) = hidden_modes(&[2.0, -1.0, 0.5], &b_hat, 6);
+        let r = pbh_stabilizability(&a, &b).unwrap();
+        assert!(r.stabilizable, "{r:?}");
+        assert!(r.worst_relative_sigma_min > 1e-3);
+    }
+
+    #[test]
+    fn marginal_modes_must_be_controllable_and_double_integrator_is() {
+        // Double integrator x'' = u (defective eigenvalue 0): controllable.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        assert!(pbh_stabilizability(&a, &b).unwrap().stabilizable);
+        // Oscillator ±2i with an input that only drives a separate stable state.
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 0.0, -2.0, 0.0, 0.0, 0.0, 0.0, -1.0]);
+        let b = DMatrix::from_row_slice(3, 1, &[0.0, 0.0, 1.0]);
+        let r = pbh_stabilizability(&a, &b).unwrap();
+        assert!(!r.stabilizable);
+        let lambda = r.uncontrollable_unstable_modes[0].eigenvalue;
+        assert!((lambda - Complex64::new(0.0, 2.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn empty_and_inputless_plants() {
+        let r = pbh_stabilizability(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 1)).unwrap();
+        assert!(r.stabilizable);
+        let stable = DMatrix::from_row_slice(1, 1, &[-1.0]);
+        assert!(pbh_stabilizability(&stable, &DMatrix::zeros(1, 0)).unwrap().stabilizable);
+        let unstable = DMatrix::from_row_slice(1, 1, &[1.0]);
+        assert!(!pbh_stabilizability(&unstable, &DMatrix::zeros(1, 0)).unwrap().stabilizable);
+        assert!(pbh_stabilizability(&unstable, &DMatrix::zeros(2, 1)).is_err());
+    }
+}
