@@ -1,1 +1,5 @@
-//! (module under construction)
+//! Rendering results for people (text tables) and programs (JSON objects), to any writer.
+//! Nothing here opens files or decides exit codes.
+
+pub mod analysis_text;
+pub mod format;

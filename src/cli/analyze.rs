@@ -1,0 +1,78 @@
+//! `lmisyn analyze PROBLEM [--gain K.csv] [--json]`.
+
+use super::args::AnalyzeArgs;
+use super::exit::{CliError, CliResult, ExitCode};
+use super::{load, output};
+use lmisyn::analysis::{analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis};
+use lmisyn::report::analysis_text;
+use lmisyn::plant::UncertainPlant;
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+#[derive(Serialize)]
+struct AnalyzeJson<'a> {
+    problem: &'a str,
+    n_states: usize,
+    n_inputs: usize,
+    n_disturbances: usize,
+    n_outputs: usize,
+    parameters: Vec<&'a str>,
+    vertex_count: u64,
+    #[serde(flatten)]
+    open_loop: &'a OpenLoopAnalysis,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gain: Option<Vec<Vec<f64>>>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    closed: Option<&'a GainAnalysis>,
+}
+
+pub fn run(args: AnalyzeArgs) -> CliResult {
+    let problem = load::problem(&args.problem)?;
+    let plant = &problem.plant;
+    let open_loop = analyze_open_loop(plant).map_err(CliError::numerical)?;
+    let gain = args.gain.as_deref().map(|g| load::gain(g, &plant.nominal)).transpose()?;
+    let closed = gain.as_ref().map(|k| analyze_gain(plant, k)).transpose().map_err(CliError::numerical)?;
+    if args.json {
+        output::print_json(&AnalyzeJson {
+            problem: &problem.name,
+            n_states: plant.nominal.n_states(),
+            n_inputs: plant.nominal.n_inputs(),
+            n_disturbances: plant.nominal.n_disturbances(),
+            n_outputs: plant.nominal.n_outputs(),
+            parameters: plant.parameters.iter().map(|p| p.name.as_str()).collect(),
+            vertex_count: plant.vertex_count(),
+            open_loop: &open_loop,
+            gain: gain.as_ref().map(|k| k.row_iter().map(|r| r.iter().copied().collect()).collect()),
+            closed: closed.as_ref(),
+        })?;
+    } else {
+        let mut w = std::io::stdout().lock();
+        render_text(&mut w, &problem.name, plant, &open_loop, closed.as_ref(), args.gain.as_deref())
+            .map_err(|e| CliError::bad_input(anyhow::anyhow!("cannot write to stdout: {e}")))?;
+    }
+    Ok(ExitCode::Success)
+}
+
+fn render_text(
+    w: &mut dyn Write,
+    name: &str,
+    plant: &UncertainPlant,
+    open_loop: &OpenLoopAnalysis,
+    closed: Option<&GainAnalysis>,
+    gain_path: Option<&Path>,
+) -> std::io::Result<()> {
+    analysis_text::write_header(w, name, plant)?;
+    match (closed, gain_path) {
+        (Some(ga), Some(path)) => {
+            writeln!(w, "gain {} (u = -K x)", path.display())?;
+            writeln!(
+                w,
+                "open-loop eigenvalues: {}",
+                lmisyn::report::format::complex_list(&open_loop.open_loop_eigenvalues, 5)
+            )?;
+            analysis_text::write_gain_analysis(w, plant, ga)
+        }
+        _ => analysis_text::write_open_loop(w, plant, open_loop),
+    }
+}

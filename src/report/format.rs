@@ -1,0 +1,67 @@
+//! Number, complex-number and matrix formatting for text reports.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use std::fmt::Write;
+
+/// A real number with `digits` significant digits, switching to exponent form outside 1e-3..1e6.
+pub fn real(x: f64, digits: usize) -> String {
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) {
+        format!("{:.*e}", digits.saturating_sub(1), x)
+    } else {
+        let int_digits = if a >= 1.0 { a.log10().floor() as usize + 1 } else { 1 };
+        format!("{:.*}", digits.saturating_sub(int_digits), x)
+    }
+}
+
+/// `a`, `a+bi` or `a-bi`.
+pub fn complex(z: Complex64, digits: usize) -> String {
+    if z.im == 0.0 {
+        real(z.re, digits)
+    } else {
+        let sign = if z.im < 0.0 { '-' } else { '+' };
+        format!("{}{}{}i", real(z.re, digits), sign, real(z.im.abs(), digits))
+    }
+}
+
+/// A list of complex numbers, comma separated.
+pub fn complex_list(zs: &[Complex64], digits: usize) -> String {
+    zs.iter().map(|z| complex(*z, digits)).collect::<Vec<_>>().join(", ")
+}
+
+/// A matrix as aligned rows, each line prefixed by `indent`.
+pub fn matrix(m: &DMatrix<f64>, digits: usize, indent: &str) -> String {
+    let cells: Vec<Vec<String>> =
+        (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| real(m[(i, j)], digits)).collect()).collect();
+    let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
+    let mut out = String::new();
+    for row in cells {
+        let _ = write!(out, "{indent}[");
+        for (j, c) in row.iter().enumerate() {
+            let _ = write!(out, "{}{c:>width$}", if j > 0 { "  " } else { " " });
+        }
+        let _ = writeln!(out, " ]");
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats() {
+        assert_eq!(real(1.51831, 4), "1.518");
+        assert_eq!(real(-1070.739, 5), "-1070.7");
+        assert_eq!(real(1e-7, 3), "1.00e-7");
+        assert_eq!(real(f64::INFINITY, 3), "inf");
+        assert_eq!(complex(Complex64::new(-2.273, -1.784), 4), "-2.273-1.784i");
+    }
+}
