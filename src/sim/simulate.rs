@@ -1,0 +1,277 @@
+//! The simulation driver: integrates the closed loop segment by segment over the horizon,
+//! records the output grid, and classifies the run (completed / diverged / integrator failure).
+
+use super::closed_loop::ClosedLoop;
+use super::dynamics::Dynamics;
+use super::integrator::{IntegratorConfig, IntegratorError, InvalidSetting, Observe};
+use super::scenario::{Disturbance, Scenario, ScenarioError};
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+/// Why a run was declared diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "cause", rename_all = "snake_case")]
+pub enum DivergenceCause {
+    /// `‖x − x_ref‖∞` passed the limit of the scenario's [`super::DivergenceTest`].
+    NormLimit { norm: f64, limit: f64 },
+    /// The state became NaN or infinite.
+    NonFinite,
+    /// Still growing at the end: last-quarter / third-quarter increment ratio.
+    TailGrowth { ratio: f64 },
+}
+
+/// How a run ended. Failures are statuses, not errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum RunStatus {
+    Completed,
+    Diverged { time: f64, divergence: DivergenceCause },
+    IntegratorFailed { error: IntegratorError },
+}
+
+impl RunStatus {
+    /// True for a run that completed without divergence.
+    pub fn is_stable(&self) -> bool {
+        matches!(self, RunStatus::Completed)
+    }
+}
+
+/// Bad input to [`simulate`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Integrator(#[from] InvalidSetting),
+    #[error("gain must be {expected_rows}x{expected_cols}, found {rows}x{cols}")]
+    GainShape { expected_rows: usize, expected_cols: usize, rows: usize, cols: usize },
+}
+
+/// Samples of one run on the output grid (sample-major: sample `k` of an n-vector signal is
+/// `signal[k*n .. (k+1)*n]`). At a switching time the sample is the left limit, except at t = 0
+/// which is `x(0+)` (after any impulse).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    pub n_states: usize,
+    pub n_inputs: usize,
+    pub times: Vec<f64>,
+    pub states: Vec<f64>,
+    pub references: Vec<f64>,
+    /// Applied inputs `u = sat(v)`.
+    pub inputs: Vec<f64>,
+    /// Demanded inputs `v` before saturation.
+    pub demands: Vec<f64>,
+    /// Per-input limits (∞ where unlimited).
+    pub input_limits: Vec<f64>,
+    pub status: RunStatus,
+    /// Accepted integrator steps.
+    pub steps: usize,
+}
+
+impl Trajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+    /// True when no sample was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+    /// `x(t_k)`.
+    pub fn state(&self, k: usize) -> &[f64] {
+        &self.states[k * self.n_states..(k + 1) * self.n_states]
+    }
+    /// `x_ref(t_k)`.
+    pub fn reference(&self, k: usize) -> &[f64] {
+        &self.references[k * self.n_states..(k + 1) * self.n_states]
+    }
+    /// `u(t_k)`.
+    pub fn input(&self, k: usize) -> &[f64] {
+        &self.inputs[k * self.n_inputs..(k + 1) * self.n_inputs]
+    }
+    /// The time series of state `i`.
+    pub fn state_series(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        self.states.iter().skip(i).step_by(self.n_states.max(1)).copied()
+    }
+    /// The time series of the tracking error `x_i − x_ref,i`.
+    pub fn error_series(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        self.state_series(i)
+            .zip(self.references.iter().skip(i).step_by(self.n_states.max(1)))
+            .map(|(x, r)| x - r)
+    }
+    /// The time series of applied input `j`.
+    pub fn input_series(&self, j: usize) -> impl Iterator<Item = f64> + '_ {
+        self.inputs.iter().skip(j).step_by(self.n_inputs.max(1)).copied()
+    }
+    /// The time series of demanded input `j`.
+    pub fn demand_series(&self, j: usize) -> impl Iterator<Item = f64> + '_ {
+        self.demands.iter().skip(j).step_by(self.n_inputs.max(1)).copied()
+    }
+    /// The time the run reached (the horizon unless it stopped early).
+    pub fn end_time(&self) -> f64 {
+        self.times.last().copied().unwrap_or(0.0)
+    }
+}
+
+fn error_inf_norm(x: &[f64], r: &[f64]) -> f64 {
+    x.iter().zip(r).map(|(a, b)| (a - b).abs()).fold(0.0, |m, v| if v.is_nan() { v } else { m.max(v) })
+}
+
+/// Simulates `x' = f(t, x, sat(−K(x − x_ref) + u_ff), w)` over the scenario.
+///
+/// Cuts the horizon at every switching time, so each integrator call sees a smooth right-hand
+/// side (up to saturation kinks); records the output grid; stops early at divergence. The run is
+/// classified by [`super::DivergenceTest`].
+pub fn simulate<D: Dynamics + ?Sized>(
+    dynamics: &D,
+    gain: &DMatrix<f64>,
+    scenario: &Scenario,
+    integrator: &IntegratorConfig,
+) -> Result<Trajectory, SimError> {
+    let (nx, nu, nw) = (dynamics.n_states(), dynamics.n_inputs(), dynamics.n_disturbances());
+    scenario.validate(nx, nu, nw)?;
+    if gain.nrows() != nu || gain.ncols() != nx {
+        return Err(SimError::GainShape {
+            expected_rows: nu,
+            expected_cols: nx,
+            rows: gain.nrows(),
+            cols: gain.ncols(),
+        });
+    }
+    let mut integrator = integrator.build(nx)?;
+    let times = scenario.output_times();
+    let mut segments = vec![0.0];
+    segments.extend(scenario.breakpoints());
+    segments.push(scenario.horizon);
+
+    let mut x = scenario.x0.clone();
+    let mut jump = vec![0.0; nx];
+    for d in &scenario.disturbances {
+        if let Disturbance::Impulse { w0 } = d {
+            dynamics.impulse_jump(0.0, &x, w0, &mut jump);
+            x.iter_mut().zip(&jump).for_each(|(xi, ji)| *xi += ji);
+        }
+    }
+
+    let mut system = ClosedLoop::new(dynamics, gain, scenario);
+    system.begin_segment(0.0);
+    let samples = times.len();
+    let mut traj = Trajectory {
+        n_states: nx,
+        n_inputs: nu,
+        times: Vec::with_capacity(samples),
+        states: Vec::with_capacity(samples * nx),
+        references: Vec::with_capacity(samples * nx),
+        inputs: Vec::with_capacity(samples * nu),
+        demands: Vec::with_capacity(samples * nu),
+        input_limits: system.limits().to_vec(),
+        status: RunStatus::Completed,
+        steps: 0,
+    };
+
+    // Records sample (t, x); returns the divergence it shows, if any.
+    let record = |traj: &mut Trajectory, sys: &mut ClosedLoop<'_, D>, t: f64, x: &[f64], limit: f64| {
+        let (r, v, u) = sys.control(t, x);
+        traj.times.push(t);
+        traj.states.extend_from_slice(x);
+        traj.references.extend_from_slice(r);
+        traj.demands.extend_from_slice(v);
+        traj.inputs.extend_from_slice(u);
+        let norm = error_inf_norm(x, r);
+        if !norm.is_finite() {
+            Some(DivergenceCause::NonFinite)
+        } else if norm > limit {
+            Some(DivergenceCause::NormLimit { norm, limit })
+        } else {
+            None
+        }
+    };
+
+    let first = record(&mut traj, &mut system, 0.0, &x, f64::INFINITY);
+    let scale = error_inf_norm(&x, traj.reference(0)).max(scenario.excitation_scale());
+    let limit = scenario.divergence.norm_factor * scale.max(f64::MIN_POSITIVE);
+    if let Some(cause) = first {
+        traj.status = RunStatus::Diverged { time: 0.0, divergence: cause };
+        return Ok(traj);
+    }
+
+    let mut next = 1;
+    for pair in segments.windows(2) {
+        let (ta, tb) = (pair[0], pair[1]);
+        system.begin_segment(ta);
+        let count = times[next..].iter().take_while(|&&t| t <= tb).count();
+        let outputs = &times[next..next + count];
+        let mut divergence = None;
+        let result = integrator.integrate(&mut system, ta, tb, &mut x, outputs, |sys, _, t, xs| {
+            match record(&mut traj, sys, t, xs, limit) {
+                Some(cause) => {
+                    divergence = Some((t, cause));
+                    Observe::Stop
+                }
+                None => Observe::Continue,
+            }
+        });
+        next += count;
+        traj.steps = integrator.steps_taken();
+        match result {
+            Err(IntegratorError::NonFiniteState { t }) => {
+                traj.status = RunStatus::Diverged { time: t, divergence: DivergenceCause::NonFinite };
+                return Ok(traj);
+            }
+            Err(error) => {
+                traj.status = RunStatus::IntegratorFailed { error };
+                return Ok(traj);
+            }
+            Ok(_) => {}
+        }
+        if let Some((time, cause)) = divergence {
+            traj.status = RunStatus::Diverged { time, divergence: cause };
+            return Ok(traj);
+        }
+    }
+
+    if let (Some(ratio_limit), false) = (scenario.divergence.tail_growth_ratio, scenario.has_noise()) {
+        if let Some(ratio) = tail_growth(&traj) {
+            if ratio > ratio_limit {
+                traj.status = RunStatus::Diverged {
+                    time: traj.end_time(),
+                    divergence: DivergenceCause::TailGrowth { ratio },
+                };
+            }
+        }
+    }
+    Ok(traj)
+}
+
+/// `max ‖Δe‖∞` over the last quarter of the samples divided by that over the third quarter
+/// (`e = x − x_ref`, `Δ` between consecutive samples). `None` with fewer than 8 samples or when
+/// the last quarter's increments are below 1e-8 of the largest deviation of the run: the run has
+/// converged to the level of the integrator's absolute tolerance, where ratios are noise.
+pub fn tail_growth(traj: &Trajectory) -> Option<f64> {
+    let n = traj.len();
+    if n < 8 {
+        return None;
+    }
+    let nx = traj.n_states;
+    let increment = |k: usize| {
+        let (a, b) = (k * nx, (k + 1) * nx);
+        (0..nx)
+            .map(|i| {
+                let e1 = traj.states[b + i] - traj.references[b + i];
+                let e0 = traj.states[a + i] - traj.references[a + i];
+                (e1 - e0).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let peak = |from: usize, to: usize| (from..to).map(increment).fold(0.0, f64::max);
+    let q = (n - 1) / 4;
+    let third = peak(n - 1 - 2 * q, n - 1 - q);
+    let last = peak(n - 1 - q, n - 1);
+    let size = (0..n)
+        .map(|k| error_inf_norm(traj.state(k), traj.reference(k)))
+        .fold(0.0, f64::max);
+    if last <= 1e-8 * size {
+        return None;
+    }
+    Some(last / third.max(f64::MIN_POSITIVE))
+}
