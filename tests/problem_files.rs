@@ -140,3 +140,42 @@ fn wrong_types() {
     let m = message(&GOOD.replace("[2.0, -1.0]", "[2.0, true]"));
     assert!(m.contains("plant.A[2][2]") && m.contains("a number"), "{m}");
 }
+
+const TWIP: &str = r#"
+[twip]
+coefficients = { a1 = 28.09, a2 = 120.11, b1 = 197.74, b2 = 197.74, b3 = 464.02, b4 = 464.02, b5 = 646.94, b6 = 646.94 }
+uncertainty = 0.05
+"#;
+
+#[test]
+fn twip_section_builds_eight_parameters() {
+    let p = load(TWIP).unwrap();
+    let names: Vec<_> = p.plant.parameters.iter().map(|q| q.name.as_str()).collect();
+    assert_eq!(names, ["a1", "a2", "b1", "b2", "b3", "b4", "b5", "b6"]);
+    // δ relative: the all-high vertex has a2 · 1.05 in A[5][4].
+    let hi = p.plant.vertex(255);
+    assert!((hi.plant.a[(5, 4)] - 120.11 * 1.05).abs() < 1e-12);
+    assert!(p.twip.is_some());
+}
+
+#[test]
+fn twip_section_errors() {
+    let m = message(&format!("{TWIP}\n[plant]\nA = [[1.0]]\n"));
+    assert!(m.contains("not both"), "{m}");
+    let m = message(&TWIP.replace("uncertainty = 0.05", "uncertainty = 1.5"));
+    assert!(m.contains("[twip]") && m.contains("uncertainty"), "{m}");
+    let m = message(&TWIP.replace("uncertainty = 0.05", "uncertainy = 0.05"));
+    assert!(m.contains("uncertainy"), "{m}");
+    let m = message(&TWIP.replace("a1 = 28.09, ", ""));
+    assert!(m.contains("a1"), "{m}");
+}
+
+#[test]
+fn specs_section_is_validated() {
+    let ok = format!("{TWIP}\n[specs]\nhorizon = 8.0\n");
+    assert_eq!(load(&ok).unwrap().specs.unwrap().horizon, 8.0);
+    let m = message(&format!("{TWIP}\n[specs]\nx0 = [0.1, 0.0]\n"));
+    assert!(m.contains("[specs]") && m.contains("x0"), "{m}");
+    let m = message(&format!("{TWIP}\n[specs]\nhorizn = 8.0\n"));
+    assert!(m.contains("horizn"), "{m}");
+}

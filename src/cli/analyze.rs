@@ -48,8 +48,14 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
         })?;
     } else {
         let mut w = std::io::stdout().lock();
-        render_text(&mut w, &problem.name, plant, &open_loop, closed.as_ref(), args.gain.as_deref())
-            .map_err(|e| CliError::bad_input(anyhow::anyhow!("cannot write to stdout: {e}")))?;
+        output::stdout_result(render_text(
+            &mut w,
+            &problem.name,
+            plant,
+            &open_loop,
+            closed.as_ref(),
+            args.gain.as_deref(),
+        ))?;
     }
     Ok(ExitCode::Success)
 }

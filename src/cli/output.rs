@@ -44,8 +44,18 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), CliE
 pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();
-    serde_json::to_writer_pretty(&mut lock, value)
-        .map_err(|e| CliError::numerical(anyhow::anyhow!("cannot serialise JSON: {e}")))?;
-    let _ = writeln!(lock);
-    Ok(())
+    let r = serde_json::to_writer_pretty(&mut lock, value)
+        .map_err(std::io::Error::other)
+        .and_then(|_| writeln!(lock));
+    stdout_result(r)
+}
+
+/// Maps the result of writing a report to stdout: a closed pipe (`lmisyn ... | head`) is not an
+/// error, anything else is.
+pub fn stdout_result(r: std::io::Result<()>) -> Result<(), CliError> {
+    match r {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::bad_input(anyhow::anyhow!("cannot write to stdout: {e}"))),
+        Ok(()) => Ok(()),
+    }
 }

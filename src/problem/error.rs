@@ -12,6 +12,8 @@ pub enum ProblemError {
     Missing { file: String, field: String, expected: String },
     #[error("{file}: {field}: expected {expected}, found {found}")]
     Invalid { file: String, field: String, expected: String, found: String },
+    #[error("{file}: [{section}]: {message}")]
+    Section { file: String, section: String, message: String },
     #[error("{file}: unknown key `{key}`{}", hint.as_ref().map(|h| format!(" (did you mean `{h}`?)")).unwrap_or_else(|| format!(" (allowed: {})", allowed.join(", "))))]
     UnknownKey { file: String, key: String, hint: Option<String>, allowed: Vec<String> },
 }

@@ -6,6 +6,8 @@ use crate::plant::{
     DimensionError, Plant, PlantDirection, UncertainParameter, UncertainPlant, MAX_PARAMETERS,
 };
 use nalgebra::DMatrix;
+use crate::sim::SimSpec;
+use crate::twip::TwipSection;
 use toml::{Table, Value};
 
 const PLANT_KEYS: &[&str] = &["A", "B1", "B2", "C1", "D11", "D12"];
@@ -32,6 +34,11 @@ impl Ctx<'_> {
             field: field.to_string(),
             expected: expected.to_string(),
         }
+    }
+
+    /// A section whose own validation failed; the section's message names the field.
+    pub fn invalid_section(&self, section: &str, e: impl std::fmt::Display) -> ProblemError {
+        ProblemError::Section { file: self.file.to_string(), section: section.to_string(), message: e.to_string() }
     }
 
     /// Rejects keys of `table` not in `allowed`, with a did-you-mean hint.
@@ -242,10 +249,46 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
     ctx.check_keys(table, "", TOP_LEVEL_KEYS)?;
     let name = optional_string(&ctx, table, "name")?.unwrap_or_default();
     let description = optional_string(&ctx, table, "description")?;
-    let plant_value = table
-        .get("plant")
-        .ok_or_else(|| ctx.missing("plant", "a [plant] table with A, B1, B2, C1, D12"))?;
-    let nominal = parse_plant(&ctx, plant_value)?;
-    let plant = parse_uncertainty(&ctx, nominal, table.get("uncertainty"))?;
-    Ok(Problem { name, description, source: None, plant })
+    let (plant, twip) = match (table.get("plant"), table.get("twip")) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.invalid("twip", "either [plant] or [twip], not both", "both"));
+        }
+        (None, None) => {
+            return Err(ctx.missing("plant", "a [plant] table with A, B1, B2, C1, D12 (or a [twip] section)"));
+        }
+        (Some(plant_value), None) => {
+            let nominal = parse_plant(&ctx, plant_value)?;
+            (parse_uncertainty(&ctx, nominal, table.get("uncertainty"))?, None)
+        }
+        (None, Some(twip_value)) => {
+            if table.contains_key("uncertainty") {
+                return Err(ctx.invalid(
+                    "uncertainty",
+                    "no [[uncertainty]] with [twip] (use twip.uncertainty)",
+                    "[[uncertainty]]",
+                ));
+            }
+            let section = deserialize_section::<TwipSection>(&ctx, "twip", twip_value)?;
+            let plant = section.to_uncertain_plant().map_err(|e| ctx.invalid_section("twip", e))?;
+            (plant, Some(section))
+        }
+    };
+    let specs = table
+        .get("specs")
+        .map(|v| deserialize_section::<SimSpec>(&ctx, "specs", v))
+        .transpose()?;
+    if let Some(spec) = &specs {
+        spec.validate(plant.nominal.n_states())
+            .map_err(|e| ctx.invalid_section("specs", e))?;
+    }
+    Ok(Problem { name, description, source: None, plant, twip, specs })
+}
+
+/// Deserialises a serde-described section (`[twip]`, `[specs]`), mapping serde's message.
+fn deserialize_section<T: serde::de::DeserializeOwned>(
+    ctx: &Ctx,
+    section: &str,
+    v: &Value,
+) -> Result<T, ProblemError> {
+    v.clone().try_into::<T>().map_err(|e| ctx.invalid_section(section, e.message().lines().collect::<Vec<_>>().join("; ")))
 }

@@ -4,6 +4,10 @@
 //! rows, and zero or more `[[uncertainty]]` tables `{ name, range = [lo, hi], A?, B1?, B2?, C1?, D11?,
 //! D12? }` with `plant(δ) = nominal + Σ δ_i · direction_i`. Every validation failure is one
 //! [`ProblemError`] naming the file, the field and what was expected.
+//!
+//! Instead of `[plant]`, a file may describe the two-wheeled inverted pendulum with a `[twip]`
+//! section (see `docs/twip_dynamics.md`). An optional `[specs]` section holds the time-domain
+//! specifications used by `lmisyn verify` (see [`SimSpec`]).
 
 mod error;
 mod generic;
@@ -12,6 +16,8 @@ pub mod gain_file;
 pub use error::ProblemError;
 
 use crate::plant::UncertainPlant;
+use crate::sim::SimSpec;
+use crate::twip::TwipSection;
 use std::path::{Path, PathBuf};
 
 /// A validated problem.
@@ -24,10 +30,14 @@ pub struct Problem {
     pub source: Option<PathBuf>,
     /// The plant and its uncertainty box.
     pub plant: UncertainPlant,
+    /// The `[twip]` section, when the plant was built from the TWIP model.
+    pub twip: Option<TwipSection>,
+    /// The `[specs]` section (time-domain verification), if given.
+    pub specs: Option<SimSpec>,
 }
 
 /// Top-level keys a problem file may have.
-pub const TOP_LEVEL_KEYS: &[&str] = &["name", "description", "plant", "uncertainty"];
+pub const TOP_LEVEL_KEYS: &[&str] = &["name", "description", "plant", "uncertainty", "twip", "specs"];
 
 impl Problem {
     /// Reads and validates a problem file.
