@@ -1,0 +1,67 @@
+//! `cargo bench [-- FILTER]`: lmisyn's benchmarks, each reported as the median of repeated runs,
+//! and ratios between related benchmarks measured in the same run.
+//!
+//! A plain harness (no Criterion): the quantities of interest are seconds-scale solves and
+//! sub-second batch analyses, for which a median over a handful of runs is the honest figure.
+
+use lmisyn::analysis::analyze_gain;
+use lmisyn::problem::{gain_file::read_gain, Problem};
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn problem(rel: &str) -> Problem {
+    Problem::from_file(&root().join(rel)).expect("problem")
+}
+
+fn gain(rel: &str) -> nalgebra::DMatrix<f64> {
+    let p = root().join(rel);
+    read_gain(std::fs::File::open(&p).expect("gain"), rel).expect("gain")
+}
+
+/// Runs `f` until `min_runs` runs and `min_time` have passed (at most `max_runs`), returns the median.
+fn measure(min_runs: usize, max_runs: usize, min_time: Duration, mut f: impl FnMut()) -> Duration {
+    let mut times = Vec::new();
+    let start = Instant::now();
+    while times.len() < min_runs || (start.elapsed() < min_time && times.len() < max_runs) {
+        let t = Instant::now();
+        f();
+        times.push(t.elapsed());
+    }
+    times.sort();
+    times[times.len() / 2]
+}
+
+struct Bench {
+    name: &'static str,
+    run: fn() -> Vec<(String, Duration)>,
+}
+
+fn bench_analysis() -> Vec<(String, Duration)> {
+    let p = problem("problems/twip_paper.toml");
+    let k = gain("problems/paper/K_h2.csv");
+    let t = measure(5, 50, Duration::from_secs(2), || {
+        black_box(analyze_gain(&p.plant, &k).unwrap());
+    });
+    vec![("analyze 256-vertex TWIP box (eigenvalues, H2, H-inf at every vertex)".into(), t)]
+}
+
+const BENCHES: &[Bench] = &[Bench { name: "analysis", run: bench_analysis }];
+
+fn main() {
+    let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    println!("lmisyn benchmarks ({} threads)", rayon::current_num_threads());
+    for b in BENCHES {
+        if !filter.is_empty() && !filter.iter().any(|f| b.name.contains(f.as_str())) {
+            continue;
+        }
+        for (label, t) in (b.run)() {
+            println!("{:<12} {:<75} {:>12.3} ms", b.name, label, t.as_secs_f64() * 1e3);
+        }
+    }
+    let _ = Path::new(".");
+}
