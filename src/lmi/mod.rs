@@ -1,1 +1,41 @@
-//! (module under construction)
+//! A small LMI modelling layer over Clarabel.
+//!
+//! Decision variables ([`ScalarVar`], [`MatrixVar`], [`SymmetricVar`]) are handles into a flat
+//! vector `x` of scalar unknowns. Affine matrix expressions ([`AffineMatrix`]) are built from
+//! them with constant matrices; constraints `E ≻ 0` / `E ≺ 0` carry an explicit strictness
+//! margin ε (`E − εI ⪰ 0`, resp. `−E − εI ⪰ 0`). A [`Problem`] compiles to Clarabel's conic form
+//! `min q'x s.t. Ax + s = b, s ∈ K` with PSD triangle cones through the single [`svec`] pair, and
+//! a solve returns a [`Solution`] whose [`SolveStatus`] maps Clarabel's one-to-one.
+//!
+//! ```text
+//!   let mut p = Problem::new();
+//!   let t = p.scalar();
+//!   p.add_positive(AffineMatrix::identity_times(n, &t.form()).minus(&AffineMatrix::constant(&m))?, 0.0)?;
+//!   p.minimize(t.form())?;
+//!   let sol = p.solve(&SolverSettings::default())?;     // sol.scalar(&t) = λ_max(M)
+//! ```
+
+mod affine_form;
+mod affine_matrix;
+mod compile;
+mod error;
+mod problem;
+mod settings;
+mod solution;
+mod solve;
+mod status;
+pub mod svec;
+mod variable;
+
+pub use affine_form::AffineForm;
+pub use affine_matrix::AffineMatrix;
+pub use compile::ConicProgram;
+pub use error::LmiError;
+pub use problem::{Lmi, LmiId, Problem, Sense, SYMMETRY_TOLERANCE};
+pub use settings::SolverSettings;
+pub use solution::Solution;
+pub use status::SolveStatus;
+pub use variable::{MatrixVar, ScalarVar, SymmetricVar, Variable};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,139 @@
+//! Compilation of a [`Problem`] to Clarabel's conic form
+//!
+//! ```text
+//!   minimise ½ x'Px + q'x   subject to   A x + s = b,   s ∈ K = {0}^e × S₊^{n₁} × S₊^{n₂} × …
+//! ```
+//! Equalities `g(x) = c + a'x = 0` become the zero-cone rows `a'x + s = −c`. An LMI
+//! `σ E(x) − εI ⪰ 0` (σ = ±1) becomes the rows of `s = svec(σ E(x) − εI)`, i.e. slot by slot of
+//! [`svec_layout`]: `b_k = σ w (c_ij + c_ji) − ε [i = j]`, `A_kl = −σ w (a_ij,l + a_ji,l)`.
+//! `P = 0`. `A` is assembled from triplets straight into CSC; no dense intermediate.
+
+use super::problem::Problem;
+use super::svec::{svec_layout, triangle_len};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, SupportedConeT};
+use serde::Serialize;
+use std::io::Write;
+use std::ops::Range;
+
+/// Exactly the data handed to Clarabel, plus the bookkeeping to read duals back.
+#[derive(Debug, Clone)]
+pub struct ConicProgram {
+    pub p: CscMatrix<f64>,
+    pub q: Vec<f64>,
+    pub a: CscMatrix<f64>,
+    pub b: Vec<f64>,
+    pub cones: Vec<SupportedConeT<f64>>,
+    /// Constant term of the objective (not seen by Clarabel; added back to its `q'x`).
+    pub objective_constant: f64,
+    /// Rows of `A` (= entries of `s` and `z`) belonging to each LMI, in `svec` order.
+    pub lmi_rows: Vec<Range<usize>>,
+}
+
+/// Clarabel's own JSON problem schema (`DefaultSolver::load_from_file` reads it back).
+#[derive(Serialize)]
+#[allow(non_snake_case)]
+struct ClarabelJson<'a> {
+    P: &'a CscMatrix<f64>,
+    q: &'a [f64],
+    A: &'a CscMatrix<f64>,
+    b: &'a [f64],
+    cones: &'a [SupportedConeT<f64>],
+    settings: DefaultSettings<f64>,
+}
+
+impl Problem {
+    /// Builds Clarabel's `(P, q, A, b, K)` for this problem.
+    pub fn compile(&self) -> ConicProgram {
+        let n = self.unknowns();
+        let mut q = vec![0.0; n];
+        for &(k, a) in self.objective().terms() {
+            q[k] = a;
+        }
+        let rows_total: usize = self.equalities().len()
+            + self
+                .lmis()
+                .iter()
+                .map(|l| triangle_len(l.size()))
+                .sum::<usize>();
+        let mut b = Vec::with_capacity(rows_total);
+        let (mut ti, mut tj, mut tv) = (Vec::new(), Vec::new(), Vec::new());
+        let mut cones = Vec::new();
+
+        for g in self.equalities() {
+            for &(k, a) in g.terms() {
+                ti.push(b.len());
+                tj.push(k);
+                tv.push(a);
+            }
+            b.push(-g.constant_part());
+        }
+        if !self.equalities().is_empty() {
+            cones.push(SupportedConeT::ZeroConeT(self.equalities().len()));
+        }
+
+        let mut lmi_rows = Vec::with_capacity(self.lmis().len());
+        for lmi in self.lmis() {
+            let start = b.len();
+            let sigma = lmi.sign();
+            for slot in svec_layout(lmi.size()) {
+                let row = b.len();
+                let upper = lmi.expr.entry(slot.row, slot.col);
+                let lower = lmi.expr.entry(slot.col, slot.row);
+                let diagonal_margin = if slot.row == slot.col {
+                    lmi.margin
+                } else {
+                    0.0
+                };
+                b.push(
+                    sigma * slot.weight * (upper.constant_part() + lower.constant_part())
+                        - diagonal_margin,
+                );
+                for &(k, a) in upper.terms().iter().chain(lower.terms()) {
+                    ti.push(row);
+                    tj.push(k);
+                    tv.push(-sigma * slot.weight * a);
+                }
+            }
+            if lmi.size() > 0 {
+                cones.push(SupportedConeT::PSDTriangleConeT(lmi.size()));
+            }
+            lmi_rows.push(start..b.len());
+        }
+
+        ConicProgram {
+            p: CscMatrix::zeros((n, n)),
+            q,
+            a: CscMatrix::new_from_triplets(b.len(), n, ti, tj, tv),
+            b,
+            cones,
+            objective_constant: self.objective().constant_part(),
+            lmi_rows,
+        }
+    }
+}
+
+impl ConicProgram {
+    /// Writes `(P, q, A, b, cones, settings)` as JSON in Clarabel's own schema, so that
+    /// `DefaultSolver::load_from_file` reproduces the solve exactly. An infinite time limit is
+    /// written as `f64::MAX`, as Clarabel's writer does.
+    pub fn write_json<W: Write>(
+        &self,
+        writer: W,
+        settings: &DefaultSettings<f64>,
+    ) -> Result<(), serde_json::Error> {
+        let mut settings = settings.clone();
+        if settings.time_limit == f64::INFINITY {
+            settings.time_limit = f64::MAX;
+        }
+        let data = ClarabelJson {
+            P: &self.p,
+            q: &self.q,
+            A: &self.a,
+            b: &self.b,
+            cones: &self.cones,
+            settings,
+        };
+        serde_json::to_writer(writer, &data)
+    }
+}

@@ -1,0 +1,61 @@
+//! Running Clarabel on a compiled [`Problem`], optionally recording exactly what it received.
+
+use super::compile::ConicProgram;
+use super::error::LmiError;
+use super::problem::Problem;
+use super::settings::SolverSettings;
+use super::solution::Solution;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver};
+use std::io::Write;
+
+impl Problem {
+    /// Compiles and solves. A poor outcome is a [`super::SolveStatus`] in the solution; an
+    /// `Err` means the settings were invalid or Clarabel refused the data.
+    pub fn solve(&self, settings: &SolverSettings) -> Result<Solution, LmiError> {
+        let program = self.compile();
+        run(&program, settings.to_clarabel()?)
+    }
+
+    /// As [`Problem::solve`], first writing `(P, q, A, b, cones, settings)` to `record` as JSON
+    /// in Clarabel's own schema (see [`ConicProgram::write_json`]), so a failure can be replayed
+    /// with `DefaultSolver::load_from_file`. The caller chooses and opens the destination.
+    pub fn solve_recording<W: Write>(
+        &self,
+        settings: &SolverSettings,
+        record: W,
+    ) -> Result<Solution, LmiError> {
+        let program = self.compile();
+        let clarabel_settings = settings.to_clarabel()?;
+        program
+            .write_json(record, &clarabel_settings)
+            .map_err(|e| LmiError::Dump(e.to_string()))?;
+        run(&program, clarabel_settings)
+    }
+}
+
+fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solution, LmiError> {
+    let mut solver = DefaultSolver::new(
+        &program.p,
+        &program.q,
+        &program.a,
+        &program.b,
+        &program.cones,
+        settings,
+    )
+    .map_err(|e| LmiError::SolverSetup(e.to_string()))?;
+    solver.solve();
+    let r = &solver.solution;
+    Ok(Solution {
+        status: r.status.into(),
+        objective: r.obj_val + program.objective_constant,
+        dual_objective: r.obj_val_dual + program.objective_constant,
+        x: r.x.clone(),
+        z: r.z.clone(),
+        s: r.s.clone(),
+        iterations: r.iterations,
+        solve_time: r.solve_time,
+        primal_residual: r.r_prim,
+        dual_residual: r.r_dual,
+        lmi_rows: program.lmi_rows.clone(),
+    })
+}
