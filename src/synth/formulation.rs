@@ -1,0 +1,808 @@
+//! The synthesis SDPs for state feedback `u = F x = −K x` with a common `X ≻ 0` and `Y = F X`
+//! over a list of vertex plants (Boyd et al. 1994; GUIDE §3). Builders only — no bisection.
+//!
+//! With `L(X, Y) = A X + X A' + 2α X + B2 Y + Y' B2'` (α ≥ 0 a decay rate: closed-loop poles
+//! left of `−α`) and `Z(X, Y) = C1 X + D12 Y`:
+//!
+//! ```text
+//!   H∞ (bounded real lemma, γ not γ²):
+//!     [[ L,   B1,   Z'  ],
+//!      [ B1', −γI,  D11'],   ≺ 0 at every vertex   ⇔   ‖T_zw‖∞ < γ  for F = Y X⁻¹
+//!      [ Z,   D11,  −γI ]]
+//!   H2 (D11 = 0):  minimise trace W  s.t.  L + B1 B1' ≺ 0,  [[W, Z], [Z', X]] ≻ 0,
+//!                  ‖T_zw‖₂ ≤ √trace W
+//! ```
+//! Always `X ⪰ max(x_min, ε) I`; optionally `X ⪯ x_max I`. A gain bound κ is imposed as
+//! `[[κ x_min I, Y'], [Y, κ x_min I]] ⪰ 0` (i.e. `‖Y‖₂ ≤ κ x_min`), which with `X ⪰ x_min I`
+//! gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ ‖Y‖₂ ‖X⁻¹‖₂ ≤ κ` — sufficient, hence somewhat conservative; it needs
+//! `x_min`, which also fixes the otherwise free scale of X in the H2 problem.
+//!
+//! The same affine builders produce the numerical LMI matrices for [`lmi_residual`], so the
+//! a-posteriori vertex check tests exactly the matrix that the SDP constrained.
+
+use crate::lmi::{
+    AffineForm, AffineMatrix, LmiError, LmiId, MatrixVar, Problem, ScalarVar, Solution,
+    SolveStatus, SymmetricVar, Variable,
+};
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+
+/// Options shared by the H∞ and H2 builders.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthesisOptions {
+    /// Strictness margin ε of every strict LMI (`E ⪯ −εI`, `X ⪰ εI`). Default 1e-7.
+    pub margin: f64,
+    /// Decay rate α ≥ 0 (`A X + X A'` becomes `A X + X A' + 2αX`). Default 0.
+    pub decay_rate: f64,
+    /// Lower bound `X ⪰ x_min I`. Default none (then `X ⪰ εI`).
+    pub x_min: Option<f64>,
+    /// Upper bound `X ⪯ x_max I`. Default none.
+    pub x_max: Option<f64>,
+    /// Bound κ on `‖K‖₂`, via `‖Y‖₂ ≤ κ x_min` (requires `x_min`). Default none.
+    pub gain_bound: Option<f64>,
+}
+
+impl Default for SynthesisOptions {
+    fn default() -> Self {
+        SynthesisOptions {
+            margin: 1e-7,
+            decay_rate: 0.0,
+            x_min: None,
+            x_max: None,
+            gain_bound: None,
+        }
+    }
+}
+
+/// How γ enters the H∞ problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GammaSpec {
+    /// Feasibility SDP at this γ.
+    Fixed(f64),
+    /// γ is a variable and the objective is `min γ` ("direct" minimisation).
+    Minimise,
+}
+
+/// γ as it sits in a built problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GammaLevel {
+    Fixed(f64),
+    Variable(ScalarVar),
+}
+
+impl GammaLevel {
+    fn form(&self) -> AffineForm {
+        match self {
+            GammaLevel::Fixed(g) => AffineForm::constant(*g),
+            GammaLevel::Variable(v) => v.form(),
+        }
+    }
+    /// The value of γ in a solution.
+    pub fn value(&self, solution: &Solution) -> f64 {
+        match self {
+            GammaLevel::Fixed(g) => *g,
+            GammaLevel::Variable(v) => solution.scalar(v),
+        }
+    }
+}
+
+/// Malformed inputs to the builders and residuals.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FormulationError {
+    #[error("no vertex plants given")]
+    NoVertices,
+    #[error("vertex {vertex}: dimensions (n, nw, nu, nz) = {found:?}, expected {expected:?}")]
+    VertexDimensions {
+        vertex: usize,
+        expected: (usize, usize, usize, usize),
+        found: (usize, usize, usize, usize),
+    },
+    #[error("vertex {vertex}: plant contains NaN or infinite entries")]
+    NonFiniteVertex { vertex: usize },
+    #[error("vertex {vertex}: H2 synthesis needs D11 = 0, found max |D11| = {max_abs}")]
+    NonzeroD11 { vertex: usize, max_abs: f64 },
+    #[error("option {field} = {value}: expected {expected}")]
+    InvalidOption {
+        field: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    #[error("{what} must be {expected_rows}x{expected_cols}, found {found_rows}x{found_cols}")]
+    Shape {
+        what: &'static str,
+        expected_rows: usize,
+        expected_cols: usize,
+        found_rows: usize,
+        found_cols: usize,
+    },
+    #[error(transparent)]
+    Lmi(#[from] LmiError),
+}
+
+/// Why no gain could be read from a solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GainError {
+    #[error("the solver returned no solution (status {0:?})")]
+    NoSolution(SolveStatus),
+    #[error("X is not numerically positive definite (smallest eigenvalue {min_eigenvalue:e})")]
+    XNotPositiveDefinite { min_eigenvalue: f64 },
+    #[error("the gain K = -Y X^-1 has NaN or infinite entries")]
+    NonFiniteGain,
+}
+
+/// A built H∞ synthesis SDP with handles to extend or read it.
+#[derive(Debug, Clone)]
+pub struct HinfLmis {
+    pub problem: Problem,
+    pub x: SymmetricVar,
+    pub y: MatrixVar,
+    pub gamma: GammaLevel,
+    /// One bounded-real LMI per vertex added so far, in order.
+    pub vertex_lmis: Vec<LmiId>,
+    pub options: SynthesisOptions,
+    dims: Dims,
+}
+
+/// A built H2 synthesis SDP with handles to extend or read it.
+#[derive(Debug, Clone)]
+pub struct H2Lmis {
+    pub problem: Problem,
+    pub x: SymmetricVar,
+    pub y: MatrixVar,
+    pub w: SymmetricVar,
+    /// Per vertex: (Lyapunov LMI, output LMI).
+    pub vertex_lmis: Vec<(LmiId, LmiId)>,
+    pub options: SynthesisOptions,
+    dims: Dims,
+}
+
+/// (n, nw, nu, nz).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Dims {
+    n: usize,
+    nw: usize,
+    nu: usize,
+    nz: usize,
+}
+
+impl Dims {
+    fn of(p: &Plant) -> Self {
+        Dims {
+            n: p.n_states(),
+            nw: p.n_disturbances(),
+            nu: p.n_inputs(),
+            nz: p.n_outputs(),
+        }
+    }
+    fn tuple(&self) -> (usize, usize, usize, usize) {
+        (self.n, self.nw, self.nu, self.nz)
+    }
+    fn check(&self, vertex: usize, p: &Plant) -> Result<(), FormulationError> {
+        let found = Dims::of(p);
+        if found != *self {
+            return Err(FormulationError::VertexDimensions {
+                vertex,
+                expected: self.tuple(),
+                found: found.tuple(),
+            });
+        }
+        if !p.is_finite() {
+            return Err(FormulationError::NonFiniteVertex { vertex });
+        }
+        Ok(())
+    }
+}
+
+fn non_negative(field: &'static str, value: f64) -> Result<(), FormulationError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(FormulationError::InvalidOption {
+            field,
+            value,
+            expected: "a finite number >= 0",
+        })
+    }
+}
+
+fn positive(field: &'static str, value: f64) -> Result<(), FormulationError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(FormulationError::InvalidOption {
+            field,
+            value,
+            expected: "a finite number > 0",
+        })
+    }
+}
+
+impl SynthesisOptions {
+    /// Checks ranges: ε, α ≥ 0; `x_min, x_max, κ > 0`; `x_min ≤ x_max`; κ needs `x_min`.
+    pub fn validate(&self) -> Result<(), FormulationError> {
+        non_negative("margin", self.margin)?;
+        non_negative("decay_rate", self.decay_rate)?;
+        if let Some(v) = self.x_min {
+            positive("x_min", v)?;
+        }
+        if let Some(v) = self.x_max {
+            positive("x_max", v)?;
+            if v < self.x_min.unwrap_or(0.0).max(self.margin) {
+                return Err(FormulationError::InvalidOption {
+                    field: "x_max",
+                    value: v,
+                    expected: "at least max(x_min, margin)",
+                });
+            }
+        }
+        if let Some(k) = self.gain_bound {
+            positive("gain_bound", k)?;
+            if self.x_min.is_none() {
+                return Err(FormulationError::InvalidOption {
+                    field: "gain_bound",
+                    value: k,
+                    expected: "x_min to be set as well",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `L(X, Y) = A X + X A' + 2α X + B2 Y + Y' B2'`.
+pub fn closed_loop_lyapunov(
+    plant: &Plant,
+    x: &AffineMatrix,
+    y: &AffineMatrix,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let ax = x.left_mul(&plant.a)?;
+    let b2y = y.left_mul(&plant.b2)?;
+    ax.plus_transpose()?
+        .plus_scaled(2.0 * decay_rate, x)?
+        .plus(&b2y.plus_transpose()?)
+}
+
+/// `Z(X, Y) = C1 X + D12 Y`.
+pub fn performance_output(
+    plant: &Plant,
+    x: &AffineMatrix,
+    y: &AffineMatrix,
+) -> Result<AffineMatrix, LmiError> {
+    x.left_mul(&plant.c1)?.plus(&y.left_mul(&plant.d12)?)
+}
+
+/// The bounded-real-lemma matrix `[[L, B1, Z'], [B1', −γI, D11'], [Z, D11, −γI]]`.
+pub fn bounded_real_matrix(
+    plant: &Plant,
+    x: &AffineMatrix,
+    y: &AffineMatrix,
+    gamma: &AffineForm,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let l = closed_loop_lyapunov(plant, x, y, decay_rate)?;
+    let z = performance_output(plant, x, y)?;
+    let b1 = AffineMatrix::constant(&plant.b1);
+    let d11 = AffineMatrix::constant(&plant.d11);
+    let gw = AffineMatrix::identity_times(plant.n_disturbances(), gamma).scaled(-1.0);
+    let gz = AffineMatrix::identity_times(plant.n_outputs(), gamma).scaled(-1.0);
+    let (b1t, zt, d11t) = (b1.transpose(), z.transpose(), d11.transpose());
+    AffineMatrix::blocks(&[
+        vec![Some(&l), Some(&b1), Some(&zt)],
+        vec![Some(&b1t), Some(&gw), Some(&d11t)],
+        vec![Some(&z), Some(&d11), Some(&gz)],
+    ])
+}
+
+/// The two H2 matrices: `L + B1 B1'` (must be ≺ 0) and `[[W, Z], [Z', X]]` (must be ≻ 0).
+pub fn h2_matrices(
+    plant: &Plant,
+    x: &AffineMatrix,
+    y: &AffineMatrix,
+    w: &AffineMatrix,
+    decay_rate: f64,
+) -> Result<(AffineMatrix, AffineMatrix), LmiError> {
+    let b1b1 = AffineMatrix::constant(&(&plant.b1 * plant.b1.transpose()));
+    let lyap = closed_loop_lyapunov(plant, x, y, decay_rate)?.plus(&b1b1)?;
+    let z = performance_output(plant, x, y)?;
+    let zt = z.transpose();
+    let out = AffineMatrix::blocks(&[vec![Some(w), Some(&z)], vec![Some(&zt), Some(x)]])?;
+    Ok((lyap, out))
+}
+
+/// Adds `X ⪰ max(x_min, ε) I`, `X ⪯ x_max I` and the gain bound.
+fn add_common_constraints(
+    problem: &mut Problem,
+    x: &SymmetricVar,
+    y: &MatrixVar,
+    options: &SynthesisOptions,
+) -> Result<(), LmiError> {
+    let n = x.size();
+    let xe = x.expr();
+    problem.add_positive(xe.clone(), options.x_min.unwrap_or(0.0).max(options.margin))?;
+    if let Some(x_max) = options.x_max {
+        let upper = AffineMatrix::constant(&DMatrix::identity(n, n))
+            .scaled(x_max)
+            .minus(&xe)?;
+        problem.add_positive(upper, 0.0)?;
+    }
+    if let (Some(kappa), Some(x_min)) = (options.gain_bound, options.x_min) {
+        let mu = AffineForm::constant(kappa * x_min);
+        let (ye, yt) = (y.expr(), y.expr().transpose());
+        let top = AffineMatrix::identity_times(n, &mu);
+        let bottom = AffineMatrix::identity_times(y.rows(), &mu);
+        let block =
+            AffineMatrix::blocks(&[vec![Some(&top), Some(&yt)], vec![Some(&ye), Some(&bottom)]])?;
+        problem.add_positive(block, 0.0)?;
+    }
+    Ok(())
+}
+
+fn first_dims(vertices: &[&Plant]) -> Result<Dims, FormulationError> {
+    let first = vertices.first().ok_or(FormulationError::NoVertices)?;
+    Ok(Dims::of(first))
+}
+
+/// H∞ synthesis SDP over `vertices` with a common `X, Y` (see the module docs).
+pub fn hinf_lmis(
+    vertices: &[&Plant],
+    gamma: GammaSpec,
+    options: &SynthesisOptions,
+) -> Result<HinfLmis, FormulationError> {
+    options.validate()?;
+    let dims = first_dims(vertices)?;
+    let mut problem = Problem::new();
+    let x = problem.symmetric(dims.n);
+    let y = problem.matrix(dims.nu, dims.n);
+    let gamma = match gamma {
+        GammaSpec::Fixed(g) => {
+            positive("gamma", g)?;
+            GammaLevel::Fixed(g)
+        }
+        GammaSpec::Minimise => {
+            let g = problem.scalar();
+            problem.minimize(g.form())?;
+            GammaLevel::Variable(g)
+        }
+    };
+    add_common_constraints(&mut problem, &x, &y, options)?;
+    let mut lmis = HinfLmis {
+        problem,
+        x,
+        y,
+        gamma,
+        vertex_lmis: Vec::new(),
+        options: options.clone(),
+        dims,
+    };
+    for v in vertices {
+        lmis.add_vertex(v)?;
+    }
+    Ok(lmis)
+}
+
+impl HinfLmis {
+    /// Adds the bounded-real LMI of one more vertex (e.g. a violated one found by
+    /// [`lmi_residual`]).
+    pub fn add_vertex(&mut self, plant: &Plant) -> Result<LmiId, FormulationError> {
+        self.dims.check(self.vertex_lmis.len(), plant)?;
+        let m = bounded_real_matrix(
+            plant,
+            &self.x.expr(),
+            &self.y.expr(),
+            &self.gamma.form(),
+            self.options.decay_rate,
+        )?;
+        let id = self.problem.add_negative(m, self.options.margin)?;
+        self.vertex_lmis.push(id);
+        Ok(id)
+    }
+
+    /// `K = −Y X⁻¹` from a solution.
+    pub fn gain(&self, solution: &Solution) -> Result<DMatrix<f64>, GainError> {
+        gain_from_solution(solution, &self.x, &self.y)
+    }
+}
+
+/// H2 synthesis SDP over `vertices` with common `X, Y, W`; objective `min trace W`.
+pub fn h2_lmis(
+    vertices: &[&Plant],
+    options: &SynthesisOptions,
+) -> Result<H2Lmis, FormulationError> {
+    options.validate()?;
+    let dims = first_dims(vertices)?;
+    let mut problem = Problem::new();
+    let x = problem.symmetric(dims.n);
+    let y = problem.matrix(dims.nu, dims.n);
+    let w = problem.symmetric(dims.nz);
+    let we = w.expr();
+    let trace = AffineForm::combination((0..dims.nz).map(|i| (1.0, we.entry(i, i))));
+    problem.minimize(trace)?;
+    add_common_constraints(&mut problem, &x, &y, options)?;
+    let mut lmis = H2Lmis {
+        problem,
+        x,
+        y,
+        w,
+        vertex_lmis: Vec::new(),
+        options: options.clone(),
+        dims,
+    };
+    for v in vertices {
+        lmis.add_vertex(v)?;
+    }
+    Ok(lmis)
+}
+
+impl H2Lmis {
+    /// Adds the two H2 LMIs of one more vertex.
+    pub fn add_vertex(&mut self, plant: &Plant) -> Result<(LmiId, LmiId), FormulationError> {
+        let vertex = self.vertex_lmis.len();
+        self.dims.check(vertex, plant)?;
+        let max_abs = plant.d11.amax();
+        if max_abs != 0.0 {
+            return Err(FormulationError::NonzeroD11 { vertex, max_abs });
+        }
+        let (lyap, out) = h2_matrices(
+            plant,
+            &self.x.expr(),
+            &self.y.expr(),
+            &self.w.expr(),
+            self.options.decay_rate,
+        )?;
+        let ids = (
+            self.problem.add_negative(lyap, self.options.margin)?,
+            self.problem.add_positive(out, self.options.margin)?,
+        );
+        self.vertex_lmis.push(ids);
+        Ok(ids)
+    }
+
+    /// The certified bound `√trace W` on the H2 norm (NaN if trace W < 0, i.e. no solution).
+    pub fn bound(&self, solution: &Solution) -> f64 {
+        solution.value(&self.w).trace().sqrt()
+    }
+
+    /// `K = −Y X⁻¹` from a solution.
+    pub fn gain(&self, solution: &Solution) -> Result<DMatrix<f64>, GainError> {
+        gain_from_solution(solution, &self.x, &self.y)
+    }
+}
+
+/// `K = −Y X⁻¹` from a solution with a solution status, X checked by Cholesky.
+pub fn gain_from_solution(
+    solution: &Solution,
+    x: &SymmetricVar,
+    y: &MatrixVar,
+) -> Result<DMatrix<f64>, GainError> {
+    if !solution.status.has_solution() {
+        return Err(GainError::NoSolution(solution.status));
+    }
+    gain_from_xy(&solution.value(x), &solution.value(y))
+}
+
+/// `K = −Y X⁻¹ = −(X⁻¹ Y')'` for symmetric `X ≻ 0` (Cholesky; failure is an error value).
+pub fn gain_from_xy(x: &DMatrix<f64>, y: &DMatrix<f64>) -> Result<DMatrix<f64>, GainError> {
+    let sym = (x + x.transpose()) * 0.5;
+    let Some(chol) = sym.clone().cholesky() else {
+        let min_eigenvalue = sym.symmetric_eigen().eigenvalues.min();
+        return Err(GainError::XNotPositiveDefinite { min_eigenvalue });
+    };
+    let k = -chol.solve(&y.transpose()).transpose();
+    if k.iter().all(|v| v.is_finite()) {
+        Ok(k)
+    } else {
+        Err(GainError::NonFiniteGain)
+    }
+}
+
+fn check_shape(
+    what: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), FormulationError> {
+    if (m.nrows(), m.ncols()) == (rows, cols) {
+        Ok(())
+    } else {
+        Err(FormulationError::Shape {
+            what,
+            expected_rows: rows,
+            expected_cols: cols,
+            found_rows: m.nrows(),
+            found_cols: m.ncols(),
+        })
+    }
+}
+
+fn largest_eigenvalue(m: &DMatrix<f64>) -> f64 {
+    ((m + m.transpose()) * 0.5)
+        .symmetric_eigen()
+        .eigenvalues
+        .max()
+}
+
+/// Largest eigenvalue of the H∞ (bounded-real) LMI matrix at a vertex for given `X, Y, γ, α`:
+/// `< 0` means the LMI holds there; `≤ −ε` means it holds with margin ε.
+pub fn lmi_residual(
+    vertex: &Plant,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    gamma: f64,
+    decay_rate: f64,
+) -> Result<f64, FormulationError> {
+    let n = vertex.n_states();
+    check_shape("X", x, n, n)?;
+    check_shape("Y", y, vertex.n_inputs(), n)?;
+    let m = bounded_real_matrix(
+        vertex,
+        &AffineMatrix::constant(x),
+        &AffineMatrix::constant(y),
+        &AffineForm::constant(gamma),
+        decay_rate,
+    )?;
+    Ok(largest_eigenvalue(&m.constant_part()))
+}
+
+/// The H2 counterpart: `max(λ_max(L + B1B1'), λ_max(−[[W, Z], [Z', X]]))`; `< 0` means both hold.
+pub fn h2_residual(
+    vertex: &Plant,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    w: &DMatrix<f64>,
+    decay_rate: f64,
+) -> Result<f64, FormulationError> {
+    let n = vertex.n_states();
+    check_shape("X", x, n, n)?;
+    check_shape("Y", y, vertex.n_inputs(), n)?;
+    check_shape("W", w, vertex.n_outputs(), vertex.n_outputs())?;
+    let c = AffineMatrix::constant;
+    let (lyap, out) = h2_matrices(vertex, &c(x), &c(y), &c(w), decay_rate)?;
+    Ok(largest_eigenvalue(&lyap.constant_part()).max(largest_eigenvalue(&(-out.constant_part()))))
+}
+
+#[cfg(test)]
+mod tests {
+    //! Closed forms for the scalar plant `x' = a x + w + b u`, `z = [x; u]`, `u = −k x`:
+    //! closed loop `x' = (a − bk) x + w`, `z = [1; −k] x`, so for `bk > a`
+    //! `‖T‖∞ = √(1+k²)/(bk − a)` (peak at ω = 0) and `‖T‖₂² = (1+k²)/(2(bk − a))`.
+    //! Minimising over k: H∞ `k* = −b/a`, `γ* = 1/√(a²+b²)` for a < 0; for a ≥ 0 the
+    //! infimum is `1/b` (k → ∞, not attained). H2: the LQR `P = (a + √(a²+b²))/b²`, `k = bP`,
+    //! `‖T‖₂ = √P` (from `2aP − b²P² + 1 = 0`).
+    use super::*;
+    use crate::lmi::SolverSettings;
+
+    fn scalar_plant(a: f64, b: f64) -> Plant {
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let c1 = DMatrix::from_column_slice(2, 1, &[1.0, 0.0]);
+        let d12 = DMatrix::from_column_slice(2, 1, &[0.0, 1.0]);
+        Plant::new(m(a), m(1.0), m(b), c1, None, d12).unwrap()
+    }
+
+    fn hinf_norm(a: f64, b: f64, k: f64) -> f64 {
+        assert!(b * k > a, "closed loop unstable");
+        (1.0 + k * k).sqrt() / (b * k - a)
+    }
+
+    fn solve(problem: &Problem) -> Solution {
+        problem.solve(&SolverSettings::default()).unwrap()
+    }
+
+    #[test]
+    fn h2_scalar_matches_lqr_closed_form() {
+        let (a, b) = (1.0f64, 1.0f64);
+        let p_lqr = a + (a * a + b * b).sqrt(); // positive root of 2aP − P² + 1 = 0
+        let lmis = h2_lmis(&[&scalar_plant(a, b)], &SynthesisOptions::default()).unwrap();
+        let sol = solve(&lmis.problem);
+        assert_eq!(sol.status, SolveStatus::Solved);
+        let bound = lmis.bound(&sol);
+        assert!(
+            (bound - p_lqr.sqrt()).abs() < 1e-5,
+            "bound {bound} vs {}",
+            p_lqr.sqrt()
+        );
+        let k = lmis.gain(&sol).unwrap()[(0, 0)];
+        assert!((k - b * p_lqr).abs() < 1e-3 * p_lqr, "k = {k}");
+        // The bound is a true bound on the achieved closed-loop H2 norm.
+        let h2 = ((1.0 + k * k) / (2.0 * (b * k - a))).sqrt();
+        assert!(h2 <= bound * (1.0 + 1e-7) && h2 >= p_lqr.sqrt() * (1.0 - 1e-9));
+        let (xv, yv, wv) = (sol.value(&lmis.x), sol.value(&lmis.y), sol.value(&lmis.w));
+        let r = h2_residual(&scalar_plant(a, b), &xv, &yv, &wv, 0.0).unwrap();
+        // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the LMI holds strictly.
+        assert!(
+            r <= -0.5 * SynthesisOptions::default().margin,
+            "residual {r}"
+        );
+    }
+
+    #[test]
+    fn hinf_direct_minimisation_matches_closed_form() {
+        let (a, b) = (-1.0f64, 1.0f64);
+        let gamma_star = 1.0 / (a * a + b * b).sqrt(); // 1/√2 at k* = 1
+        let plant = scalar_plant(a, b);
+        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimise, &SynthesisOptions::default()).unwrap();
+        let sol = solve(&lmis.problem);
+        assert_eq!(sol.status, SolveStatus::Solved);
+        let gamma = lmis.gamma.value(&sol);
+        assert!(
+            (gamma - gamma_star).abs() < 1e-5,
+            "gamma {gamma} vs {gamma_star}"
+        );
+        let k = lmis.gain(&sol).unwrap()[(0, 0)];
+        assert!((k - 1.0).abs() < 1e-2, "k = {k}");
+        assert!(hinf_norm(a, b, k) <= gamma * (1.0 + 1e-7));
+        let r = lmi_residual(&plant, &sol.value(&lmis.x), &sol.value(&lmis.y), gamma, 0.0).unwrap();
+        // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the LMI holds strictly.
+        assert!(
+            r <= -0.5 * SynthesisOptions::default().margin,
+            "residual {r}"
+        );
+    }
+
+    #[test]
+    fn hinf_feasibility_just_above_and_below_the_optimum() {
+        for (a, b, gamma_star) in [(-1.0, 1.0, 0.5f64.sqrt()), (1.0, 1.0, 1.0)] {
+            let plant = scalar_plant(a, b);
+            let above = hinf_lmis(
+                &[&plant],
+                GammaSpec::Fixed(gamma_star * 1.01),
+                &SynthesisOptions::default(),
+            )
+            .unwrap();
+            let sol = solve(&above.problem);
+            assert_eq!(sol.status, SolveStatus::Solved, "a = {a}");
+            let k = above.gain(&sol).unwrap()[(0, 0)];
+            assert!(hinf_norm(a, b, k) < gamma_star * 1.01, "a = {a}, k = {k}");
+            let below = hinf_lmis(
+                &[&plant],
+                GammaSpec::Fixed(gamma_star * 0.99),
+                &SynthesisOptions::default(),
+            )
+            .unwrap();
+            let sol = solve(&below.problem);
+            assert!(sol.status.is_infeasible(), "a = {a}: {:?}", sol.status);
+            assert!(matches!(below.gain(&sol), Err(GainError::NoSolution(_))));
+        }
+    }
+
+    /// Two vertices (a, b) = (−1, 1) and (1, 2). For a scalar plant the feasible x-intervals of
+    /// the vertices are nested (root product 1/(1+k²)), so the common-X LMI is exact and
+    /// γ*² = min_k max_i (1+k²)/(b_i k − a_i)². Vertex 1 dominates for k > 2 where its cost
+    /// increases, vertex 2 for k < 2 where its cost decreases: optimum at the crossing k = 2,
+    /// γ* = √5/3 — above both single-vertex optima 1/√2 and 1/2.
+    #[test]
+    fn two_vertex_robust_hinf_matches_minimax_closed_form() {
+        let (v1, v2) = (scalar_plant(-1.0, 1.0), scalar_plant(1.0, 2.0));
+        let gamma_star = 5f64.sqrt() / 3.0;
+        let lmis = hinf_lmis(
+            &[&v1, &v2],
+            GammaSpec::Minimise,
+            &SynthesisOptions::default(),
+        )
+        .unwrap();
+        let sol = solve(&lmis.problem);
+        assert_eq!(sol.status, SolveStatus::Solved);
+        let gamma = lmis.gamma.value(&sol);
+        assert!(
+            (gamma - gamma_star).abs() < 1e-5,
+            "gamma {gamma} vs {gamma_star}"
+        );
+        let k = lmis.gain(&sol).unwrap()[(0, 0)];
+        assert!((k - 2.0).abs() < 1e-3, "k = {k}");
+        let (xv, yv) = (sol.value(&lmis.x), sol.value(&lmis.y));
+        for v in [&v1, &v2] {
+            let r = lmi_residual(v, &xv, &yv, gamma, 0.0).unwrap();
+            // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the LMI holds strictly.
+            assert!(
+                r <= -0.5 * SynthesisOptions::default().margin,
+                "residual {r}"
+            );
+        }
+        // Each vertex alone is easier: the robust problem is not a single-vertex problem.
+        let single =
+            hinf_lmis(&[&v1], GammaSpec::Fixed(0.72), &SynthesisOptions::default()).unwrap();
+        assert_eq!(solve(&single.problem).status, SolveStatus::Solved);
+        let both = hinf_lmis(
+            &[&v1, &v2],
+            GammaSpec::Fixed(0.72),
+            &SynthesisOptions::default(),
+        )
+        .unwrap();
+        assert!(solve(&both.problem).status.is_infeasible());
+    }
+
+    /// Hand-computed residual: a = −1, X = 1, Y = 0, γ = 2 gives the matrix
+    /// [[−2,1,1,0],[1,−2,0,0],[1,0,−2,0],[0,0,0,−2]], largest eigenvalue √2 − 2.
+    #[test]
+    fn residual_matches_hand_computed_eigenvalue() {
+        let plant = scalar_plant(-1.0, 1.0);
+        let one = DMatrix::from_element(1, 1, 1.0);
+        let r = lmi_residual(&plant, &one, &DMatrix::zeros(1, 1), 2.0, 0.0).unwrap();
+        assert!((r - (2f64.sqrt() - 2.0)).abs() < 1e-14);
+        // α = 1 adds 2αX = 2 to the (1,1) entry: [[0,1,1],[1,−2,0],[1,0,−2]] ⊕ [−2],
+        // characteristic (λ+2)(λ² + 2λ − 2) = 0 ⇒ λ_max = −1 + √3.
+        let r = lmi_residual(&plant, &one, &DMatrix::zeros(1, 1), 2.0, 1.0).unwrap();
+        assert!((r - (3f64.sqrt() - 1.0)).abs() < 1e-14);
+        assert!(matches!(
+            lmi_residual(&plant, &DMatrix::zeros(2, 2), &one, 1.0, 0.0),
+            Err(FormulationError::Shape { what: "X", .. })
+        ));
+    }
+
+    #[test]
+    fn decay_rate_bounds_and_gain_bound_are_honoured() {
+        // Unstable a = 1: with α = 2 the pole a − k must be ≤ −2.
+        let plant = scalar_plant(1.0, 1.0);
+        let opts = SynthesisOptions {
+            decay_rate: 2.0,
+            x_min: Some(0.1),
+            x_max: Some(10.0),
+            ..Default::default()
+        };
+        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimise, &opts).unwrap();
+        let sol = solve(&lmis.problem);
+        assert!(sol.status.has_solution());
+        let k = lmis.gain(&sol).unwrap()[(0, 0)];
+        assert!(1.0 - k <= -2.0 + 1e-6, "pole {}", 1.0 - k);
+        let x = sol.value(&lmis.x)[(0, 0)];
+        assert!((0.1 - 1e-7..=10.0 + 1e-7).contains(&x), "x = {x}");
+
+        // ‖K‖ ≤ 5: the closed form says γ ≥ √26/4 for k ≤ 5 (cost decreasing in k).
+        let opts = SynthesisOptions {
+            x_min: Some(0.01),
+            gain_bound: Some(5.0),
+            ..Default::default()
+        };
+        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimise, &opts).unwrap();
+        let sol = solve(&lmis.problem);
+        assert_eq!(sol.status, SolveStatus::Solved);
+        let k = lmis.gain(&sol).unwrap()[(0, 0)];
+        let gamma = lmis.gamma.value(&sol);
+        assert!(k.abs() <= 5.0 * (1.0 + 1e-6), "k = {k}");
+        assert!(
+            gamma >= 26f64.sqrt() / 4.0 - 1e-6 && hinf_norm(1.0, 1.0, k) <= gamma * (1.0 + 1e-7)
+        );
+
+        let bad = SynthesisOptions {
+            gain_bound: Some(5.0),
+            ..Default::default()
+        };
+        assert!(matches!(
+            hinf_lmis(&[&plant], GammaSpec::Minimise, &bad),
+            Err(FormulationError::InvalidOption {
+                field: "gain_bound",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn malformed_vertex_lists_are_errors() {
+        assert!(matches!(
+            hinf_lmis(&[], GammaSpec::Minimise, &SynthesisOptions::default()),
+            Err(FormulationError::NoVertices)
+        ));
+        let mut with_d11 = scalar_plant(-1.0, 1.0);
+        with_d11.d11[(0, 0)] = 0.5;
+        assert!(matches!(
+            h2_lmis(&[&with_d11], &SynthesisOptions::default()),
+            Err(FormulationError::NonzeroD11 { vertex: 0, .. })
+        ));
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let other = Plant::new(m(1.0), m(1.0), m(1.0), m(1.0), None, m(1.0)).unwrap();
+        let err = hinf_lmis(
+            &[&scalar_plant(1.0, 1.0), &other],
+            GammaSpec::Fixed(2.0),
+            &SynthesisOptions::default(),
+        )
+        .unwrap_err();
+        assert!(matches!(
+            err,
+            FormulationError::VertexDimensions { vertex: 1, .. }
+        ));
+        assert!(matches!(
+            gain_from_xy(&m(-1.0), &m(1.0)),
+            Err(GainError::XNotPositiveDefinite { .. })
+        ));
+    }
+}
