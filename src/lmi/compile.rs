@@ -6,8 +6,10 @@
 //! Equalities `g(x) = c + a'x = 0` become the zero-cone rows `a'x + s = −c`. An LMI
 //! `σ E(x) − εI ⪰ 0` (σ = ±1) becomes the rows of `s = svec(σ E(x) − εI)`, i.e. slot by slot of
 //! [`svec_layout`]: `b_k = σ w (c_ij + c_ji) − ε [i = j]`, `A_kl = −σ w (a_ij,l + a_ji,l)`.
-//! `P = 0`. `A` is assembled from triplets straight into CSC; no dense intermediate.
+//! `P = 0`. `A` is assembled row by row into triplets and counting-sorted into CSC; no dense
+//! intermediate.
 
+use super::affine_form::AffineForm;
 use super::problem::Problem;
 use super::svec::{svec_layout, triangle_len};
 use clarabel::algebra::CscMatrix;
@@ -57,15 +59,13 @@ impl Problem {
                 .map(|l| triangle_len(l.size()))
                 .sum::<usize>();
         let mut b = Vec::with_capacity(rows_total);
-        let (mut ti, mut tj, mut tv) = (Vec::new(), Vec::new(), Vec::new());
+        // Triplets (row, unknown, value) in increasing row order, no repeats within a row.
+        let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
         let mut cones = Vec::new();
 
         for g in self.equalities() {
-            for &(k, a) in g.terms() {
-                ti.push(b.len());
-                tj.push(k);
-                tv.push(a);
-            }
+            let row = b.len();
+            triplets.extend(g.terms().iter().map(|&(k, a)| (row, k, a)));
             b.push(-g.constant_part());
         }
         if !self.equalities().is_empty() {
@@ -89,11 +89,9 @@ impl Problem {
                     sigma * slot.weight * (upper.constant_part() + lower.constant_part())
                         - diagonal_margin,
                 );
-                for &(k, a) in upper.terms().iter().chain(lower.terms()) {
-                    ti.push(row);
-                    tj.push(k);
-                    tv.push(-sigma * slot.weight * a);
-                }
+                let coefficient = -sigma * slot.weight;
+                let merged = AffineForm::combination([(coefficient, upper), (coefficient, lower)]);
+                triplets.extend(merged.terms().iter().map(|&(k, a)| (row, k, a)));
             }
             if lmi.size() > 0 {
                 cones.push(SupportedConeT::PSDTriangleConeT(lmi.size()));
@@ -104,13 +102,34 @@ impl Problem {
         ConicProgram {
             p: CscMatrix::zeros((n, n)),
             q,
-            a: CscMatrix::new_from_triplets(b.len(), n, ti, tj, tv),
+            a: csc_from_row_ordered(b.len(), n, &triplets),
             b,
             cones,
             objective_constant: self.objective().constant_part(),
             lmi_rows,
         }
     }
+}
+
+/// CSC from triplets already in increasing row order without repeats: a counting sort by column
+/// keeps the rows of each column sorted, in O(nnz + n).
+fn csc_from_row_ordered(m: usize, n: usize, triplets: &[(usize, usize, f64)]) -> CscMatrix<f64> {
+    let mut colptr = vec![0usize; n + 1];
+    for &(_, col, _) in triplets {
+        colptr[col + 1] += 1;
+    }
+    for j in 0..n {
+        colptr[j + 1] += colptr[j];
+    }
+    let mut next = colptr.clone();
+    let mut rowval = vec![0usize; triplets.len()];
+    let mut nzval = vec![0.0; triplets.len()];
+    for &(row, col, value) in triplets {
+        rowval[next[col]] = row;
+        nzval[next[col]] = value;
+        next[col] += 1;
+    }
+    CscMatrix::new(m, n, colptr, rowval, nzval)
 }
 
 impl ConicProgram {

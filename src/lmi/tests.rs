@@ -155,3 +155,79 @@ fn recorded_sdp_replays_in_clarabel() {
     assert_eq!(SolveStatus::from(replay.solution.status), sol.status);
     assert!((replay.solution.obj_val - sol.objective).abs() < 1e-12 * (1.0 + sol.objective.abs()));
 }
+
+/// The compiled `A`, `b` agree with an independent dense construction: for each unknown k,
+/// column k of `A` over an LMI's rows is `−σ svec(E(e_k) − E(0))`, and `b = σ svec(E(0)) − ε svec(I)`.
+#[test]
+fn compiled_rows_match_dense_svec_of_coefficient_matrices() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (n, m) = (3, 2);
+    let mut p = Problem::new();
+    let x = p.symmetric(n);
+    let y = p.matrix(m, n);
+    let t = p.scalar();
+    let a = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+    let b = DMatrix::from_fn(n, m, |_, _| rng.gen_range(-1.0..1.0));
+    let c = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+    let by = y.expr().left_mul(&b).unwrap();
+    let e1 = x
+        .expr()
+        .left_mul(&a)
+        .unwrap()
+        .plus_transpose()
+        .unwrap()
+        .plus(&by.plus_transpose().unwrap())
+        .unwrap();
+    let e1 = e1
+        .plus(&AffineMatrix::constant(&(&c + c.transpose())))
+        .unwrap();
+    let e2 = AffineMatrix::blocks(&[
+        vec![Some(&x.expr()), Some(&y.expr().transpose())],
+        vec![
+            Some(&y.expr()),
+            Some(&AffineMatrix::identity_times(m, &t.form())),
+        ],
+    ])
+    .unwrap();
+    p.add_negative(e1.clone(), 0.25).unwrap();
+    p.add_positive(e2.clone(), 0.5).unwrap();
+    p.minimize(t.form().plus(&AffineForm::constant(3.0)))
+        .unwrap();
+    let prog = p.compile();
+
+    let unknowns = p.unknowns();
+    let rows = prog.b.len();
+    let mut dense = DMatrix::<f64>::zeros(rows, unknowns);
+    for col in 0..unknowns {
+        for idx in prog.a.colptr[col]..prog.a.colptr[col + 1] {
+            dense[(prog.a.rowval[idx], col)] += prog.a.nzval[idx];
+        }
+    }
+    let zero = vec![0.0; unknowns];
+    for (lmi, (sigma, eps), range) in [(&e1, (-1.0f64, 0.25f64)), (&e2, (1.0, 0.5))]
+        .into_iter()
+        .zip(prog.lmi_rows.iter())
+        .map(|((e, s), r)| (e, s, r))
+    {
+        let e0 = lmi.evaluate(&zero);
+        let size = e0.nrows();
+        let expected_b: Vec<f64> = svec::svec(&(&e0 * sigma - DMatrix::identity(size, size) * eps));
+        for (row, want) in range.clone().zip(expected_b) {
+            assert!((prog.b[row] - want).abs() < 1e-14);
+        }
+        for k in 0..unknowns {
+            let mut unit = zero.clone();
+            unit[k] = 1.0;
+            let ek = lmi.evaluate(&unit) - &e0;
+            for (row, want) in range.clone().zip(svec::svec(&ek)) {
+                assert!(
+                    (dense[(row, k)] + sigma * want).abs() < 1e-14,
+                    "row {row} unknown {k}"
+                );
+            }
+        }
+    }
+    assert_eq!(prog.q.iter().filter(|&&v| v != 0.0).count(), 1);
+    assert_eq!(prog.objective_constant, 3.0);
+    assert_eq!(prog.cones.len(), 2);
+}
