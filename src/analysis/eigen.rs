@@ -1,14 +1,19 @@
 //! Eigenvalues of a real matrix, the spectral abscissa `α(A) = max_i Re λ_i(A)` and a stability
 //! classification with an explicit tolerance.
 //!
-//! Stability is decided with the tolerance `τ = rel · ‖A‖_F` (relative, so the answer does not
+//! Each pole λ is judged against its own tolerance (all terms relative, so the verdict does not
 //! change when time is rescaled):
 //!
 //! ```text
-//!   α(A) < −τ       stable      (every pole strictly in the open left half plane)
-//!   |α(A)| ≤ τ      marginal    (a pole on the imaginary axis, to working accuracy: NOT stable)
-//!   α(A) >  τ       unstable
+//!   τ(λ) = ε_ζ |λ| + ε_ρ ρ(A) + ε_A ‖A‖_F          ρ(A) = max_i |λ_i|
+//!   Re λ < −τ(λ)      stable mode
+//!   |Re λ| ≤ τ(λ)     marginal mode (on the imaginary axis to working accuracy: NOT stable)
+//!   Re λ > τ(λ)       unstable mode
 //! ```
+//! The first term treats a damping ratio below ε_ζ as zero; the other two are the absolute
+//! accuracy of computed eigenvalues near 0 (balanced, and for non-normal A). A matrix is unstable if
+//! any mode is, else marginal if any mode is, else stable. A Jordan block on the axis splits into
+//! eigenvalues around the axis under round-off, at least one of which is then not stable.
 //! An empty (0×0) matrix has no poles: α = −∞ and it is stable.
 
 use crate::linalg::LinalgError;
@@ -16,11 +21,15 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
 
-/// Default relative tolerance of the stability test: `τ = 1e-9 · ‖A‖_F`.
-pub const STABILITY_TOLERANCE: f64 = 1e-9;
+/// ε_ζ: damping ratios below this count as zero.
+pub const DAMPING_TOLERANCE: f64 = 1e-9;
+/// ε_ρ: absolute tolerance near 0, relative to the spectral radius.
+pub const RADIUS_TOLERANCE: f64 = 1e-10;
+/// ε_A: absolute tolerance near 0, relative to ‖A‖_F (round-off of non-normal matrices).
+pub const NORM_TOLERANCE: f64 = 1e-14;
 
-/// Where the spectrum lies relative to the imaginary axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Where the spectrum (or one mode) lies relative to the imaginary axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stability {
     Stable,
@@ -36,39 +45,45 @@ pub struct Spectrum {
     pub eigenvalues: Vec<Complex64>,
     /// `α = max Re λ` (−∞ for an empty matrix).
     pub abscissa: f64,
-    /// The absolute tolerance τ used for [`Spectrum::stability`].
-    pub tolerance: f64,
+    /// `ε_ρ ρ(A) + ε_A ‖A‖_F`, the part of τ(λ) common to all modes.
+    pub absolute_tolerance: f64,
+    /// The worst mode class.
     pub stability: Stability,
 }
 
 impl Spectrum {
-    /// The spectrum of `a` with the default tolerance [`STABILITY_TOLERANCE`].
+    /// The spectrum of `a`, classified with the tolerances of the module docs.
     pub fn of(a: &DMatrix<f64>) -> Result<Self, LinalgError> {
-        Self::with_tolerance(a, STABILITY_TOLERANCE)
-    }
-
-    /// The spectrum of `a`, classified with `τ = relative_tolerance · ‖A‖_F`.
-    pub fn with_tolerance(a: &DMatrix<f64>, relative_tolerance: f64) -> Result<Self, LinalgError> {
         let mut eigenvalues = eigenvalues(a)?;
         sort_for_display(&mut eigenvalues);
         let abscissa = spectral_abscissa(&eigenvalues);
-        let tolerance = relative_tolerance * a.norm();
-        Ok(Spectrum { eigenvalues, abscissa, tolerance, stability: classify(abscissa, tolerance) })
+        let radius = eigenvalues.iter().map(|e| e.norm()).fold(0.0, f64::max);
+        let absolute_tolerance = RADIUS_TOLERANCE * radius + NORM_TOLERANCE * a.norm();
+        let mut spectrum =
+            Spectrum { eigenvalues, abscissa, absolute_tolerance, stability: Stability::Stable };
+        spectrum.stability = spectrum
+            .eigenvalues
+            .iter()
+            .map(|&l| spectrum.mode_stability(l))
+            .max()
+            .unwrap_or(Stability::Stable);
+        Ok(spectrum)
+    }
+
+    /// The class of one mode λ (normally one of [`Spectrum::eigenvalues`]).
+    pub fn mode_stability(&self, lambda: Complex64) -> Stability {
+        let tolerance = DAMPING_TOLERANCE * lambda.norm() + self.absolute_tolerance;
+        if lambda.re < -tolerance {
+            Stability::Stable
+        } else if lambda.re <= tolerance {
+            Stability::Marginal
+        } else {
+            Stability::Unstable
+        }
     }
 
     pub fn is_stable(&self) -> bool {
         self.stability == Stability::Stable
-    }
-}
-
-/// Stability class of a spectral abscissa α with absolute tolerance τ (see the module docs).
-pub fn classify(abscissa: f64, tolerance: f64) -> Stability {
-    if abscissa < -tolerance {
-        Stability::Stable
-    } else if abscissa <= tolerance {
-        Stability::Marginal
-    } else {
-        Stability::Unstable
     }
 }
 
@@ -107,8 +122,20 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>, LinalgError> {
     // requested so vl/vr are not referenced (ldvl = ldvr = 1 is allowed); lwork = -1 is a query.
     unsafe {
         lapack::dgeev(
-            b'N', b'N', ni, work_matrix.as_mut_slice(), ni, &mut wr, &mut wi, &mut unused, 1,
-            &mut unused_r, 1, &mut query, -1, &mut info,
+            b'N',
+            b'N',
+            ni,
+            work_matrix.as_mut_slice(),
+            ni,
+            &mut wr,
+            &mut wi,
+            &mut unused,
+            1,
+            &mut unused_r,
+            1,
+            &mut query,
+            -1,
+            &mut info,
         );
     }
     if info != 0 {
@@ -119,8 +146,20 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>, LinalgError> {
     // SAFETY: as above, with a workspace of the queried size.
     unsafe {
         lapack::dgeev(
-            b'N', b'N', ni, work_matrix.as_mut_slice(), ni, &mut wr, &mut wi, &mut unused, 1,
-            &mut unused_r, 1, &mut work, lwork as i32, &mut info,
+            b'N',
+            b'N',
+            ni,
+            work_matrix.as_mut_slice(),
+            ni,
+            &mut wr,
+            &mut wi,
+            &mut unused,
+            1,
+            &mut unused_r,
+            1,
+            &mut work,
+            lwork as i32,
+            &mut info,
         );
     }
     if info != 0 {
@@ -170,6 +209,24 @@ mod tests {
         let s = Spectrum::of(&unstable).unwrap();
         assert_eq!(s.stability, Stability::Unstable);
         assert!((s.abscissa - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tolerance_is_relative_to_each_mode() {
+        // Companion blocks of s² + 2ζωn s + ωn²: a slow lightly damped mode (ωn = 1, ζ = 2e-3)
+        // next to a fast one (ωn = 1e4) makes ‖A‖_F ≈ 1e8, yet Re λ = −2e-3 is clearly stable.
+        let block = |z: f64, w: f64| [0.0, 1.0, -w * w, -2.0 * z * w];
+        let mut a = DMatrix::zeros(4, 4);
+        a.view_mut((0, 0), (2, 2)).copy_from(&DMatrix::from_row_slice(2, 2, &block(2e-3, 1.0)));
+        a.view_mut((2, 2), (2, 2)).copy_from(&DMatrix::from_row_slice(2, 2, &block(1e-4, 1e4)));
+        let s = Spectrum::of(&a).unwrap();
+        assert_eq!(s.stability, Stability::Stable);
+        assert!((s.abscissa + 2e-3).abs() < 1e-12);
+        // A damping ratio of 1e-10 is below ε_ζ: on the axis.
+        let barely = DMatrix::from_row_slice(2, 2, &block(1e-10, 5.0));
+        assert_eq!(Spectrum::of(&barely).unwrap().stability, Stability::Marginal);
+        let clearly = DMatrix::from_row_slice(2, 2, &block(1e-7, 5.0));
+        assert_eq!(Spectrum::of(&clearly).unwrap().stability, Stability::Stable);
     }
 
     #[test]

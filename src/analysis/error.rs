@@ -16,6 +16,8 @@ pub enum AnalysisError {
     Dimension { what: &'static str },
     #[error("eigenvalues at {point} could not be computed: {source}")]
     Eigenvalues { point: String, source: LinalgError },
-    #[error("the singular value decomposition in the PBH test did not converge at λ = {re}{im:+}i")]
+    #[error(
+        "the singular value decomposition in the PBH test did not converge at λ = {re}{im:+}i"
+    )]
     SingularValues { re: f64, im: f64 },
 }

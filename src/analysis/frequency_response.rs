@@ -29,7 +29,10 @@ pub fn sigma_max_real(m: &DMatrix<f64>) -> Result<f64, NumericalFailure> {
 }
 
 /// `G(jω) = C (jωI − A)⁻¹ B + D` for finite ω ≥ 0, or `D` for ω = +∞.
-pub fn frequency_response(sys: &StateSpace, omega: f64) -> Result<DMatrix<Complex64>, NumericalFailure> {
+pub fn frequency_response(
+    sys: &StateSpace,
+    omega: f64,
+) -> Result<DMatrix<Complex64>, NumericalFailure> {
     let d = sys.d.map(Complex64::from);
     if omega.is_infinite() || sys.n_states() == 0 || d.is_empty() {
         return Ok(d);

@@ -104,12 +104,15 @@ mod tests {
 
     #[test]
     fn unstable_marginal_and_feedthrough_are_infinite() {
-        let unstable = StateSpace { a: scalar(0.5), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
+        let unstable =
+            StateSpace { a: scalar(0.5), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
         assert_eq!(h2_norm(&unstable), Norm::Infinite(InfiniteReason::Unstable));
-        let integrator = StateSpace { a: scalar(0.0), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
+        let integrator =
+            StateSpace { a: scalar(0.0), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
         assert_eq!(h2_norm(&integrator), Norm::Infinite(InfiniteReason::Marginal));
         assert_eq!(h2_norm(&second_order(0.0, 2.0)), Norm::Infinite(InfiniteReason::Marginal));
-        let direct = StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(1.0), d: scalar(1e-3) };
+        let direct =
+            StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(1.0), d: scalar(1e-3) };
         assert_eq!(h2_norm(&direct), Norm::Infinite(InfiniteReason::Feedthrough));
         // Instability outranks feedthrough.
         let both = StateSpace { d: scalar(1.0), ..unstable };

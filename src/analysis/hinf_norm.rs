@@ -64,8 +64,12 @@ pub fn hinf_norm(sys: &StateSpace) -> HinfNorm {
 /// `‖G‖∞` to relative tolerance `tolerance` given the (already computed) spectrum of A.
 pub fn hinf_norm_with_spectrum(sys: &StateSpace, spectrum: &Spectrum, tolerance: f64) -> HinfNorm {
     match spectrum.stability {
-        Stability::Unstable => return HinfNorm::not_finite(Norm::Infinite(InfiniteReason::Unstable), 0),
-        Stability::Marginal => return HinfNorm::not_finite(Norm::Infinite(InfiniteReason::Marginal), 0),
+        Stability::Unstable => {
+            return HinfNorm::not_finite(Norm::Infinite(InfiniteReason::Unstable), 0)
+        }
+        Stability::Marginal => {
+            return HinfNorm::not_finite(Norm::Infinite(InfiniteReason::Marginal), 0)
+        }
         Stability::Stable => {}
     }
     match iterate(sys, spectrum, tolerance) {
@@ -105,12 +109,10 @@ fn iterate(
         return Ok(finished(at_infinity, f64::INFINITY, at_infinity, 0)); // G ≡ D
     }
     let poles = &spectrum.eigenvalues;
-    let pole_frequencies = poles
-        .iter()
-        .flat_map(|p| [p.norm(), p.im.abs()])
-        .filter(|w| *w > 0.0);
-    let mut best = best_gain(sys, std::iter::once(0.0).chain(pole_frequencies), (at_infinity, f64::INFINITY))
-        .map_err(|f| (f, 0))?;
+    let pole_frequencies = poles.iter().flat_map(|p| [p.norm(), p.im.abs()]).filter(|w| *w > 0.0);
+    let mut best =
+        best_gain(sys, std::iter::once(0.0).chain(pole_frequencies), (at_infinity, f64::INFINITY))
+            .map_err(|f| (f, 0))?;
     if best.0 == 0.0 {
         // G vanishes at every test frequency so far: look once more on a log grid around the poles
         // before declaring G ≡ 0 (then ‖G‖∞ = 0 exactly).
@@ -159,7 +161,8 @@ pub fn hamiltonian(sys: &StateSpace, gamma: f64) -> Result<DMatrix<f64>, Numeric
     let r_inv = r.cholesky().ok_or(NumericalFailure::IndefiniteR)?.inverse();
     let a_h = a + b * &r_inv * d.transpose() * c;
     let top_right = b * &r_inv * b.transpose();
-    let bottom_left = -(c.transpose() * (DMatrix::identity(nz, nz) + d * &r_inv * d.transpose()) * c);
+    let bottom_left =
+        -(c.transpose() * (DMatrix::identity(nz, nz) + d * &r_inv * d.transpose()) * c);
     let mut h = DMatrix::zeros(2 * n, 2 * n);
     h.view_mut((0, 0), (n, n)).copy_from(&a_h);
     h.view_mut((0, n), (n, n)).copy_from(&top_right);
@@ -209,11 +212,22 @@ mod tests {
     #[test]
     fn second_order_resonance_closed_form() {
         // ζ < 1/√2: peak 1/(2ζ√(1−ζ²)) at ω = ωn√(1−2ζ²); ζ ≥ 1/√2: peak 1 at ω = 0.
-        for (zeta, wn) in [(0.1f64, 1.0f64), (0.3, 50.0), (1e-3, 10.0), (1e-3, 1e-2), (0.9, 2.0), (3.0, 1.0)] {
+        for (zeta, wn) in [
+            (0.1f64, 1.0f64),
+            (0.3, 50.0),
+            (1e-3, 10.0),
+            (1e-3, 1e-2),
+            (1e-5, 3.0),
+            (0.9, 2.0),
+            (3.0, 1.0),
+        ] {
             let r = hinf_norm(&second_order(zeta, wn));
             let got = r.norm.value().unwrap();
             let (want, w_peak) = if zeta < 0.5f64.sqrt() {
-                (1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt()), wn * (1.0 - 2.0 * zeta * zeta).sqrt())
+                (
+                    1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt()),
+                    wn * (1.0 - 2.0 * zeta * zeta).sqrt(),
+                )
             } else {
                 (1.0, 0.0)
             };
@@ -227,11 +241,40 @@ mod tests {
         }
     }
 
+    #[test]
+    fn two_sharp_resonances_behind_orthogonal_mixing() {
+        // G = U diag(g1, g2) V with U, V rotations: same singular values as diag(g1, g2), so
+        // ‖G‖∞ = max of the two resonance peaks k_i / (2ζ_i√(1−ζ_i²)). The second peak is the
+        // higher one but sits four decades away from the first.
+        let (z1, w1, k1) = (2e-3, 1.0, 1.0);
+        let (z2, w2, k2) = (1e-4, 1e4, 0.06);
+        let peak = |z: f64, k: f64| k / (2.0 * z * (1.0 - z * z).sqrt());
+        let want = peak(z1, k1).max(peak(z2, k2));
+        assert!(peak(z2, k2) > peak(z1, k1));
+        let mut a = DMatrix::zeros(4, 4);
+        a.view_mut((0, 0), (2, 2)).copy_from(&second_order(z1, w1).a);
+        a.view_mut((2, 2), (2, 2)).copy_from(&second_order(z2, w2).a);
+        let rot = |t: f64| DMatrix::from_row_slice(2, 2, &[t.cos(), -t.sin(), t.sin(), t.cos()]);
+        let mut b = DMatrix::zeros(4, 2);
+        b[(1, 0)] = 1.0;
+        b[(3, 1)] = 1.0;
+        let mut c = DMatrix::zeros(2, 4);
+        c[(0, 0)] = k1 * w1 * w1;
+        c[(1, 2)] = k2 * w2 * w2;
+        let sys = StateSpace { a, b: b * rot(0.7), c: rot(-1.1) * c, d: DMatrix::zeros(2, 2) };
+        let r = hinf_norm(&sys);
+        let got = r.norm.value().unwrap();
+        assert!((got - want).abs() <= 1e-8 * want, "{got} vs {want}");
+        let w_peak = w2 * (1.0 - 2.0 * z2 * z2).sqrt();
+        assert!((r.peak_frequency.unwrap() - w_peak).abs() <= 1e-4 * w_peak);
+    }
+
     /// Independent method: dense log-spaced sweep of σ_max(G(jω)), then golden-section refinement
     /// around the best grid points (and the values at 0 and ∞).
     fn sweep_and_refine(sys: &StateSpace) -> f64 {
         let scale = sys.a.norm().max(1e-3);
-        let grid: Vec<f64> = (0..4001).map(|i| scale * 1e-4 * 1e8f64.powf(i as f64 / 4000.0)).collect();
+        let grid: Vec<f64> =
+            (0..4001).map(|i| scale * 1e-4 * 1e8f64.powf(i as f64 / 4000.0)).collect();
         let g = |w: f64| gain_at(sys, w).unwrap();
         let values: Vec<f64> = grid.iter().map(|&w| g(w)).collect();
         let mut best = g(0.0).max(g(f64::INFINITY));
@@ -268,7 +311,13 @@ mod tests {
         best
     }
 
-    fn random_stable(rng: &mut impl Rng, n: usize, nw: usize, nz: usize, with_d: bool) -> StateSpace {
+    fn random_stable(
+        rng: &mut impl Rng,
+        n: usize,
+        nw: usize,
+        nz: usize,
+        with_d: bool,
+    ) -> StateSpace {
         let m = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
         let alpha = m.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MIN, f64::max);
         let a = &m - DMatrix::identity(n, n) * (alpha + rng.gen_range(0.02..0.5));
@@ -306,9 +355,11 @@ mod tests {
 
     #[test]
     fn unstable_and_marginal_are_infinite() {
-        let unstable = StateSpace { a: scalar(0.5), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
+        let unstable =
+            StateSpace { a: scalar(0.5), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
         assert_eq!(hinf_norm(&unstable).norm, Norm::Infinite(InfiniteReason::Unstable));
-        let integrator = StateSpace { a: scalar(0.0), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
+        let integrator =
+            StateSpace { a: scalar(0.0), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
         assert_eq!(hinf_norm(&integrator).norm, Norm::Infinite(InfiniteReason::Marginal));
         let oscillator = hinf_norm(&second_order(0.0, 3.0));
         assert_eq!(oscillator.norm, Norm::Infinite(InfiniteReason::Marginal));
@@ -319,7 +370,12 @@ mod tests {
     fn pure_feedthrough_and_empty_systems() {
         // G = D exactly (no states): ‖G‖∞ = σ_max(D) = √45 for [[3, 0], [4, 5]].
         let d = DMatrix::from_row_slice(2, 2, &[3.0, 0.0, 4.0, 5.0]);
-        let sys = StateSpace { a: DMatrix::zeros(0, 0), b: DMatrix::zeros(0, 2), c: DMatrix::zeros(2, 0), d };
+        let sys = StateSpace {
+            a: DMatrix::zeros(0, 0),
+            b: DMatrix::zeros(0, 2),
+            c: DMatrix::zeros(2, 0),
+            d,
+        };
         let r = hinf_norm(&sys);
         assert!((r.norm.value().unwrap() - 45f64.sqrt()).abs() < 1e-14 * 7.0);
         assert_eq!(r.peak_frequency, Some(f64::INFINITY));
@@ -327,7 +383,8 @@ mod tests {
         let zero = StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(0.0), d: scalar(0.0) };
         assert_eq!(hinf_norm(&zero).norm, Norm::Finite(0.0));
         // High-pass 1 − 1/(s + 1) = s/(s + 1): sup is 1, approached as ω → ∞.
-        let high_pass = StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(-1.0), d: scalar(1.0) };
+        let high_pass =
+            StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(-1.0), d: scalar(1.0) };
         let r = hinf_norm(&high_pass);
         assert!((r.norm.value().unwrap() - 1.0).abs() <= 1e-12);
     }

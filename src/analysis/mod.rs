@@ -18,5 +18,8 @@ pub use error::AnalysisError;
 pub use h2_norm::h2_norm;
 pub use hinf_norm::{hinf_norm, HinfNorm};
 pub use norm::{InfiniteReason, Norm, NumericalFailure};
-pub use report::{analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis, PointAnalysis, Worst, WorstCase};
+pub use report::{
+    analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis, PointAnalysis, Worst,
+    WorstCase,
+};
 pub use stabilizability::{pbh_stabilizability, Stabilizability, UncontrollableMode};

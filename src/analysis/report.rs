@@ -84,7 +84,10 @@ pub struct OpenLoopAnalysis {
 }
 
 /// Analyses the gain `K` (u = −K x) at the nominal point and at every vertex of the box.
-pub fn analyze_gain(plant: &UncertainPlant, k: &DMatrix<f64>) -> Result<GainAnalysis, AnalysisError> {
+pub fn analyze_gain(
+    plant: &UncertainPlant,
+    k: &DMatrix<f64>,
+) -> Result<GainAnalysis, AnalysisError> {
     let nominal = &plant.nominal;
     let expected = (nominal.n_inputs(), nominal.n_states());
     if (k.nrows(), k.ncols()) != expected {
@@ -110,8 +113,10 @@ pub fn analyze_open_loop(plant: &UncertainPlant) -> Result<OpenLoopAnalysis, Ana
     if !nominal.is_finite() {
         return Err(AnalysisError::NonFinitePlant);
     }
-    let spectrum = Spectrum::of(&nominal.a)
-        .map_err(|source| AnalysisError::Eigenvalues { point: "the nominal point".into(), source })?;
+    let spectrum = Spectrum::of(&nominal.a).map_err(|source| AnalysisError::Eigenvalues {
+        point: "the nominal point".into(),
+        source,
+    })?;
     let stabilizability = pbh_stabilizability(&nominal.a, &nominal.b2)?;
     Ok(OpenLoopAnalysis {
         open_loop_eigenvalues: spectrum.eigenvalues,
@@ -279,9 +284,15 @@ mod tests {
 
     /// x' = a x + b1 w + b2 u, z = [x; u], with δ_a on a and δ_b on b2.
     fn scalar_box(a: f64, a_range: f64, b2: f64, b_range: f64) -> UncertainPlant {
-        let nominal =
-            Plant::new(m(1, 1, &[a]), m(1, 1, &[0.5]), m(1, 1, &[b2]), m(2, 1, &[1.0, 0.0]), None, m(2, 1, &[0.0, 1.0]))
-                .unwrap();
+        let nominal = Plant::new(
+            m(1, 1, &[a]),
+            m(1, 1, &[0.5]),
+            m(1, 1, &[b2]),
+            m(2, 1, &[1.0, 0.0]),
+            None,
+            m(2, 1, &[0.0, 1.0]),
+        )
+        .unwrap();
         let param = |name: &str, range: f64, direction: PlantDirection| UncertainParameter {
             name: name.into(),
             lo: -range,
@@ -290,7 +301,11 @@ mod tests {
         };
         let params = vec![
             param("a", a_range, PlantDirection { a: Some(m(1, 1, &[1.0])), ..Default::default() }),
-            param("b2", b_range, PlantDirection { b2: Some(m(1, 1, &[1.0])), ..Default::default() }),
+            param(
+                "b2",
+                b_range,
+                PlantDirection { b2: Some(m(1, 1, &[1.0])), ..Default::default() },
+            ),
         ];
         UncertainPlant::new(nominal, params).unwrap()
     }
@@ -422,7 +437,12 @@ mod tests {
         ];
         let params = directions
             .into_iter()
-            .map(|(name, direction)| UncertainParameter { name: name.into(), lo: -fraction, hi: fraction, direction })
+            .map(|(name, direction)| UncertainParameter {
+                name: name.into(),
+                lo: -fraction,
+                hi: fraction,
+                direction,
+            })
             .collect();
         UncertainPlant::new(nominal, params).unwrap()
     }
@@ -438,7 +458,7 @@ mod tests {
         }
         let mut p_of_a = DMatrix::identity(n, n);
         for &r in roots {
-            p_of_a = p_of_a * (a - DMatrix::identity(n, n) * r);
+            p_of_a *= a - DMatrix::identity(n, n) * r;
         }
         let mut last = DMatrix::zeros(1, n);
         last[(0, n - 1)] = 1.0;

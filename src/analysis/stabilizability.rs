@@ -10,7 +10,7 @@
 //! (Jordan) modes, such as a double integrator, are only accurate to about √ε.
 //! Only one eigenvalue of each conjugate pair (Im λ ≥ 0) is tested: the ranks agree.
 
-use super::eigen::Spectrum;
+use super::eigen::{Spectrum, Stability};
 use super::error::AnalysisError;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -41,7 +41,10 @@ pub struct Stabilizability {
 }
 
 /// PBH stabilizability test with the default tolerances.
-pub fn pbh_stabilizability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Stabilizability, AnalysisError> {
+pub fn pbh_stabilizability(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> Result<Stabilizability, AnalysisError> {
     pbh_stabilizability_with(a, b, RANK_TOLERANCE)
 }
 
@@ -67,7 +70,7 @@ pub fn pbh_stabilizability_with(
     let mut modes = Vec::new();
     let mut worst = 1.0f64;
     for &lambda in spectrum.eigenvalues.iter() {
-        if lambda.re < -spectrum.tolerance || lambda.im < 0.0 {
+        if spectrum.mode_stability(lambda) == Stability::Stable || lambda.im < 0.0 {
             continue;
         }
         let pencil = DMatrix::from_fn(n, n + m, |i, j| {
@@ -105,7 +108,9 @@ mod tests {
     fn hidden_modes(diag: &[f64], b_hat: &DMatrix<f64>, seed: u64) -> (DMatrix<f64>, DMatrix<f64>) {
         let n = diag.len();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let t = DMatrix::from_fn(n, n, |i, j| rng.gen_range(-1.0..1.0) + if i == j { 3.0 } else { 0.0 });
+        let t = DMatrix::from_fn(n, n, |i, j| {
+            rng.gen_range(-1.0..1.0) + if i == j { 3.0 } else { 0.0 }
+        });
         let t_inv = t.clone().try_inverse().unwrap();
         (&t * DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(diag)) * t_inv, &t * b_hat)
     }
