@@ -398,6 +398,32 @@ mod tests {
         assert!(open.open_loop_eigenvalues.is_empty() && open.stabilizability.stabilizable);
     }
 
+    #[test]
+    fn no_inputs_and_no_outputs_do_not_panic() {
+        // x' = diag(−1, −2) x + w, no u, no z: T is 0×1, both norms are 0.
+        let p = Plant::new(
+            m(2, 2, &[-1.0, 0.0, 0.0, -2.0]),
+            m(2, 1, &[1.0, 1.0]),
+            DMatrix::zeros(2, 0),
+            DMatrix::zeros(0, 2),
+            None,
+            DMatrix::zeros(0, 0),
+        )
+        .unwrap();
+        let plant = UncertainPlant::certain(p);
+        let r = analyze_gain(&plant, &DMatrix::zeros(0, 2)).unwrap();
+        assert_eq!(r.nominal.h2, Norm::Finite(0.0));
+        assert_eq!(r.nominal.hinf.norm, Norm::Finite(0.0));
+        assert!((r.nominal.spectrum.abscissa + 1.0).abs() < 1e-15);
+        // Stable without inputs: stabilizable; the same A flipped unstable is not.
+        assert!(analyze_open_loop(&plant).unwrap().stabilizability.stabilizable);
+        let mut flipped = plant.clone();
+        flipped.nominal.a[(1, 1)] = 2.0;
+        let open = analyze_open_loop(&flipped).unwrap();
+        assert!(!open.stabilizability.stabilizable);
+        assert_eq!(open.open_loop_stability, Stability::Unstable);
+    }
+
     /// The TWIP model of GUIDE §5 (coefficients fitted to the paper), state [x, ẋ, ψ, ψ̇, φ, φ̇],
     /// with the eight coefficients a1, a2, b1..b6 uncertain by ±`fraction`.
     fn twip(fraction: f64) -> UncertainPlant {
