@@ -274,7 +274,7 @@ mod tests {
     fn sweep_and_refine(sys: &StateSpace) -> f64 {
         let scale = sys.a.norm().max(1e-3);
         let grid: Vec<f64> =
-            (0..4001).map(|i| scale * 1e-4 * 1e8f64.powf(i as f64 / 4000.0)).collect();
+            (0..8001).map(|i| scale * 1e-4 * 1e8f64.powf(i as f64 / 8000.0)).collect();
         let g = |w: f64| gain_at(sys, w).unwrap();
         let values: Vec<f64> = grid.iter().map(|&w| g(w)).collect();
         let mut best = g(0.0).max(g(f64::INFINITY));
@@ -318,9 +318,26 @@ mod tests {
         nz: usize,
         with_d: bool,
     ) -> StateSpace {
-        let m = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
-        let alpha = m.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MIN, f64::max);
-        let a = &m - DMatrix::identity(n, n) * (alpha + rng.gen_range(0.02..0.5));
+        // A = T J T⁻¹, J block diagonal with lightly damped pairs σ ± jω (σ ∈ [−0.3, −0.02],
+        // ω log-uniform in [0.3, 10]) and one real pole when n is odd: resonant peaks inside
+        // the frequency range, not only at ω = 0.
+        let mut j = DMatrix::zeros(n, n);
+        for k in 0..n / 2 {
+            let (sigma, omega) =
+                (-rng.gen_range(0.02..0.3), 0.3 * rng.gen_range(0.0f64..3.5).exp());
+            let i = 2 * k;
+            j[(i, i)] = sigma;
+            j[(i + 1, i + 1)] = sigma;
+            j[(i, i + 1)] = omega;
+            j[(i + 1, i)] = -omega;
+        }
+        if n % 2 == 1 {
+            j[(n - 1, n - 1)] = -rng.gen_range(0.5..3.0);
+        }
+        let t = DMatrix::from_fn(n, n, |r, c| {
+            rng.gen_range(-1.0..1.0) + if r == c { 2.0 } else { 0.0 }
+        });
+        let a = &t * j * t.clone().try_inverse().unwrap();
         let b = DMatrix::from_fn(n, nw, |_, _| rng.gen_range(-1.0..1.0));
         let c = DMatrix::from_fn(nz, n, |_, _| rng.gen_range(-1.0..1.0));
         let d = if with_d {
@@ -334,6 +351,7 @@ mod tests {
     #[test]
     fn random_mimo_agrees_with_sweep_and_refinement() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(77);
+        let mut interior_peaks = 0;
         for n in 2..=12 {
             for with_d in [false, true] {
                 let (nw, nz) = (rng.gen_range(1..4), rng.gen_range(1..4));
@@ -349,8 +367,12 @@ mod tests {
                 // The value is attained at the reported frequency.
                 let at_peak = gain_at(&sys, r.peak_frequency.unwrap()).unwrap();
                 assert!((at_peak - got).abs() <= 1e-12 * got);
+                let w = r.peak_frequency.unwrap();
+                interior_peaks += usize::from(w > 0.0 && w.is_finite());
             }
         }
+        // The systems are built resonant: most peaks must be interior, or the test is too easy.
+        assert!(interior_peaks >= 18, "only {interior_peaks} of 22 peaks are interior");
     }
 
     #[test]
