@@ -84,7 +84,10 @@ pub struct OpenLoopAnalysis {
 }
 
 /// Analyses the gain `K` (u = −K x) at the nominal point and at every vertex of the box.
-pub fn analyze_gain(plant: &UncertainPlant, k: &DMatrix<f64>) -> Result<GainAnalysis, AnalysisError> {
+pub fn analyze_gain(
+    plant: &UncertainPlant,
+    k: &DMatrix<f64>,
+) -> Result<GainAnalysis, AnalysisError> {
     let nominal = &plant.nominal;
     let expected = (nominal.n_inputs(), nominal.n_states());
     if (k.nrows(), k.ncols()) != expected {
@@ -110,8 +113,10 @@ pub fn analyze_open_loop(plant: &UncertainPlant) -> Result<OpenLoopAnalysis, Ana
     if !nominal.is_finite() {
         return Err(AnalysisError::NonFinitePlant);
     }
-    let spectrum = Spectrum::of(&nominal.a)
-        .map_err(|source| AnalysisError::Eigenvalues { point: "the nominal point".into(), source })?;
+    let spectrum = Spectrum::of(&nominal.a).map_err(|source| AnalysisError::Eigenvalues {
+        point: "the nominal point".into(),
+        source,
+    })?;
     let stabilizability = pbh_stabilizability(&nominal.a, &nominal.b2)?;
     Ok(OpenLoopAnalysis {
         open_loop_eigenvalues: spectrum.eigenvalues,
@@ -279,9 +284,15 @@ mod tests {
 
     /// x' = a x + b1 w + b2 u, z = [x; u], with δ_a on a and δ_b on b2.
     fn scalar_box(a: f64, a_range: f64, b2: f64, b_range: f64) -> UncertainPlant {
-        let nominal =
-            Plant::new(m(1, 1, &[a]), m(1, 1, &[0.5]), m(1, 1, &[b2]), m(2, 1, &[1.0, 0.0]), None, m(2, 1, &[0.0, 1.0]))
-                .unwrap();
+        let nominal = Plant::new(
+            m(1, 1, &[a]),
+            m(1, 1, &[0.5]),
+            m(1, 1, &[b2]),
+            m(2, 1, &[1.0, 0.0]),
+            None,
+            m(2, 1, &[0.0, 1.0]),
+        )
+        .unwrap();
         let param = |name: &str, range: f64, direction: PlantDirection| UncertainParameter {
             name: name.into(),
             lo: -range,
@@ -290,7 +301,11 @@ mod tests {
         };
         let params = vec![
             param("a", a_range, PlantDirection { a: Some(m(1, 1, &[1.0])), ..Default::default() }),
-            param("b2", b_range, PlantDirection { b2: Some(m(1, 1, &[1.0])), ..Default::default() }),
+            param(
+                "b2",
+                b_range,
+                PlantDirection { b2: Some(m(1, 1, &[1.0])), ..Default::default() },
+            ),
         ];
         UncertainPlant::new(nominal, params).unwrap()
     }
@@ -383,6 +398,32 @@ mod tests {
         assert!(open.open_loop_eigenvalues.is_empty() && open.stabilizability.stabilizable);
     }
 
+    #[test]
+    fn no_inputs_and_no_outputs_do_not_panic() {
+        // x' = diag(−1, −2) x + w, no u, no z: T is 0×1, both norms are 0.
+        let p = Plant::new(
+            m(2, 2, &[-1.0, 0.0, 0.0, -2.0]),
+            m(2, 1, &[1.0, 1.0]),
+            DMatrix::zeros(2, 0),
+            DMatrix::zeros(0, 2),
+            None,
+            DMatrix::zeros(0, 0),
+        )
+        .unwrap();
+        let plant = UncertainPlant::certain(p);
+        let r = analyze_gain(&plant, &DMatrix::zeros(0, 2)).unwrap();
+        assert_eq!(r.nominal.h2, Norm::Finite(0.0));
+        assert_eq!(r.nominal.hinf.norm, Norm::Finite(0.0));
+        assert!((r.nominal.spectrum.abscissa + 1.0).abs() < 1e-15);
+        // Stable without inputs: stabilizable; the same A flipped unstable is not.
+        assert!(analyze_open_loop(&plant).unwrap().stabilizability.stabilizable);
+        let mut flipped = plant.clone();
+        flipped.nominal.a[(1, 1)] = 2.0;
+        let open = analyze_open_loop(&flipped).unwrap();
+        assert!(!open.stabilizability.stabilizable);
+        assert_eq!(open.open_loop_stability, Stability::Unstable);
+    }
+
     /// The TWIP model of GUIDE §5 (coefficients fitted to the paper), state [x, ẋ, ψ, ψ̇, φ, φ̇],
     /// with the eight coefficients a1, a2, b1..b6 uncertain by ±`fraction`.
     fn twip(fraction: f64) -> UncertainPlant {
@@ -422,7 +463,12 @@ mod tests {
         ];
         let params = directions
             .into_iter()
-            .map(|(name, direction)| UncertainParameter { name: name.into(), lo: -fraction, hi: fraction, direction })
+            .map(|(name, direction)| UncertainParameter {
+                name: name.into(),
+                lo: -fraction,
+                hi: fraction,
+                direction,
+            })
             .collect();
         UncertainPlant::new(nominal, params).unwrap()
     }
@@ -438,7 +484,7 @@ mod tests {
         }
         let mut p_of_a = DMatrix::identity(n, n);
         for &r in roots {
-            p_of_a = p_of_a * (a - DMatrix::identity(n, n) * r);
+            p_of_a *= a - DMatrix::identity(n, n) * r;
         }
         let mut last = DMatrix::zeros(1, n);
         last[(0, n - 1)] = 1.0;
