@@ -1,1 +1,34 @@
-//! (module under construction)
+//! Riccati-equation baselines: the continuous algebraic Riccati equation (CARE), the H2/LQR
+//! state-feedback gain and the H∞ state-feedback game Riccati equation with γ-iteration.
+//!
+//! Everything reduces to one symmetric Riccati equation with a possibly indefinite quadratic term,
+//!
+//! ```text
+//!   Fᵀ P + P F − P G P + Q = 0,      G = Gᵀ, Q = Qᵀ,   F − G P stable,
+//! ```
+//! solved by the Schur method on the Hamiltonian `H = [[F, −G], [−Q, −Fᵀ]]`
+//! ([`hamiltonian`]), with symplectic balancing ([`balance`]) and Newton refinement ([`refine`]).
+//! [`care`] maps the LQR form with cross term S onto it, [`lqr`] builds the H2 problem of a
+//! [`crate::plant::Plant`], and [`hinf`] the H∞ problem with `G = B2 R⁻¹ B2ᵀ − γ⁻² B1 B1ᵀ`.
+//!
+//! Sign convention: `u = −K x`.
+
+pub mod balance;
+pub mod care;
+pub mod hamiltonian;
+pub mod hinf;
+pub mod lqr;
+pub mod refine;
+
+#[cfg(test)]
+mod carex_tests;
+
+pub use care::{solve_care, CareError, CareOptions, CareSolution};
+pub use hamiltonian::{solve_symmetric_riccati, RiccatiSolution};
+pub use lqr::{lqr, Lqr, LqrError};
+pub use hinf::{
+    hinf_state_feedback, GammaObstruction, GammaTest, HinfAssumption, HinfError, HinfOptions,
+    HinfProblem, HinfRiccati,
+};
+
+
