@@ -15,8 +15,10 @@ use nalgebra::{DMatrix, DVector};
 /// scale.
 pub fn symplectic_scaling(h: &DMatrix<f64>) -> Result<DVector<f64>, LinalgError> {
     let m = h.nrows();
-    if h.ncols() != m || m % 2 != 0 {
-        return Err(LinalgError::Dimension { what: "Hamiltonian must be 2n x 2n" });
+    if h.ncols() != m || !m.is_multiple_of(2) {
+        return Err(LinalgError::Dimension {
+            what: "Hamiltonian must be 2n x 2n",
+        });
     }
     let n = m / 2;
     let mut abs = h.abs();
@@ -26,12 +28,21 @@ pub fn symplectic_scaling(h: &DMatrix<f64>) -> Result<DVector<f64>, LinalgError>
     // SAFETY: `abs` is m×m column-major with leading dimension m; `scale` has length m.
     unsafe {
         lapack::dgebal(
-            b'S', m as i32, abs.as_mut_slice(), m as i32, &mut ilo, &mut ihi, &mut scale,
+            b'S',
+            m as i32,
+            abs.as_mut_slice(),
+            m as i32,
+            &mut ilo,
+            &mut ihi,
+            &mut scale,
             &mut info,
         );
     }
     if info != 0 {
-        return Err(LinalgError::Lapack { routine: "dgebal", info });
+        return Err(LinalgError::Lapack {
+            routine: "dgebal",
+            info,
+        });
     }
     Ok(DVector::from_fn(n, |i, _| {
         let exponent = ((scale[i].log2() - scale[n + i].log2()) / 2.0).round();

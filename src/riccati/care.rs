@@ -27,7 +27,10 @@ pub enum CareError {
     #[error("{matrix} contains NaN or infinity")]
     NotFinite { matrix: &'static str },
     #[error("{matrix} is not symmetric (relative asymmetry {asymmetry:e})")]
-    NotSymmetric { matrix: &'static str, asymmetry: f64 },
+    NotSymmetric {
+        matrix: &'static str,
+        asymmetry: f64,
+    },
     #[error("R is not positive definite (Cholesky factorisation failed)")]
     RNotPositiveDefinite,
     #[error(
@@ -151,7 +154,14 @@ impl ReducedCare {
                 (a - b * rinv_st, q_hat)
             }
         };
-        Ok(ReducedCare { f, g, q: q_hat, b_t, s_t, r: r_chol })
+        Ok(ReducedCare {
+            f,
+            g,
+            q: q_hat,
+            b_t,
+            s_t,
+            r: r_chol,
+        })
     }
 
     /// `K = R⁻¹ (Bᵀ P + Sᵀ)`.
@@ -174,18 +184,36 @@ pub fn solve_care(
     let reduced = ReducedCare::new(a, b, q, r, s)?;
     let solution = match solve_symmetric_riccati(&reduced.f, &reduced.g, &reduced.q, options) {
         Ok(sol) => sol,
-        Err(err @ (CareError::IllConditioned { .. } | CareError::ImaginaryAxisEigenvalues { .. })) => {
+        Err(
+            err @ (CareError::IllConditioned { .. } | CareError::ImaginaryAxisEigenvalues { .. }),
+        ) => {
             return Err(match uncontrollable_unstable_mode(a, b) {
-                Some(mode) => CareError::NotStabilizable { re: mode.re, im: mode.im },
+                Some(mode) => CareError::NotStabilizable {
+                    re: mode.re,
+                    im: mode.im,
+                },
                 None => err,
             })
         }
         Err(err) => return Err(err),
     };
-    let RiccatiSolution { p, closed_loop_eigenvalues, residual, u11_condition, refinement_steps, .. } =
-        solution;
+    let RiccatiSolution {
+        p,
+        closed_loop_eigenvalues,
+        residual,
+        u11_condition,
+        refinement_steps,
+        ..
+    } = solution;
     let k = reduced.gain(&p);
-    Ok(CareSolution { p, k, residual, closed_loop_eigenvalues, u11_condition, refinement_steps })
+    Ok(CareSolution {
+        p,
+        k,
+        residual,
+        closed_loop_eigenvalues,
+        u11_condition,
+        refinement_steps,
+    })
 }
 
 /// An eigenvalue λ of A with `Re λ ≥ 0` (up to rounding) at which the PBH matrix `[A − λI, B]`
@@ -200,7 +228,12 @@ pub fn uncontrollable_unstable_mode(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Optio
         .find(|&&lambda| {
             let pbh = DMatrix::<Complex64>::from_fn(n, n + b.ncols(), |i, j| {
                 if j < n {
-                    Complex64::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex64::new(0.0, 0.0) }
+                    Complex64::new(a[(i, j)], 0.0)
+                        - if i == j {
+                            lambda
+                        } else {
+                            Complex64::new(0.0, 0.0)
+                        }
                 } else {
                     Complex64::new(b[(i, j - n)], 0.0)
                 }
@@ -268,7 +301,11 @@ mod tests {
     /// gives W ≻ 0 and `(A − B K) W + W (A − B K)ᵀ = −2β W` for `K = Bᵀ W⁻¹`.
     fn bass_gain(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
         let n = a.nrows();
-        let min_re = a.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MAX, f64::min);
+        let min_re = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e.re)
+            .fold(f64::MAX, f64::min);
         let beta = (-min_re).max(0.0) + 1.0;
         let minus_shifted = -(a + DMatrix::identity(n, n) * beta);
         let w = solve_lyapunov(&minus_shifted, &(b * b.transpose() * 2.0)).unwrap();
@@ -292,7 +329,11 @@ mod tests {
             let next = solve_lyapunov(&ac.transpose(), &qk).unwrap();
             let change = (&next - &p).norm();
             p = next;
-            k = r.clone().lu().solve(&(b.transpose() * &p + s.transpose())).unwrap();
+            k = r
+                .clone()
+                .lu()
+                .solve(&(b.transpose() * &p + s.transpose()))
+                .unwrap();
             if change <= 1e-15 * p.norm() {
                 break;
             }
@@ -318,7 +359,11 @@ mod tests {
             let res = a.transpose() * p + p * &a + &q
                 - &pbs * r.clone().lu().solve(&pbs.transpose()).unwrap();
             let scale = q.norm() + 2.0 * (a.transpose() * p).norm();
-            assert!(res.norm() < 1e-13 * n as f64 * scale, "n={n}: residual {:e}", res.norm() / scale);
+            assert!(
+                res.norm() < 1e-13 * n as f64 * scale,
+                "n={n}: residual {:e}",
+                res.norm() / scale
+            );
             assert!(sol.residual < 1e-14 * n as f64);
             assert_eq!(p, &p.transpose());
             assert!(p.symmetric_eigenvalues().min() > 0.0);
@@ -326,7 +371,10 @@ mod tests {
             assert!(cl.iter().all(|e| e.re < 0.0));
             let pk = kleinman(&a, &b, &q, &r, &s);
             let diff = (p - &pk).norm() / pk.norm();
-            assert!(diff < 1e-9, "n={n}: Schur vs Kleinman relative difference {diff:e}");
+            assert!(
+                diff < 1e-9,
+                "n={n}: Schur vs Kleinman relative difference {diff:e}"
+            );
         }
     }
 
@@ -338,7 +386,10 @@ mod tests {
         let one = DMatrix::from_element(1, 1, 1.0);
         // R indefinite.
         let r_bad = DMatrix::from_element(1, 1, -1.0);
-        assert_eq!(solve_care(&eye, &b, &eye, &r_bad, None, &o).unwrap_err(), CareError::RNotPositiveDefinite);
+        assert_eq!(
+            solve_care(&eye, &b, &eye, &r_bad, None, &o).unwrap_err(),
+            CareError::RNotPositiveDefinite
+        );
         // Unstable mode 1 uncontrollable.
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
         match solve_care(&a, &b, &eye, &one, None, &o).unwrap_err() {
@@ -354,11 +405,20 @@ mod tests {
         ));
         // Shapes, NaN, asymmetry.
         let b3 = DMatrix::zeros(3, 1);
-        assert!(matches!(solve_care(&eye, &b3, &eye, &one, None, &o), Err(CareError::Dimension { matrix: "B", .. })));
+        assert!(matches!(
+            solve_care(&eye, &b3, &eye, &one, None, &o),
+            Err(CareError::Dimension { matrix: "B", .. })
+        ));
         let mut a_nan = eye.clone();
         a_nan[(0, 1)] = f64::NAN;
-        assert_eq!(solve_care(&a_nan, &b, &eye, &one, None, &o).unwrap_err(), CareError::NotFinite { matrix: "A" });
+        assert_eq!(
+            solve_care(&a_nan, &b, &eye, &one, None, &o).unwrap_err(),
+            CareError::NotFinite { matrix: "A" }
+        );
         let q_asym = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
-        assert!(matches!(solve_care(&eye, &b, &q_asym, &one, None, &o), Err(CareError::NotSymmetric { matrix: "Q", .. })));
+        assert!(matches!(
+            solve_care(&eye, &b, &q_asym, &one, None, &o),
+            Err(CareError::NotSymmetric { matrix: "Q", .. })
+        ));
     }
 }

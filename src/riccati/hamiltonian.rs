@@ -75,7 +75,11 @@ pub fn solve_symmetric_riccati(
         }
     }
     // T⁻¹ H T with T = diag(D, D⁻¹): entry (i, j) is scaled by t_j / t_i (exact: powers of 2).
-    let d = if options.balance { Some(symplectic_scaling(&h)?) } else { None };
+    let d = if options.balance {
+        Some(symplectic_scaling(&h)?)
+    } else {
+        None
+    };
     if let Some(d) = &d {
         let t = |i: usize| if i < n { d[i] } else { 1.0 / d[i - n] };
         for j in 0..2 * n {
@@ -87,24 +91,32 @@ pub fn solve_symmetric_riccati(
 
     let (schur, stable) = RealSchur::new_ordered(&h, Ordering::StableFirst)?;
     let h_norm = h.norm();
-    let distance =
-        schur.eigenvalues.iter().map(|e| e.re.abs()).fold(f64::INFINITY, f64::min) / h_norm;
-    if stable != n || !(distance > options.imaginary_axis_tol) {
-        return Err(CareError::ImaginaryAxisEigenvalues { min_distance: distance });
+    let distance = schur
+        .eigenvalues
+        .iter()
+        .map(|e| e.re.abs())
+        .fold(f64::INFINITY, f64::min)
+        / h_norm;
+    if stable != n || distance.is_nan() || distance <= options.imaginary_axis_tol {
+        return Err(CareError::ImaginaryAxisEigenvalues {
+            min_distance: distance,
+        });
     }
 
     let u11 = schur.u.view((0, 0), (n, n)).into_owned();
     let u21 = schur.u.view((n, 0), (n, n));
     let sv = u11.singular_values();
     let cond = sv.max() / sv.min();
-    if !(cond <= options.max_u11_condition) {
+    if cond.is_nan() || cond > options.max_u11_condition {
         return Err(CareError::IllConditioned { cond });
     }
     // P U11 = U21  ⇔  U11ᵀ Pᵀ = U21ᵀ.
     let lu = u11.transpose().lu();
     let mut p = lu
         .solve(&u21.transpose())
-        .ok_or(CareError::IllConditioned { cond: f64::INFINITY })?
+        .ok_or(CareError::IllConditioned {
+            cond: f64::INFINITY,
+        })?
         .transpose();
     if let Some(d) = &d {
         // P = D⁻¹ P̃ D⁻¹.
@@ -119,11 +131,14 @@ pub fn solve_symmetric_riccati(
     let refined = newton_refine(f, g, q, p, options.max_refinement_steps);
     let closed_loop = f - g * &refined.p;
     let closed_loop_eigenvalues = RealSchur::new(&closed_loop)?.eigenvalues;
-    let max_real_part = closed_loop_eigenvalues.iter().map(|e| e.re).fold(f64::MIN, f64::max);
-    if !(max_real_part < 0.0) {
+    let max_real_part = closed_loop_eigenvalues
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::MIN, f64::max);
+    if max_real_part.is_nan() || max_real_part >= 0.0 {
         return Err(CareError::ClosedLoopUnstable { max_real_part });
     }
-    if !(refined.residual <= options.max_residual) {
+    if refined.residual.is_nan() || refined.residual > options.max_residual {
         return Err(CareError::Inaccurate {
             residual: refined.residual,
             tolerance: options.max_residual,

@@ -26,7 +26,9 @@ use num_complex::Complex64;
 pub enum HinfAssumption {
     #[error("the plant contains NaN or infinity")]
     NotFinite,
-    #[error("D11 ≠ 0 (max |D11_ij| = {max_abs:e}); the state-feedback Riccati equation assumes D11 = 0")]
+    #[error(
+        "D11 ≠ 0 (max |D11_ij| = {max_abs:e}); the state-feedback Riccati equation assumes D11 = 0"
+    )]
     D11Nonzero { max_abs: f64 },
     #[error("D12 is not of full column rank (σ_min = {sigma_min:e}, σ_max = {sigma_max:e})")]
     D12RankDeficient { sigma_min: f64, sigma_max: f64 },
@@ -50,7 +52,11 @@ pub enum HinfError {
     #[error("numerical failure of the Riccati solver at γ = {gamma}: {source}")]
     Numerical { gamma: f64, source: CareError },
     #[error("γ* ≤ {gamma_star} bracketed, but the solve at the back-off γ = {gamma} failed: {obstruction:?}")]
-    BackoffFailed { gamma_star: f64, gamma: f64, obstruction: GammaObstruction },
+    BackoffFailed {
+        gamma_star: f64,
+        gamma: f64,
+        obstruction: GammaObstruction,
+    },
 }
 
 /// Settings of the γ-iteration.
@@ -147,10 +153,16 @@ impl HinfProblem {
             return fail(HinfAssumption::D11Nonzero { max_abs });
         }
         if let Err((sigma_min, sigma_max)) = check_d12_rank(&plant.d12) {
-            return fail(HinfAssumption::D12RankDeficient { sigma_min, sigma_max });
+            return fail(HinfAssumption::D12RankDeficient {
+                sigma_min,
+                sigma_max,
+            });
         }
         if let Some(mode) = uncontrollable_unstable_mode(&plant.a, &plant.b2) {
-            return fail(HinfAssumption::NotStabilizable { re: mode.re, im: mode.im });
+            return fail(HinfAssumption::NotStabilizable {
+                re: mode.re,
+                im: mode.im,
+            });
         }
         let c1t = plant.c1.transpose();
         let q = &c1t * &plant.c1;
@@ -162,7 +174,12 @@ impl HinfProblem {
             return fail(HinfAssumption::NoLqrSolution(e));
         }
         let w = &plant.b1 * plant.b1.transpose();
-        Ok(HinfProblem { a: plant.a.clone(), b2: plant.b2.clone(), reduced, w })
+        Ok(HinfProblem {
+            a: plant.a.clone(),
+            b2: plant.b2.clone(),
+            reduced,
+            w,
+        })
     }
 
     /// `G(γ) = B2 R⁻¹ B2ᵀ − γ⁻² B1 B1ᵀ`.
@@ -188,7 +205,9 @@ impl HinfProblem {
                 let norm = eig.amax();
                 let min = eig.min();
                 if norm > 0.0 && min < -options.psd_tol * norm {
-                    not(GammaObstruction::IndefiniteSolution { relative_min_eigenvalue: min / norm })
+                    not(GammaObstruction::IndefiniteSolution {
+                        relative_min_eigenvalue: min / norm,
+                    })
                 } else {
                     Ok(GammaTest::Achievable(Box::new(sol)))
                 }
@@ -196,9 +215,9 @@ impl HinfProblem {
             Err(CareError::ImaginaryAxisEigenvalues { min_distance }) => {
                 not(GammaObstruction::ImaginaryAxisEigenvalues { min_distance })
             }
-            Err(CareError::IllConditioned { cond }) => {
-                not(GammaObstruction::UnboundedSolution { u11_condition: cond })
-            }
+            Err(CareError::IllConditioned { cond }) => not(GammaObstruction::UnboundedSolution {
+                u11_condition: cond,
+            }),
             Err(
                 e @ (CareError::ClosedLoopUnstable { .. }
                 | CareError::Inaccurate { .. }
@@ -219,7 +238,9 @@ pub fn hinf_state_feedback(plant: &Plant, options: &HinfOptions) -> Result<HinfR
         return Err(HinfError::InvalidOption("backoff must be positive"));
     }
     if !(o.gamma_floor > 0.0 && o.gamma_floor < 1.0 && o.gamma_ceiling > 1.0) {
-        return Err(HinfError::InvalidOption("need 0 < gamma_floor < 1 < gamma_ceiling"));
+        return Err(HinfError::InvalidOption(
+            "need 0 < gamma_floor < 1 < gamma_ceiling",
+        ));
     }
     let problem = HinfProblem::new(plant, &o.care)?;
     let mut iterations = 0usize;
@@ -280,15 +301,22 @@ pub fn hinf_state_feedback(plant: &Plant, options: &HinfOptions) -> Result<HinfR
     }
 
     let gamma = (1.0 + o.backoff) * upper;
-    let backoff_failed = |obstruction| HinfError::BackoffFailed { gamma_star: upper, gamma, obstruction };
+    let backoff_failed = |obstruction| HinfError::BackoffFailed {
+        gamma_star: upper,
+        gamma,
+        obstruction,
+    };
     let sol = match test(gamma)? {
         GammaTest::Achievable(sol) => sol,
         GammaTest::NotAchievable(ob) => return Err(backoff_failed(ob)),
     };
     let k = problem.gain(&sol.p);
     let closed_loop_eigenvalues = (&problem.a - &problem.b2 * &k).complex_eigenvalues();
-    let max_real_part = closed_loop_eigenvalues.iter().map(|e| e.re).fold(f64::MIN, f64::max);
-    if !(max_real_part < 0.0) {
+    let max_real_part = closed_loop_eigenvalues
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::MIN, f64::max);
+    if max_real_part.is_nan() || max_real_part >= 0.0 {
         let e = CareError::ClosedLoopUnstable { max_real_part };
         return Err(backoff_failed(GammaObstruction::Unreliable(e)));
     }
@@ -331,10 +359,18 @@ mod tests {
     #[test]
     fn scalar_gamma_star_closed_form() {
         for a in [2.0f64, 0.5, 0.0, -0.5, -2.0] {
-            let gamma_star = if a >= 0.0 { 1.0 } else { 1.0 / (1.0 + a * a).sqrt() };
+            let gamma_star = if a >= 0.0 {
+                1.0
+            } else {
+                1.0 / (1.0 + a * a).sqrt()
+            };
             let sol = hinf_state_feedback(&scalar_plant(a), &HinfOptions::default()).unwrap();
             let err = (sol.gamma_star - gamma_star).abs() / gamma_star;
-            assert!(err < 2e-8, "a = {a}: γ* = {} vs {gamma_star}, rel err {err:e}", sol.gamma_star);
+            assert!(
+                err < 2e-8,
+                "a = {a}: γ* = {} vs {gamma_star}, rel err {err:e}",
+                sol.gamma_star
+            );
             assert!(sol.gamma_lower <= gamma_star * (1.0 + 1e-12));
             let expected_obstruction = match sol.lower_obstruction {
                 Some(GammaObstruction::ImaginaryAxisEigenvalues { .. }) => a <= 0.0,
@@ -345,7 +381,11 @@ mod tests {
             assert!(expected_obstruction, "a = {a}: {:?}", sol.lower_obstruction);
             let c = 1.0 - sol.gamma.powi(-2);
             let p = 1.0 / ((a * a + c).sqrt() - a);
-            assert!((sol.p[(0, 0)] - p).abs() < 1e-12 * p, "a = {a}: P = {} vs {p}", sol.p[(0, 0)]);
+            assert!(
+                (sol.p[(0, 0)] - p).abs() < 1e-12 * p,
+                "a = {a}: P = {} vs {p}",
+                sol.p[(0, 0)]
+            );
             assert!((sol.k[(0, 0)] - p).abs() < 1e-12 * p);
         }
     }
@@ -363,18 +403,26 @@ mod tests {
             let t = c.map(|v| Complex64::new(v, 0.0)) * x;
             t.singular_values().max()
         };
-        let grid: Vec<f64> =
-            std::iter::once(0.0).chain((0..6000).map(|i| 10f64.powf(-4.0 + 8.0 * i as f64 / 5999.0))).collect();
+        let grid: Vec<f64> = std::iter::once(0.0)
+            .chain((0..6000).map(|i| 10f64.powf(-4.0 + 8.0 * i as f64 / 5999.0)))
+            .collect();
         let (best, _) = grid
             .iter()
             .enumerate()
             .map(|(i, &w)| (i, sigma(w)))
             .fold((0, f64::MIN), |acc, x| if x.1 > acc.1 { x } else { acc });
-        let (mut lo, mut hi) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
+        let (mut lo, mut hi) = (
+            grid[best.saturating_sub(1)],
+            grid[(best + 1).min(grid.len() - 1)],
+        );
         let phi = 0.5 * (5f64.sqrt() - 1.0);
         for _ in 0..100 {
             let (x1, x2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
-            if sigma(x1) > sigma(x2) { hi = x2 } else { lo = x1 }
+            if sigma(x1) > sigma(x2) {
+                hi = x2
+            } else {
+                lo = x1
+            }
         }
         sigma(0.5 * (lo + hi)).max(sigma(grid[best]))
     }
@@ -389,17 +437,30 @@ mod tests {
         let sol = hinf_state_feedback(&plant, &o).unwrap();
         assert!(sol.gamma_star > 0.0 && sol.gamma_lower > 0.0);
         let cl = plant.closed_loop(&sol.k);
-        let max_re = cl.a.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MIN, f64::max);
+        let max_re =
+            cl.a.complex_eigenvalues()
+                .iter()
+                .map(|e| e.re)
+                .fold(f64::MIN, f64::max);
         assert!(max_re < 0.0, "closed loop unstable: {max_re}");
         let norm = hinf_norm_by_sweep(&cl.a, &cl.b, &cl.c);
         assert!(norm < sol.gamma, "‖T‖∞ ≈ {norm} ≥ γ = {}", sol.gamma);
         // No controller beats γ*: the norm of this one is at least γ* up to the bisection width.
-        assert!(norm > sol.gamma_star * (1.0 - 1e-3), "‖T‖∞ ≈ {norm} below γ* = {}", sol.gamma_star);
+        assert!(
+            norm > sol.gamma_star * (1.0 - 1e-3),
+            "‖T‖∞ ≈ {norm} below γ* = {}",
+            sol.gamma_star
+        );
         let problem = HinfProblem::new(&plant, &o.care).unwrap();
-        assert!(matches!(problem.test_gamma(1.001 * sol.gamma_star, &o).unwrap(), GammaTest::Achievable(_)));
+        assert!(matches!(
+            problem.test_gamma(1.001 * sol.gamma_star, &o).unwrap(),
+            GammaTest::Achievable(_)
+        ));
         match problem.test_gamma(0.999 * sol.gamma_star, &o).unwrap() {
             GammaTest::NotAchievable(_) => {}
-            GammaTest::Achievable(s) => panic!("P found below γ*: λ = {:?}", s.p.symmetric_eigenvalues()),
+            GammaTest::Achievable(s) => {
+                panic!("P found below γ*: λ = {:?}", s.p.symmetric_eigenvalues())
+            }
         }
     }
 

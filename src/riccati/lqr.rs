@@ -21,7 +21,12 @@ pub enum LqrError {
         "D12 ({rows}x{cols}) is not of full column rank (σ_min = {sigma_min:e}, σ_max = {sigma_max:e}): \
          the control is not penalised; use the LMI route (lmisyn synth)"
     )]
-    D12RankDeficient { rows: usize, cols: usize, sigma_min: f64, sigma_max: f64 },
+    D12RankDeficient {
+        rows: usize,
+        cols: usize,
+        sigma_min: f64,
+        sigma_max: f64,
+    },
     #[error("LQR Riccati equation: {0}")]
     Care(#[from] CareError),
 }
@@ -113,7 +118,10 @@ mod tests {
         for a in [-3.0, -0.5, 0.0, 0.7, 4.0] {
             let sol = lqr(&scalar_plant(a), &CareOptions::default()).unwrap();
             let p = 1.0 / ((a * a + 1.0).sqrt() - a);
-            assert!((sol.p[(0, 0)] - p).abs() < 4.0 * f64::EPSILON * p, "a = {a}");
+            assert!(
+                (sol.p[(0, 0)] - p).abs() < 4.0 * f64::EPSILON * p,
+                "a = {a}"
+            );
             assert!((sol.k[(0, 0)] - p).abs() < 4.0 * f64::EPSILON * p);
             assert!((sol.h2_norm.unwrap() - p.sqrt()).abs() < 4.0 * f64::EPSILON * p);
         }

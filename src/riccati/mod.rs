@@ -25,10 +25,8 @@ mod carex_tests;
 
 pub use care::{solve_care, CareError, CareOptions, CareSolution};
 pub use hamiltonian::{solve_symmetric_riccati, RiccatiSolution};
-pub use lqr::{lqr, Lqr, LqrError};
 pub use hinf::{
     hinf_state_feedback, GammaObstruction, GammaTest, HinfAssumption, HinfError, HinfOptions,
     HinfProblem, HinfRiccati,
 };
-
-
+pub use lqr::{lqr, Lqr, LqrError};

@@ -22,7 +22,11 @@ pub fn riccati_residual(
     let pgp = p * g * p;
     let res = &ftp + ftp.transpose() - &pgp + q;
     let scale = q.norm() + 2.0 * ftp.norm() + pgp.norm();
-    let relative = if scale > 0.0 { res.norm() / scale } else { res.norm() };
+    let relative = if scale > 0.0 {
+        res.norm() / scale
+    } else {
+        res.norm()
+    };
     (res, relative)
 }
 
@@ -46,21 +50,31 @@ pub fn newton_refine(
     max_steps: usize,
 ) -> Refined {
     let (mut res, mut rel) = riccati_residual(f, g, q, &p);
-    let mut best = Refined { p, residual: rel, steps: 0 };
+    let mut best = Refined {
+        p,
+        residual: rel,
+        steps: 0,
+    };
     for _ in 0..max_steps {
-        if !(rel > f64::EPSILON) {
+        if rel.is_nan() || rel <= f64::EPSILON {
             break;
         }
         let ac = f - g * &best.p;
-        let Some(delta) = solve_lyapunov_transposed(&ac, &res) else { break };
+        let Some(delta) = solve_lyapunov_transposed(&ac, &res) else {
+            break;
+        };
         let mut candidate = &best.p + delta;
         symmetrize(&mut candidate);
         let (cand_res, cand_rel) = riccati_residual(f, g, q, &candidate);
-        if !(cand_rel < rel) {
+        if cand_rel.is_nan() || cand_rel >= rel {
             break;
         }
         let stalled = cand_rel > 0.5 * rel;
-        best = Refined { p: candidate, residual: cand_rel, steps: best.steps + 1 };
+        best = Refined {
+            p: candidate,
+            residual: cand_rel,
+            steps: best.steps + 1,
+        };
         res = cand_res;
         rel = cand_rel;
         if stalled {
@@ -95,11 +109,22 @@ fn solve_lyapunov_transposed(ac: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMat
     // SAFETY: T is n×n and Y n×n, column-major with leading dimension n.
     unsafe {
         lapack::dtrsyl(
-            b'N', b'T', &[1], ni, ni, schur.t.as_slice(), ni, schur.t.as_slice(), ni,
-            y.as_mut_slice(), ni, &mut scale, &mut info,
+            b'N',
+            b'T',
+            &[1],
+            ni,
+            ni,
+            schur.t.as_slice(),
+            ni,
+            schur.t.as_slice(),
+            ni,
+            y.as_mut_slice(),
+            ni,
+            &mut scale,
+            &mut info,
         );
     }
-    if info != 0 || !(scale[0] > 0.0) {
+    if info != 0 || scale[0].is_nan() || scale[0] <= 0.0 {
         return None;
     }
     y /= scale[0];
@@ -129,7 +154,11 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
         let n = 5;
         let m = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
-        let shift = m.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MIN, f64::max);
+        let shift = m
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e.re)
+            .fold(f64::MIN, f64::max);
         let ac = &m - DMatrix::identity(n, n) * (shift + 0.3);
         let c = DMatrix::from_fn(n, n, |i, j| (i + j) as f64 / 3.0);
         let x = solve_lyapunov_transposed(&ac, &c).unwrap();
