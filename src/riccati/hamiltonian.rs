@@ -130,7 +130,8 @@ pub fn solve_symmetric_riccati(
 
     let refined = newton_refine(f, g, q, p, options.max_refinement_steps);
     let closed_loop = f - g * &refined.p;
-    let closed_loop_eigenvalues = RealSchur::new(&closed_loop)?.eigenvalues;
+    let closed_loop_eigenvalues: Vec<Complex64> =
+        closed_loop.complex_eigenvalues().iter().copied().collect();
     let max_real_part = closed_loop_eigenvalues
         .iter()
         .map(|e| e.re)

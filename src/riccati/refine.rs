@@ -40,8 +40,8 @@ pub struct Refined {
 }
 
 /// Applies up to `max_steps` Newton steps to `p`, keeping a step only if it lowers the relative
-/// residual, and stopping when the decrease stalls (less than a factor 2) or a Lyapunov solve is
-/// singular (closed loop too close to the imaginary axis).
+/// residual, and stopping when the decrease stalls (less than a factor 2), the residual reaches
+/// `n ε`, or a Lyapunov solve is singular (closed loop too close to the imaginary axis).
 pub fn newton_refine(
     f: &DMatrix<f64>,
     g: &DMatrix<f64>,
@@ -69,7 +69,8 @@ pub fn newton_refine(
         if cand_rel.is_nan() || cand_rel >= rel {
             break;
         }
-        let stalled = cand_rel > 0.5 * rel;
+        let n = f.nrows() as f64;
+        let stalled = cand_rel > 0.5 * rel || cand_rel <= n * f64::EPSILON;
         best = Refined {
             p: candidate,
             residual: cand_rel,
