@@ -10,6 +10,7 @@
 mod closed_loop;
 mod dormand_prince;
 mod dynamics;
+mod growth;
 mod integrator;
 mod metrics;
 mod noise;
@@ -31,5 +32,6 @@ pub use metrics::{settling_time, ChannelMetrics, InputMetrics, MetricSettings, R
 pub use noise::{standard_normals, HeldNoise};
 pub use rk4::Rk4;
 pub use scenario::{DivergenceTest, Disturbance, Reference, ReferenceShape, Scenario, ScenarioError};
-pub use simulate::{simulate, tail_growth, DivergenceCause, RunStatus, SimError, Trajectory};
+pub use growth::tail_growth_rate;
+pub use simulate::{simulate, DivergenceCause, RunStatus, SimError, Trajectory};
 pub use spec::{SimSpec, SpecError, SpecViolation};

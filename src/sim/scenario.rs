@@ -66,18 +66,17 @@ pub struct DivergenceTest {
     /// `‖x(0+) − x_ref(0)‖∞`, the reference step sizes and the disturbance amplitudes
     /// (default 1e4). A non-finite state always counts as diverged.
     pub norm_factor: f64,
-    /// Catch slow growth that stays below the norm limit: with the horizon cut in quarters, the run
-    /// is diverged when the largest sample-to-sample change `‖Δx‖∞` in the last quarter exceeds
-    /// `tail_growth_ratio` times that in the third quarter (default 1.05). A stable linear loop
-    /// with constant inputs has that ratio about `exp(α T/4) < 1` (α its spectral abscissa), an
-    /// unstable one about `exp(α T/4) > 1`; growth rates `|α| ≲ 4 ln(ratio)/T` cannot be told apart
-    /// in time `T`. Skipped for runs with noise (stationary increments); `None` disables it.
-    pub tail_growth_ratio: Option<f64>,
+    /// Catch growth that stays below the norm limit: the run is diverged when the growth rate
+    /// of its tail (samples from `max(T/2, last switching time)` on), estimated by exact DMD of the increments
+    /// ([`super::tail_growth_rate`]), exceeds this many 1/s (default 1e-5). For a linear loop
+    /// with constant inputs that rate is the largest `Re λ(A − B2 K)` among the excited modes.
+    /// Skipped for runs with noise; `None` disables it.
+    pub growth_rate_tolerance: Option<f64>,
 }
 
 impl Default for DivergenceTest {
     fn default() -> Self {
-        DivergenceTest { norm_factor: 1e4, tail_growth_ratio: Some(1.05) }
+        DivergenceTest { norm_factor: 1e4, growth_rate_tolerance: Some(1e-5) }
     }
 }
 
@@ -228,8 +227,14 @@ impl Scenario {
             }
         }
         positive("divergence.norm_factor", self.divergence.norm_factor)?;
-        if let Some(r) = self.divergence.tail_growth_ratio {
-            positive("divergence.tail_growth_ratio", r)?;
+        if let Some(r) = self.divergence.growth_rate_tolerance {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(ScenarioError::OutOfRange {
+                    field: "divergence.growth_rate_tolerance",
+                    expected: "finite and ≥ 0",
+                    value: r,
+                });
+            }
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 use super::closed_loop::ClosedLoop;
 use super::dynamics::Dynamics;
+use super::growth::tail_growth_rate;
 use super::integrator::{IntegratorConfig, IntegratorError, InvalidSetting, Observe};
 use super::scenario::{Disturbance, Scenario, ScenarioError};
 use nalgebra::DMatrix;
@@ -16,8 +17,8 @@ pub enum DivergenceCause {
     NormLimit { norm: f64, limit: f64 },
     /// The state became NaN or infinite.
     NonFinite,
-    /// Still growing at the end: last-quarter / third-quarter increment ratio.
-    TailGrowth { ratio: f64 },
+    /// Still growing at the end: the tail's estimated growth rate (1/s).
+    TailGrowth { rate: f64 },
 }
 
 /// How a run ended. Failures are statuses, not errors.
@@ -230,48 +231,18 @@ pub fn simulate<D: Dynamics + ?Sized>(
         }
     }
 
-    if let (Some(ratio_limit), false) = (scenario.divergence.tail_growth_ratio, scenario.has_noise()) {
-        if let Some(ratio) = tail_growth(&traj) {
-            if ratio > ratio_limit {
+    if let (Some(tolerance), false) = (scenario.divergence.growth_rate_tolerance, scenario.has_noise()) {
+        // The tail must lie after the last switch, where the loop is autonomous (affine).
+        let last_switch = segments[segments.len() - 2];
+        let tail_start = (0.5 * scenario.horizon).max(last_switch);
+        if let Some(rate) = tail_growth_rate(&traj, tail_start) {
+            if rate > tolerance {
                 traj.status = RunStatus::Diverged {
                     time: traj.end_time(),
-                    divergence: DivergenceCause::TailGrowth { ratio },
+                    divergence: DivergenceCause::TailGrowth { rate },
                 };
             }
         }
     }
     Ok(traj)
-}
-
-/// `max ‖Δe‖∞` over the last quarter of the samples divided by that over the third quarter
-/// (`e = x − x_ref`, `Δ` between consecutive samples). `None` with fewer than 8 samples or when
-/// the last quarter's increments are below 1e-8 of the largest deviation of the run: the run has
-/// converged to the level of the integrator's absolute tolerance, where ratios are noise.
-pub fn tail_growth(traj: &Trajectory) -> Option<f64> {
-    let n = traj.len();
-    if n < 8 {
-        return None;
-    }
-    let nx = traj.n_states;
-    let increment = |k: usize| {
-        let (a, b) = (k * nx, (k + 1) * nx);
-        (0..nx)
-            .map(|i| {
-                let e1 = traj.states[b + i] - traj.references[b + i];
-                let e0 = traj.states[a + i] - traj.references[a + i];
-                (e1 - e0).abs()
-            })
-            .fold(0.0, f64::max)
-    };
-    let peak = |from: usize, to: usize| (from..to).map(increment).fold(0.0, f64::max);
-    let q = (n - 1) / 4;
-    let third = peak(n - 1 - 2 * q, n - 1 - q);
-    let last = peak(n - 1 - q, n - 1);
-    let size = (0..n)
-        .map(|k| error_inf_norm(traj.state(k), traj.reference(k)))
-        .fold(0.0, f64::max);
-    if last <= 1e-8 * size {
-        return None;
-    }
-    Some(last / third.max(f64::MIN_POSITIVE))
 }
