@@ -32,15 +32,21 @@ pub struct ClosedLoop<'a, D: Dynamics + ?Sized> {
 impl<'a, D: Dynamics + ?Sized> ClosedLoop<'a, D> {
     /// Assembles the loop; `scenario` and `gain` must already be checked against `dynamics`.
     pub fn new(dynamics: &'a D, gain: &'a DMatrix<f64>, scenario: &'a Scenario) -> Self {
-        let (nx, nu, nw) = (dynamics.n_states(), dynamics.n_inputs(), dynamics.n_disturbances());
+        let (nx, nu, nw) = (
+            dynamics.n_states(),
+            dynamics.n_inputs(),
+            dynamics.n_disturbances(),
+        );
         let mut disturbance_steps = Vec::new();
         let mut noise = Vec::new();
         for d in &scenario.disturbances {
             match d {
                 Disturbance::Step { at, w } => disturbance_steps.push((*at, w.as_slice())),
-                Disturbance::Noise { hold, std_dev, seed } => {
-                    noise.push(HeldNoise::new(*hold, std_dev, *seed, scenario.horizon))
-                }
+                Disturbance::Noise {
+                    hold,
+                    std_dev,
+                    seed,
+                } => noise.push(HeldNoise::new(*hold, std_dev, *seed, scenario.horizon)),
                 Disturbance::Impulse { .. } => {}
             }
         }
@@ -48,8 +54,14 @@ impl<'a, D: Dynamics + ?Sized> ClosedLoop<'a, D> {
             dynamics,
             gain,
             references: &scenario.references,
-            feedforward: scenario.feedforward.clone().unwrap_or_else(|| vec![0.0; nu]),
-            limits: scenario.input_limits.clone().unwrap_or_else(|| vec![f64::INFINITY; nu]),
+            feedforward: scenario
+                .feedforward
+                .clone()
+                .unwrap_or_else(|| vec![0.0; nu]),
+            limits: scenario
+                .input_limits
+                .clone()
+                .unwrap_or_else(|| vec![f64::INFINITY; nu]),
             disturbance_steps,
             noise,
             segment_start: 0.0,

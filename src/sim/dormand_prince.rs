@@ -63,7 +63,11 @@ impl Tolerances {
         positive("rtol", self.rtol)?;
         positive("atol", self.atol)?;
         if !(self.safety > 0.0 && self.safety < 1.0) {
-            return Err(InvalidSetting { name: "safety", expected: "in (0, 1)", value: self.safety });
+            return Err(InvalidSetting {
+                name: "safety",
+                expected: "in (0, 1)",
+                value: self.safety,
+            });
         }
         if !(self.min_factor > 0.0 && self.min_factor < 1.0) {
             return Err(InvalidSetting {
@@ -80,13 +84,21 @@ impl Tolerances {
             });
         }
         if !(0.0..0.2).contains(&self.beta) {
-            return Err(InvalidSetting { name: "beta", expected: "in [0, 0.2)", value: self.beta });
+            return Err(InvalidSetting {
+                name: "beta",
+                expected: "in [0, 0.2)",
+                value: self.beta,
+            });
         }
         if let Some(h) = self.max_step {
             positive("max_step", h)?;
         }
         if self.max_steps == 0 {
-            return Err(InvalidSetting { name: "max_steps", expected: "at least 1", value: 0.0 });
+            return Err(InvalidSetting {
+                name: "max_steps",
+                expected: "at least 1",
+                value: 0.0,
+            });
         }
         Ok(())
     }
@@ -193,7 +205,11 @@ impl DormandPrince {
             dnf += (fi / sk).powi(2);
             dny += (xi / sk).powi(2);
         }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
         h = h.min(h_max);
         axpy_stages(&mut self.stage, x, h, &[(1.0, &self.k[0][..])]);
         let (head, tail) = self.k.split_at_mut(1);
@@ -205,7 +221,11 @@ impl DormandPrince {
         }
         let der2 = der2.sqrt() / h;
         let der12 = der2.max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(0.2)
+        };
         (100.0 * h).min(h1).min(h_max)
     }
 
@@ -217,28 +237,55 @@ impl DormandPrince {
         sys.rhs(t + C2 * h, &self.stage, k2);
         axpy_stages(&mut self.stage, x, h, &[(A31, &k1[..]), (A32, &k2[..])]);
         sys.rhs(t + C3 * h, &self.stage, k3);
-        axpy_stages(&mut self.stage, x, h, &[(A41, &k1[..]), (A42, &k2[..]), (A43, &k3[..])]);
+        axpy_stages(
+            &mut self.stage,
+            x,
+            h,
+            &[(A41, &k1[..]), (A42, &k2[..]), (A43, &k3[..])],
+        );
         sys.rhs(t + C4 * h, &self.stage, k4);
-        axpy_stages(&mut self.stage, x, h, &[(A51, &k1[..]), (A52, &k2[..]), (A53, &k3[..]), (A54, &k4[..])]);
+        axpy_stages(
+            &mut self.stage,
+            x,
+            h,
+            &[
+                (A51, &k1[..]),
+                (A52, &k2[..]),
+                (A53, &k3[..]),
+                (A54, &k4[..]),
+            ],
+        );
         sys.rhs(t + C5 * h, &self.stage, k5);
         axpy_stages(
             &mut self.stage,
             x,
             h,
-            &[(A61, &k1[..]), (A62, &k2[..]), (A63, &k3[..]), (A64, &k4[..]), (A65, &k5[..])],
+            &[
+                (A61, &k1[..]),
+                (A62, &k2[..]),
+                (A63, &k3[..]),
+                (A64, &k4[..]),
+                (A65, &k5[..]),
+            ],
         );
         sys.rhs(t + h, &self.stage, k6);
         axpy_stages(
             &mut self.x_new,
             x,
             h,
-            &[(A71, &k1[..]), (A73, &k3[..]), (A74, &k4[..]), (A75, &k5[..]), (A76, &k6[..])],
+            &[
+                (A71, &k1[..]),
+                (A73, &k3[..]),
+                (A74, &k4[..]),
+                (A75, &k5[..]),
+                (A76, &k6[..]),
+            ],
         );
         sys.rhs(t + h, &self.x_new, k7);
         let mut sum = 0.0;
         for i in 0..x.len() {
-            let e = h
-                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let sk = self.tol.atol + self.tol.rtol * x[i].abs().max(self.x_new[i].abs());
             sum += (e / sk).powi(2);
         }
@@ -256,8 +303,8 @@ impl DormandPrince {
             r2[i] = diff;
             r3[i] = bspl;
             r4[i] = diff - h * k7[i] - bspl;
-            r5[i] = h
-                * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+            r5[i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
     }
 
@@ -304,7 +351,10 @@ impl DormandPrince {
                 return Err(IntegratorError::StepSizeUnderflow { t, h });
             }
             if self.steps + self.rejected >= self.tol.max_steps {
-                return Err(IntegratorError::TooManySteps { t, max_steps: self.tol.max_steps });
+                return Err(IntegratorError::TooManySteps {
+                    t,
+                    max_steps: self.tol.max_steps,
+                });
             }
             // Land on t1 exactly; absorb a remainder smaller than 1e-10 of the span.
             let unclipped = h;
@@ -314,10 +364,15 @@ impl DormandPrince {
             }
             let err = self.try_step(sys, t, x, h);
             if err.is_finite() && err <= 1.0 {
-                let factor = (self.tol.safety * err.max(1e-16).powf(-expo)
+                let factor = (self.tol.safety
+                    * err.max(1e-16).powf(-expo)
                     * self.err_prev.powf(self.tol.beta))
                 .clamp(self.tol.min_factor, self.tol.max_factor);
-                let factor = if just_rejected { factor.min(1.0) } else { factor };
+                let factor = if just_rejected {
+                    factor.min(1.0)
+                } else {
+                    factor
+                };
                 self.err_prev = err.max(1e-4);
                 let t_new = if last { t1 } else { t + h };
                 let mut dense_ready = false;

@@ -46,7 +46,11 @@ pub struct LinearDynamics {
 impl LinearDynamics {
     /// The state equation of `plant` (already dimension-checked by [`Plant::new`]).
     pub fn new(plant: &Plant) -> Self {
-        LinearDynamics { a: plant.a.clone(), b1: plant.b1.clone(), b2: plant.b2.clone() }
+        LinearDynamics {
+            a: plant.a.clone(),
+            b1: plant.b1.clone(),
+            b2: plant.b2.clone(),
+        }
     }
 }
 

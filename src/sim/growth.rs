@@ -32,11 +32,13 @@ pub fn tail_growth_rate(traj: &Trajectory, tail_start: f64) -> Option<f64> {
         last -= 1;
     }
     let count = last - first; // number of increments
-    if count < nx + 2 || nx == 0 || !(dt > 0.0) {
+    if count < nx + 2 || nx == 0 || dt.is_nan() || dt <= 0.0 {
         return None;
     }
     let error = |k: usize, i: usize| traj.states[k * nx + i] - traj.references[k * nx + i];
-    let inc = DMatrix::from_fn(nx, count, |i, j| error(first + j + 1, i) - error(first + j, i));
+    let inc = DMatrix::from_fn(nx, count, |i, j| {
+        error(first + j + 1, i) - error(first + j, i)
+    });
     let size = (0..n * nx)
         .map(|m| (traj.states[m] - traj.references[m]).abs())
         .fold(0.0, f64::max);
@@ -52,7 +54,9 @@ pub fn tail_growth_rate(traj: &Trajectory, tail_start: f64) -> Option<f64> {
     let (u, v_t) = (svd.u?, svd.v_t?);
     let s = &svd.singular_values;
     let s_max = s.max();
-    let kept: Vec<usize> = (0..s.len()).filter(|&i| s[i] > TRUNCATION * s_max).collect();
+    let kept: Vec<usize> = (0..s.len())
+        .filter(|&i| s[i] > TRUNCATION * s_max)
+        .collect();
     if kept.is_empty() {
         return None;
     }

@@ -91,7 +91,7 @@ impl IntegratorConfig {
         Ok(match self {
             IntegratorConfig::Rk4 { step } => Integrator::Rk4(Rk4::new(*step, dim)),
             IntegratorConfig::DormandPrince(tol) => {
-                Integrator::DormandPrince(DormandPrince::new(*tol, dim))
+                Integrator::DormandPrince(Box::new(DormandPrince::new(*tol, dim)))
             }
         })
     }
@@ -101,7 +101,11 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), InvalidSett
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(InvalidSetting { name, expected: "positive and finite", value })
+        Err(InvalidSetting {
+            name,
+            expected: "positive and finite",
+            value,
+        })
     }
 }
 
@@ -109,7 +113,7 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), InvalidSett
 #[derive(Debug, Clone)]
 pub enum Integrator {
     Rk4(Rk4),
-    DormandPrince(DormandPrince),
+    DormandPrince(Box<DormandPrince>),
 }
 
 impl Integrator {

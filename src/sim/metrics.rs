@@ -27,7 +27,10 @@ pub struct MetricSettings {
 
 impl Default for MetricSettings {
     fn default() -> Self {
-        MetricSettings { band_fraction: 0.02, band_floor: 1e-4 }
+        MetricSettings {
+            band_fraction: 0.02,
+            band_floor: 1e-4,
+        }
     }
 }
 
@@ -145,11 +148,17 @@ impl RunMetrics {
                 });
                 let (min, max) = traj
                     .state_series(i)
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(v), hi.max(v))
+                    });
                 ChannelMetrics {
                     state: i,
                     band,
-                    settling_time: if stable { settling_time(&traj.times, &e, band) } else { None },
+                    settling_time: if stable {
+                        settling_time(&traj.times, &e, band)
+                    } else {
+                        None
+                    },
                     min,
                     max,
                     overshoot,
@@ -165,11 +174,21 @@ impl RunMetrics {
                     input: j,
                     peak_abs: traj.input_series(j).map(f64::abs).fold(0.0, f64::max),
                     peak_demand: traj.demand_series(j).map(f64::abs).fold(0.0, f64::max),
-                    time_saturated: if limit.is_finite() { time_positive(&traj.times, &g) } else { 0.0 },
+                    time_saturated: if limit.is_finite() {
+                        time_positive(&traj.times, &g)
+                    } else {
+                        0.0
+                    },
                 }
             })
             .collect();
-        RunMetrics { status: traj.status.clone(), stable, end_time: traj.end_time(), channels, inputs }
+        RunMetrics {
+            status: traj.status.clone(),
+            stable,
+            end_time: traj.end_time(),
+            channels,
+            inputs,
+        }
     }
 
     /// The metrics of state channel `i`.

@@ -25,13 +25,15 @@ mod verification_tests;
 pub use closed_loop::ClosedLoop;
 pub use dormand_prince::{DormandPrince, Tolerances};
 pub use dynamics::{Dynamics, LinearDynamics};
+pub use growth::tail_growth_rate;
 pub use integrator::{
     Integrator, IntegratorConfig, IntegratorError, InvalidSetting, Observe, OdeSystem, SegmentEnd,
 };
 pub use metrics::{settling_time, ChannelMetrics, InputMetrics, MetricSettings, RunMetrics};
 pub use noise::{standard_normals, HeldNoise};
 pub use rk4::Rk4;
-pub use scenario::{DivergenceTest, Disturbance, Reference, ReferenceShape, Scenario, ScenarioError};
-pub use growth::tail_growth_rate;
+pub use scenario::{
+    Disturbance, DivergenceTest, Reference, ReferenceShape, Scenario, ScenarioError,
+};
 pub use simulate::{simulate, DivergenceCause, RunStatus, SimError, Trajectory};
 pub use spec::{SimSpec, SpecError, SpecViolation};

@@ -41,7 +41,11 @@ impl HeldNoise {
         for (v, s) in values.iter_mut().zip(std_dev.iter().cycle()) {
             *v *= s;
         }
-        HeldNoise { hold, width, values }
+        HeldNoise {
+            hold,
+            width,
+            values,
+        }
     }
 
     /// Adds `w(t)` for a segment that starts at `segment_start` (the hold containing it) to `w`.

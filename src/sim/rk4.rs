@@ -52,8 +52,8 @@ impl Rk4 {
         axpy_stages(&mut self.stage, x, h, &[(1.0, &self.k3[..])]);
         sys.rhs(t + h, &self.stage, &mut self.k4);
         let h6 = h / 6.0;
-        for i in 0..x.len() {
-            x[i] += h6 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        for (i, xi) in x.iter_mut().enumerate() {
+            *xi += h6 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
         }
         self.steps += 1;
     }

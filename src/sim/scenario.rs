@@ -55,7 +55,11 @@ pub enum Disturbance {
     /// Zero-order-hold Gaussian noise: `w(t) = σ ∘ n_j` for `t ∈ [j·hold, (j+1)·hold)`, `n_j`
     /// independent standard normal vectors from a ChaCha8 stream seeded with `seed`
     /// (band-limited to roughly `1/(2 hold)` Hz).
-    Noise { hold: f64, std_dev: Vec<f64>, seed: u64 },
+    Noise {
+        hold: f64,
+        std_dev: Vec<f64>,
+        seed: u64,
+    },
 }
 
 /// When a run is declared diverged.
@@ -76,7 +80,10 @@ pub struct DivergenceTest {
 
 impl Default for DivergenceTest {
     fn default() -> Self {
-        DivergenceTest { norm_factor: 1e4, growth_rate_tolerance: Some(1e-5) }
+        DivergenceTest {
+            norm_factor: 1e4,
+            growth_rate_tolerance: Some(1e-5),
+        }
     }
 }
 
@@ -108,16 +115,32 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
     #[error("scenario field `{field}` must have length {expected}, found {found}")]
-    WrongLength { field: &'static str, expected: usize, found: usize },
+    WrongLength {
+        field: &'static str,
+        expected: usize,
+        found: usize,
+    },
     #[error("scenario field `{field}` must be {expected}, found {value}")]
-    OutOfRange { field: &'static str, expected: &'static str, value: f64 },
+    OutOfRange {
+        field: &'static str,
+        expected: &'static str,
+        value: f64,
+    },
     #[error("scenario field `{field}` names state {index}, but the system has {n_states} states")]
-    StateIndex { field: &'static str, index: usize, n_states: usize },
+    StateIndex {
+        field: &'static str,
+        index: usize,
+        n_states: usize,
+    },
 }
 
 fn finite_all(field: &'static str, v: &[f64]) -> Result<(), ScenarioError> {
     match v.iter().find(|x| !x.is_finite()) {
-        Some(&value) => Err(ScenarioError::OutOfRange { field, expected: "finite", value }),
+        Some(&value) => Err(ScenarioError::OutOfRange {
+            field,
+            expected: "finite",
+            value,
+        }),
         None => Ok(()),
     }
 }
@@ -126,7 +149,11 @@ fn length(field: &'static str, v: &[f64], expected: usize) -> Result<(), Scenari
     if v.len() == expected {
         finite_all(field, v)
     } else {
-        Err(ScenarioError::WrongLength { field, expected, found: v.len() })
+        Err(ScenarioError::WrongLength {
+            field,
+            expected,
+            found: v.len(),
+        })
     }
 }
 
@@ -134,7 +161,11 @@ fn positive(field: &'static str, value: f64) -> Result<(), ScenarioError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ScenarioError::OutOfRange { field, expected: "positive and finite", value })
+        Err(ScenarioError::OutOfRange {
+            field,
+            expected: "positive and finite",
+            value,
+        })
     }
 }
 
@@ -142,7 +173,11 @@ fn time_in_horizon(field: &'static str, value: f64) -> Result<(), ScenarioError>
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(ScenarioError::OutOfRange { field, expected: "a finite time ≥ 0", value })
+        Err(ScenarioError::OutOfRange {
+            field,
+            expected: "a finite time ≥ 0",
+            value,
+        })
     }
 }
 
@@ -269,7 +304,9 @@ impl Scenario {
 
     /// True when some disturbance is noise.
     pub fn has_noise(&self) -> bool {
-        self.disturbances.iter().any(|d| matches!(d, Disturbance::Noise { .. }))
+        self.disturbances
+            .iter()
+            .any(|d| matches!(d, Disturbance::Noise { .. }))
     }
 
     /// Largest magnitude of any commanded change (reference steps and rates, disturbance

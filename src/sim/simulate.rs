@@ -26,8 +26,13 @@ pub enum DivergenceCause {
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum RunStatus {
     Completed,
-    Diverged { time: f64, divergence: DivergenceCause },
-    IntegratorFailed { error: IntegratorError },
+    Diverged {
+        time: f64,
+        divergence: DivergenceCause,
+    },
+    IntegratorFailed {
+        error: IntegratorError,
+    },
 }
 
 impl RunStatus {
@@ -45,7 +50,12 @@ pub enum SimError {
     #[error(transparent)]
     Integrator(#[from] InvalidSetting),
     #[error("gain must be {expected_rows}x{expected_cols}, found {rows}x{cols}")]
-    GainShape { expected_rows: usize, expected_cols: usize, rows: usize, cols: usize },
+    GainShape {
+        expected_rows: usize,
+        expected_cols: usize,
+        rows: usize,
+        cols: usize,
+    },
 }
 
 /// Samples of one run on the output grid (sample-major: sample `k` of an n-vector signal is
@@ -92,7 +102,11 @@ impl Trajectory {
     }
     /// The time series of state `i`.
     pub fn state_series(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
-        self.states.iter().skip(i).step_by(self.n_states.max(1)).copied()
+        self.states
+            .iter()
+            .skip(i)
+            .step_by(self.n_states.max(1))
+            .copied()
     }
     /// The time series of the tracking error `x_i − x_ref,i`.
     pub fn error_series(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
@@ -102,11 +116,19 @@ impl Trajectory {
     }
     /// The time series of applied input `j`.
     pub fn input_series(&self, j: usize) -> impl Iterator<Item = f64> + '_ {
-        self.inputs.iter().skip(j).step_by(self.n_inputs.max(1)).copied()
+        self.inputs
+            .iter()
+            .skip(j)
+            .step_by(self.n_inputs.max(1))
+            .copied()
     }
     /// The time series of demanded input `j`.
     pub fn demand_series(&self, j: usize) -> impl Iterator<Item = f64> + '_ {
-        self.demands.iter().skip(j).step_by(self.n_inputs.max(1)).copied()
+        self.demands
+            .iter()
+            .skip(j)
+            .step_by(self.n_inputs.max(1))
+            .copied()
     }
     /// The time the run reached (the horizon unless it stopped early).
     pub fn end_time(&self) -> f64 {
@@ -115,7 +137,10 @@ impl Trajectory {
 }
 
 fn error_inf_norm(x: &[f64], r: &[f64]) -> f64 {
-    x.iter().zip(r).map(|(a, b)| (a - b).abs()).fold(0.0, |m, v| if v.is_nan() { v } else { m.max(v) })
+    x.iter()
+        .zip(r)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, |m, v| if v.is_nan() { v } else { m.max(v) })
 }
 
 /// Simulates `x' = f(t, x, sat(−K(x − x_ref) + u_ff), w)` over the scenario.
@@ -129,7 +154,11 @@ pub fn simulate<D: Dynamics + ?Sized>(
     scenario: &Scenario,
     integrator: &IntegratorConfig,
 ) -> Result<Trajectory, SimError> {
-    let (nx, nu, nw) = (dynamics.n_states(), dynamics.n_inputs(), dynamics.n_disturbances());
+    let (nx, nu, nw) = (
+        dynamics.n_states(),
+        dynamics.n_inputs(),
+        dynamics.n_disturbances(),
+    );
     scenario.validate(nx, nu, nw)?;
     if gain.nrows() != nu || gain.ncols() != nx {
         return Err(SimError::GainShape {
@@ -171,28 +200,32 @@ pub fn simulate<D: Dynamics + ?Sized>(
     };
 
     // Records sample (t, x); returns the divergence it shows, if any.
-    let record = |traj: &mut Trajectory, sys: &mut ClosedLoop<'_, D>, t: f64, x: &[f64], limit: f64| {
-        let (r, v, u) = sys.control(t, x);
-        traj.times.push(t);
-        traj.states.extend_from_slice(x);
-        traj.references.extend_from_slice(r);
-        traj.demands.extend_from_slice(v);
-        traj.inputs.extend_from_slice(u);
-        let norm = error_inf_norm(x, r);
-        if !norm.is_finite() {
-            Some(DivergenceCause::NonFinite)
-        } else if norm > limit {
-            Some(DivergenceCause::NormLimit { norm, limit })
-        } else {
-            None
-        }
-    };
+    let record =
+        |traj: &mut Trajectory, sys: &mut ClosedLoop<'_, D>, t: f64, x: &[f64], limit: f64| {
+            let (r, v, u) = sys.control(t, x);
+            traj.times.push(t);
+            traj.states.extend_from_slice(x);
+            traj.references.extend_from_slice(r);
+            traj.demands.extend_from_slice(v);
+            traj.inputs.extend_from_slice(u);
+            let norm = error_inf_norm(x, r);
+            if !norm.is_finite() {
+                Some(DivergenceCause::NonFinite)
+            } else if norm > limit {
+                Some(DivergenceCause::NormLimit { norm, limit })
+            } else {
+                None
+            }
+        };
 
     let first = record(&mut traj, &mut system, 0.0, &x, f64::INFINITY);
     let scale = error_inf_norm(&x, traj.reference(0)).max(scenario.excitation_scale());
     let limit = scenario.divergence.norm_factor * scale.max(f64::MIN_POSITIVE);
     if let Some(cause) = first {
-        traj.status = RunStatus::Diverged { time: 0.0, divergence: cause };
+        traj.status = RunStatus::Diverged {
+            time: 0.0,
+            divergence: cause,
+        };
         return Ok(traj);
     }
 
@@ -203,20 +236,29 @@ pub fn simulate<D: Dynamics + ?Sized>(
         let count = times[next..].iter().take_while(|&&t| t <= tb).count();
         let outputs = &times[next..next + count];
         let mut divergence = None;
-        let result = integrator.integrate(&mut system, ta, tb, &mut x, outputs, |sys, _, t, xs| {
-            match record(&mut traj, sys, t, xs, limit) {
-                Some(cause) => {
-                    divergence = Some((t, cause));
-                    Observe::Stop
-                }
-                None => Observe::Continue,
-            }
-        });
+        let result =
+            integrator.integrate(
+                &mut system,
+                ta,
+                tb,
+                &mut x,
+                outputs,
+                |sys, _, t, xs| match record(&mut traj, sys, t, xs, limit) {
+                    Some(cause) => {
+                        divergence = Some((t, cause));
+                        Observe::Stop
+                    }
+                    None => Observe::Continue,
+                },
+            );
         next += count;
         traj.steps = integrator.steps_taken();
         match result {
             Err(IntegratorError::NonFiniteState { t }) => {
-                traj.status = RunStatus::Diverged { time: t, divergence: DivergenceCause::NonFinite };
+                traj.status = RunStatus::Diverged {
+                    time: t,
+                    divergence: DivergenceCause::NonFinite,
+                };
                 return Ok(traj);
             }
             Err(error) => {
@@ -226,12 +268,18 @@ pub fn simulate<D: Dynamics + ?Sized>(
             Ok(_) => {}
         }
         if let Some((time, cause)) = divergence {
-            traj.status = RunStatus::Diverged { time, divergence: cause };
+            traj.status = RunStatus::Diverged {
+                time,
+                divergence: cause,
+            };
             return Ok(traj);
         }
     }
 
-    if let (Some(tolerance), false) = (scenario.divergence.growth_rate_tolerance, scenario.has_noise()) {
+    if let (Some(tolerance), false) = (
+        scenario.divergence.growth_rate_tolerance,
+        scenario.has_noise(),
+    ) {
         // The tail must lie after the last switch, where the loop is autonomous (affine).
         let last_switch = segments[segments.len() - 2];
         let tail_start = (0.5 * scenario.horizon).max(last_switch);

@@ -66,11 +66,19 @@ impl Default for SimSpec {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpecError {
     #[error("sim spec `{field}` must be {expected}, found {value}")]
-    OutOfRange { field: &'static str, expected: &'static str, value: f64 },
+    OutOfRange {
+        field: &'static str,
+        expected: &'static str,
+        value: f64,
+    },
     #[error("sim spec `x0` must have {expected} entries, found {found}")]
     InitialStateLength { expected: usize, found: usize },
     #[error("sim spec `{field}` names state {index}, but the system has {n_states} states")]
-    StateIndex { field: &'static str, index: usize, n_states: usize },
+    StateIndex {
+        field: &'static str,
+        index: usize,
+        n_states: usize,
+    },
     #[error("sim spec `integrator`: {0}")]
     Integrator(#[from] super::integrator::InvalidSetting),
 }
@@ -95,7 +103,11 @@ fn positive(field: &'static str, value: f64) -> Result<(), SpecError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(SpecError::OutOfRange { field, expected: "positive and finite", value })
+        Err(SpecError::OutOfRange {
+            field,
+            expected: "positive and finite",
+            value,
+        })
     }
 }
 
@@ -103,10 +115,17 @@ impl SimSpec {
     /// Checks the spec against a system with `n_states` states.
     pub fn validate(&self, n_states: usize) -> Result<(), SpecError> {
         if self.x0.len() != n_states {
-            return Err(SpecError::InitialStateLength { expected: n_states, found: self.x0.len() });
+            return Err(SpecError::InitialStateLength {
+                expected: n_states,
+                found: self.x0.len(),
+            });
         }
         if let Some(&value) = self.x0.iter().find(|v| !v.is_finite()) {
-            return Err(SpecError::OutOfRange { field: "x0", expected: "finite", value });
+            return Err(SpecError::OutOfRange {
+                field: "x0",
+                expected: "finite",
+                value,
+            });
         }
         positive("horizon", self.horizon)?;
         positive("output_step", self.output_step)?;
@@ -131,7 +150,11 @@ impl SimSpec {
         let indices = self.channels.iter().map(|&i| ("channels", i));
         for (field, index) in indices.chain([("pitch_state", self.pitch_state)]) {
             if index >= n_states {
-                return Err(SpecError::StateIndex { field, index, n_states });
+                return Err(SpecError::StateIndex {
+                    field,
+                    index,
+                    n_states,
+                });
             }
         }
         self.integrator.validate()?;
@@ -149,29 +172,44 @@ impl SimSpec {
 
     /// The settling-band settings of the spec.
     pub fn metric_settings(&self) -> MetricSettings {
-        MetricSettings { band_fraction: self.settle_band, band_floor: self.settle_floor }
+        MetricSettings {
+            band_fraction: self.settle_band,
+            band_floor: self.settle_floor,
+        }
     }
 
     /// Every requirement the run misses (empty = pass).
     pub fn check(&self, metrics: &RunMetrics) -> Vec<SpecViolation> {
         let mut out = Vec::new();
         if !metrics.stable {
-            out.push(SpecViolation::NotStable { status: metrics.status.clone() });
+            out.push(SpecViolation::NotStable {
+                status: metrics.status.clone(),
+            });
         }
         for &state in &self.channels {
-            let Some(c) = metrics.channel(state) else { continue };
+            let Some(c) = metrics.channel(state) else {
+                continue;
+            };
             match c.settling_time {
-                None => out.push(SpecViolation::NeverSettled { state, band: c.band }),
-                Some(time) if time > self.settle_time => {
-                    out.push(SpecViolation::SettledLate { state, time, limit: self.settle_time })
-                }
+                None => out.push(SpecViolation::NeverSettled {
+                    state,
+                    band: c.band,
+                }),
+                Some(time) if time > self.settle_time => out.push(SpecViolation::SettledLate {
+                    state,
+                    time,
+                    limit: self.settle_time,
+                }),
                 Some(_) => {}
             }
         }
         if let Some(p) = metrics.channel(self.pitch_state) {
             let peak_deg = p.min.abs().max(p.max.abs()).to_degrees();
             if peak_deg.is_nan() || peak_deg > self.pitch_limit_deg {
-                out.push(SpecViolation::PitchExceeded { peak_deg, limit_deg: self.pitch_limit_deg });
+                out.push(SpecViolation::PitchExceeded {
+                    peak_deg,
+                    limit_deg: self.pitch_limit_deg,
+                });
             }
         }
         for input in &metrics.inputs {

@@ -19,7 +19,11 @@ fn random_matrix(rows: usize, cols: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64>
 }
 
 fn spectral_abscissa(a: &DMatrix<f64>) -> f64 {
-    a.clone().complex_eigenvalues().iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
+    a.clone()
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// A seeded plant and gain whose closed loop `A − B2 K` has spectral abscissa exactly `alpha`
@@ -44,7 +48,7 @@ fn plant_with_dominant_mode(alpha: f64, seed: u64) -> (Plant, DMatrix<f64>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let n = 6;
     let mut j = DMatrix::zeros(n, n);
-    let first = if seed % 2 == 0 {
+    let first = if seed.is_multiple_of(2) {
         j[(0, 0)] = alpha;
         1
     } else {
@@ -64,7 +68,15 @@ fn plant_with_dominant_mode(alpha: f64, seed: u64) -> (Plant, DMatrix<f64>) {
     let b2 = random_matrix(n, 2, &mut rng);
     let k = random_matrix(2, n, &mut rng);
     let a = a_cl + &b2 * &k;
-    let plant = Plant::new(a, b1, b2, DMatrix::identity(n, n), None, DMatrix::zeros(n, 2)).unwrap();
+    let plant = Plant::new(
+        a,
+        b1,
+        b2,
+        DMatrix::identity(n, n),
+        None,
+        DMatrix::zeros(n, 2),
+    )
+    .unwrap();
     (plant, k)
 }
 
@@ -87,10 +99,20 @@ fn twip(c: [f64; 8]) -> Plant {
     let mut b1m = DMatrix::zeros(6, 2);
     b1m[(1, 0)] = 1.0;
     b1m[(5, 1)] = 1.0;
-    Plant::new(a, b1m, b2, DMatrix::identity(6, 6), None, DMatrix::zeros(6, 2)).unwrap()
+    Plant::new(
+        a,
+        b1m,
+        b2,
+        DMatrix::identity(6, 6),
+        None,
+        DMatrix::zeros(6, 2),
+    )
+    .unwrap()
 }
 
-const TWIP_PAPER: [f64; 8] = [28.09, 120.11, 197.74, 197.74, 464.02, 464.02, 646.94, 646.94];
+const TWIP_PAPER: [f64; 8] = [
+    28.09, 120.11, 197.74, 197.74, 464.02, 464.02, 646.94, 646.94,
+];
 
 /// The paper's printed H2 and H-infinity gains (eq. 21 convention u = −K x).
 fn paper_gains() -> (DMatrix<f64>, DMatrix<f64>) {
@@ -119,7 +141,11 @@ fn worst_relative_error(traj: &Trajectory, a_cl: &DMatrix<f64>, x0: &[f64], chec
     checks
         .iter()
         .map(|&t| {
-            let k = traj.times.iter().position(|&s| (s - t).abs() < 1e-12).unwrap();
+            let k = traj
+                .times
+                .iter()
+                .position(|&s| (s - t).abs() < 1e-12)
+                .unwrap();
             let exact = (a_cl * traj.times[k]).exp() * &x0;
             let sim = DVector::from_column_slice(traj.state(k));
             (sim - &exact).norm() / exact.norm()
@@ -171,12 +197,29 @@ fn rk4_and_dormand_prince_agree_with_switching_saturation_and_disturbances() {
     let dynamics = LinearDynamics::new(&plant);
     let mut scenario = Scenario::regulation(vec![2.5, -1.5, 1.0, 0.0, 0.5, -2.0], 8.0, 0.01);
     scenario.references = vec![
-        Reference { state: 0, shape: ReferenceShape::Step { at: 1.234, value: 0.2 } },
-        Reference { state: 2, shape: ReferenceShape::Step { at: 2.0, value: -0.1 } },
+        Reference {
+            state: 0,
+            shape: ReferenceShape::Step {
+                at: 1.234,
+                value: 0.2,
+            },
+        },
+        Reference {
+            state: 2,
+            shape: ReferenceShape::Step {
+                at: 2.0,
+                value: -0.1,
+            },
+        },
     ];
     scenario.disturbances = vec![
-        Disturbance::Impulse { w0: vec![0.3, -0.2] },
-        Disturbance::Step { at: 4.5, w: vec![0.05, 0.02] },
+        Disturbance::Impulse {
+            w0: vec![0.3, -0.2],
+        },
+        Disturbance::Step {
+            at: 4.5,
+            w: vec![0.05, 0.02],
+        },
     ];
     scenario.feedforward = Some(vec![0.05, -0.02]);
     // Limits that clip the early peaks but not the steady state (from an unsaturated run), so
@@ -186,21 +229,37 @@ fn rk4_and_dormand_prince_agree_with_switching_saturation_and_disturbances() {
         .map(|j| {
             let peak = free.demand_series(j).map(f64::abs).fold(0.0, f64::max);
             let last = free.demand_series(j).last().unwrap().abs();
-            assert!(0.6 * peak > 1.5 * last, "input {j}: peak {peak}, final {last}");
+            assert!(
+                0.6 * peak > 1.5 * last,
+                "input {j}: peak {peak}, final {last}"
+            );
             0.6 * peak
         })
         .collect();
     scenario.input_limits = Some(limits);
-    let fine = simulate(&dynamics, &k, &scenario, &IntegratorConfig::Rk4 { step: 2e-4 }).unwrap();
+    let fine = simulate(
+        &dynamics,
+        &k,
+        &scenario,
+        &IntegratorConfig::Rk4 { step: 2e-4 },
+    )
+    .unwrap();
     let adaptive = simulate(&dynamics, &k, &scenario, &dp()).unwrap();
     assert_eq!(fine.status, RunStatus::Completed);
     assert_eq!(adaptive.status, RunStatus::Completed);
     assert_eq!(fine.len(), adaptive.len());
     let size = fine.states.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let diff = fine.states.iter().zip(&adaptive.states).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let diff = fine
+        .states
+        .iter()
+        .zip(&adaptive.states)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff < 1e-6 * size, "max difference {diff:e} (size {size})");
     let m = RunMetrics::from_trajectory(&adaptive, &scenario, &MetricSettings::default());
-    assert!(m.inputs.iter().any(|i| i.time_saturated > 0.0), "scenario should saturate");
+    assert!(
+        m.inputs.iter().any(|i| i.time_saturated > 0.0),
+        "scenario should saturate"
+    );
 }
 
 /// A nonlinear pendulum on a cart-like base, `θ'' = sin θ − 0.1 θ' + u + w`: the trait with a
@@ -229,11 +288,21 @@ fn rk4_and_dormand_prince_agree_on_nonlinear_dynamics() {
     let mut scenario = Scenario::regulation(vec![1.2, 0.0], 10.0, 0.01);
     scenario.input_limits = Some(vec![2.5]);
     scenario.disturbances = vec![Disturbance::Impulse { w0: vec![0.5] }];
-    let a = simulate(&Pendulum, &k, &scenario, &IntegratorConfig::Rk4 { step: 1e-3 }).unwrap();
+    let a = simulate(
+        &Pendulum,
+        &k,
+        &scenario,
+        &IntegratorConfig::Rk4 { step: 1e-3 },
+    )
+    .unwrap();
     let b = simulate(&Pendulum, &k, &scenario, &dp()).unwrap();
     // The generic impulse rule gives θ'(0+) = 0.5.
     assert!((a.state(0)[1] - 0.5).abs() < 1e-15);
-    let diff = a.states.iter().zip(&b.states).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+    let diff = a
+        .states
+        .iter()
+        .zip(&b.states)
+        .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
     assert!(diff < 1e-7 * 1.2, "difference {diff:e}");
     assert!(a.status.is_stable() && b.status.is_stable());
 }
@@ -281,7 +350,12 @@ fn twip_box_vertices_diverge_exactly_where_unstable() {
             let traj = simulate(&LinearDynamics::new(&plant), gain, &scenario, &dp()).unwrap();
             let diverged = matches!(traj.status, RunStatus::Diverged { .. });
             unstable += usize::from(abscissa > 0.0);
-            assert_eq!(diverged, abscissa > 0.0, "vertex {vertex} abscissa {abscissa:e}: {:?}", traj.status);
+            assert_eq!(
+                diverged,
+                abscissa > 0.0,
+                "vertex {vertex} abscissa {abscissa:e}: {:?}",
+                traj.status
+            );
         }
     }
     assert!(unstable > 0, "GUIDE §4 says some vertex is unstable");
@@ -303,7 +377,10 @@ fn first_order_settling_time_is_tau_ln_one_over_band() {
     let k = DMatrix::from_element(1, 1, 1.0 / tau);
     let scenario = Scenario::regulation(vec![2.0], 10.0, 0.01);
     for band in [0.02, 0.05, 0.1] {
-        let settings = MetricSettings { band_fraction: band, band_floor: 1e-12 };
+        let settings = MetricSettings {
+            band_fraction: band,
+            band_floor: 1e-12,
+        };
         for config in [RK4, dp()] {
             let traj = simulate(&LinearDynamics::new(&plant), &k, &scenario, &config).unwrap();
             let m = RunMetrics::from_trajectory(&traj, &scenario, &settings);
@@ -324,16 +401,33 @@ fn second_order_step_overshoot_matches_the_closed_form() {
     let (omega, zeta): (f64, f64) = (2.0, 0.3);
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
     let b2 = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
-    let plant = Plant::new(a, DMatrix::zeros(2, 1), b2, DMatrix::identity(2, 2), None, DMatrix::zeros(2, 1))
-        .unwrap();
+    let plant = Plant::new(
+        a,
+        DMatrix::zeros(2, 1),
+        b2,
+        DMatrix::identity(2, 2),
+        None,
+        DMatrix::zeros(2, 1),
+    )
+    .unwrap();
     let k = DMatrix::from_row_slice(1, 2, &[omega * omega, 2.0 * zeta * omega]);
     let mut scenario = Scenario::regulation(vec![0.0, 0.0], 12.0, 0.001);
-    scenario.references = vec![Reference { state: 0, shape: ReferenceShape::Step { at: 0.0, value: 0.5 } }];
+    scenario.references = vec![Reference {
+        state: 0,
+        shape: ReferenceShape::Step {
+            at: 0.0,
+            value: 0.5,
+        },
+    }];
     let traj = simulate(&LinearDynamics::new(&plant), &k, &scenario, &dp()).unwrap();
     let m = RunMetrics::from_trajectory(&traj, &scenario, &MetricSettings::default());
     let c = m.channel(0).unwrap();
     let exact = (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
-    assert!((c.overshoot.unwrap() - exact).abs() < 1e-5, "{:?} vs {exact}", c.overshoot);
+    assert!(
+        (c.overshoot.unwrap() - exact).abs() < 1e-5,
+        "{:?} vs {exact}",
+        c.overshoot
+    );
     assert!((c.max - 0.5 * (1.0 + exact)).abs() < 1e-5);
 }
 
@@ -359,13 +453,28 @@ fn saturation_clips_and_counts_the_time_at_the_limit() {
         let traj = simulate(&LinearDynamics::new(&plant), &k, &scenario, &config).unwrap();
         let m = RunMetrics::from_trajectory(&traj, &scenario, &MetricSettings::default());
         let input = &m.inputs[0];
-        assert!((input.time_saturated - t_sat).abs() < 2e-4, "{} vs {t_sat}", input.time_saturated);
+        assert!(
+            (input.time_saturated - t_sat).abs() < 2e-4,
+            "{} vs {t_sat}",
+            input.time_saturated
+        );
         assert_eq!(input.peak_abs, limit);
         assert!((input.peak_demand - k_gain * x0).abs() < 1e-12);
-        let at = |t: f64| traj.state(traj.times.iter().position(|&s| (s - t).abs() < 1e-9).unwrap())[0];
+        let at = |t: f64| {
+            traj.state(
+                traj.times
+                    .iter()
+                    .position(|&s| (s - t).abs() < 1e-9)
+                    .unwrap(),
+            )[0]
+        };
         assert!((at(1.0) - (x0 - limit)).abs() < 1e-9);
         let after = (limit / k_gain) * (-k_gain * (4.0 - t_sat)).exp();
-        assert!((at(4.0) - after).abs() < 1e-6 * after, "{} vs {after}", at(4.0));
+        assert!(
+            (at(4.0) - after).abs() < 1e-6 * after,
+            "{} vs {after}",
+            at(4.0)
+        );
     }
 }
 
@@ -384,7 +493,11 @@ fn held_noise_gives_the_exact_stationary_variance() {
     )
     .unwrap();
     let mut scenario = Scenario::regulation(vec![0.0], 2000.0, hold);
-    scenario.disturbances = vec![Disturbance::Noise { hold, std_dev: vec![sigma], seed: 5 }];
+    scenario.disturbances = vec![Disturbance::Noise {
+        hold,
+        std_dev: vec![sigma],
+        seed: 5,
+    }];
     let k = DMatrix::zeros(1, 1);
     let traj = simulate(&LinearDynamics::new(&plant), &k, &scenario, &dp()).unwrap();
     let again = simulate(&LinearDynamics::new(&plant), &k, &scenario, &dp()).unwrap();
@@ -394,7 +507,10 @@ fn held_noise_gives_the_exact_stationary_variance() {
     let rho = (-a * hold).exp();
     let exact = ((1.0 - rho) / a).powi(2) * sigma * sigma / (1.0 - rho * rho);
     // Effective sample count N (1−ρ²)/(1+ρ²) ≈ 1800: relative standard error ≈ 3.3 %.
-    assert!((var / exact - 1.0).abs() < 0.12, "variance {var} vs {exact}");
+    assert!(
+        (var / exact - 1.0).abs() < 0.12,
+        "variance {var} vs {exact}"
+    );
 }
 
 #[test]
@@ -413,13 +529,28 @@ fn twip_paper_gains_against_the_default_spec() {
     let m2 = run(&h2);
     let mi = run(&hinf);
     let ts = |m: &RunMetrics, i| m.channel(i).unwrap().settling_time.unwrap();
-    for (got, paper) in [(ts(&m2, 0), 3.4), (ts(&mi, 0), 5.2), (ts(&m2, 2), 3.9), (ts(&mi, 2), 4.0)] {
-        assert!((got - paper).abs() <= 0.05, "settling {got} vs GUIDE {paper}");
+    for (got, paper) in [
+        (ts(&m2, 0), 3.4),
+        (ts(&mi, 0), 5.2),
+        (ts(&m2, 2), 3.9),
+        (ts(&mi, 2), 4.0),
+    ] {
+        assert!(
+            (got - paper).abs() <= 0.05,
+            "settling {got} vs GUIDE {paper}"
+        );
     }
     assert!((mi.channel(4).unwrap().min.to_degrees() + 0.469).abs() < 5e-4);
-    assert!(spec.check(&m2).iter().all(|v| !matches!(v, SpecViolation::SettledLate { state: 0 | 2, .. })));
+    assert!(spec
+        .check(&m2)
+        .iter()
+        .all(|v| !matches!(v, SpecViolation::SettledLate { state: 0 | 2, .. })));
     let late = spec.check(&mi);
-    assert!(late.iter().any(|v| matches!(v, SpecViolation::SettledLate { state: 0, .. })), "{late:?}");
+    assert!(
+        late.iter()
+            .any(|v| matches!(v, SpecViolation::SettledLate { state: 0, .. })),
+        "{late:?}"
+    );
 }
 
 #[test]
@@ -428,10 +559,25 @@ fn spec_parses_with_defaults_and_rejects_unknown_fields() {
     assert_eq!(spec.horizon, 12.0);
     assert_eq!(spec.channels, vec![0, 2, 4]);
     assert!(toml::from_str::<SimSpec>("horizn = 12.0").is_err());
-    let bad = SimSpec { channels: vec![0, 7], ..SimSpec::default() };
-    assert!(matches!(bad.validate(6), Err(SpecError::StateIndex { index: 7, .. })));
-    let bad = SimSpec { settle_band: 1.5, ..SimSpec::default() };
-    assert!(matches!(bad.validate(6), Err(SpecError::OutOfRange { field: "settle_band", .. })));
+    let bad = SimSpec {
+        channels: vec![0, 7],
+        ..SimSpec::default()
+    };
+    assert!(matches!(
+        bad.validate(6),
+        Err(SpecError::StateIndex { index: 7, .. })
+    ));
+    let bad = SimSpec {
+        settle_band: 1.5,
+        ..SimSpec::default()
+    };
+    assert!(matches!(
+        bad.validate(6),
+        Err(SpecError::OutOfRange {
+            field: "settle_band",
+            ..
+        })
+    ));
 }
 
 #[test]
@@ -441,13 +587,22 @@ fn bad_inputs_are_errors_and_metrics_serialise() {
     let short = Scenario::regulation(vec![1.0, 0.0], 1.0, 0.1);
     assert!(matches!(
         simulate(&dynamics, &k, &short, &dp()),
-        Err(SimError::Scenario(ScenarioError::WrongLength { field: "x0", .. }))
+        Err(SimError::Scenario(ScenarioError::WrongLength {
+            field: "x0",
+            ..
+        }))
     ));
     let ok = Scenario::regulation(vec![1.0, 0.0, 0.0], 1.0, 0.1);
     let wrong_gain = DMatrix::zeros(2, 3);
-    assert!(matches!(simulate(&dynamics, &wrong_gain, &ok, &dp()), Err(SimError::GainShape { .. })));
+    assert!(matches!(
+        simulate(&dynamics, &wrong_gain, &ok, &dp()),
+        Err(SimError::GainShape { .. })
+    ));
     let zero_step = IntegratorConfig::Rk4 { step: 0.0 };
-    assert!(matches!(simulate(&dynamics, &k, &ok, &zero_step), Err(SimError::Integrator(_))));
+    assert!(matches!(
+        simulate(&dynamics, &k, &ok, &zero_step),
+        Err(SimError::Integrator(_))
+    ));
     let traj = simulate(&dynamics, &k, &ok, &dp()).unwrap();
     let m = RunMetrics::from_trajectory(&traj, &ok, &MetricSettings::default());
     let json = serde_json::to_string(&m).unwrap();
@@ -474,10 +629,18 @@ fn twip_box_samples_diverge_exactly_where_unstable() {
             let diverged = matches!(traj.status, RunStatus::Diverged { .. });
             unstable += usize::from(abscissa > 0.0);
             closest = closest.min(abscissa.abs());
-            assert_eq!(diverged, abscissa > 0.0, "abscissa {abscissa:e}: {:?}", traj.status);
+            assert_eq!(
+                diverged,
+                abscissa > 0.0,
+                "abscissa {abscissa:e}: {:?}",
+                traj.status
+            );
         }
     }
-    assert!(unstable > 10 && closest < 0.02, "unstable {unstable}, closest |α| {closest}");
+    assert!(
+        unstable > 10 && closest < 0.02,
+        "unstable {unstable}, closest |α| {closest}"
+    );
 }
 
 #[test]
@@ -489,8 +652,17 @@ fn twip_ramp_tracking_error_follows_the_matrix_exponential() {
     let spec = SimSpec::default();
     let mut scenario = spec.scenario(2);
     scenario.references = vec![
-        Reference { state: 0, shape: ReferenceShape::Ramp { start: 0.0, rate: v } },
-        Reference { state: 1, shape: ReferenceShape::Step { at: 0.0, value: v } },
+        Reference {
+            state: 0,
+            shape: ReferenceShape::Ramp {
+                start: 0.0,
+                rate: v,
+            },
+        },
+        Reference {
+            state: 1,
+            shape: ReferenceShape::Step { at: 0.0, value: v },
+        },
     ];
     let a_cl = plant.closed_loop(&hinf).a;
     let mut e0 = DVector::from_column_slice(&spec.x0);
@@ -499,11 +671,51 @@ fn twip_ramp_tracking_error_follows_the_matrix_exponential() {
         let traj = simulate(&LinearDynamics::new(&plant), &hinf, &scenario, &config).unwrap();
         assert!(traj.status.is_stable());
         for t in [0.5, 3.0, 7.0, 10.0] {
-            let k = traj.times.iter().position(|&s| (s - t).abs() < 1e-12).unwrap();
+            let k = traj
+                .times
+                .iter()
+                .position(|&s| (s - t).abs() < 1e-12)
+                .unwrap();
             let exact = (&a_cl * t).exp() * &e0;
             let e = DVector::from_fn(6, |i, _| traj.state(k)[i] - traj.reference(k)[i]);
             let rel = (e - &exact).norm() / exact.norm();
             assert!(rel < 1e-6, "{config:?} t = {t}: relative error {rel:e}");
+        }
+    }
+}
+
+/// Cost of one 10 s TWIP run (`cargo test --lib sim_timing -- --ignored --nocapture`).
+#[test]
+#[ignore = "timing report, not a check"]
+fn sim_timing() {
+    let plant = twip(TWIP_PAPER);
+    let (h2, hinf) = paper_gains();
+    let spec = SimSpec::default();
+    let scenario = spec.scenario(2);
+    let dynamics = LinearDynamics::new(&plant);
+    for (name, gain) in [("H2 (stiff, pole -1070)", &h2), ("Hinf", &hinf)] {
+        for config in [IntegratorConfig::Rk4 { step: 2e-3 }, dp()] {
+            let runs = 200;
+            let start = std::time::Instant::now();
+            let mut steps = 0;
+            for _ in 0..runs {
+                let traj = simulate(&dynamics, gain, &scenario, &config).unwrap();
+                let m = RunMetrics::from_trajectory(&traj, &scenario, &spec.metric_settings());
+                steps = traj.steps;
+                assert!(m.stable);
+            }
+            let per = start.elapsed().as_secs_f64() / runs as f64;
+            let traj = simulate(&dynamics, gain, &scenario, &config).unwrap();
+            let start = std::time::Instant::now();
+            for _ in 0..runs {
+                std::hint::black_box(tail_growth_rate(&traj, 5.0));
+            }
+            let dmd = start.elapsed().as_secs_f64() / runs as f64;
+            println!(
+                "{name} {config:?}: {:.3} ms per run (tail DMD {:.3} ms), {steps} steps",
+                per * 1e3,
+                dmd * 1e3
+            );
         }
     }
 }
