@@ -55,7 +55,11 @@ pub enum Disturbance {
     /// Zero-order-hold Gaussian noise: `w(t) = σ ∘ n_j` for `t ∈ [j·hold, (j+1)·hold)`, `n_j`
     /// independent standard normal vectors from a ChaCha8 stream seeded with `seed`
     /// (band-limited to roughly `1/(2 hold)` Hz).
-    Noise { hold: f64, std_dev: Vec<f64>, seed: u64 },
+    Noise {
+        hold: f64,
+        std_dev: Vec<f64>,
+        seed: u64,
+    },
 }
 
 /// When a run is declared diverged.
@@ -66,18 +70,20 @@ pub struct DivergenceTest {
     /// `‖x(0+) − x_ref(0)‖∞`, the reference step sizes and the disturbance amplitudes
     /// (default 1e4). A non-finite state always counts as diverged.
     pub norm_factor: f64,
-    /// Catch slow growth that stays below the norm limit: with the horizon cut in quarters, the run
-    /// is diverged when the largest sample-to-sample change `‖Δx‖∞` in the last quarter exceeds
-    /// `tail_growth_ratio` times that in the third quarter (default 1.05). A stable linear loop
-    /// with constant inputs has that ratio about `exp(α T/4) < 1` (α its spectral abscissa), an
-    /// unstable one about `exp(α T/4) > 1`; growth rates `|α| ≲ 4 ln(ratio)/T` cannot be told apart
-    /// in time `T`. Skipped for runs with noise (stationary increments); `None` disables it.
-    pub tail_growth_ratio: Option<f64>,
+    /// Catch growth that stays below the norm limit: the run is diverged when the growth rate
+    /// of its tail (samples from `max(T/2, last switching time)` on), estimated by exact DMD of the increments
+    /// ([`super::tail_growth_rate`]), exceeds this many 1/s (default 1e-5). For a linear loop
+    /// with constant inputs that rate is the largest `Re λ(A − B2 K)` among the excited modes.
+    /// Skipped for runs with noise; `None` disables it.
+    pub growth_rate_tolerance: Option<f64>,
 }
 
 impl Default for DivergenceTest {
     fn default() -> Self {
-        DivergenceTest { norm_factor: 1e4, tail_growth_ratio: Some(1.05) }
+        DivergenceTest {
+            norm_factor: 1e4,
+            growth_rate_tolerance: Some(1e-5),
+        }
     }
 }
 
@@ -109,16 +115,32 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
     #[error("scenario field `{field}` must have length {expected}, found {found}")]
-    WrongLength { field: &'static str, expected: usize, found: usize },
+    WrongLength {
+        field: &'static str,
+        expected: usize,
+        found: usize,
+    },
     #[error("scenario field `{field}` must be {expected}, found {value}")]
-    OutOfRange { field: &'static str, expected: &'static str, value: f64 },
+    OutOfRange {
+        field: &'static str,
+        expected: &'static str,
+        value: f64,
+    },
     #[error("scenario field `{field}` names state {index}, but the system has {n_states} states")]
-    StateIndex { field: &'static str, index: usize, n_states: usize },
+    StateIndex {
+        field: &'static str,
+        index: usize,
+        n_states: usize,
+    },
 }
 
 fn finite_all(field: &'static str, v: &[f64]) -> Result<(), ScenarioError> {
     match v.iter().find(|x| !x.is_finite()) {
-        Some(&value) => Err(ScenarioError::OutOfRange { field, expected: "finite", value }),
+        Some(&value) => Err(ScenarioError::OutOfRange {
+            field,
+            expected: "finite",
+            value,
+        }),
         None => Ok(()),
     }
 }
@@ -127,7 +149,11 @@ fn length(field: &'static str, v: &[f64], expected: usize) -> Result<(), Scenari
     if v.len() == expected {
         finite_all(field, v)
     } else {
-        Err(ScenarioError::WrongLength { field, expected, found: v.len() })
+        Err(ScenarioError::WrongLength {
+            field,
+            expected,
+            found: v.len(),
+        })
     }
 }
 
@@ -135,7 +161,11 @@ fn positive(field: &'static str, value: f64) -> Result<(), ScenarioError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ScenarioError::OutOfRange { field, expected: "positive and finite", value })
+        Err(ScenarioError::OutOfRange {
+            field,
+            expected: "positive and finite",
+            value,
+        })
     }
 }
 
@@ -143,7 +173,11 @@ fn time_in_horizon(field: &'static str, value: f64) -> Result<(), ScenarioError>
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(ScenarioError::OutOfRange { field, expected: "a finite time ≥ 0", value })
+        Err(ScenarioError::OutOfRange {
+            field,
+            expected: "a finite time ≥ 0",
+            value,
+        })
     }
 }
 
@@ -228,8 +262,14 @@ impl Scenario {
             }
         }
         positive("divergence.norm_factor", self.divergence.norm_factor)?;
-        if let Some(r) = self.divergence.tail_growth_ratio {
-            positive("divergence.tail_growth_ratio", r)?;
+        if let Some(r) = self.divergence.growth_rate_tolerance {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(ScenarioError::OutOfRange {
+                    field: "divergence.growth_rate_tolerance",
+                    expected: "finite and ≥ 0",
+                    value: r,
+                });
+            }
         }
         Ok(())
     }
@@ -264,7 +304,9 @@ impl Scenario {
 
     /// True when some disturbance is noise.
     pub fn has_noise(&self) -> bool {
-        self.disturbances.iter().any(|d| matches!(d, Disturbance::Noise { .. }))
+        self.disturbances
+            .iter()
+            .any(|d| matches!(d, Disturbance::Noise { .. }))
     }
 
     /// Largest magnitude of any commanded change (reference steps and rates, disturbance
