@@ -16,6 +16,9 @@ pub struct Cli {
 pub enum Command {
     /// Open-loop facts of a problem, or the closed loop of a gain at the nominal point and every vertex.
     Analyze(AnalyzeArgs),
+    /// LMI synthesis (Clarabel): H2 or H-infinity state feedback, robust over every vertex of the
+    /// box unless --nominal; gamma by bisection; every result verified.
+    Synth(SynthArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -28,4 +31,65 @@ pub struct AnalyzeArgs {
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    H2,
+    Hinf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SearchArg {
+    Bisect,
+    Direct,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum VerticesArg {
+    Active,
+    All,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SynthArgs {
+    /// Problem file (TOML).
+    pub problem: PathBuf,
+    /// Norm to minimise.
+    #[arg(long, value_enum)]
+    pub method: MethodArg,
+    /// Design for the nominal plant only (default: robust over every vertex of the box).
+    #[arg(long)]
+    pub nominal: bool,
+    /// H-infinity: bisection on gamma (feasibility SDPs) or one direct min-gamma SDP.
+    #[arg(long, value_enum, default_value = "bisect")]
+    pub search: SearchArg,
+    /// Relative tolerance of the gamma bisection.
+    #[arg(long, default_value_t = 1e-4)]
+    pub rtol: f64,
+    /// Active-vertex strategy (exact), or every vertex in one SDP.
+    #[arg(long, value_enum, default_value = "active")]
+    pub vertices: VerticesArg,
+    /// Relative back-off of the returned H-infinity gain above the best gamma (trades gamma for a
+    /// smaller, better-conditioned gain).
+    #[arg(long, default_value_t = 5e-4)]
+    pub backoff: f64,
+    /// Decay-rate margin: every closed-loop pole left of -ALPHA at every vertex.
+    #[arg(long, default_value_t = 0.0)]
+    pub alpha: f64,
+    /// Strictness margin of the LMIs (in the solver's recentred coordinates).
+    #[arg(long, default_value_t = 1e-7)]
+    pub margin: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write K.csv, X.csv and result.json into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write every SDP exactly as Clarabel received it (JSON, loadable by Clarabel) into this directory.
+    #[arg(long)]
+    pub dump_sdp: Option<PathBuf>,
+    /// No progress output on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
 }

@@ -6,5 +6,7 @@ pub mod exit;
 pub mod load;
 pub mod output;
 pub mod analyze;
+pub mod progress;
+pub mod synth;
 
 pub use exit::{CliError, ExitCode};

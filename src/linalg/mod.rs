@@ -2,6 +2,7 @@
 //! `dgees`) and the continuous Lyapunov / Sylvester solvers built on it (Bartels–Stewart).
 
 pub mod lyapunov;
+pub mod rows;
 pub mod schur;
 
 /// A LAPACK routine reported failure (`info ≠ 0`), or its input was not finite.

@@ -145,3 +145,19 @@ impl StateSpace {
         self.a.nrows()
     }
 }
+
+impl Plant {
+    /// The plant in state coordinates `x̃ = T x`:
+    /// `(T A T⁻¹, T B1, T B2, C1 T⁻¹, D11, D12)`, given `T` and `T⁻¹`. Closed-loop norms are
+    /// invariant; a gain `K̃` for the transformed plant is `K = K̃ T` for this one.
+    pub fn in_coordinates(&self, t: &DMatrix<f64>, t_inv: &DMatrix<f64>) -> Plant {
+        Plant {
+            a: t * &self.a * t_inv,
+            b1: t * &self.b1,
+            b2: t * &self.b2,
+            c1: &self.c1 * t_inv,
+            d11: self.d11.clone(),
+            d12: self.d12.clone(),
+        }
+    }
+}

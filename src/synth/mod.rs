@@ -1,6 +1,78 @@
-//! State-feedback synthesis by LMIs.
+//! State-feedback synthesis by LMIs, solved by Clarabel, with every answer verified.
 //!
-//! [`formulation`] builds the SDPs (H-infinity bounded-real lemma, H2) over a list of vertex
-//! plants with a common Lyapunov matrix; drivers (bisection, active vertices) build on it.
+//! * [`formulation`] builds the SDPs (H∞ bounded-real lemma, H2) over a list of vertex plants with
+//!   a common Lyapunov matrix.
+//! * [`run`] is the basic step: solve on the active vertices, check every vertex by an
+//!   eigenvalue test ([`certificate`]), grow the active set, repeat (exact active-vertex strategy).
+//! * [`hinf`] bisects on γ (recentring the coordinates at each verified level, [`coordinates`]),
+//!   backs off for a usable gain and verifies; [`h2`] minimises trace W and verifies.
+//! * [`verification`] re-analyses the returned gain with the analysis code at every vertex.
+//!
+//! Robust designs certify the whole box: the plant is affine in δ and the LMIs are affine in the
+//! plant, so LMIs holding at the vertices hold everywhere in between.
 
+pub mod certificate;
+pub mod coordinates;
+pub mod error;
 pub mod formulation;
+pub mod h2;
+pub mod hinf;
+pub mod observer;
+pub mod options;
+pub mod prechecks;
+pub mod result;
+pub mod run;
+pub mod verification;
+pub mod vertex_set;
+
+pub use error::SynthError;
+pub use observer::{Silent, SynthObserver};
+pub use options::{GammaSearch, Method, SynthOptions, VertexStrategy};
+pub use result::{Infeasibility, SolverStats, SynthResult, SynthStatus, Verification};
+pub use vertex_set::DesignPoints;
+
+use crate::plant::UncertainPlant;
+use std::time::Instant;
+
+/// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
+/// `options.nominal`), verified at every design point.
+pub fn synthesize(plant: &UncertainPlant, options: &SynthOptions, observer: &mut dyn SynthObserver) -> Result<SynthResult, SynthError> {
+    options.validate()?;
+    let points = DesignPoints::new(plant, options.nominal);
+    match options.method {
+        Method::Hinf => hinf::synthesize_hinf(points, options, observer),
+        Method::H2 => h2::synthesize_h2(points, options, observer),
+    }
+}
+
+/// A result without a gain.
+pub(crate) fn empty_result(options: &SynthOptions, points: &DesignPoints, status: SynthStatus, message: String) -> SynthResult {
+    SynthResult {
+        status,
+        method: options.method,
+        robust: !points.is_nominal(),
+        search: options.search,
+        vertex_strategy: options.vertices,
+        gamma: None,
+        gamma_lower: None,
+        gamma_best: None,
+        backoff: None,
+        alpha: options.decay_rate,
+        k: None,
+        x: None,
+        verified: None,
+        infeasibility: None,
+        message,
+        notes: Vec::new(),
+        stats: SolverStats::default(),
+    }
+}
+
+pub(crate) fn infeasible_result(options: &SynthOptions, points: &DesignPoints, reason: Infeasibility, stats: SolverStats, started: Instant) -> SynthResult {
+    let mut r = empty_result(options, points, SynthStatus::Infeasible, reason.reason.clone());
+    r.infeasibility = Some(reason);
+    r.stats = stats;
+    r.stats.design_points = points.len();
+    r.stats.total_seconds = started.elapsed().as_secs_f64();
+    r
+}

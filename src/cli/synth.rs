@@ -1,0 +1,79 @@
+//! `lmisyn synth PROBLEM --method h2|hinf ...`.
+
+use super::args::{MethodArg, SearchArg, SynthArgs, VerticesArg};
+use super::exit::{CliError, CliResult, ExitCode};
+use super::progress::SynthProgress;
+use super::{load, output};
+use lmisyn::analysis::Spectrum;
+use lmisyn::problem::gain_file::write_gain;
+use lmisyn::report::synth_text::write_synth;
+use lmisyn::synth::{synthesize, GammaSearch, Method, SynthOptions, SynthResult, SynthStatus, VertexStrategy};
+
+/// Validated options from the raw flags.
+pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
+    let o = SynthOptions {
+        method: match args.method {
+            MethodArg::H2 => Method::H2,
+            MethodArg::Hinf => Method::Hinf,
+        },
+        nominal: args.nominal,
+        search: match args.search {
+            SearchArg::Bisect => GammaSearch::Bisect,
+            SearchArg::Direct => GammaSearch::Direct,
+        },
+        rtol: args.rtol,
+        vertices: match args.vertices {
+            VerticesArg::Active => VertexStrategy::Active,
+            VerticesArg::All => VertexStrategy::All,
+        },
+        backoff: args.backoff,
+        decay_rate: args.alpha,
+        margin: args.margin,
+        ..SynthOptions::default()
+    };
+    o.validate().map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
+    Ok(o)
+}
+
+/// The exit code of a result.
+pub fn exit_code(r: &SynthResult) -> ExitCode {
+    match r.status {
+        SynthStatus::Optimal | SynthStatus::Feasible => ExitCode::Success,
+        SynthStatus::Infeasible => ExitCode::Infeasible,
+        SynthStatus::NumericalFailure => ExitCode::NumericalFailure,
+    }
+}
+
+pub fn run(args: SynthArgs) -> CliResult {
+    let problem = load::problem(&args.problem)?;
+    let options = options(&args)?;
+    let mut progress = SynthProgress::new(args.quiet || args.json, args.dump_sdp.clone());
+    let result = synthesize(&problem.plant, &options, &mut progress);
+    progress.finish();
+    let result = result.map_err(CliError::bad_input)?;
+    for e in &progress.dump_errors {
+        eprintln!("lmisyn: warning: could not write SDP dump {e}");
+    }
+    if let Some(dir) = &args.out {
+        write_outputs(dir, &result)?;
+    }
+    if args.json {
+        output::print_json(&result)?;
+    } else {
+        let eig = result.k.as_ref().and_then(|k| Spectrum::of(&problem.plant.nominal.closed_loop(k).a).ok());
+        let mut w = std::io::stdout().lock();
+        output::stdout_result(write_synth(&mut w, &problem.name, &result, eig.as_ref().map(|s| s.eigenvalues.as_slice())))?;
+    }
+    Ok(exit_code(&result))
+}
+
+/// `K.csv`, `X.csv` and `result.json`, each written atomically.
+pub fn write_outputs(dir: &std::path::Path, result: &SynthResult) -> Result<(), CliError> {
+    if let Some(k) = &result.k {
+        output::write_atomic(&dir.join("K.csv"), |w| write_gain(w, k))?;
+    }
+    if let Some(x) = &result.x {
+        output::write_atomic(&dir.join("X.csv"), |w| write_gain(w, x))?;
+    }
+    output::write_json(&dir.join("result.json"), result)
+}

@@ -1,0 +1,74 @@
+//! Human-readable summary of a synthesis result.
+
+use super::format::{complex_list, matrix, real};
+use crate::synth::{Method, SynthResult, SynthStatus};
+use std::io::{self, Write};
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| real(x, digits)).unwrap_or_else(|| "-".into())
+}
+
+pub fn write_synth(w: &mut dyn Write, problem: &str, r: &SynthResult, eigenvalues: Option<&[num_complex::Complex64]>) -> io::Result<()> {
+    let method = match r.method {
+        Method::H2 => "H2",
+        Method::Hinf => "H-infinity",
+    };
+    writeln!(
+        w,
+        "{problem}: {method} state feedback, {} design ({} point(s)), status {}",
+        if r.robust { "robust" } else { "nominal" },
+        r.stats.design_points,
+        serde_json::to_value(r.status).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+    )?;
+    writeln!(w, "{}", r.message)?;
+    if let Some(inf) = &r.infeasibility {
+        if let Some(v) = inf.vertex {
+            writeln!(w, "offending vertex: {v}")?;
+        }
+    }
+    if r.k.is_some() {
+        match r.method {
+            Method::Hinf => {
+                writeln!(w, "gamma (verified bound)   {}", opt(r.gamma, 8))?;
+                writeln!(w, "gamma_best (bisection)   {}", opt(r.gamma_best, 8))?;
+                writeln!(w, "gamma_lower (certified)  {}", opt(r.gamma_lower, 8))?;
+                if let Some(b) = r.backoff {
+                    writeln!(w, "back-off                 {}", real(b, 3))?;
+                }
+            }
+            Method::H2 => writeln!(w, "H2 bound (verified)      {}", opt(r.gamma, 8))?,
+        }
+    }
+    if let Some(v) = &r.verified {
+        writeln!(w, "verification at {} point(s): {}", v.points_checked, if v.all_stable { "all stable" } else { "NOT all stable" })?;
+        writeln!(w, "  max Re(eig)   {}  at {}", real(v.max_real_eig, 6), v.max_real_eig_at)?;
+        writeln!(w, "  H-inf norm    {}  at {}", opt(v.hinf_norm, 8), v.hinf_norm_at)?;
+        writeln!(w, "  H2 norm       {}  at {}", opt(v.h2_norm, 8), v.h2_norm_at)?;
+        writeln!(w, "  ||K||_2 = {}, cond(X) = {}, worst LMI eigenvalue {}", real(v.gain_norm, 4), real(v.x_condition, 3), real(v.certificate_residual, 3))?;
+    }
+    if let Some(k) = &r.k {
+        writeln!(w, "K (u = -K x) =")?;
+        write!(w, "{}", matrix(k, 6, "  "))?;
+    }
+    if let Some(e) = eigenvalues {
+        writeln!(w, "nominal closed-loop eigenvalues: {}", complex_list(e, 5))?;
+    }
+    let s = &r.stats;
+    writeln!(
+        w,
+        "solver: {} SDP solves, {} iterations, {:.3} s in Clarabel, {:.3} s total; {} active vertices{}",
+        s.sdp_solves,
+        s.iterations,
+        s.solve_seconds,
+        s.total_seconds,
+        s.active_vertices.len(),
+        if s.bisection_steps > 0 { format!("; {} bisection steps", s.bisection_steps) } else { String::new() }
+    )?;
+    for n in &r.notes {
+        writeln!(w, "note: {n}")?;
+    }
+    if r.status == SynthStatus::NumericalFailure {
+        writeln!(w, "no gain is reported: it could not be verified")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! A-posteriori checks of an LMI certificate `(X, Y[, W], γ)` at every design point, by
+//! eigenvalue tests in the original coordinates — independent of what the solver claimed.
+//!
+//! Because the plant is affine in δ and each LMI is affine in the plant, the LMIs holding at every
+//! vertex certify the whole box (quadratic stability with a common X).
+
+use super::formulation::{h2_matrices, lmi_residual};
+use super::vertex_set::DesignPoints;
+use crate::lmi::AffineMatrix;
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+
+/// The largest eigenvalue of the H∞ LMI at every design point (`< 0`: holds), in parallel.
+pub fn hinf_residuals(
+    points: &DesignPoints,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    gamma: f64,
+    decay_rate: f64,
+) -> Vec<(u64, f64)> {
+    (0..points.len())
+        .into_par_iter()
+        .map(|i| {
+            let r = lmi_residual(&points.plant(i), x, y, gamma, decay_rate).unwrap_or(f64::INFINITY);
+            (i, if r.is_nan() { f64::INFINITY } else { r })
+        })
+        .collect()
+}
+
+/// The points where the H∞ LMI fails (`residual ≥ 0`), worst first.
+pub fn violations(residuals: &[(u64, f64)]) -> Vec<(u64, f64)> {
+    let mut v: Vec<(u64, f64)> = residuals.iter().copied().filter(|(_, r)| *r >= 0.0).collect();
+    v.sort_by(|a, b| b.1.total_cmp(&a.1));
+    v
+}
+
+/// The worst residual.
+pub fn worst(residuals: &[(u64, f64)]) -> (u64, f64) {
+    residuals.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((0, f64::INFINITY))
+}
+
+/// The smallest γ (to relative 1e-10) at which the fixed `(X, Y)` satisfy the H∞ LMI at every
+/// design point, searched below `gamma_hi` (at which it must hold). The LMI matrix is
+/// `M(γ) = M₀ − γ·diag(0, I, I)`, whose largest eigenvalue decreases in γ, so bisection is exact.
+pub fn certified_gamma(
+    points: &DesignPoints,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    gamma_hi: f64,
+    decay_rate: f64,
+) -> Option<f64> {
+    let holds = |g: f64| hinf_residuals(points, x, y, g, decay_rate).iter().all(|(_, r)| *r < 0.0);
+    if !holds(gamma_hi) {
+        return None;
+    }
+    let mut hi = gamma_hi;
+    let mut lo = gamma_hi * 0.5;
+    while holds(lo) {
+        hi = lo;
+        lo *= 0.5;
+        if lo < 1e-300 {
+            return Some(hi);
+        }
+    }
+    while hi / lo - 1.0 > 1e-10 {
+        let mid = (lo * hi).sqrt();
+        if holds(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+/// The H2 certificate's residuals at every point: `λ_max(A X + X Aᵀ + 2αX + B2 Y + Yᵀ B2ᵀ + B1 B1ᵀ)`
+/// (must be `< 0`) and `λ_min(W − Z X⁻¹ Zᵀ)` with `Z = C1 X + D12 Y` (the W-LMI holds iff ≥ 0 —
+/// reported as the shortfall `−λ_min`, so again `< 0` is good and a positive value is the amount
+/// `W` must grow by).
+pub fn h2_residuals(
+    points: &DesignPoints,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    w: &DMatrix<f64>,
+    decay_rate: f64,
+) -> Vec<(u64, f64, f64)> {
+    let x_chol = ((x + x.transpose()) * 0.5).cholesky();
+    (0..points.len())
+        .into_par_iter()
+        .map(|i| {
+            let plant = points.plant(i);
+            let c = AffineMatrix::constant;
+            let Ok((lyap, _)) = h2_matrices(&plant, &c(x), &c(y), &c(w), decay_rate) else {
+                return (i, f64::INFINITY, f64::INFINITY);
+            };
+            let lyap = lyap.constant_part();
+            let lyap_max = ((&lyap + lyap.transpose()) * 0.5).symmetric_eigen().eigenvalues.max();
+            let shortfall = match &x_chol {
+                Some(ch) => {
+                    let z = &plant.c1 * x + &plant.d12 * y;
+                    let m = &z * ch.solve(&z.transpose());
+                    let d = w - m;
+                    -((&d + d.transpose()) * 0.5).symmetric_eigen().eigenvalues.min()
+                }
+                None => f64::INFINITY,
+            };
+            let nan_to_inf = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
+            (i, nan_to_inf(lyap_max), nan_to_inf(shortfall))
+        })
+        .collect()
+}

@@ -1,0 +1,185 @@
+//! H2 state-feedback synthesis: `min trace W` over the active vertices with a common X, grown until
+//! the LMIs hold at every vertex, then certified and verified.
+//!
+//! The bound is certified a posteriori: the Lyapunov LMI must hold at every vertex, and W is
+//! raised to `W + max(0, max_i λ_max(Z_i X⁻¹ Z_iᵀ − W)) I` if the solver's W falls short anywhere,
+//! so `‖T_zw(δ)‖₂ ≤ √trace W_cert` on the whole box.
+
+use super::certificate::h2_residuals;
+use super::error::SynthError;
+use super::formulation::{gain_from_xy, h2_lmis, SynthesisOptions};
+use super::observer::SynthObserver;
+use super::options::SynthOptions;
+use super::prechecks::stabilisable_everywhere;
+use super::result::{Infeasibility, SynthResult, SynthStatus};
+use super::run::{LevelOutcome, Run};
+use super::verification::verify_gain;
+use super::vertex_set::DesignPoints;
+use super::{empty_result, infeasible_result};
+use crate::lmi::SolveStatus;
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+use std::time::Instant;
+
+/// H2 needs D11 = 0 on the whole box: at the nominal point and in every direction.
+fn check_d11(points: &DesignPoints) -> Result<(), SynthError> {
+    let plant = points.uncertain_plant();
+    let nominal = plant.nominal.d11.amax();
+    if nominal != 0.0 {
+        return Err(SynthError::H2NeedsZeroD11 { point: "the nominal plant".into(), max_abs: nominal });
+    }
+    if !points.is_nominal() {
+        for p in &plant.parameters {
+            if let Some(d) = &p.direction.d11 {
+                if d.amax() != 0.0 {
+                    let v = plant.vertex(plant.vertex_count() - 1);
+                    return Err(SynthError::H2NeedsZeroD11 { point: format!("the box (parameter {} moves D11; e.g. vertex {})", p.name, v.vertex.unwrap_or(0)), max_abs: v.plant.d11.amax() });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+struct H2Certificate {
+    x: DMatrix<f64>,
+    y: DMatrix<f64>,
+    w: DMatrix<f64>,
+    worst_residual: f64,
+    status: SolveStatus,
+}
+
+fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOutcome>, SynthError> {
+    loop {
+        let plants: Vec<Plant> = run.active.indices().iter().map(|&i| run.points.plant(i)).collect();
+        let refs: Vec<&Plant> = plants.iter().collect();
+        let opts = SynthesisOptions { margin, decay_rate: run.options.decay_rate, ..SynthesisOptions::default() };
+        let lmis = h2_lmis(&refs, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
+        let sol = run.solve("h2: min trace W", &lmis.problem)?;
+        if sol.status.is_infeasible() {
+            return Ok(Err(LevelOutcome::Infeasible { certified: sol.status == SolveStatus::PrimalInfeasible }));
+        }
+        if !sol.status.has_solution() {
+            return Ok(Err(LevelOutcome::Failed(sol.status)));
+        }
+        let (x, y, w) = (sol.value(&lmis.x), sol.value(&lmis.y), sol.value(&lmis.w));
+        let residuals = h2_residuals(&run.points, &x, &y, &w, run.options.decay_rate);
+        // A point is violated when its Lyapunov LMI fails, or its W-LMI falls short by more than
+        // the solver's tolerance (a tiny shortfall is absorbed into W_cert below).
+        let tol = 1e-7 * w.norm().max(1.0);
+        let violated: Vec<(u64, f64)> = residuals
+            .iter()
+            .filter(|(_, l, s)| *l >= 0.0 || *s > tol)
+            .map(|(i, l, s)| (*i, l.max(*s)))
+            .collect();
+        if violated.is_empty() {
+            let lyap_worst = residuals.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
+            let shortfall = residuals.iter().map(|r| r.2).fold(f64::NEG_INFINITY, f64::max);
+            let n = w.nrows();
+            let w_cert = if shortfall > 0.0 { &w + DMatrix::identity(n, n) * (shortfall * (1.0 + 1e-9)) } else { w };
+            return Ok(Ok(H2Certificate { x, y, w: w_cert, worst_residual: lyap_worst, status: sol.status }));
+        }
+        if !run.grow(&violated) {
+            return Ok(Err(LevelOutcome::Failed(sol.status)));
+        }
+    }
+}
+
+pub fn synthesize_h2(points: DesignPoints, options: &SynthOptions, observer: &mut dyn SynthObserver) -> Result<SynthResult, SynthError> {
+    let started = Instant::now();
+    check_d11(&points)?;
+    if let Some(reason) = stabilisable_everywhere(&points)? {
+        return Ok(infeasible_result(options, &points, reason, Default::default(), started));
+    }
+    let mut run = Run::new(points, options, observer);
+    // Remedies for solver trouble: a larger strictness margin.
+    let mut outcome = None;
+    for (attempt, margin) in [options.margin, options.margin * 10.0, options.margin * 100.0].into_iter().enumerate() {
+        match solve_h2(&mut run, margin)? {
+            Ok(cert) => {
+                if attempt > 0 {
+                    run.notes.push(format!("solved with the strictness margin raised to {margin:e}"));
+                }
+                outcome = Some(Ok(cert));
+                break;
+            }
+            Err(LevelOutcome::Infeasible { certified }) => {
+                outcome = Some(Err(certified));
+                break;
+            }
+            Err(_) => continue,
+        }
+    }
+    let mut r = match outcome {
+        None => empty_result(options, &run.points, SynthStatus::NumericalFailure, "the H2 SDP failed with every strictness margin tried".into()),
+        Some(Err(_)) => {
+            let reason = Infeasibility {
+                reason: format!(
+                    "the H2 LMIs are infeasible: no common-Lyapunov state feedback stabilises all {} design points{}",
+                    run.points.len(),
+                    if options.decay_rate > 0.0 { format!(" with decay rate {}", options.decay_rate) } else { String::new() }
+                ),
+                vertex: None,
+                delta: None,
+            };
+            infeasible_result(options, &run.points, reason, Default::default(), started)
+        }
+        Some(Ok(cert)) => finish(&mut run, cert),
+    };
+    r.stats = std::mem::take(&mut run.stats);
+    r.stats.active_vertices = run.active.indices().to_vec();
+    r.stats.design_points = run.points.len();
+    r.stats.total_seconds = started.elapsed().as_secs_f64();
+    r.notes.extend(run.notes);
+    Ok(r)
+}
+
+fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
+    let options = run.options;
+    let mut r = empty_result(options, &run.points, SynthStatus::NumericalFailure, String::new());
+    r.alpha = options.decay_rate;
+    let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
+        r.message = "the certificate's X is not positive definite".into();
+        return r;
+    };
+    let bound = cert.w.trace().sqrt();
+    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+        Ok(v) => v,
+        Err(e) => {
+            r.message = format!("verification failed: {e}");
+            return r;
+        }
+    };
+    let worst = verified.h2_norm;
+    let ok_alpha = options.decay_rate == 0.0 || verified.max_real_eig <= -options.decay_rate * (1.0 - 1e-6);
+    if !verified.all_stable || worst.is_none() || !ok_alpha || !bound.is_finite() {
+        r.message = format!(
+            "the certificate does not survive verification (max Re(eig) = {:e} at {})",
+            verified.max_real_eig, verified.max_real_eig_at
+        );
+        r.verified = Some(verified);
+        return r;
+    }
+    let worst = worst.unwrap_or(f64::INFINITY);
+    let gamma = if worst > bound {
+        r.notes.push(format!("the analysis found ||T||2 = {worst:.10e} above the certificate's {bound:.10e}; reporting the verified value"));
+        worst
+    } else {
+        bound
+    };
+    r.status = if cert.status == SolveStatus::Solved { SynthStatus::Optimal } else { SynthStatus::Feasible };
+    if cert.status != SolveStatus::Solved {
+        r.notes.push(format!("the SDP ended {:?}; the certificate was verified anyway", cert.status));
+    }
+    r.gamma = Some(gamma);
+    r.message = format!(
+        "H2 {}: bound sqrt(trace W) = {gamma:.6} verified at {} point(s); worst closed-loop H2 norm {worst:.6} at {}",
+        if run.points.is_nominal() { "nominal" } else { "robust" },
+        verified.points_checked,
+        verified.h2_norm_at
+    );
+    r.k = Some(k);
+    r.x = Some(cert.x);
+    r.verified = Some(verified);
+    r
+}

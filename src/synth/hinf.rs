@@ -1,0 +1,340 @@
+//! H∞ state-feedback synthesis: bisection on γ over feasibility SDPs (or direct minimisation),
+//! a back-off solve for a usable gain, and verification.
+//!
+//! 1. A direct `min γ` SDP seeds the bracket (its answer is only a hint: at the optimum X turns
+//!    singular and the solver is inaccurate).
+//! 2. Bracket and bisection on γ (geometric midpoints) to `γ_hi/γ_lo − 1 ≤ rtol`. Each level is a
+//!    feasibility SDP on the active vertices, checked at every vertex; every verified level moves
+//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]).
+//! 3. At `γ_b = (1 + backoff) γ_hi`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
+//!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. If these solves fail, the back-off
+//!    climbs a ladder (×2, ×5, … up to 0.2); failing all, the last verified level's own
+//!    certificate is used.
+//! 4. The returned `gamma` is the smallest γ at which the final (X, Y) satisfy the LMIs at every
+//!    vertex (eigenvalue bisection), raised to the worst closed-loop norm the analysis code finds
+//!    if that were larger. `gamma_lower` is the largest tested γ at which Clarabel proved the LMIs
+//!    infeasible even without strictness margins.
+
+use super::certificate::certified_gamma;
+use super::error::SynthError;
+use super::formulation::{gain_from_xy, GammaSpec};
+use super::observer::SynthObserver;
+use super::options::{GammaSearch, SynthOptions};
+use super::prechecks::{feedthrough_floor, stabilisable_everywhere};
+use super::result::{Infeasibility, SynthResult, SynthStatus};
+use super::run::{Certificate, LevelOutcome, Objective, Run};
+use super::verification::verify_gain;
+use super::vertex_set::DesignPoints;
+use super::{empty_result, infeasible_result};
+use crate::lmi::SolveStatus;
+use std::time::Instant;
+
+/// Largest number of γ levels tried in one bisection.
+const MAX_LEVELS: usize = 80;
+
+/// What the lower end of the bracket is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LowerEnd {
+    /// The solver reported the LMIs infeasible there.
+    Infeasible,
+    /// The solver failed there (not a proof of anything).
+    Failed,
+    /// σ_max(D11): a floor no γ can pass.
+    Feedthrough,
+}
+
+pub fn synthesize_hinf(points: DesignPoints, options: &SynthOptions, observer: &mut dyn SynthObserver) -> Result<SynthResult, SynthError> {
+    let started = Instant::now();
+    if let Some(reason) = stabilisable_everywhere(&points)? {
+        return Ok(infeasible_result(options, &points, reason, Default::default(), started));
+    }
+    let mut run = Run::new(points, options, observer);
+    let mut result = match options.search {
+        GammaSearch::Direct => direct(&mut run)?,
+        GammaSearch::Bisect => bisect(&mut run)?,
+    };
+    result.stats = std::mem::take(&mut run.stats);
+    result.stats.active_vertices = run.active.indices().to_vec();
+    result.stats.design_points = run.points.len();
+    result.stats.total_seconds = started.elapsed().as_secs_f64();
+    result.notes.extend(run.notes);
+    Ok(result)
+}
+
+fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {
+    match run.hinf_level(GammaSpec::Minimise, Objective::None, run.options.margin, "direct min gamma")? {
+        LevelOutcome::Feasible(cert) => {
+            let exact = cert.solver_status == SolveStatus::Solved;
+            let mut r = finish(run, cert, None, None, if exact { SynthStatus::Optimal } else { SynthStatus::Feasible })?;
+            if !exact {
+                r.notes.push(format!("the direct SDP ended {:?}; the gain was verified anyway", SolveStatus::AlmostSolved));
+            }
+            Ok(r)
+        }
+        LevelOutcome::Infeasible { .. } => explain_infeasible(run),
+        LevelOutcome::Failed(status) => Ok(failure(run, format!("the direct min-gamma SDP failed ({status:?}) or its solution did not pass the vertex check; try --search bisect"))),
+    }
+}
+
+fn failure(run: &Run, message: String) -> SynthResult {
+    let mut r = empty_result(run.options, &run.points, SynthStatus::NumericalFailure, message);
+    r.alpha = run.options.decay_rate;
+    r
+}
+
+/// Tests one γ level, recentring on success.
+fn test_level(run: &mut Run, gamma: f64) -> Result<LevelOutcome, SynthError> {
+    let out = run.hinf_level(GammaSpec::Fixed(gamma), Objective::None, run.options.margin, &format!("gamma = {gamma:.8e}"))?;
+    if let LevelOutcome::Feasible(cert) = &out {
+        run.recenter(cert);
+    }
+    Ok(out)
+}
+
+/// Tests `target` below the best verified level; when the solver fails there (rather than
+/// proving infeasibility), first steps towards it from `best` in two geometric steps — each
+/// verified step recentres the coordinates — and tries `target` once more.
+fn probe(run: &mut Run, target: f64, best: &mut Certificate) -> Result<LevelOutcome, SynthError> {
+    let first = test_level(run, target)?;
+    if !matches!(first, LevelOutcome::Failed(_)) {
+        return Ok(first);
+    }
+    for fraction in [1.0 / 3.0, 2.0 / 3.0] {
+        let g = best.gamma.powf(1.0 - fraction) * target.powf(fraction);
+        match test_level(run, g)? {
+            LevelOutcome::Feasible(c) => *best = c,
+            _ => return Ok(first),
+        }
+        run.observer.bracket(None, Some(best.gamma));
+    }
+    test_level(run, target)
+}
+
+fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
+    let options = run.options;
+    let floor = feedthrough_floor(&run.points);
+    // 1. Seed.
+    let seed = match run.hinf_level(GammaSpec::Minimise, Objective::None, options.margin, "seed: direct min gamma")? {
+        LevelOutcome::Feasible(c) => Some(c.gamma),
+        LevelOutcome::Infeasible { .. } => return explain_infeasible(run),
+        LevelOutcome::Failed(_) => None,
+    };
+    // 2. Bracket: an upper end with room to spare (a well-conditioned X to recentre at), then
+    //    downwards until a level is not achieved.
+    let mut hi: Option<Certificate> = None;
+    let mut lo: Option<(f64, LowerEnd)> = if floor > 0.0 { Some((floor, LowerEnd::Feedthrough)) } else { None };
+    let mut g = seed.map(|s| (s * 1.1).max(floor * 1.1)).unwrap_or_else(|| if floor > 0.0 { 2.0 * floor } else { 1.0 });
+    let mut levels = 0usize;
+    while hi.is_none() {
+        levels += 1;
+        match test_level(run, g)? {
+            LevelOutcome::Feasible(c) => hi = Some(c),
+            LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
+            LevelOutcome::Failed(_) => lo = Some((g, LowerEnd::Failed)),
+        }
+        run.observer.bracket(lo.map(|l| l.0), hi.as_ref().map(|c| c.gamma));
+        if hi.is_none() {
+            g *= 4.0;
+            if g > options.gamma_max || levels > MAX_LEVELS {
+                return explain_infeasible(run);
+            }
+        }
+    }
+    let mut best = hi.expect("bracket has a verified upper end");
+    let mut factor = seed.map(|s| (s / best.gamma).min(0.99)).unwrap_or(0.5);
+    while lo.is_none_or(|(l, _)| l >= best.gamma) {
+        let g = best.gamma * factor;
+        factor = 0.25;
+        levels += 1;
+        if g < 1e-12 * best.gamma || levels > MAX_LEVELS {
+            lo = None;
+            break;
+        }
+        match probe(run, g, &mut best)? {
+            LevelOutcome::Feasible(c) => best = c,
+            LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
+            LevelOutcome::Failed(_) => lo = Some((g, LowerEnd::Failed)),
+        }
+        run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
+    }
+    // 3. Bisection.
+    let mut steps = 0;
+    while let Some((l, _)) = lo {
+        if best.gamma / l - 1.0 <= options.rtol || steps >= MAX_LEVELS {
+            break;
+        }
+        let mid = (l * best.gamma).sqrt();
+        steps += 1;
+        match probe(run, mid, &mut best)? {
+            LevelOutcome::Feasible(c) => best = c,
+            LevelOutcome::Infeasible { .. } => lo = Some((mid, LowerEnd::Infeasible)),
+            LevelOutcome::Failed(_) => lo = Some((mid, LowerEnd::Failed)),
+        }
+        run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
+    }
+    run.stats.bisection_steps = steps;
+    let converged = lo.is_some_and(|(l, _)| best.gamma / l - 1.0 <= options.rtol);
+    // Certified lower bound: re-solve the lower end without margins; a primal infeasibility
+    // certificate there proves that no γ ≤ γ_lo is achievable.
+    let gamma_lower = match lo {
+        Some((l, LowerEnd::Feedthrough)) => Some(l),
+        Some((l, _)) => certify_lower(run, l, options.rtol)?,
+        None => None,
+    };
+    let lower_kind = lo.map(|l| l.1);
+    let status = if converged && lower_kind != Some(LowerEnd::Failed) { SynthStatus::Optimal } else { SynthStatus::Feasible };
+    if lower_kind == Some(LowerEnd::Failed) {
+        run.notes.push(format!(
+            "the lower end of the bracket ({:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best",
+            lo.map(|l| l.0).unwrap_or(0.0)
+        ));
+    }
+    if !converged {
+        run.notes.push("the bisection did not reach the requested tolerance".into());
+    }
+    let gamma_best = best.gamma;
+    // 4. Back-off solve for a usable gain.
+    let (final_cert, backoff) = backoff_solve(run, &best)?;
+    let mut r = finish(run, final_cert, Some(gamma_best), gamma_lower, status)?;
+    r.backoff = Some(backoff);
+    Ok(r)
+}
+
+/// The largest of `l`, `l(1 − 10 rtol)`, `0.99 l`, `0.9 l` at which Clarabel proves the LMIs
+/// infeasible without strictness margins (in the original coordinates), if any.
+fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthError> {
+    let n = run.coords.t.nrows();
+    let saved = std::mem::replace(&mut run.coords, super::coordinates::Coordinates::identity(n));
+    let mut found = None;
+    for g in [l, l * (1.0 - 10.0 * rtol), 0.99 * l, 0.9 * l] {
+        if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(GammaSpec::Fixed(g), Objective::None, 0.0, "lower bound certificate")? {
+            found = Some(g);
+            break;
+        }
+    }
+    run.coords = saved;
+    Ok(found)
+}
+
+/// The conditioning solves at `γ_b = (1 + b) γ_best` for the back-off ladder
+/// `b = b₀·{1, 2, 5, 10, 20, 50, 100}` (capped at 0.2): the first `b` at which both solves (max
+/// λ_min(X), then min ‖K X Kᵀ‖ with X ⪰ ½ λ_min I) succeed gives the gain. Near a singular optimum
+/// the smallest back-offs leave X too close to singular for the solver; stepping up the ladder
+/// is what keeps the returned gain usable. Returns the certificate and the back-off used (0 when
+/// falling back to the best level's own certificate).
+fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64), SynthError> {
+    let base = run.options.backoff;
+    if base == 0.0 {
+        return Ok((best.clone(), 0.0));
+    }
+    let centre = run.coords.clone();
+    let mut fallback: Option<(Certificate, f64)> = None;
+    for multiple in [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0] {
+        let backoff = (base * multiple).min(0.2);
+        let gb = best.gamma * (1.0 + backoff);
+        let margin = run.options.margin;
+        run.coords = centre.clone();
+        let LevelOutcome::Feasible(c1) = run.hinf_level(GammaSpec::Fixed(gb), Objective::MaxMinEigX, margin, "back-off: max lambda_min(X)")? else {
+            continue;
+        };
+        let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();
+        run.recenter(&c1);
+        match run.hinf_level(GammaSpec::Fixed(gb), Objective::MinYNorm { x_floor: 0.5 * lambda_min }, margin, "back-off: min ||K X K'||")? {
+            LevelOutcome::Feasible(c2) => {
+                if multiple > 1.0 {
+                    run.notes.push(format!(
+                        "back-off raised from {base:e} to {backoff:e}: closer to the optimum X is too near singular for the conditioning solves (the optimal gains grow without bound)"
+                    ));
+                }
+                return Ok((c2, backoff));
+            }
+            _ => {
+                fallback.get_or_insert((c1, backoff));
+            }
+        }
+        if backoff >= 0.2 {
+            break;
+        }
+    }
+    if let Some((c1, backoff)) = fallback {
+        run.notes.push(format!("the min-||K X K'|| solves failed; the gain maximises lambda_min(X) at back-off {backoff:e}"));
+        return Ok((c1, backoff));
+    }
+    run.notes.push("the back-off solves failed; the gain is the best verified level's own (it may be large)".into());
+    Ok((best.clone(), 0.0))
+}
+
+/// Gain, certified γ and closed-loop verification of a certificate.
+fn finish(run: &mut Run, cert: Certificate, gamma_best: Option<f64>, gamma_lower: Option<f64>, status: SynthStatus) -> Result<SynthResult, SynthError> {
+    let alpha = run.options.decay_rate;
+    let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
+        return Ok(failure(run, "the certificate's X is not positive definite".into()));
+    };
+    let Some(gamma_cert) = certified_gamma(&run.points, &cert.x, &cert.y, cert.gamma, alpha) else {
+        return Ok(failure(run, "the certificate does not hold at every vertex on re-check".into()));
+    };
+    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+        Ok(v) => v,
+        Err(e) => return Ok(failure(run, format!("verification failed: {e}"))),
+    };
+    let mut r = empty_result(run.options, &run.points, status, String::new());
+    r.alpha = alpha;
+    if !verified.all_stable || verified.hinf_norm.is_none() {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "the certificate claims stability but the analysis finds max Re(eig) = {:e} at {}: not reported",
+            verified.max_real_eig, verified.max_real_eig_at
+        );
+        r.verified = Some(verified);
+        return Ok(r);
+    }
+    if alpha > 0.0 && verified.max_real_eig > -alpha * (1.0 - 1e-6) {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!("the decay rate {alpha} is violated: max Re(eig) = {:e}", verified.max_real_eig);
+        r.verified = Some(verified);
+        return Ok(r);
+    }
+    let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
+    let gamma = if worst_norm > gamma_cert {
+        r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
+        worst_norm
+    } else {
+        gamma_cert
+    };
+    r.gamma = Some(gamma);
+    r.gamma_best = gamma_best;
+    r.gamma_lower = gamma_lower;
+    r.message = format!(
+        "H-infinity {}: gamma = {gamma:.6} verified at {} point(s); worst closed-loop norm {worst_norm:.6} at {}",
+        if run.points.is_nominal() { "nominal" } else { "robust" },
+        verified.points_checked,
+        verified.hinf_norm_at
+    );
+    r.k = Some(k);
+    r.x = Some(cert.x);
+    r.verified = Some(verified);
+    Ok(r)
+}
+
+/// No γ worked: say whether the box is quadratically stabilisable at all.
+fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
+    let started = Instant::now();
+    let reason = match run.quadratic_stabilisability()? {
+        LevelOutcome::Infeasible { .. } => format!(
+            "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
+            run.points.len(),
+            if run.options.decay_rate > 0.0 { format!(" with decay rate {}", run.options.decay_rate) } else { String::new() }
+        ),
+        LevelOutcome::Feasible(_) => format!(
+            "the box is quadratically stabilisable, but no gamma up to {:e} satisfies the H-infinity LMIs",
+            run.options.gamma_max
+        ),
+        LevelOutcome::Failed(status) => {
+            let mut r = failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP failed ({status:?})"));
+            r.stats = run.stats.clone();
+            return Ok(r);
+        }
+    };
+    let stats = run.stats.clone();
+    Ok(infeasible_result(run.options, &run.points, Infeasibility { reason, vertex: None, delta: None }, stats, started))
+}

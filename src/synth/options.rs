@@ -1,0 +1,102 @@
+//! Options of the synthesis drivers, with documented defaults and validation.
+
+use super::error::SynthError;
+use crate::lmi::SolverSettings;
+use serde::Serialize;
+
+/// Which closed-loop norm is minimised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    H2,
+    Hinf,
+}
+
+/// How the smallest γ is found (H∞ only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GammaSearch {
+    /// Bisection on γ with feasibility SDPs (default).
+    Bisect,
+    /// One SDP minimising γ directly (ill-conditioned at the optimum; for comparison).
+    Direct,
+}
+
+/// Which vertices enter the SDPs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VertexStrategy {
+    /// Exact active-vertex strategy: solve on a subset, check every vertex's LMI at the candidate by
+    /// an eigenvalue test, add the violated ones, repeat until all hold (default).
+    Active,
+    /// Every vertex in one SDP.
+    All,
+}
+
+/// Settings of one synthesis run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthOptions {
+    pub method: Method,
+    /// Design for the nominal plant only (default false: robust over every vertex).
+    pub nominal: bool,
+    pub search: GammaSearch,
+    /// Relative tolerance of the γ bisection: stop when `γ_hi / γ_lo − 1 ≤ rtol` (default 1e-4).
+    pub rtol: f64,
+    pub vertices: VertexStrategy,
+    /// Relative back-off of the returned gain above the best verified γ (default 5e-4): the final
+    /// solve at `γ_b = (1 + backoff) γ_best` maximises λ_min(X), then minimises ‖Y‖ with X kept
+    /// away from singular, so the gain stays moderate. Larger values trade γ for smaller gains.
+    pub backoff: f64,
+    /// Decay-rate margin α ≥ 0: every closed-loop pole left of −α at every vertex (default 0).
+    pub decay_rate: f64,
+    /// Strictness margin ε of the LMIs in the solver's (recentred) coordinates (default 1e-7).
+    pub margin: f64,
+    /// Largest γ tried before declaring that no γ works (default 1e8).
+    pub gamma_max: f64,
+    /// Vertices added per active-set round (default 4).
+    pub active_batch: usize,
+    /// Recentre the state coordinates at the last verified X (`x̃ = X^{-1/2} x`) before each
+    /// solve, so that near the optimum the SDP sees a well-conditioned X (default true).
+    pub recenter: bool,
+    pub solver: SolverSettings,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        SynthOptions {
+            method: Method::Hinf,
+            nominal: false,
+            search: GammaSearch::Bisect,
+            rtol: 1e-4,
+            vertices: VertexStrategy::Active,
+            backoff: 5e-4,
+            decay_rate: 0.0,
+            margin: 1e-7,
+            gamma_max: 1e8,
+            active_batch: 4,
+            recenter: true,
+            solver: SolverSettings::default(),
+        }
+    }
+}
+
+fn check(field: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), SynthError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SynthError::InvalidOption { field, value, expected })
+    }
+}
+
+impl SynthOptions {
+    pub fn validate(&self) -> Result<(), SynthError> {
+        check("rtol", self.rtol, self.rtol > 0.0 && self.rtol < 1.0, "in (0, 1)")?;
+        check("backoff", self.backoff, self.backoff >= 0.0 && self.backoff < 1.0, "in [0, 1)")?;
+        check("alpha", self.decay_rate, self.decay_rate >= 0.0, ">= 0")?;
+        check("margin", self.margin, self.margin > 0.0 && self.margin < 1.0, "in (0, 1)")?;
+        check("gamma_max", self.gamma_max, self.gamma_max > 0.0, "> 0")?;
+        check("active_batch", self.active_batch as f64, self.active_batch >= 1, ">= 1")?;
+        self.solver.validate().map_err(|e| SynthError::Solver(e.to_string()))?;
+        Ok(())
+    }
+}

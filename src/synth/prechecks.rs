@@ -1,0 +1,48 @@
+//! Checks before any SDP: finite data and PBH stabilisability of (A, B2) at every design point.
+//! A point that no state feedback can stabilise makes the whole design infeasible.
+
+use super::error::SynthError;
+use super::result::Infeasibility;
+use super::vertex_set::DesignPoints;
+use crate::analysis::pbh_stabilizability;
+use rayon::prelude::*;
+
+/// `Ok(None)` when every point is finite and stabilisable; `Ok(Some(reason))` for the first point
+/// that is not stabilisable.
+pub fn stabilisable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibility>, SynthError> {
+    let bad = (0..points.len())
+        .into_par_iter()
+        .map(|i| {
+            let p = points.point(i);
+            if !p.plant.is_finite() {
+                return Err(SynthError::NonFinitePlant { point: points.describe(i) });
+            }
+            let ok = pbh_stabilizability(&p.plant.a, &p.plant.b2)
+                .map(|s| s.stabilizable)
+                .unwrap_or(false);
+            Ok(if ok { None } else { Some((i, p.delta)) })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(bad.into_iter().flatten().next().map(|(i, delta)| Infeasibility {
+        reason: format!(
+            "(A, B2) is not stabilizable at {} (PBH test): no state feedback stabilises it",
+            points.describe(i)
+        ),
+        vertex: if points.is_nominal() { None } else { Some(i) },
+        delta: Some(delta),
+    }))
+}
+
+/// The largest `σ_max(D11)` over the design points: every γ must exceed it.
+pub fn feedthrough_floor(points: &DesignPoints) -> f64 {
+    (0..points.len())
+        .map(|i| {
+            let d = points.plant(i).d11;
+            if d.is_empty() {
+                0.0
+            } else {
+                d.singular_values().max()
+            }
+        })
+        .fold(0.0, f64::max)
+}

@@ -1,0 +1,119 @@
+//! The result of a synthesis run (JSON keys per GUIDE §2: `status`, `gamma`, `gamma_lower`, `K`,
+//! `verified` with `max_real_eig`, `hinf_norm` / `h2_norm`).
+
+use super::options::{GammaSearch, Method, VertexStrategy};
+use crate::linalg::rows::serialize_optional_rows;
+use crate::lmi::SolveStatus;
+use nalgebra::DMatrix;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The verdict of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SynthStatus {
+    /// A verified gain, and γ (H∞) found to the requested tolerance / the H2 SDP solved exactly.
+    Optimal,
+    /// A verified gain, but optimality is not established to the tolerance (solver trouble).
+    Feasible,
+    /// No controller at the asked level exists (with the reason).
+    Infeasible,
+    /// The solver could not produce a certificate that survives verification.
+    NumericalFailure,
+}
+
+/// The a-posteriori verification of the returned gain with the analysis code at every design
+/// point (and the nominal point).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verification {
+    /// Points analysed: the nominal point plus every vertex for a robust design.
+    pub points_checked: u64,
+    pub all_stable: bool,
+    /// Largest closed-loop real part over the points.
+    pub max_real_eig: f64,
+    pub max_real_eig_at: String,
+    /// Worst closed-loop H∞ norm over the points (`null` if infinite anywhere).
+    pub hinf_norm: Option<f64>,
+    pub hinf_norm_at: String,
+    /// Worst closed-loop H2 norm over the points (`null` if infinite anywhere, e.g. D11 ≠ 0).
+    pub h2_norm: Option<f64>,
+    pub h2_norm_at: String,
+    /// Worst eigenvalue of the certificate's LMIs over every vertex (negative: the LMIs hold).
+    pub certificate_residual: f64,
+    /// Spectral norm ‖K‖₂ of the gain.
+    pub gain_norm: f64,
+    /// Condition number of the Lyapunov certificate X.
+    pub x_condition: f64,
+}
+
+/// Work done by the solver.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct SolverStats {
+    pub sdp_solves: usize,
+    pub iterations: u64,
+    pub solve_seconds: f64,
+    pub total_seconds: f64,
+    /// Vertex indices that the final certificate's SDP carried (active-vertex strategy).
+    pub active_vertices: Vec<u64>,
+    pub design_points: u64,
+    /// How often each solver status occurred.
+    pub statuses: BTreeMap<String, usize>,
+    pub bisection_steps: usize,
+}
+
+impl SolverStats {
+    pub fn record(&mut self, status: SolveStatus, iterations: u32, seconds: f64) {
+        self.sdp_solves += 1;
+        self.iterations += iterations as u64;
+        self.solve_seconds += seconds;
+        let key = serde_json::to_value(status)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_else(|| format!("{status:?}"));
+        *self.statuses.entry(key).or_default() += 1;
+    }
+}
+
+/// Why no controller was returned, when the problem is infeasible.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Infeasibility {
+    pub reason: String,
+    /// The offending vertex, when one is to blame.
+    pub vertex: Option<u64>,
+    pub delta: Option<Vec<f64>>,
+}
+
+/// Everything a synthesis run returns.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SynthResult {
+    pub status: SynthStatus,
+    pub method: Method,
+    pub robust: bool,
+    pub search: GammaSearch,
+    pub vertex_strategy: VertexStrategy,
+    /// H∞: the verified bound on ‖T_zw‖∞ achieved by the returned gain over the whole box;
+    /// H2: the verified bound on ‖T_zw‖₂. `null` without a gain.
+    pub gamma: Option<f64>,
+    /// A certified lower bound: the largest γ at which Clarabel returned a primal infeasibility
+    /// certificate for the LMIs without strictness margins (H∞); `null` when none was obtained.
+    pub gamma_lower: Option<f64>,
+    /// H∞: the smallest γ at which the bisection found a verified certificate (the returned gain
+    /// sits at the back-off above it).
+    pub gamma_best: Option<f64>,
+    /// The relative back-off actually used for the returned gain.
+    pub backoff: Option<f64>,
+    /// Decay-rate margin α that the design enforces.
+    pub alpha: f64,
+    #[serde(rename = "K", serialize_with = "serialize_optional_rows")]
+    pub k: Option<DMatrix<f64>>,
+    /// The Lyapunov certificate X (common to all vertices).
+    #[serde(rename = "X", serialize_with = "serialize_optional_rows")]
+    pub x: Option<DMatrix<f64>>,
+    pub verified: Option<Verification>,
+    pub infeasibility: Option<Infeasibility>,
+    /// One-line summary of what happened.
+    pub message: String,
+    /// Remarks (solver trouble overcome, remedies tried, ...).
+    pub notes: Vec<String>,
+    pub stats: SolverStats,
+}

@@ -1,0 +1,225 @@
+//! One synthesis run's state and its basic step: solve an LMI problem on the active points in the
+//! current coordinates, map the answer back, check every design point, grow the active set until
+//! all hold (the exact active-vertex strategy).
+
+use super::certificate::{hinf_residuals, violations, worst};
+use super::coordinates::Coordinates;
+use super::error::SynthError;
+use super::formulation::{closed_loop_lyapunov, hinf_lmis, GammaSpec, SynthesisOptions};
+use super::observer::SynthObserver;
+use super::options::{SynthOptions, VertexStrategy};
+use super::result::SolverStats;
+use super::vertex_set::{ActiveSet, DesignPoints};
+use crate::lmi::{AffineForm, AffineMatrix, Problem, Solution, SolveStatus, Variable};
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+
+/// A certificate in the original coordinates that holds at every design point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Certificate {
+    pub x: DMatrix<f64>,
+    pub y: DMatrix<f64>,
+    /// The γ level the LMIs were solved (and checked) at.
+    pub gamma: f64,
+    /// Worst LMI eigenvalue over every design point (< 0).
+    pub worst_residual: f64,
+    pub solver_status: SolveStatus,
+}
+
+/// What one γ level (or one extra-objective solve) came to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LevelOutcome {
+    /// A certificate verified at every design point.
+    Feasible(Certificate),
+    /// Infeasible on the active subset, hence on the whole set. `certified`: Clarabel returned a
+    /// primal infeasibility certificate (not merely "almost").
+    Infeasible { certified: bool },
+    /// No usable answer (numerical failure, iteration limit, or a solution that fails its own check).
+    Failed(SolveStatus),
+}
+
+/// An extra objective for the final, conditioning solves at a fixed γ (stated in the original
+/// coordinates, through the linear maps `X = T⁻¹ X̃ T⁻ᵀ`, `Y = Ỹ T⁻ᵀ`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Objective {
+    /// Pure feasibility (or `min γ` when γ is a variable).
+    None,
+    /// Maximise `s` subject to `X ⪰ s I`: push X away from singular.
+    MaxMinEigX,
+    /// Minimise `μ` subject to `K X Kᵀ ⪯ μ I` (as `[[μI, Y], [Yᵀ, X]] ⪰ 0`) and `X ⪰ x_floor I`,
+    /// so `‖K‖₂ ≤ √(μ / x_floor)`.
+    MinYNorm { x_floor: f64 },
+}
+
+pub struct Run<'a, 'o> {
+    pub points: DesignPoints<'a>,
+    pub options: &'a SynthOptions,
+    pub active: ActiveSet,
+    pub coords: Coordinates,
+    pub stats: SolverStats,
+    pub notes: Vec<String>,
+    pub observer: &'o mut dyn SynthObserver,
+}
+
+impl<'a, 'o> Run<'a, 'o> {
+    pub fn new(points: DesignPoints<'a>, options: &'a SynthOptions, observer: &'o mut dyn SynthObserver) -> Self {
+        let active = match options.vertices {
+            VertexStrategy::All => ActiveSet::all(&points),
+            VertexStrategy::Active => ActiveSet::initial(&points),
+        };
+        let n = points.uncertain_plant().nominal.n_states();
+        Run { points, options, active, coords: Coordinates::identity(n), stats: SolverStats::default(), notes: Vec::new(), observer }
+    }
+
+    /// The active plants in the current coordinates.
+    pub fn active_plants(&self) -> Vec<Plant> {
+        self.active.indices().iter().map(|&i| self.coords.plant(&self.points.plant(i))).collect()
+    }
+
+    /// Solves `problem`, telling the observer and counting.
+    pub fn solve(&mut self, label: &str, problem: &Problem) -> Result<Solution, SynthError> {
+        self.observer.before_solve(label, problem, &self.options.solver);
+        let sol = problem.solve(&self.options.solver).map_err(|e| SynthError::Formulation(e.to_string()))?;
+        self.stats.record(sol.status, sol.iterations, sol.solve_time);
+        self.observer.after_solve(label, sol.status, sol.iterations, sol.solve_time);
+        Ok(sol)
+    }
+
+    /// Adds the worst violated points to the active set; false when all violations were active
+    /// already (then the solver's answer itself is inaccurate).
+    pub fn grow(&mut self, violated: &[(u64, f64)]) -> bool {
+        let added = self.active.add_worst(violated, self.options.active_batch);
+        if added.is_empty() {
+            return false;
+        }
+        self.observer.vertices_added(&added, self.active.len());
+        true
+    }
+
+    /// Moves the coordinates so that the certificate's X becomes the identity.
+    pub fn recenter(&mut self, cert: &Certificate) {
+        if !self.options.recenter {
+            return;
+        }
+        if let Some(c) = Coordinates::centred_at(&cert.x) {
+            self.coords = c;
+        }
+    }
+
+    /// The H∞ bounded-real LMIs at `gamma` (fixed or minimised) with an extra objective and a
+    /// strictness margin, iterated over the active set until every design point holds.
+    pub fn hinf_level(&mut self, gamma: GammaSpec, objective: Objective, margin: f64, label: &str) -> Result<LevelOutcome, SynthError> {
+        loop {
+            let plants = self.active_plants();
+            let refs: Vec<&Plant> = plants.iter().collect();
+            let opts = SynthesisOptions { margin, decay_rate: self.options.decay_rate, ..SynthesisOptions::default() };
+            let mut lmis = hinf_lmis(&refs, gamma, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
+            self.add_objective(&mut lmis.problem, &lmis.x.expr(), &lmis.y.expr(), objective)?;
+            let sol = self.solve(label, &lmis.problem)?;
+            if sol.status.is_infeasible() {
+                return Ok(LevelOutcome::Infeasible { certified: sol.status == SolveStatus::PrimalInfeasible });
+            }
+            if !sol.status.has_solution() {
+                return Ok(LevelOutcome::Failed(sol.status));
+            }
+            let (x, y) = self.coords.to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
+            let g = lmis.gamma.value(&sol);
+            if x.clone().cholesky().is_none() {
+                return Ok(LevelOutcome::Failed(sol.status));
+            }
+            let residuals = hinf_residuals(&self.points, &x, &y, g, self.options.decay_rate);
+            let violated = violations(&residuals);
+            if violated.is_empty() {
+                let worst_residual = worst(&residuals).1;
+                return Ok(LevelOutcome::Feasible(Certificate { x, y, gamma: g, worst_residual, solver_status: sol.status }));
+            }
+            if !self.grow(&violated) {
+                return Ok(LevelOutcome::Failed(sol.status));
+            }
+        }
+    }
+
+    fn add_objective(&self, problem: &mut Problem, x_t: &AffineMatrix, y_t: &AffineMatrix, objective: Objective) -> Result<(), SynthError> {
+        let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
+        let t_inv_t = self.coords.t_inv.transpose();
+        let x = x_t.left_mul(&self.coords.t_inv).map_err(fe)?.right_mul(&t_inv_t).map_err(fe)?;
+        let x = x.plus(&x.transpose()).map_err(fe)?.scaled(0.5);
+        let n = x.nrows();
+        match objective {
+            Objective::None => {}
+            Objective::MaxMinEigX => {
+                let s = problem.scalar();
+                let si = AffineMatrix::identity_times(n, &s.form());
+                problem.add_positive(x.minus(&si).map_err(fe)?, 0.0).map_err(fe)?;
+                problem.minimize(s.form().scaled(-1.0)).map_err(fe)?;
+            }
+            Objective::MinYNorm { x_floor } => {
+                let floor = AffineMatrix::identity_times(n, &AffineForm::constant(x_floor));
+                problem.add_positive(x.minus(&floor).map_err(fe)?, 0.0).map_err(fe)?;
+                let y = y_t.right_mul(&t_inv_t).map_err(fe)?;
+                let mu = problem.scalar();
+                let top = AffineMatrix::identity_times(y.nrows(), &mu.form());
+                let yt = y.transpose();
+                // [[μI, Y], [Yᵀ, X]] ⪰ 0  ⇔  K X Kᵀ = Y X⁻¹ Yᵀ ⪯ μ I  ⇒  ‖K‖₂² ≤ μ / x_floor.
+                let block = AffineMatrix::blocks(&[vec![Some(&top), Some(&y)], vec![Some(&yt), Some(&x)]]).map_err(fe)?;
+                problem.add_positive(block, 0.0).map_err(fe)?;
+                problem.minimize(mu.form()).map_err(fe)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Quadratic stabilisability of the design points: is there `X ≻ 0`, `Y` with
+    /// `A_i X + X A_iᵀ + 2αX + B2_i Y + Yᵀ B2_iᵀ ≺ 0` at every point? Homogeneous in (X, Y), so
+    /// normalised by `X ⪰ I` and a margin relative to the plant's scale; objective `min trace X`.
+    pub fn quadratic_stabilisability(&mut self) -> Result<LevelOutcome, SynthError> {
+        let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
+        let scale = self.points.uncertain_plant().nominal.a.norm().max(1.0);
+        loop {
+            let plants: Vec<Plant> = self.active.indices().iter().map(|&i| self.points.plant(i)).collect();
+            let n = plants[0].n_states();
+            let mut p = Problem::new();
+            let x = p.symmetric(n);
+            let y = p.matrix(plants[0].n_inputs(), n);
+            let (xe, ye) = (x.expr(), y.expr());
+            p.add_positive(xe.clone(), 0.0).map_err(fe)?;
+            let eye = AffineMatrix::identity_times(n, &AffineForm::constant(1.0));
+            p.add_positive(xe.minus(&eye).map_err(fe)?, 0.0).map_err(fe)?;
+            for plant in &plants {
+                let l = closed_loop_lyapunov(plant, &xe, &ye, self.options.decay_rate).map_err(fe)?;
+                p.add_negative(l, 1e-6 * scale).map_err(fe)?;
+            }
+            let trace = AffineForm::combination((0..n).map(|i| (1.0, xe.entry(i, i))));
+            p.minimize(trace).map_err(fe)?;
+            let sol = self.solve("quadratic stabilisability", &p)?;
+            if sol.status.is_infeasible() {
+                return Ok(LevelOutcome::Infeasible { certified: sol.status == SolveStatus::PrimalInfeasible });
+            }
+            if !sol.status.has_solution() {
+                return Ok(LevelOutcome::Failed(sol.status));
+            }
+            let (xv, yv) = (sol.value(&x), sol.value(&y));
+            let residuals: Vec<(u64, f64)> = (0..self.points.len())
+                .map(|i| {
+                    let plant = self.points.plant(i);
+                    let c = AffineMatrix::constant;
+                    let r = closed_loop_lyapunov(&plant, &c(&xv), &c(&yv), self.options.decay_rate)
+                        .map(|m| {
+                            let m = m.constant_part();
+                            ((&m + m.transpose()) * 0.5).symmetric_eigen().eigenvalues.max()
+                        })
+                        .unwrap_or(f64::INFINITY);
+                    (i, r)
+                })
+                .collect();
+            let violated = violations(&residuals);
+            if violated.is_empty() {
+                let worst_residual = worst(&residuals).1;
+                return Ok(LevelOutcome::Feasible(Certificate { x: xv, y: yv, gamma: f64::INFINITY, worst_residual, solver_status: sol.status }));
+            }
+            if !self.grow(&violated) {
+                return Ok(LevelOutcome::Failed(sol.status));
+            }
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! Closed-loop verification of a gain with the analysis code (eigenvalues, H2 and H∞ norms) at
+//! the nominal point and, for robust designs, every vertex.
+
+use super::result::Verification;
+use super::vertex_set::DesignPoints;
+use crate::analysis::{analyze_gain, AnalysisError, Norm};
+use crate::plant::UncertainPlant;
+use nalgebra::DMatrix;
+
+fn at(points: &DesignPoints, vertex: u64, robust: bool) -> String {
+    if robust {
+        points.describe(vertex)
+    } else {
+        "the nominal plant".into()
+    }
+}
+
+/// Analyses `k` at the design points; `certificate_residual` and `x_condition` come from the
+/// caller's eigenvalue checks of the certificate.
+pub fn verify_gain(
+    points: &DesignPoints,
+    k: &DMatrix<f64>,
+    certificate_residual: f64,
+    x: &DMatrix<f64>,
+) -> Result<Verification, AnalysisError> {
+    let robust = !points.is_nominal();
+    let analysed = if robust {
+        analyze_gain(points.uncertain_plant(), k)?
+    } else {
+        analyze_gain(&UncertainPlant::certain(points.uncertain_plant().nominal.clone()), k)?
+    };
+    let all = std::iter::once(&analysed.nominal).chain(analysed.closed_loop.iter());
+    let all_stable = all.clone().all(|p| p.spectrum.is_stable());
+    let w = &analysed.worst;
+    // The nominal point is not a vertex, but it lies inside the box; include it in the maxima.
+    let nominal = &analysed.nominal;
+    let (max_real_eig, max_real_eig_at) = if nominal.spectrum.abscissa > w.max_real_eig.value {
+        (nominal.spectrum.abscissa, "the nominal plant".to_string())
+    } else {
+        (w.max_real_eig.value, at(points, w.max_real_eig.vertex, robust))
+    };
+    let pick = |worst_vertex: Norm, vertex: u64, nominal: Norm| -> (Option<f64>, String) {
+        if nominal.is_worse_than(&worst_vertex) {
+            (nominal.value(), "the nominal plant".into())
+        } else {
+            (worst_vertex.value(), at(points, vertex, robust))
+        }
+    };
+    let (hinf_norm, hinf_norm_at) = pick(w.hinf_norm.value.norm, w.hinf_norm.vertex, nominal.hinf.norm);
+    let (h2_norm, h2_norm_at) = pick(w.h2_norm.value, w.h2_norm.vertex, nominal.h2);
+    let sv = k.clone().singular_values();
+    let ev = ((x + x.transpose()) * 0.5).symmetric_eigen().eigenvalues;
+    Ok(Verification {
+        points_checked: 1 + if robust { points.len() } else { 0 },
+        all_stable,
+        max_real_eig,
+        max_real_eig_at,
+        hinf_norm,
+        hinf_norm_at,
+        h2_norm,
+        h2_norm_at,
+        certificate_residual,
+        gain_norm: sv.max(),
+        x_condition: ev.max() / ev.min(),
+    })
+}
