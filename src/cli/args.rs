@@ -92,4 +92,7 @@ pub struct SynthArgs {
     /// No progress output on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Print one line per SDP solve (label, solver status, iterations, time) on stderr.
+    #[arg(long)]
+    pub trace: bool,
 }

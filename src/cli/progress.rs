@@ -16,6 +16,8 @@ pub struct SynthProgress {
     hi: Option<f64>,
     active: usize,
     pub dump_errors: Vec<String>,
+    /// Print one line per SDP solve on stderr.
+    pub trace: bool,
 }
 
 impl SynthProgress {
@@ -26,7 +28,7 @@ impl SynthProgress {
             b.enable_steady_tick(std::time::Duration::from_millis(120));
             b
         });
-        SynthProgress { bar, dump_dir, solves: 0, lo: None, hi: None, active: 0, dump_errors: Vec::new() }
+        SynthProgress { bar, dump_dir, solves: 0, lo: None, hi: None, active: 0, dump_errors: Vec::new(), trace: false }
     }
 
     fn show(&self, what: &str) {
@@ -67,8 +69,15 @@ impl SynthObserver for SynthProgress {
         }
     }
 
-    fn after_solve(&mut self, label: &str, status: SolveStatus, _iterations: u32, _seconds: f64) {
+    fn after_solve(&mut self, label: &str, status: SolveStatus, iterations: u32, seconds: f64) {
         self.show(&format!("{label}: {status:?}"));
+        if self.trace {
+            let line = format!("SDP {:>3} [{} active] {label}: {status:?}, {iterations} iterations, {seconds:.3} s", self.solves, self.active);
+            match &self.bar {
+                Some(b) => b.println(line),
+                None => eprintln!("{line}"),
+            }
+        }
     }
 
     fn bracket(&mut self, lo: Option<f64>, hi: Option<f64>) {

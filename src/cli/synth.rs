@@ -48,6 +48,7 @@ pub fn run(args: SynthArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let options = options(&args)?;
     let mut progress = SynthProgress::new(args.quiet || args.json, args.dump_sdp.clone());
+    progress.trace = args.trace;
     let result = synthesize(&problem.plant, &options, &mut progress);
     progress.finish();
     let result = result.map_err(CliError::bad_input)?;

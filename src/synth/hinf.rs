@@ -234,7 +234,14 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         let gb = best.gamma * (1.0 + backoff);
         let margin = run.options.margin;
         run.coords = centre.clone();
+        // A plain feasibility solve at γ_b first: its X is further from singular than the best
+        // level's, and recentring there makes the next two solves better conditioned.
+        let LevelOutcome::Feasible(c0) = run.hinf_level(GammaSpec::Fixed(gb), Objective::None, margin, "back-off: feasibility")? else {
+            continue;
+        };
+        run.recenter(&c0);
         let LevelOutcome::Feasible(c1) = run.hinf_level(GammaSpec::Fixed(gb), Objective::MaxMinEigX, margin, "back-off: max lambda_min(X)")? else {
+            fallback.get_or_insert((c0, backoff));
             continue;
         };
         let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();

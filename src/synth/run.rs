@@ -44,7 +44,8 @@ pub enum LevelOutcome {
 pub enum Objective {
     /// Pure feasibility (or `min γ` when γ is a variable).
     None,
-    /// Maximise `s` subject to `X ⪰ s I`: push X away from singular.
+    /// Maximise `s` subject to `X̃ ⪰ s I` in the current coordinates (`X ⪰ s X₀` relative to the
+    /// centre X₀): push X away from the boundary of the feasible set.
     MaxMinEigX,
     /// Minimise `μ` subject to `K X Kᵀ ⪯ μ I` (as `[[μI, Y], [Yᵀ, X]] ⪰ 0`) and `X ⪰ x_floor I`,
     /// so `‖K‖₂ ≤ √(μ / x_floor)`.
@@ -96,9 +97,10 @@ impl<'a, 'o> Run<'a, 'o> {
         true
     }
 
-    /// Moves the coordinates so that the certificate's X becomes the identity.
+    /// Moves the coordinates so that the certificate's X becomes the identity — only for a
+    /// cleanly solved SDP: an "almost solved" X sits on the boundary and makes a poor centre.
     pub fn recenter(&mut self, cert: &Certificate) {
-        if !self.options.recenter {
+        if !self.options.recenter || cert.solver_status != SolveStatus::Solved {
             return;
         }
         if let Some(c) = Coordinates::centred_at(&cert.x) {
@@ -148,9 +150,10 @@ impl<'a, 'o> Run<'a, 'o> {
         match objective {
             Objective::None => {}
             Objective::MaxMinEigX => {
+                // In the recentred coordinates: X̃ ⪰ s I, i.e. X ⪰ s X₀ relative to the centre.
                 let s = problem.scalar();
                 let si = AffineMatrix::identity_times(n, &s.form());
-                problem.add_positive(x.minus(&si).map_err(fe)?, 0.0).map_err(fe)?;
+                problem.add_positive(x_t.minus(&si).map_err(fe)?, 0.0).map_err(fe)?;
                 problem.minimize(s.form().scaled(-1.0)).map_err(fe)?;
             }
             Objective::MinYNorm { x_floor } => {
