@@ -32,7 +32,7 @@ pub use affine_matrix::AffineMatrix;
 pub use compile::ConicProgram;
 pub use error::LmiError;
 pub use problem::{Lmi, LmiId, Problem, Sense, SYMMETRY_TOLERANCE};
-pub use settings::SolverSettings;
+pub use settings::{KktSolver, SolverSettings};
 pub use solution::Solution;
 pub use status::SolveStatus;
 pub use variable::{MatrixVar, ScalarVar, SymmetricVar, Variable};

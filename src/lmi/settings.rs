@@ -28,6 +28,28 @@ pub struct SolverSettings {
     pub equilibrate: bool,
     /// Chordal decomposition of sparse PSD cones (`chordal_decomposition_enable`). Default `true`.
     pub chordal_decomposition: bool,
+    /// Sparse LDLᵀ factorisation of the KKT system (`direct_solve_method`). Default
+    /// [`KktSolver::Faer`]: faer's supernodal factorisation, which for the dense PSD blocks of
+    /// these LMIs is many times faster than QDLDL's (28-state H2: 34 s → well under a second).
+    pub kkt_solver: KktSolver,
+}
+
+/// The sparse direct solver for Clarabel's KKT systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KktSolver {
+    /// faer's supernodal LDLᵀ (`"faer"`).
+    Faer,
+    /// QDLDL (`"qdldl"`), Clarabel's built-in simplicial LDLᵀ.
+    Qdldl,
+}
+
+impl KktSolver {
+    pub fn clarabel_name(self) -> &'static str {
+        match self {
+            KktSolver::Faer => "faer",
+            KktSolver::Qdldl => "qdldl",
+        }
+    }
 }
 
 impl Default for SolverSettings {
@@ -43,6 +65,7 @@ impl Default for SolverSettings {
             verbose: false,
             equilibrate: true,
             chordal_decomposition: true,
+            kkt_solver: KktSolver::Faer,
         }
     }
 }
@@ -101,6 +124,8 @@ impl SolverSettings {
             verbose: self.verbose,
             equilibrate_enable: self.equilibrate,
             chordal_decomposition_enable: self.chordal_decomposition,
+            direct_solve_method: self.kkt_solver.clarabel_name().to_string(),
+            max_threads: 0,
             ..DefaultSettings::default()
         })
     }

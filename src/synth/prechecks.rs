@@ -7,6 +7,9 @@ use super::vertex_set::DesignPoints;
 use crate::analysis::pbh_stabilizability;
 use rayon::prelude::*;
 
+/// Relative σ_min below which a PBH rank loss is beyond doubt.
+pub const CLEAR_RANK_LOSS: f64 = 1e-10;
+
 /// `Ok(None)` when every point is finite and stabilisable; `Ok(Some(reason))` for the first point
 /// that is not stabilisable.
 pub fn stabilisable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibility>, SynthError> {
@@ -17,8 +20,10 @@ pub fn stabilisable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibi
             if !p.plant.is_finite() {
                 return Err(SynthError::NonFinitePlant { point: points.describe(i) });
             }
+            // Only a clear PBH rank loss blocks the design; a borderline one (relative σ_min between
+            // 1e-10 and the PBH tolerance) is left to the SDP, whose certificate is the real proof.
             let ok = pbh_stabilizability(&p.plant.a, &p.plant.b2)
-                .map(|s| s.stabilizable)
+                .map(|s| s.stabilizable || s.worst_relative_sigma_min > CLEAR_RANK_LOSS)
                 .unwrap_or(false);
             Ok(if ok { None } else { Some((i, p.delta)) })
         })

@@ -1,0 +1,95 @@
+//! LMI synthesis on the TWIP boxes: every result is re-verified here, independently of the
+//! synthesis driver's own verification, with the analysis code at all 256 vertices.
+
+use lmisyn::analysis::{analyze_gain, Norm};
+use lmisyn::problem::Problem;
+use lmisyn::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, SynthStatus};
+use std::path::Path;
+
+fn problem(name: &str) -> Problem {
+    Problem::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(name)).unwrap()
+}
+
+fn design(p: &Problem, method: Method) -> SynthResult {
+    let options = SynthOptions { method, ..SynthOptions::default() };
+    synthesize(&p.plant, &options, &mut Silent).unwrap()
+}
+
+/// Every vertex closed loop stable with norm ≤ γ, checked with the analysis code.
+fn assert_verified_over_box(p: &Problem, r: &SynthResult, method: Method) {
+    assert!(matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible), "{:?}: {}", r.status, r.message);
+    let gamma = r.gamma.unwrap();
+    let k = r.k.as_ref().unwrap();
+    let a = analyze_gain(&p.plant, k).unwrap();
+    assert_eq!(a.closed_loop.len(), 256);
+    for point in a.closed_loop.iter().chain(std::iter::once(&a.nominal)) {
+        assert!(point.spectrum.is_stable(), "vertex {:?} unstable", point.vertex);
+        let norm = match method {
+            Method::Hinf => point.hinf.norm,
+            Method::H2 => point.h2,
+        };
+        match norm {
+            Norm::Finite(v) => assert!(v <= gamma * (1.0 + 1e-9), "vertex {:?}: norm {v} > gamma {gamma}", point.vertex),
+            other => panic!("vertex {:?}: norm {other:?}", point.vertex),
+        }
+    }
+}
+
+#[test]
+fn robust_hinf_paper_model_five_percent() {
+    let p = problem("twip_paper.toml");
+    let r = design(&p, Method::Hinf);
+    assert_verified_over_box(&p, &r, Method::Hinf);
+    // The robust bound can only be worse than the nominal optimum (Riccati: 1.51831, GUIDE §4).
+    assert!(r.gamma.unwrap() > 1.51831);
+    assert!(r.stats.active_vertices.len() < 64, "active set {}", r.stats.active_vertices.len());
+}
+
+#[test]
+fn robust_h2_both_models() {
+    for (file, _) in [("twip_paper.toml", 0.05), ("twip_table21.toml", 0.03)] {
+        let p = problem(file);
+        let r = design(&p, Method::H2);
+        assert_verified_over_box(&p, &r, Method::H2);
+    }
+}
+
+#[test]
+fn robust_hinf_table21_three_percent() {
+    let p = problem("twip_table21.toml");
+    let r = design(&p, Method::Hinf);
+    assert_verified_over_box(&p, &r, Method::Hinf);
+}
+
+#[test]
+fn ten_percent_box_is_reported_infeasible() {
+    let p = problem("twip_paper_10pct.toml");
+    for method in [Method::Hinf, Method::H2] {
+        let r = design(&p, method);
+        assert_eq!(r.status, SynthStatus::Infeasible, "{method:?}: {}", r.message);
+        assert!(r.k.is_none() && r.gamma.is_none());
+        assert!(r.message.contains("quadratically stabilisable") || r.message.contains("common-Lyapunov"), "{}", r.message);
+    }
+}
+
+#[test]
+fn nominal_designs_against_riccati() {
+    // Independent answers for the nominal TWIP paper model: the LQR optimum (riccati module,
+    // Hamiltonian Schur method) and γ* = 1.51831 (GUIDE §4, measured with a Riccati γ-iteration).
+    let p = problem("twip_paper.toml");
+    let nominal = SynthOptions { nominal: true, ..SynthOptions::default() };
+    let h2 = synthesize(&p.plant, &SynthOptions { method: Method::H2, ..nominal.clone() }, &mut Silent).unwrap();
+    let lqr = lmisyn::riccati::lqr(&p.plant.nominal, &Default::default()).unwrap();
+    let lqr_norm = lqr.h2_norm.unwrap();
+    let bound = h2.gamma.unwrap();
+    assert!(bound >= lqr_norm * (1.0 - 1e-9) && bound <= lqr_norm * (1.0 + 1e-4), "H2 bound {bound} vs LQR {lqr_norm}");
+    // The H2 gains must coincide (the LQR optimum is unique).
+    let k = h2.k.unwrap();
+    assert!((&k - &lqr.k).norm() <= 1e-3 * lqr.k.norm(), "K_lmi {k} vs K_lqr {}", lqr.k);
+    let hinf = synthesize(&p.plant, &SynthOptions { method: Method::Hinf, ..nominal }, &mut Silent).unwrap();
+    let best = hinf.gamma_best.unwrap();
+    assert!(best >= 1.51831 * (1.0 - 1e-5) && best <= 1.51831 * (1.0 + 1e-3), "gamma_best {best}");
+    assert!(hinf.gamma.unwrap() >= best);
+    let norm = hinf.verified.unwrap().hinf_norm.unwrap();
+    assert!(norm <= hinf.gamma.unwrap());
+}
