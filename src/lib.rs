@@ -23,3 +23,4 @@ pub mod riccati;
 pub mod sim;
 pub mod synth;
 pub mod twip;
+pub mod verify;
