@@ -50,7 +50,33 @@ fn bench_analysis() -> Vec<(String, Duration)> {
     vec![("analyze 256-vertex TWIP box (eigenvalues, H2, H-inf at every vertex)".into(), t)]
 }
 
-const BENCHES: &[Bench] = &[Bench { name: "analysis", run: bench_analysis }];
+/// 10,000 seeded samples of the ±5 % TWIP box (plus nominal and 256 vertices), 10 s horizon,
+/// paper H∞ gain, linear model, default spec (Dormand–Prince 5(4)); run once (it takes seconds).
+fn bench_verify() -> Vec<(String, Duration)> {
+    use lmisyn::verify::{verify, VerifyOptions};
+    let p = problem("problems/twip_paper.toml");
+    let k = gain("problems/paper/K_hinf.csv");
+    let options = VerifyOptions { samples: 10_000, seed: 1, ..VerifyOptions::default() };
+    let t = Instant::now();
+    let report = verify(&p, &k, &options, &mut |r| {
+        black_box(r);
+        Ok(())
+    }, &|_| {})
+    .unwrap();
+    let total = t.elapsed();
+    let runs = report.aggregates.runs as u32;
+    let threads = rayon::current_num_threads() as u32;
+    vec![
+        (format!("verify {runs} runs (10,000 samples + 257), 10 s horizon, H-inf gain: total"), total),
+        ("  per simulation (wall time / runs)".into(), total / runs),
+        (format!("  per simulation (wall time x {threads} threads / runs)"), total * threads / runs),
+    ]
+}
+
+const BENCHES: &[Bench] = &[
+    Bench { name: "analysis", run: bench_analysis },
+    Bench { name: "verify", run: bench_verify },
+];
 
 fn main() {
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();

@@ -42,12 +42,22 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 /// Runs the library driver, collecting every streamed record.
-fn run(p: &Problem, k: &nalgebra::DMatrix<f64>, options: &VerifyOptions) -> (VerifyReport, Vec<RunRecord>) {
+fn run(
+    p: &Problem,
+    k: &nalgebra::DMatrix<f64>,
+    options: &VerifyOptions,
+) -> (VerifyReport, Vec<RunRecord>) {
     let mut records = Vec::new();
-    let report = verify(p, k, options, &mut |r| {
-        records.push(r.clone());
-        Ok(())
-    }, &|_| {})
+    let report = verify(
+        p,
+        k,
+        options,
+        &mut |r| {
+            records.push(r.clone());
+            Ok(())
+        },
+        &|_| {},
+    )
     .unwrap();
     (report, records)
 }
@@ -59,8 +69,18 @@ fn vertex_runs_diverge_exactly_where_the_closed_loop_is_unstable() {
     let p = problem("twip_paper_10pct.toml");
     let k = gain("K_h2.csv");
     let truth = analyze_gain(&p.plant, &k).unwrap();
-    let (report, records) = run(&p, &k, &VerifyOptions { samples: 0, ..VerifyOptions::default() });
-    let vertices: Vec<&RunRecord> = records.iter().filter(|r| r.id.kind == PointKind::Vertex).collect();
+    let (report, records) = run(
+        &p,
+        &k,
+        &VerifyOptions {
+            samples: 0,
+            ..VerifyOptions::default()
+        },
+    );
+    let vertices: Vec<&RunRecord> = records
+        .iter()
+        .filter(|r| r.id.kind == PointKind::Vertex)
+        .collect();
     assert_eq!(vertices.len(), 256);
     let mut unstable = 0;
     for (r, point) in vertices.iter().zip(&truth.closed_loop) {
@@ -68,7 +88,13 @@ fn vertex_runs_diverge_exactly_where_the_closed_loop_is_unstable() {
         assert_eq!(r.delta, point.delta);
         let abscissa = point.spectrum.abscissa;
         unstable += usize::from(abscissa > 0.0);
-        assert_eq!(r.diverged(), abscissa > 0.0, "vertex {} abscissa {abscissa:e}: {:?}", r.id.index, r.status);
+        assert_eq!(
+            r.diverged(),
+            abscissa > 0.0,
+            "vertex {} abscissa {abscissa:e}: {:?}",
+            r.id.index,
+            r.status
+        );
         if r.diverged() {
             assert!(!r.pass);
         }
@@ -85,14 +111,36 @@ fn paper_gains_nominal_settling_and_pitch_minima() {
     // 3.9 s / 4.0 s; pitch minimum −0.920° / −0.469° (paper −0.92° / −0.47°).
     let mut p = problem("twip_paper.toml");
     p.plant.parameters.clear(); // nominal only: one "vertex" with δ = ()
-    for (file, x_settle, psi_settle, pitch_min) in [("K_h2.csv", 3.4, 3.9, -0.920), ("K_hinf.csv", 5.2, 4.0, -0.469)] {
+    for (file, x_settle, psi_settle, pitch_min) in [
+        ("K_h2.csv", 3.4, 3.9, -0.920),
+        ("K_hinf.csv", 5.2, 4.0, -0.469),
+    ] {
         let (report, records) = run(&p, &gain(file), &VerifyOptions::default());
         assert_eq!(records.len(), 2);
         let n = &report.nominal;
-        let settle = |s: usize| n.channels.iter().find(|c| c.state == s).unwrap().settling_time.unwrap();
-        assert!((settle(0) - x_settle).abs() < 0.1, "{file}: x settles at {}", settle(0));
-        assert!((settle(2) - psi_settle).abs() < 0.1, "{file}: yaw settles at {}", settle(2));
-        assert!((n.pitch_min.to_degrees() - pitch_min).abs() < 0.005, "{file}: pitch min {}", n.pitch_min.to_degrees());
+        let settle = |s: usize| {
+            n.channels
+                .iter()
+                .find(|c| c.state == s)
+                .unwrap()
+                .settling_time
+                .unwrap()
+        };
+        assert!(
+            (settle(0) - x_settle).abs() < 0.1,
+            "{file}: x settles at {}",
+            settle(0)
+        );
+        assert!(
+            (settle(2) - psi_settle).abs() < 0.1,
+            "{file}: yaw settles at {}",
+            settle(2)
+        );
+        assert!(
+            (n.pitch_min.to_degrees() - pitch_min).abs() < 0.005,
+            "{file}: pitch min {}",
+            n.pitch_min.to_degrees()
+        );
         // Stable but late (H∞ position at 5.2 s > 5 s) is a failure, not a pass.
         assert!(n.stable);
         assert_eq!(n.pass, x_settle < 5.0, "{file}: {:?}", n.violations);
@@ -109,10 +157,20 @@ fn nonlinear_model_agrees_with_the_linear_one_for_small_angles() {
     p.twip = Some(twip);
     let k = gain("K_hinf.csv");
     let (lin, _) = run(&p, &k, &VerifyOptions::default());
-    let (nl, _) = run(&p, &k, &VerifyOptions { model: Model::Nonlinear, ..VerifyOptions::default() });
+    let (nl, _) = run(
+        &p,
+        &k,
+        &VerifyOptions {
+            model: Model::Nonlinear,
+            ..VerifyOptions::default()
+        },
+    );
     assert!(nl.nominal.stable);
     let (a, b) = (lin.nominal.pitch_min, nl.nominal.pitch_min);
-    assert!((a - b).abs() < 0.02 * a.abs(), "linear {a} vs nonlinear {b}");
+    assert!(
+        (a - b).abs() < 0.02 * a.abs(),
+        "linear {a} vs nonlinear {b}"
+    );
     assert_ne!(a, b, "the nonlinear run must not be the linear one");
 }
 
@@ -120,8 +178,17 @@ fn nonlinear_model_agrees_with_the_linear_one_for_small_angles() {
 fn cli_stable_everywhere_but_failing_a_spec_exits_1_with_report_and_files() {
     let dir = temp_dir("hinf");
     let (code, out, err) = lmisyn(&[
-        "verify", "problems/twip_paper.toml", "--gain", "problems/paper/K_hinf.csv", "--samples", "7",
-        "--seed", "3", "--json", "--out", dir.to_str().unwrap(),
+        "verify",
+        "problems/twip_paper.toml",
+        "--gain",
+        "problems/paper/K_hinf.csv",
+        "--samples",
+        "7",
+        "--seed",
+        "3",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -133,11 +200,18 @@ fn cli_stable_everywhere_but_failing_a_spec_exits_1_with_report_and_files() {
     assert!(v["violations"]["settled_late(0)"].as_u64().unwrap() > 0);
     let csv = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 1 + 256 + 7);
-    assert!(csv.lines().nth(1).unwrap().starts_with("nominal,0,completed,false,settled_late(0)"));
+    assert!(csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .starts_with("nominal,0,completed,false,settled_late(0)"));
     assert!(csv.lines().last().unwrap().starts_with("sample,6,"));
     for stem in ["position", "yaw", "pitch", "T1", "T2"] {
         let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("<polygon") && svg.contains("<polyline"), "{stem}");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<polygon") && svg.contains("<polyline"),
+            "{stem}"
+        );
     }
     let saved: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("verify.json")).unwrap()).unwrap();
@@ -152,10 +226,17 @@ fn cli_result_json_gain_equals_the_csv_gain() {
     let result = dir.join("r.json");
     std::fs::write(&result, r#"{"status": "optimal", "K": [[-0.0123,-0.0246,0.0138,0.0148,-0.2374,-0.0314],[-0.0123,-0.0246,-0.0138,-0.0148,-0.2374,-0.0314]]}"#).unwrap();
     let args = |src: &[&str]| {
-        let mut a = vec!["verify", "problems/twip_table21.toml", "--samples", "0", "--json"];
+        let mut a = vec![
+            "verify",
+            "problems/twip_table21.toml",
+            "--samples",
+            "0",
+            "--json",
+        ];
         a.extend_from_slice(src);
         let (code, out, err) = lmisyn(&a);
-        let mut v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {err}"));
+        let mut v: serde_json::Value =
+            serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {err}"));
         v.as_object_mut().unwrap().remove("gain_source");
         (code, v)
     };
@@ -174,12 +255,56 @@ fn cli_bad_inputs_exit_2_with_one_line() {
     let ac1_gain = dir.join("ac1.csv");
     std::fs::write(&ac1_gain, "0,0,0,0,0\n0,0,0,0,0\n0,0,0,0,0\n").unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["verify", "problems/compleib/AC1.toml", "--gain", ac1_gain.to_str().unwrap(), "--model", "nonlinear"], "[twip]"),
-        (vec!["verify", "problems/compleib/AC1.toml", "--gain", ac1_gain.to_str().unwrap()], "[specs]"),
-        (vec!["verify", "problems/twip_paper.toml", "--result", no_k.to_str().unwrap()], "`K`"),
-        (vec!["verify", "problems/twip_paper.toml", "--result", wide.to_str().unwrap()], "2x6"),
+        (
+            vec![
+                "verify",
+                "problems/compleib/AC1.toml",
+                "--gain",
+                ac1_gain.to_str().unwrap(),
+                "--model",
+                "nonlinear",
+            ],
+            "[twip]",
+        ),
+        (
+            vec![
+                "verify",
+                "problems/compleib/AC1.toml",
+                "--gain",
+                ac1_gain.to_str().unwrap(),
+            ],
+            "[specs]",
+        ),
+        (
+            vec![
+                "verify",
+                "problems/twip_paper.toml",
+                "--result",
+                no_k.to_str().unwrap(),
+            ],
+            "`K`",
+        ),
+        (
+            vec![
+                "verify",
+                "problems/twip_paper.toml",
+                "--result",
+                wide.to_str().unwrap(),
+            ],
+            "2x6",
+        ),
         (vec!["verify", "problems/twip_paper.toml"], ""),
-        (vec!["verify", "problems/twip_paper.toml", "--gain", "problems/paper/K_h2.csv", "--model", "quantum"], ""),
+        (
+            vec![
+                "verify",
+                "problems/twip_paper.toml",
+                "--gain",
+                "problems/paper/K_h2.csv",
+                "--model",
+                "quantum",
+            ],
+            "",
+        ),
     ];
     for (args, needle) in cases {
         let (code, _, err) = lmisyn(&args);

@@ -54,19 +54,26 @@ fn gain_from_result(path: &Path, plant: &Plant) -> Result<DMatrix<f64>, CliError
     let file = path.display().to_string();
     let bad = |msg: String| CliError::bad_input(anyhow!("{file}: {msg}"));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
     let rows = value
         .get("K")
         .and_then(|k| k.as_array())
         .ok_or_else(|| bad("field `K` missing or not an array of rows".into()))?;
     let mut data: Vec<Vec<f64>> = Vec::with_capacity(rows.len());
     for (i, row) in rows.iter().enumerate() {
-        let row = row.as_array().ok_or_else(|| bad(format!("field `K[{i}]` must be an array of numbers")))?;
+        let row = row
+            .as_array()
+            .ok_or_else(|| bad(format!("field `K[{i}]` must be an array of numbers")))?;
         let mut r = Vec::with_capacity(row.len());
         for (j, v) in row.iter().enumerate() {
             match v.as_f64() {
                 Some(x) if x.is_finite() => r.push(x),
-                _ => return Err(bad(format!("field `K[{i}][{j}]` must be a finite number, found {v}"))),
+                _ => {
+                    return Err(bad(format!(
+                        "field `K[{i}][{j}]` must be a finite number, found {v}"
+                    )))
+                }
             }
         }
         data.push(r);
@@ -92,13 +99,21 @@ fn progress_bar(total: u64) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta})") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta})")
+    {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
 }
 
-fn to_json<'a>(problem: &'a Problem, names: &'a Names, source: &str, k: &DMatrix<f64>, report: &'a VerifyReport) -> VerifyJson<'a> {
+fn to_json<'a>(
+    problem: &'a Problem,
+    names: &'a Names,
+    source: &str,
+    k: &DMatrix<f64>,
+    report: &'a VerifyReport,
+) -> VerifyJson<'a> {
     let a: &Aggregates = &report.aggregates;
     VerifyJson {
         problem: &problem.name,
@@ -128,7 +143,11 @@ pub fn run(args: VerifyArgs) -> CliResult {
     let (k, source) = match (&args.gain, &args.result) {
         (Some(g), _) => (load::gain(g, nominal)?, g.display().to_string()),
         (None, Some(r)) => (gain_from_result(r, nominal)?, r.display().to_string()),
-        (None, None) => return Err(CliError::bad_input(anyhow!("give --gain K.csv or --result R.json"))),
+        (None, None) => {
+            return Err(CliError::bad_input(anyhow!(
+                "give --gain K.csv or --result R.json"
+            )))
+        }
     };
     let file = args.problem.display().to_string();
     let model = match args.model {
@@ -136,23 +155,41 @@ pub fn run(args: VerifyArgs) -> CliResult {
         ModelArg::Nonlinear => Model::Nonlinear,
     };
     if model == Model::Nonlinear && problem.twip.is_none() {
-        return Err(CliError::bad_input(anyhow!("{file}: {}", VerifyError::NonlinearNeedsTwip)));
+        return Err(CliError::bad_input(anyhow!(
+            "{file}: {}",
+            VerifyError::NonlinearNeedsTwip
+        )));
     }
     let spec = resolve_spec(&problem).map_err(|e| CliError::bad_input(anyhow!("{file}: {e}")))?;
     let names = Names::of(&problem);
-    let options = VerifyOptions { samples: args.samples, seed: args.seed, model, ..VerifyOptions::default() };
-    let total = 1 + problem.plant.vertex_count().saturating_add(args.samples as u64);
+    let options = VerifyOptions {
+        samples: args.samples,
+        seed: args.seed,
+        model,
+        ..VerifyOptions::default()
+    };
+    let total = 1 + problem
+        .plant
+        .vertex_count()
+        .saturating_add(args.samples as u64);
     let bar = progress_bar(total);
     let tick = |n: u64| bar.inc(n);
 
     let report = match &args.out {
-        None => verify(&problem, &k, &options, &mut |_| Ok(()), &tick).map_err(|e| map_error(&file, e))?,
+        None => verify(&problem, &k, &options, &mut |_| Ok(()), &tick)
+            .map_err(|e| map_error(&file, e))?,
         Some(dir) => {
             let layout = CsvLayout::new(names.clone(), spec.channels.clone());
             let mut result: Option<Result<VerifyReport, VerifyError>> = None;
             let written = output::write_atomic(&dir.join("runs.csv"), |w| {
                 layout.write_header(w)?;
-                result = Some(verify(&problem, &k, &options, &mut |rec| layout.write_row(w, rec), &tick));
+                result = Some(verify(
+                    &problem,
+                    &k,
+                    &options,
+                    &mut |rec| layout.write_row(w, rec),
+                    &tick,
+                ));
                 match &result {
                     Some(Ok(_)) => Ok(()),
                     // No runs.csv is left behind: the temp file is dropped.
@@ -165,7 +202,11 @@ pub fn run(args: VerifyArgs) -> CliResult {
                     written?;
                     report
                 }
-                None => return Err(written.err().unwrap_or_else(|| CliError::bad_input(anyhow!("runs.csv not written")))),
+                None => {
+                    return Err(written
+                        .err()
+                        .unwrap_or_else(|| CliError::bad_input(anyhow!("runs.csv not written"))))
+                }
             }
         }
     };
@@ -175,7 +216,9 @@ pub fn run(args: VerifyArgs) -> CliResult {
     if let Some(dir) = &args.out {
         output::write_json(&dir.join("verify.json"), &json)?;
         for fig in plots::figures(&report, &names) {
-            output::write_atomic(&dir.join(format!("{}.svg", fig.stem)), |w| fig.plot.write_svg(w))?;
+            output::write_atomic(&dir.join(format!("{}.svg", fig.stem)), |w| {
+                fig.plot.write_svg(w)
+            })?;
         }
     }
     if args.json {
@@ -183,8 +226,13 @@ pub fn run(args: VerifyArgs) -> CliResult {
     } else {
         let mut w = std::io::stdout().lock();
         output::stdout_result(
-            text::write_summary(&mut w, &problem.name, &source, &names, &report).and_then(|_| w.flush()),
+            text::write_summary(&mut w, &problem.name, &source, &names, &report)
+                .and_then(|_| w.flush()),
         )?;
     }
-    Ok(if report.aggregates.all_pass() { ExitCode::Success } else { ExitCode::Infeasible })
+    Ok(if report.aggregates.all_pass() {
+        ExitCode::Success
+    } else {
+        ExitCode::Infeasible
+    })
 }

@@ -64,13 +64,20 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn label(v: f64) -> String {
     let s = format!("{v:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }
 
 impl LinePlot {
@@ -121,20 +128,53 @@ impl LinePlot {
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}" font-family="sans-serif" font-size="12">"#
         )?;
         writeln!(w, r#"<rect width="100%" height="100%" fill="white"/>"#)?;
-        writeln!(w, r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#, WIDTH / 2.0, escape(&self.title))?;
+        writeln!(
+            w,
+            r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#,
+            WIDTH / 2.0,
+            escape(&self.title)
+        )?;
         // Grid and ticks.
         for t in nice_ticks(t0, t1, 10) {
             let x = px(t);
-            writeln!(w, r##"<line x1="{x:.2}" y1="{TOP}" x2="{x:.2}" y2="{:.2}" stroke="#e0e0e0"/>"##, TOP + ph)?;
-            writeln!(w, r#"<text x="{x:.2}" y="{:.2}" text-anchor="middle">{}</text>"#, TOP + ph + 16.0, label(t))?;
+            writeln!(
+                w,
+                r##"<line x1="{x:.2}" y1="{TOP}" x2="{x:.2}" y2="{:.2}" stroke="#e0e0e0"/>"##,
+                TOP + ph
+            )?;
+            writeln!(
+                w,
+                r#"<text x="{x:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
+                TOP + ph + 16.0,
+                label(t)
+            )?;
         }
         for y in nice_ticks(y0, y1, 6) {
             let yy = py(y);
-            writeln!(w, r##"<line x1="{LEFT}" y1="{yy:.2}" x2="{:.2}" y2="{yy:.2}" stroke="#e0e0e0"/>"##, LEFT + pw)?;
-            writeln!(w, r#"<text x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#, LEFT - 6.0, yy + 4.0, label(y))?;
+            writeln!(
+                w,
+                r##"<line x1="{LEFT}" y1="{yy:.2}" x2="{:.2}" y2="{yy:.2}" stroke="#e0e0e0"/>"##,
+                LEFT + pw
+            )?;
+            writeln!(
+                w,
+                r#"<text x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#,
+                LEFT - 6.0,
+                yy + 4.0,
+                label(y)
+            )?;
         }
-        writeln!(w, r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#)?;
-        writeln!(w, r#"<text x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#, LEFT + pw / 2.0, HEIGHT - 12.0, escape(&self.x_label))?;
+        writeln!(
+            w,
+            r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+        )?;
+        writeln!(
+            w,
+            r#"<text x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
+            LEFT + pw / 2.0,
+            HEIGHT - 12.0,
+            escape(&self.x_label)
+        )?;
         writeln!(
             w,
             r#"<text x="18" y="{:.2}" text-anchor="middle" transform="rotate(-90 18 {:.2})">{}</text>"#,
@@ -143,18 +183,22 @@ impl LinePlot {
             escape(&self.y_label)
         )?;
         for b in &self.bands {
-            let pts: Vec<(f64, f64, f64)> = b
-                .t
-                .iter()
-                .zip(&b.lo)
-                .zip(&b.hi)
-                .filter(|((t, lo), hi)| t.is_finite() && lo.is_finite() && hi.is_finite())
-                .map(|((&t, &lo), &hi)| (t, lo, hi))
-                .collect();
+            let pts: Vec<(f64, f64, f64)> =
+                b.t.iter()
+                    .zip(&b.lo)
+                    .zip(&b.hi)
+                    .filter(|((t, lo), hi)| t.is_finite() && lo.is_finite() && hi.is_finite())
+                    .map(|((&t, &lo), &hi)| (t, lo, hi))
+                    .collect();
             if pts.is_empty() {
                 continue;
             }
-            write!(w, r#"<polygon fill="{}" fill-opacity="0.3" stroke="{}" stroke-width="0.5" points=""#, escape(&b.color), escape(&b.color))?;
+            write!(
+                w,
+                r#"<polygon fill="{}" fill-opacity="0.3" stroke="{}" stroke-width="0.5" points=""#,
+                escape(&b.color),
+                escape(&b.color)
+            )?;
             for &(t, _, hi) in &pts {
                 write!(w, "{:.2},{:.2} ", px(t), py(hi))?;
             }
@@ -169,7 +213,11 @@ impl LinePlot {
                 if run.is_empty() {
                     continue;
                 }
-                write!(w, r#"<polyline fill="none" stroke="{}" stroke-width="1.6" points=""#, escape(&l.color))?;
+                write!(
+                    w,
+                    r#"<polyline fill="none" stroke="{}" stroke-width="1.6" points=""#,
+                    escape(&l.color)
+                )?;
                 for &(t, y) in run {
                     write!(w, "{:.2},{:.2} ", px(t), py(y))?;
                 }
@@ -177,16 +225,37 @@ impl LinePlot {
             }
         }
         // Legend.
-        let entries = self.bands.iter().map(|b| (&b.label, &b.color, true)).chain(self.lines.iter().map(|l| (&l.label, &l.color, false)));
+        let entries = self
+            .bands
+            .iter()
+            .map(|b| (&b.label, &b.color, true))
+            .chain(self.lines.iter().map(|l| (&l.label, &l.color, false)));
         for (i, (text, color, filled)) in entries.enumerate() {
             let y = TOP + 14.0 + 16.0 * i as f64;
             let x = LEFT + pw - 210.0;
             if filled {
-                writeln!(w, r#"<rect x="{x:.2}" y="{:.2}" width="18" height="9" fill="{}" fill-opacity="0.3"/>"#, y - 8.0, escape(color))?;
+                writeln!(
+                    w,
+                    r#"<rect x="{x:.2}" y="{:.2}" width="18" height="9" fill="{}" fill-opacity="0.3"/>"#,
+                    y - 8.0,
+                    escape(color)
+                )?;
             } else {
-                writeln!(w, r#"<line x1="{x:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{}" stroke-width="1.6"/>"#, y - 4.0, x + 18.0, y - 4.0, escape(color))?;
+                writeln!(
+                    w,
+                    r#"<line x1="{x:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{}" stroke-width="1.6"/>"#,
+                    y - 4.0,
+                    x + 18.0,
+                    y - 4.0,
+                    escape(color)
+                )?;
             }
-            writeln!(w, r#"<text x="{:.2}" y="{y:.2}">{}</text>"#, x + 24.0, escape(text))?;
+            writeln!(
+                w,
+                r#"<text x="{:.2}" y="{y:.2}">{}</text>"#,
+                x + 24.0,
+                escape(text)
+            )?;
         }
         writeln!(w, "</svg>")
     }
@@ -198,12 +267,18 @@ mod tests {
 
     #[test]
     fn nice_ticks_are_round_and_cover_the_range() {
-        assert_eq!(nice_ticks(0.0, 10.0, 10), (0..=10).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(
+            nice_ticks(0.0, 10.0, 10),
+            (0..=10).map(f64::from).collect::<Vec<_>>()
+        );
         let t = nice_ticks(-0.93, 0.36, 6);
         // Range 1.29 / 6 = 0.215 → the first of 0.1, 0.2, 0.5 at least that is 0.5.
         assert_eq!(t, vec![-0.5, 0.0]);
         let t = nice_ticks(0.013, 0.087, 4);
-        assert!(t.windows(2).all(|p| ((p[1] - p[0]) - 0.02).abs() < 1e-12), "{t:?}");
+        assert!(
+            t.windows(2).all(|p| ((p[1] - p[0]) - 0.02).abs() < 1e-12),
+            "{t:?}"
+        );
         assert!(nice_ticks(1.0, 1.0, 5).is_empty() && nice_ticks(f64::NAN, 1.0, 5).is_empty());
     }
 
@@ -213,8 +288,18 @@ mod tests {
             title: "a < b & c".into(),
             x_label: "t [s]".into(),
             y_label: "y".into(),
-            bands: vec![Band { label: "env".into(), color: "blue".into(), t: vec![0.0, 1.0], lo: vec![0.0, 0.0], hi: vec![1.0, 1.0] }],
-            lines: vec![Line { label: "nominal".into(), color: "black".into(), points: vec![(0.0, 0.0), (0.5, f64::NAN), (1.0, 1.0)] }],
+            bands: vec![Band {
+                label: "env".into(),
+                color: "blue".into(),
+                t: vec![0.0, 1.0],
+                lo: vec![0.0, 0.0],
+                hi: vec![1.0, 1.0],
+            }],
+            lines: vec![Line {
+                label: "nominal".into(),
+                color: "black".into(),
+                points: vec![(0.0, 0.0), (0.5, f64::NAN), (1.0, 1.0)],
+            }],
         };
         let mut out = Vec::new();
         plot.write_svg(&mut out).unwrap();

@@ -53,21 +53,43 @@ pub struct Aggregates {
 }
 
 /// Replaces `slot` when `value` is worse; `rank` maps a value to "larger is worse".
-fn update(slot: &mut Option<Worst>, value: Option<f64>, rank: impl Fn(Option<f64>) -> f64, rec: &RunRecord) {
+fn update(
+    slot: &mut Option<Worst>,
+    value: Option<f64>,
+    rank: impl Fn(Option<f64>) -> f64,
+    rec: &RunRecord,
+) {
     let worse = match slot {
         None => true,
         Some(w) => rank(value) > rank(w.value),
     };
     if worse && !rank(value).is_nan() {
-        *slot = Some(Worst { value, run: rec.id, delta: rec.delta.clone() });
+        *slot = Some(Worst {
+            value,
+            run: rec.id,
+            delta: rec.delta.clone(),
+        });
     }
 }
 
-fn update_indexed(list: &mut Vec<IndexedWorst>, index: usize, value: Option<f64>, rank: impl Fn(Option<f64>) -> f64, rec: &RunRecord) {
+fn update_indexed(
+    list: &mut Vec<IndexedWorst>,
+    index: usize,
+    value: Option<f64>,
+    rank: impl Fn(Option<f64>) -> f64,
+    rec: &RunRecord,
+) {
     let pos = match list.iter().position(|w| w.index == index) {
         Some(p) => p,
         None => {
-            list.push(IndexedWorst { index, worst: Worst { value, run: rec.id, delta: rec.delta.clone() } });
+            list.push(IndexedWorst {
+                index,
+                worst: Worst {
+                    value,
+                    run: rec.id,
+                    delta: rec.delta.clone(),
+                },
+            });
             return;
         }
     };
@@ -103,14 +125,32 @@ impl Aggregates {
         let w = &mut self.worst;
         for c in &rec.channels {
             update_indexed(&mut w.settling_time, c.state, c.settling_time, larger, rec);
-            update_indexed(&mut w.overshoot, c.state, c.overshoot, |v| v.unwrap_or(f64::NEG_INFINITY), rec);
-            update_indexed(&mut w.final_error, c.state, Some(c.final_error.abs()), larger, rec);
+            update_indexed(
+                &mut w.overshoot,
+                c.state,
+                c.overshoot,
+                |v| v.unwrap_or(f64::NEG_INFINITY),
+                rec,
+            );
+            update_indexed(
+                &mut w.final_error,
+                c.state,
+                Some(c.final_error.abs()),
+                larger,
+                rec,
+            );
         }
         update(&mut w.pitch_min, Some(rec.pitch_min), |v| -larger(v), rec);
         update(&mut w.pitch_max, Some(rec.pitch_max), larger, rec);
         for i in &rec.inputs {
             update_indexed(&mut w.peak_u, i.input, Some(i.peak_demand), larger, rec);
-            update_indexed(&mut w.time_saturated, i.input, Some(i.time_saturated), larger, rec);
+            update_indexed(
+                &mut w.time_saturated,
+                i.input,
+                Some(i.time_saturated),
+                larger,
+                rec,
+            );
         }
     }
 
@@ -129,20 +169,36 @@ mod tests {
     fn rec(index: u64, settle: Option<f64>, pitch_min: f64, stable: bool) -> RunRecord {
         let ok = stable && settle.is_some_and(|t| t < 5.0);
         RunRecord {
-            id: RunId { kind: PointKind::Sample, index },
+            id: RunId {
+                kind: PointKind::Sample,
+                index,
+            },
             delta: vec![index as f64],
             status: RunStatus::Completed,
             stable,
             pass: ok,
             end_time: 10.0,
-            channels: vec![ChannelRecord { state: 0, settling_time: settle, overshoot: None, final_error: -0.1 * index as f64 }],
+            channels: vec![ChannelRecord {
+                state: 0,
+                settling_time: settle,
+                overshoot: None,
+                final_error: -0.1 * index as f64,
+            }],
             pitch_min,
             pitch_max: -pitch_min,
-            inputs: vec![InputRecord { input: 0, peak_abs: 0.1, peak_demand: 0.1 * index as f64, time_saturated: 0.0 }],
+            inputs: vec![InputRecord {
+                input: 0,
+                peak_abs: 0.1,
+                peak_demand: 0.1 * index as f64,
+                time_saturated: 0.0,
+            }],
             violations: if ok {
                 vec![]
             } else {
-                vec![SpecViolation::NeverSettled { state: 0, band: 0.01 }]
+                vec![SpecViolation::NeverSettled {
+                    state: 0,
+                    band: 0.01,
+                }]
             },
         }
     }

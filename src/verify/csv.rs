@@ -40,17 +40,33 @@ impl CsvLayout {
 
     /// Writes the header line.
     pub fn write_header(&self, w: &mut dyn Write) -> io::Result<()> {
-        let mut cols: Vec<String> = ["kind", "index", "status", "pass", "violations"].iter().map(|s| s.to_string()).collect();
+        let mut cols: Vec<String> = ["kind", "index", "status", "pass", "violations"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         cols.extend(self.names.parameters.iter().map(|p| format!("delta_{p}")));
         for prefix in ["settle", "overshoot", "final_error"] {
-            cols.extend(self.channels.iter().map(|&s| format!("{prefix}_{}", self.names.states[s].key)));
+            cols.extend(
+                self.channels
+                    .iter()
+                    .map(|&s| format!("{prefix}_{}", self.names.states[s].key)),
+            );
         }
         cols.push("pitch_min".into());
         cols.push("pitch_max".into());
         for prefix in ["peak_u", "peak_demand", "time_saturated"] {
-            cols.extend(self.names.inputs.iter().map(|i| format!("{prefix}_{}", i.key)));
+            cols.extend(
+                self.names
+                    .inputs
+                    .iter()
+                    .map(|i| format!("{prefix}_{}", i.key)),
+            );
         }
-        writeln!(w, "{}", cols.iter().map(|c| field(c)).collect::<Vec<_>>().join(","))
+        writeln!(
+            w,
+            "{}",
+            cols.iter().map(|c| field(c)).collect::<Vec<_>>().join(",")
+        )
     }
 
     /// Writes one run.
@@ -74,18 +90,40 @@ impl CsvLayout {
             })
             .collect::<Vec<_>>()
             .join(";");
-        let mut cols = vec![kind.to_string(), r.id.index.to_string(), status.into(), r.pass.to_string(), violations];
+        let mut cols = vec![
+            kind.to_string(),
+            r.id.index.to_string(),
+            status.into(),
+            r.pass.to_string(),
+            violations,
+        ];
         cols.extend(r.delta.iter().map(|d| num(Some(*d))));
         let channel = |s: usize| r.channels.iter().find(|c| c.state == s);
-        cols.extend(self.channels.iter().map(|&s| num(channel(s).and_then(|c| c.settling_time))));
-        cols.extend(self.channels.iter().map(|&s| num(channel(s).and_then(|c| c.overshoot))));
-        cols.extend(self.channels.iter().map(|&s| num(channel(s).map(|c| c.final_error))));
+        cols.extend(
+            self.channels
+                .iter()
+                .map(|&s| num(channel(s).and_then(|c| c.settling_time))),
+        );
+        cols.extend(
+            self.channels
+                .iter()
+                .map(|&s| num(channel(s).and_then(|c| c.overshoot))),
+        );
+        cols.extend(
+            self.channels
+                .iter()
+                .map(|&s| num(channel(s).map(|c| c.final_error))),
+        );
         cols.push(num(Some(r.pitch_min)));
         cols.push(num(Some(r.pitch_max)));
         cols.extend(r.inputs.iter().map(|i| num(Some(i.peak_abs))));
         cols.extend(r.inputs.iter().map(|i| num(Some(i.peak_demand))));
         cols.extend(r.inputs.iter().map(|i| num(Some(i.time_saturated))));
-        writeln!(w, "{}", cols.iter().map(|c| field(c)).collect::<Vec<_>>().join(","))
+        writeln!(
+            w,
+            "{}",
+            cols.iter().map(|c| field(c)).collect::<Vec<_>>().join(",")
+        )
     }
 }
 

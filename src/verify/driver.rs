@@ -51,7 +51,13 @@ pub struct VerifyOptions {
 
 impl Default for VerifyOptions {
     fn default() -> Self {
-        VerifyOptions { samples: 0, seed: 0, model: Model::Linear, chunk: 512, keep_failed: 20 }
+        VerifyOptions {
+            samples: 0,
+            seed: 0,
+            model: Model::Linear,
+            chunk: 512,
+            keep_failed: 20,
+        }
     }
 }
 
@@ -94,9 +100,18 @@ impl Job<'_> {
     fn simulate(&self, delta: &[f64], plant: &Plant) -> Result<Trajectory, VerifyError> {
         let integrator = &self.spec.integrator;
         Ok(match self.model {
-            Model::Linear => simulate(&LinearDynamics::new(plant), self.gain, &self.scenario, integrator)?,
+            Model::Linear => simulate(
+                &LinearDynamics::new(plant),
+                self.gain,
+                &self.scenario,
+                integrator,
+            )?,
             Model::Nonlinear => {
-                let twip = self.problem.twip.as_ref().ok_or(VerifyError::NonlinearNeedsTwip)?;
+                let twip = self
+                    .problem
+                    .twip
+                    .as_ref()
+                    .ok_or(VerifyError::NonlinearNeedsTwip)?;
                 let dynamics = TwipDynamics::new(twip.nonlinear_at(delta)?, plant.b1.clone());
                 simulate(&dynamics, self.gain, &self.scenario, integrator)?
             }
@@ -105,8 +120,12 @@ impl Job<'_> {
 
     fn run(&self, id: RunId, point: &BoxPoint) -> Result<(RunRecord, Trajectory), VerifyError> {
         let traj = self.simulate(&point.delta, &point.plant)?;
-        let metrics = RunMetrics::from_trajectory(&traj, &self.scenario, &self.spec.metric_settings());
-        Ok((RunRecord::new(id, point.delta.clone(), &traj, &metrics, self.spec), traj))
+        let metrics =
+            RunMetrics::from_trajectory(&traj, &self.scenario, &self.spec.metric_settings());
+        Ok((
+            RunRecord::new(id, point.delta.clone(), &traj, &metrics, self.spec),
+            traj,
+        ))
     }
 }
 
@@ -125,28 +144,49 @@ pub fn verify(
     let nominal = &plant.nominal;
     let (nu, nx) = (nominal.n_inputs(), nominal.n_states());
     if (gain.nrows(), gain.ncols()) != (nu, nx) {
-        return Err(VerifyError::GainShape { rows: nu, cols: nx, found_rows: gain.nrows(), found_cols: gain.ncols() });
+        return Err(VerifyError::GainShape {
+            rows: nu,
+            cols: nx,
+            found_rows: gain.nrows(),
+            found_cols: gain.ncols(),
+        });
     }
     if let Some((i, &value)) = gain.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(VerifyError::NonFiniteGain { row: i % nu, col: i / nu, value });
+        return Err(VerifyError::NonFiniteGain {
+            row: i % nu,
+            col: i / nu,
+            value,
+        });
     }
     if options.model == Model::Nonlinear && problem.twip.is_none() {
         return Err(VerifyError::NonlinearNeedsTwip);
     }
     let k = plant.n_parameters();
     if k > MAX_VERTEX_PARAMETERS {
-        return Err(VerifyError::TooManyVertices { parameters: k, max: MAX_VERTEX_PARAMETERS });
+        return Err(VerifyError::TooManyVertices {
+            parameters: k,
+            max: MAX_VERTEX_PARAMETERS,
+        });
     }
     let spec = resolve_spec(problem)?;
     let scenario = spec.scenario(nu);
-    let job = Job { problem, gain, spec: &spec, scenario, model: options.model };
+    let job = Job {
+        problem,
+        gain,
+        spec: &spec,
+        scenario,
+        model: options.model,
+    };
     let times = job.scenario.output_times();
     let chunk = options.chunk.max(1);
 
     let mut aggregates = Aggregates::default();
     let mut envelope = Envelope::new(times.clone(), nx, nu);
     let mut failed_runs = Vec::new();
-    let mut accept = |records: &[RunRecord], agg: &mut Aggregates, sink: &mut dyn FnMut(&RunRecord) -> std::io::Result<()>| -> Result<(), VerifyError> {
+    let mut accept = |records: &[RunRecord],
+                      agg: &mut Aggregates,
+                      sink: &mut dyn FnMut(&RunRecord) -> std::io::Result<()>|
+     -> Result<(), VerifyError> {
         for r in records {
             sink(r)?;
             agg.add(r);
@@ -157,7 +197,13 @@ pub fn verify(
         Ok(())
     };
 
-    let (nominal_record, nominal_trajectory) = job.run(RunId { kind: PointKind::Nominal, index: 0 }, &plant.nominal_point())?;
+    let (nominal_record, nominal_trajectory) = job.run(
+        RunId {
+            kind: PointKind::Nominal,
+            index: 0,
+        },
+        &plant.nominal_point(),
+    )?;
     progress(1);
     if nominal_record.stable {
         envelope.add(&nominal_trajectory);
@@ -192,7 +238,10 @@ pub fn verify(
                 },
             )
     };
-    let mut finish_chunk = |points: Vec<(RunId, BoxPoint)>, agg: &mut Aggregates, env: &mut Envelope| -> Result<(), VerifyError> {
+    let mut finish_chunk = |points: Vec<(RunId, BoxPoint)>,
+                            agg: &mut Aggregates,
+                            env: &mut Envelope|
+     -> Result<(), VerifyError> {
         let (mut records, chunk_env) = run_chunk(points)?;
         records.sort_by_key(|r| r.id);
         env.merge(&chunk_env);
@@ -204,17 +253,36 @@ pub fn verify(
     while start < vertices {
         let end = (start + chunk as u64).min(vertices);
         let points = (start..end)
-            .map(|i| (RunId { kind: PointKind::Vertex, index: i }, plant.vertex(i)))
+            .map(|i| {
+                (
+                    RunId {
+                        kind: PointKind::Vertex,
+                        index: i,
+                    },
+                    plant.vertex(i),
+                )
+            })
             .collect();
         finish_chunk(points, &mut aggregates, &mut envelope)?;
         start = end;
     }
-    let mut samples = plant.samples(options.samples, options.seed).enumerate().peekable();
+    let mut samples = plant
+        .samples(options.samples, options.seed)
+        .enumerate()
+        .peekable();
     while samples.peek().is_some() {
         let points = samples
             .by_ref()
             .take(chunk)
-            .map(|(i, p)| (RunId { kind: PointKind::Sample, index: i as u64 }, p))
+            .map(|(i, p)| {
+                (
+                    RunId {
+                        kind: PointKind::Sample,
+                        index: i as u64,
+                    },
+                    p,
+                )
+            })
             .collect();
         finish_chunk(points, &mut aggregates, &mut envelope)?;
     }

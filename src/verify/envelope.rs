@@ -25,7 +25,14 @@ impl Envelope {
     /// An empty envelope (lo = +∞, hi = −∞) over `times`.
     pub fn new(times: Vec<f64>, n_states: usize, n_inputs: usize) -> Self {
         let len = times.len() * (n_states + n_inputs);
-        Envelope { times, n_states, n_inputs, lo: vec![f64::INFINITY; len], hi: vec![f64::NEG_INFINITY; len], runs: 0 }
+        Envelope {
+            times,
+            n_states,
+            n_inputs,
+            lo: vec![f64::INFINITY; len],
+            hi: vec![f64::NEG_INFINITY; len],
+            runs: 0,
+        }
     }
 
     fn width(&self) -> usize {

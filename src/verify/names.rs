@@ -27,13 +27,23 @@ pub struct Names {
 }
 
 fn signal(key: &str, title: &str, unit: &str, scale: f64) -> Signal {
-    Signal { key: key.into(), title: title.into(), unit: unit.into(), scale }
+    Signal {
+        key: key.into(),
+        title: title.into(),
+        unit: unit.into(),
+        scale,
+    }
 }
 
 impl Names {
     pub fn of(problem: &Problem) -> Self {
         let p = &problem.plant.nominal;
-        let parameters = problem.plant.parameters.iter().map(|q| q.name.clone()).collect();
+        let parameters = problem
+            .plant
+            .parameters
+            .iter()
+            .map(|q| q.name.clone())
+            .collect();
         if problem.twip.is_some() {
             let deg = 180.0 / std::f64::consts::PI;
             let titles = [
@@ -44,13 +54,32 @@ impl Names {
                 ("pitch φ", "deg", deg),
                 ("pitch rate φ̇", "deg/s", deg),
             ];
-            let states = STATE_NAMES.iter().zip(titles).map(|(k, (t, u, s))| signal(k, t, u, s)).collect();
-            let inputs = vec![signal("T1", "right wheel torque T1", "", 1.0), signal("T2", "left wheel torque T2", "", 1.0)];
-            Names { states, inputs, parameters }
+            let states = STATE_NAMES
+                .iter()
+                .zip(titles)
+                .map(|(k, (t, u, s))| signal(k, t, u, s))
+                .collect();
+            let inputs = vec![
+                signal("T1", "right wheel torque T1", "", 1.0),
+                signal("T2", "left wheel torque T2", "", 1.0),
+            ];
+            Names {
+                states,
+                inputs,
+                parameters,
+            }
         } else {
-            let states = (0..p.n_states()).map(|i| signal(&format!("x{i}"), &format!("state x{i}"), "", 1.0)).collect();
-            let inputs = (0..p.n_inputs()).map(|j| signal(&format!("u{j}"), &format!("input u{j}"), "", 1.0)).collect();
-            Names { states, inputs, parameters }
+            let states = (0..p.n_states())
+                .map(|i| signal(&format!("x{i}"), &format!("state x{i}"), "", 1.0))
+                .collect();
+            let inputs = (0..p.n_inputs())
+                .map(|j| signal(&format!("u{j}"), &format!("input u{j}"), "", 1.0))
+                .collect();
+            Names {
+                states,
+                inputs,
+                parameters,
+            }
         }
     }
 
@@ -59,6 +88,11 @@ impl Names {
         if delta.is_empty() {
             return "δ = 0 (no uncertainty)".into();
         }
-        self.parameters.iter().zip(delta).map(|(n, d)| format!("{n}={d:+.4}")).collect::<Vec<_>>().join(" ")
+        self.parameters
+            .iter()
+            .zip(delta)
+            .map(|(n, d)| format!("{n}={d:+.4}"))
+            .collect::<Vec<_>>()
+            .join(" ")
     }
 }

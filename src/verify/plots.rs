@@ -27,15 +27,25 @@ fn figure(report: &VerifyReport, signal: &Signal, index: usize, nominal: Vec<f64
     let s = signal.scale;
     let diverged = report.aggregates.diverged;
     let label = if diverged > 0 {
-        format!("envelope of {} completed runs ({diverged} diverged, not shown)", env.runs)
+        format!(
+            "envelope of {} completed runs ({diverged} diverged, not shown)",
+            env.runs
+        )
     } else {
         format!("envelope of {} runs", env.runs)
     };
-    let unit = if signal.unit.is_empty() { String::new() } else { format!(" [{}]", signal.unit) };
+    let unit = if signal.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" [{}]", signal.unit)
+    };
     Figure {
         stem: stem(&signal.key),
         plot: LinePlot {
-            title: format!("{}: nominal response and envelope over the box", signal.title),
+            title: format!(
+                "{}: nominal response and envelope over the box",
+                signal.title
+            ),
             x_label: "time [s]".into(),
             y_label: format!("{}{unit}", signal.title),
             bands: vec![Band {
@@ -48,7 +58,13 @@ fn figure(report: &VerifyReport, signal: &Signal, index: usize, nominal: Vec<f64
             lines: vec![Line {
                 label: "nominal".into(),
                 color: "black".into(),
-                points: report.nominal_trajectory.times.iter().zip(nominal).map(|(&t, v)| (t, v * s)).collect(),
+                points: report
+                    .nominal_trajectory
+                    .times
+                    .iter()
+                    .zip(nominal)
+                    .map(|(&t, v)| (t, v * s))
+                    .collect(),
             }],
         },
     }
@@ -61,10 +77,17 @@ pub fn figures(report: &VerifyReport, names: &Names) -> Vec<Figure> {
     if !states.contains(&report.spec.pitch_state) {
         states.push(report.spec.pitch_state);
     }
-    let mut out: Vec<Figure> =
-        states.iter().map(|&i| figure(report, &names.states[i], i, traj.state_series(i).collect())).collect();
+    let mut out: Vec<Figure> = states
+        .iter()
+        .map(|&i| figure(report, &names.states[i], i, traj.state_series(i).collect()))
+        .collect();
     for (j, signal) in names.inputs.iter().enumerate() {
-        out.push(figure(report, signal, traj.n_states + j, traj.input_series(j).collect()));
+        out.push(figure(
+            report,
+            signal,
+            traj.n_states + j,
+            traj.input_series(j).collect(),
+        ));
     }
     out
 }

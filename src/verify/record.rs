@@ -90,7 +90,13 @@ pub fn time_positive(times: &[f64], g: &[f64]) -> f64 {
 
 impl RunRecord {
     /// The record of `traj` (with its `metrics`) at box point `id`, `delta`, judged by `spec`.
-    pub fn new(id: RunId, delta: Vec<f64>, traj: &Trajectory, metrics: &RunMetrics, spec: &SimSpec) -> Self {
+    pub fn new(
+        id: RunId,
+        delta: Vec<f64>,
+        traj: &Trajectory,
+        metrics: &RunMetrics,
+        spec: &SimSpec,
+    ) -> Self {
         let channels = spec
             .channels
             .iter()
@@ -102,13 +108,17 @@ impl RunRecord {
                 final_error: c.final_error,
             })
             .collect();
-        let (pitch_min, pitch_max) =
-            metrics.channel(spec.pitch_state).map_or((f64::NAN, f64::NAN), |c| (c.min, c.max));
+        let (pitch_min, pitch_max) = metrics
+            .channel(spec.pitch_state)
+            .map_or((f64::NAN, f64::NAN), |c| (c.min, c.max));
         let inputs = metrics
             .inputs
             .iter()
             .map(|m| {
-                let g: Vec<f64> = traj.demand_series(m.input).map(|v| v.abs() - spec.torque_limit).collect();
+                let g: Vec<f64> = traj
+                    .demand_series(m.input)
+                    .map(|v| v.abs() - spec.torque_limit)
+                    .collect();
                 InputRecord {
                     input: m.input,
                     peak_abs: m.peak_abs,

@@ -14,7 +14,14 @@ fn show(v: Option<f64>, scale: f64) -> String {
     }
 }
 
-fn row(w: &mut dyn Write, names: &Names, metric: &str, nominal: Option<f64>, worst: Option<&Worst>, scale: f64) -> io::Result<()> {
+fn row(
+    w: &mut dyn Write,
+    names: &Names,
+    metric: &str,
+    nominal: Option<f64>,
+    worst: Option<&Worst>,
+    scale: f64,
+) -> io::Result<()> {
     match worst {
         Some(wr) => writeln!(
             w,
@@ -29,7 +36,13 @@ fn row(w: &mut dyn Write, names: &Names, metric: &str, nominal: Option<f64>, wor
 }
 
 /// Writes the summary of `report`.
-pub fn write_summary(w: &mut dyn Write, problem: &str, gain: &str, names: &Names, report: &VerifyReport) -> io::Result<()> {
+pub fn write_summary(
+    w: &mut dyn Write,
+    problem: &str,
+    gain: &str,
+    names: &Names,
+    report: &VerifyReport,
+) -> io::Result<()> {
     let a = &report.aggregates;
     let spec = &report.spec;
     let model = match report.model {
@@ -42,7 +55,11 @@ pub fn write_summary(w: &mut dyn Write, problem: &str, gain: &str, names: &Names
         "runs: {} = 1 nominal + {} vertices + {} samples (seed {})",
         a.runs, report.vertices, report.samples, report.seed
     )?;
-    let chans: Vec<&str> = spec.channels.iter().map(|&s| names.states[s].key.as_str()).collect();
+    let chans: Vec<&str> = spec
+        .channels
+        .iter()
+        .map(|&s| names.states[s].key.as_str())
+        .collect();
     writeln!(
         w,
         "spec: settle into ±{}% within {} s on [{}]; |{}| ≤ {}°; |u| ≤ {}{}; horizon {} s",
@@ -52,43 +69,130 @@ pub fn write_summary(w: &mut dyn Write, problem: &str, gain: &str, names: &Names
         names.states[spec.pitch_state].key,
         spec.pitch_limit_deg,
         spec.torque_limit,
-        if spec.saturate { " (saturated)" } else { " (demand)" },
+        if spec.saturate {
+            " (saturated)"
+        } else {
+            " (demand)"
+        },
         spec.horizon
     )?;
     let verdict = if a.all_pass() { "PASS" } else { "FAIL" };
-    writeln!(w, "result: {verdict} — {} passed, {} failed, {} diverged", a.passed, a.failed, a.diverged)?;
+    writeln!(
+        w,
+        "result: {verdict} — {} passed, {} failed, {} diverged",
+        a.passed, a.failed, a.diverged
+    )?;
     if !a.violations.is_empty() {
-        let list: Vec<String> = a.violations.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+        let list: Vec<String> = a
+            .violations
+            .iter()
+            .map(|(k, n)| format!("{k}: {n}"))
+            .collect();
         writeln!(w, "violations: {}", list.join(", "))?;
     }
     writeln!(w)?;
-    writeln!(w, "  {:<30} {:>10} {:>10}  {:<13} δ of the worst run", "metric (completed runs)", "nominal", "worst", "worst run")?;
+    writeln!(
+        w,
+        "  {:<30} {:>10} {:>10}  {:<13} δ of the worst run",
+        "metric (completed runs)", "nominal", "worst", "worst run"
+    )?;
     let n = &report.nominal;
     let ws = &a.worst;
     for c in &n.channels {
         let s = &names.states[c.state];
-        let find = |list: &[super::aggregate::IndexedWorst]| list.iter().find(|x| x.index == c.state).map(|x| x.worst.clone());
-        row(w, names, &format!("settling time {} [s]", s.key), c.settling_time, find(&ws.settling_time).as_ref(), 1.0)?;
-        row(w, names, &format!("overshoot {} [fraction]", s.key), c.overshoot, find(&ws.overshoot).as_ref(), 1.0)?;
-        let unit = if s.unit.is_empty() { String::new() } else { format!(" [{}]", s.unit) };
-        row(w, names, &format!("|final error| {}{unit}", s.key), Some(c.final_error.abs()), find(&ws.final_error).as_ref(), s.scale)?;
+        let find = |list: &[super::aggregate::IndexedWorst]| {
+            list.iter()
+                .find(|x| x.index == c.state)
+                .map(|x| x.worst.clone())
+        };
+        row(
+            w,
+            names,
+            &format!("settling time {} [s]", s.key),
+            c.settling_time,
+            find(&ws.settling_time).as_ref(),
+            1.0,
+        )?;
+        row(
+            w,
+            names,
+            &format!("overshoot {} [fraction]", s.key),
+            c.overshoot,
+            find(&ws.overshoot).as_ref(),
+            1.0,
+        )?;
+        let unit = if s.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", s.unit)
+        };
+        row(
+            w,
+            names,
+            &format!("|final error| {}{unit}", s.key),
+            Some(c.final_error.abs()),
+            find(&ws.final_error).as_ref(),
+            s.scale,
+        )?;
     }
     let p = &names.states[spec.pitch_state];
-    let unit = if p.unit.is_empty() { String::new() } else { format!(" [{}]", p.unit) };
-    row(w, names, &format!("min {}{unit}", p.key), Some(n.pitch_min), ws.pitch_min.as_ref(), p.scale)?;
-    row(w, names, &format!("max {}{unit}", p.key), Some(n.pitch_max), ws.pitch_max.as_ref(), p.scale)?;
+    let unit = if p.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" [{}]", p.unit)
+    };
+    row(
+        w,
+        names,
+        &format!("min {}{unit}", p.key),
+        Some(n.pitch_min),
+        ws.pitch_min.as_ref(),
+        p.scale,
+    )?;
+    row(
+        w,
+        names,
+        &format!("max {}{unit}", p.key),
+        Some(n.pitch_max),
+        ws.pitch_max.as_ref(),
+        p.scale,
+    )?;
     for i in &n.inputs {
         let key = &names.inputs[i.input].key;
-        let find = |list: &[super::aggregate::IndexedWorst]| list.iter().find(|x| x.index == i.input).map(|x| x.worst.clone());
-        row(w, names, &format!("peak |{key}| demanded"), Some(i.peak_demand), find(&ws.peak_u).as_ref(), 1.0)?;
-        row(w, names, &format!("time |{key}| > limit [s]"), Some(i.time_saturated), find(&ws.time_saturated).as_ref(), 1.0)?;
+        let find = |list: &[super::aggregate::IndexedWorst]| {
+            list.iter()
+                .find(|x| x.index == i.input)
+                .map(|x| x.worst.clone())
+        };
+        row(
+            w,
+            names,
+            &format!("peak |{key}| demanded"),
+            Some(i.peak_demand),
+            find(&ws.peak_u).as_ref(),
+            1.0,
+        )?;
+        row(
+            w,
+            names,
+            &format!("time |{key}| > limit [s]"),
+            Some(i.time_saturated),
+            find(&ws.time_saturated).as_ref(),
+            1.0,
+        )?;
     }
     if !report.failed_runs.is_empty() {
         writeln!(w)?;
         writeln!(w, "first failing runs:")?;
         for r in &report.failed_runs {
             let why: Vec<String> = r.violations.iter().map(|v| v.to_string()).collect();
-            writeln!(w, "  {:<13} {}: {}", r.id.to_string(), names.describe_delta(&r.delta), why.join("; "))?;
+            writeln!(
+                w,
+                "  {:<13} {}: {}",
+                r.id.to_string(),
+                names.describe_delta(&r.delta),
+                why.join("; ")
+            )?;
         }
     }
     Ok(())

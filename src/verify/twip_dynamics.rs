@@ -88,7 +88,13 @@ mod tests {
         for (a, b) in dx.iter().zip(expected) {
             assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()));
         }
-        d.derivative(0.0, &[0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0], &u, &w, &mut dx);
+        d.derivative(
+            0.0,
+            &[0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0],
+            &u,
+            &w,
+            &mut dx,
+        );
         assert!(dx.iter().all(|v| v.is_nan()));
     }
 }
