@@ -8,5 +8,6 @@ pub mod output;
 pub mod analyze;
 pub mod progress;
 pub mod synth;
+pub mod verify;
 
 pub use exit::{CliError, ExitCode};
