@@ -83,9 +83,16 @@ fn nominal_designs_against_riccati() {
     let lqr_norm = lqr.h2_norm.unwrap();
     let bound = h2.gamma.unwrap();
     assert!(bound >= lqr_norm * (1.0 - 1e-9) && bound <= lqr_norm * (1.0 + 1e-4), "H2 bound {bound} vs LQR {lqr_norm}");
-    // The H2 gains must coincide (the LQR optimum is unique).
+    // The H2-optimal gain is unique on the part of the state that w excites (x, ẋ, φ, φ̇ here):
+    // the disturbance enters only the ẋ and φ̇ rows, so the yaw columns (ψ, ψ̇) do not change the
+    // H2 norm at all, and LMI and Riccati may legitimately choose them differently.
     let k = h2.k.unwrap();
-    assert!((&k - &lqr.k).norm() <= 1e-3 * lqr.k.norm(), "K_lmi {k} vs K_lqr {}", lqr.k);
+    for j in [0usize, 1, 4, 5] {
+        for i in 0..2 {
+            let (a, b) = (k[(i, j)], lqr.k[(i, j)]);
+            assert!((a - b).abs() <= 1e-4 * lqr.k.norm(), "K[{i}][{j}]: LMI {a} vs LQR {b}");
+        }
+    }
     let hinf = synthesize(&p.plant, &SynthOptions { method: Method::Hinf, ..nominal }, &mut Silent).unwrap();
     let best = hinf.gamma_best.unwrap();
     assert!(best >= 1.51831 * (1.0 - 1e-5) && best <= 1.51831 * (1.0 + 1e-3), "gamma_best {best}");

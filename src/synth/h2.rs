@@ -51,7 +51,7 @@ struct H2Certificate {
 
 fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOutcome>, SynthError> {
     loop {
-        let plants: Vec<Plant> = run.active.indices().iter().map(|&i| run.points.plant(i)).collect();
+        let plants: Vec<Plant> = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
         let opts = SynthesisOptions { margin, decay_rate: run.options.decay_rate, ..SynthesisOptions::default() };
         let lmis = h2_lmis(&refs, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
@@ -62,7 +62,9 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
         if !sol.status.has_solution() {
             return Ok(Err(LevelOutcome::Failed(sol.status)));
         }
-        let (x, y, w) = (sol.value(&lmis.x), sol.value(&lmis.y), sol.value(&lmis.w));
+        // W is invariant under the change of coordinates; X and Y map back.
+        let (x, y) = run.coords.to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
+        let w = sol.value(&lmis.w);
         let residuals = h2_residuals(&run.points, &x, &y, &w, run.options.decay_rate);
         // A point is violated when its Lyapunov LMI fails, or its W-LMI falls short by more than
         // the solver's tolerance (a tiny shortfall is absorbed into W_cert below).
@@ -124,7 +126,10 @@ pub fn synthesize_h2(points: DesignPoints, options: &SynthOptions, observer: &mu
             };
             infeasible_result(options, &run.points, reason, Default::default(), started)
         }
-        Some(Ok(cert)) => finish(&mut run, cert),
+        Some(Ok(cert)) => {
+            let cert = refine(&mut run, cert)?;
+            finish(&mut run, cert)
+        }
     };
     r.stats = std::mem::take(&mut run.stats);
     r.stats.active_vertices = run.active.indices().to_vec();
@@ -132,6 +137,30 @@ pub fn synthesize_h2(points: DesignPoints, options: &SynthOptions, observer: &mu
     r.stats.total_seconds = started.elapsed().as_secs_f64();
     r.notes.extend(run.notes);
     Ok(r)
+}
+
+/// Re-solves in coordinates centred at the last X (`x̃ = X^{-1/2} x`) while the certified bound
+/// improves: the first solve's X is often badly conditioned, and the optimal H2 gain (unique,
+/// the LQR gain for a nominal design) is only as accurate as that solve.
+fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, SynthError> {
+    if !run.options.recenter {
+        return Ok(best);
+    }
+    for _ in 0..3 {
+        let Some(c) = super::coordinates::Coordinates::centred_at(&best.x) else { break };
+        run.coords = c;
+        match solve_h2(run, run.options.margin)? {
+            Ok(next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
+                let improved = best.w.trace() - next.w.trace() > 1e-7 * best.w.trace();
+                best = next;
+                if !improved {
+                    break;
+                }
+            }
+            _ => break,
+        }
+    }
+    Ok(best)
 }
 
 fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
