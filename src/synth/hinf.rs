@@ -8,7 +8,7 @@
 //!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]).
 //! 3. At `γ_b = (1 + backoff) γ_hi`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
 //!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. If these solves fail, the back-off
-//!    climbs a ladder (×2, ×5, … up to 0.2); failing all, the last verified level's own
+//!    climbs a ladder (×2, ×5, … ×100, at most 0.2); failing all, the last verified level's own
 //!    certificate is used.
 //! 4. The returned `gamma` is the smallest γ at which the final (X, Y) satisfy the LMIs at every
 //!    vertex (eigenvalue bisection), raised to the worst closed-loop norm the analysis code finds
@@ -158,16 +158,34 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
     }
     // 3. Bisection.
+    // Repeated solver failures close to the optimum (two in a row within 1e-3, or four anywhere)
+    // mean the bisection has reached the resolution at which the solver can still tell feasible
+    // from infeasible; going on only repeats failures.
     let mut steps = 0;
+    let mut failures_in_a_row = 0;
     while let Some((l, _)) = lo {
         if best.gamma / l - 1.0 <= options.rtol || steps >= MAX_LEVELS {
             break;
         }
+        if (failures_in_a_row >= 2 && best.gamma / l - 1.0 <= 1e-3) || failures_in_a_row >= 4 {
+            run.notes.push(format!(
+                "bisection stopped at a relative bracket of {:.1e}: the solver fails (rather than deciding) this close to the optimum",
+                best.gamma / l - 1.0
+            ));
+            break;
+        }
         let mid = (l * best.gamma).sqrt();
         steps += 1;
+        failures_in_a_row += 1;
         match probe(run, mid, &mut best)? {
-            LevelOutcome::Feasible(c) => best = c,
-            LevelOutcome::Infeasible { .. } => lo = Some((mid, LowerEnd::Infeasible)),
+            LevelOutcome::Feasible(c) => {
+                best = c;
+                failures_in_a_row = 0;
+            }
+            LevelOutcome::Infeasible { .. } => {
+                lo = Some((mid, LowerEnd::Infeasible));
+                failures_in_a_row = 0;
+            }
             LevelOutcome::Failed(_) => lo = Some((mid, LowerEnd::Failed)),
         }
         run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
@@ -200,13 +218,13 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     Ok(r)
 }
 
-/// The largest of `l`, `l(1 − 10 rtol)`, `0.99 l`, `0.9 l` at which Clarabel proves the LMIs
+/// The larger of `l(1 − 10 rtol)` and `0.9 l` at which Clarabel proves the LMIs
 /// infeasible without strictness margins (in the original coordinates), if any.
 fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthError> {
     let n = run.coords.t.nrows();
     let saved = std::mem::replace(&mut run.coords, super::coordinates::Coordinates::identity(n));
     let mut found = None;
-    for g in [l, l * (1.0 - 10.0 * rtol), 0.99 * l, 0.9 * l] {
+    for g in [l * (1.0 - 10.0 * rtol), 0.9 * l] {
         if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(GammaSpec::Fixed(g), Objective::None, 0.0, "lower bound certificate")? {
             found = Some(g);
             break;
@@ -241,7 +259,9 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         };
         run.recenter(&c0);
         let LevelOutcome::Feasible(c1) = run.hinf_level(GammaSpec::Fixed(gb), Objective::MaxMinEigX, margin, "back-off: max lambda_min(X)")? else {
-            fallback.get_or_insert((c0, backoff));
+            if fallback.is_none() {
+                fallback = Some((c0, backoff));
+            }
             continue;
         };
         let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();
@@ -255,9 +275,7 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
                 }
                 return Ok((c2, backoff));
             }
-            _ => {
-                fallback.get_or_insert((c1, backoff));
-            }
+            _ => fallback = Some((c1, backoff)),
         }
         if backoff >= 0.2 {
             break;
