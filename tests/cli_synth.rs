@@ -1,0 +1,83 @@
+//! `lmisyn synth` end to end: exit codes, the JSON contract, output files.
+
+use std::process::Command;
+
+fn lmisyn(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run lmisyn");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn nominal_hinf_json_contract_and_files() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-synth-{}", std::process::id()));
+    let (code, out, err) = lmisyn(&["synth", "problems/compleib/AC11.toml", "--method", "hinf", "--nominal", "--json", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in ["status", "gamma", "gamma_lower", "K", "verified"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!(matches!(v["status"].as_str(), Some("optimal" | "feasible")));
+    let gamma = v["gamma"].as_f64().unwrap();
+    let norm = v["verified"]["hinf_norm"].as_f64().unwrap();
+    assert!(norm <= gamma);
+    assert!(v["verified"]["max_real_eig"].as_f64().unwrap() < 0.0);
+    assert_eq!(v["K"].as_array().unwrap().len(), 2); // AC11: 2 inputs
+    // The gain file round-trips to the same K (u = -K x), and the result JSON is complete.
+    let k = std::fs::read_to_string(dir.join("K.csv")).unwrap();
+    assert_eq!(k.lines().count(), 2);
+    let first: Vec<f64> = k.lines().next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let json_first: Vec<f64> = v["K"][0].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(first, json_first);
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
+    assert_eq!(saved["gamma"], v["gamma"]);
+    assert!(dir.join("X.csv").exists());
+    // Nothing half-written is left behind.
+    assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".tmp")));
+}
+
+#[test]
+fn infeasible_box_exits_1_with_the_reason() {
+    let (code, out, _) = lmisyn(&["synth", "problems/twip_paper_10pct.toml", "--method", "h2", "--json"]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["status"], "infeasible");
+    assert!(v["K"].is_null() && v["gamma"].is_null());
+    assert!(v["message"].as_str().unwrap().contains("common-Lyapunov"));
+}
+
+#[test]
+fn h2_with_feedthrough_is_bad_input() {
+    // AC4 has D11 ≠ 0: the H2 norm of any closed loop is infinite.
+    let (code, _, err) = lmisyn(&["synth", "problems/compleib/AC4.toml", "--method", "h2", "--nominal"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("D11") && err.contains("hinf"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1);
+}
+
+#[test]
+fn bad_options_exit_2() {
+    for args in [
+        vec!["synth", "problems/compleib/AC11.toml", "--method", "hinf", "--rtol", "0"],
+        vec!["synth", "problems/compleib/AC11.toml", "--method", "hinf", "--alpha", "-1"],
+        vec!["synth", "problems/compleib/AC11.toml", "--method", "lqg"],
+        vec!["synth", "problems/compleib/AC11.toml"],
+    ] {
+        let (code, _, err) = lmisyn(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn sdp_dump_writes_clarabel_json() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-dump-{}", std::process::id()));
+    let (code, _, err) = lmisyn(&["synth", "problems/compleib/AC11.toml", "--method", "h2", "--nominal", "--dump-sdp", dir.to_str().unwrap(), "-q"]);
+    assert_eq!(code, 0, "{err}");
+    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    assert!(!files.is_empty());
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[0]).unwrap()).unwrap();
+    assert!(v.get("A").is_some() && v.get("cones").is_some(), "{}", v);
+}
