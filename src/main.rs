@@ -19,6 +19,7 @@ fn main() {
     };
     let result = match args.command {
         Command::Analyze(a) => cli::analyze::run(a),
+        Command::Riccati(a) => cli::riccati::run(a),
     };
     let code = match result {
         Ok(code) => code,

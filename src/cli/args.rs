@@ -16,6 +16,9 @@ pub struct Cli {
 pub enum Command {
     /// Open-loop facts of a problem, or the closed loop of a gain at the nominal point and every vertex.
     Analyze(AnalyzeArgs),
+    /// Riccati baseline on the nominal plant: LQR/H2 optimum, or H-infinity gamma* by bisection
+    /// with the central gain at a back-off; every gain verified by the analysis code.
+    Riccati(RiccatiArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -28,4 +31,28 @@ pub struct AnalyzeArgs {
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RiccatiMethodArg {
+    H2,
+    Hinf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RiccatiArgs {
+    /// Problem file (TOML); only its nominal plant is used.
+    pub problem: PathBuf,
+    /// Norm to minimise.
+    #[arg(long, value_enum)]
+    pub method: RiccatiMethodArg,
+    /// H-infinity: relative back-off of the returned gain above gamma* (default: the library's).
+    #[arg(long)]
+    pub backoff: Option<f64>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write K.csv, P.csv and result.json into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }

@@ -6,5 +6,6 @@ pub mod exit;
 pub mod load;
 pub mod output;
 pub mod analyze;
+pub mod riccati;
 
 pub use exit::{CliError, ExitCode};

@@ -3,3 +3,4 @@
 
 pub mod analysis_text;
 pub mod format;
+pub mod riccati_text;

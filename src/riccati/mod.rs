@@ -10,10 +10,12 @@
 //! ([`hamiltonian`]), with symplectic balancing ([`balance`]) and Newton refinement ([`refine`]).
 //! [`care`] maps the LQR form with cross term S onto it, [`lqr`] builds the H2 problem of a
 //! [`crate::plant::Plant`], and [`hinf`] the H∞ problem with `G = B2 R⁻¹ B2ᵀ − γ⁻² B1 B1ᵀ`.
+//! [`baseline`] runs either design on a nominal plant and verifies the gain with the analysis code.
 //!
 //! Sign convention: `u = −K x`.
 
 pub mod balance;
+pub mod baseline;
 pub mod care;
 pub mod hamiltonian;
 pub mod hinf;
@@ -23,6 +25,10 @@ pub mod refine;
 #[cfg(test)]
 mod carex_tests;
 
+pub use baseline::{
+    riccati_baseline, BaselineError, BaselineOptions, FailureKind, Objective, RiccatiResult,
+    Verification,
+};
 pub use care::{solve_care, CareError, CareOptions, CareSolution};
 pub use hamiltonian::{solve_symmetric_riccati, RiccatiSolution};
 pub use hinf::{

@@ -11,7 +11,12 @@ use crate::linalg::schur::RealSchur;
 use nalgebra::DMatrix;
 
 /// `Res(P) = Fᵀ P + P F − P G P + Q` and its size relative to the terms,
-/// `‖Res‖_F / (‖Q‖_F + ‖Fᵀ P‖_F + ‖P F‖_F + ‖P G P‖_F)` (0 when every term is 0).
+/// `‖Res‖_F / (‖Q‖_F + 2 ‖Fᵀ P‖_F + ‖P G₊ P‖_F + ‖P G₋ P‖_F)` (0 when every term is 0),
+/// where `G = G₊ − G₋` splits G into its positive and negative semidefinite parts (by its
+/// eigendecomposition). For G ⪰ 0 (LQR) this is the usual `‖P G P‖_F`. For the indefinite H∞
+/// `G = B2 R⁻¹ B2ᵀ − γ⁻² B1 B1ᵀ` near γ*, P is large and the two parts of `P G P` cancel: scaling
+/// by the cancelled `‖P G P‖_F` alone measured rounding as a relative residual of 1e-7 and
+/// rejected accurate solutions (the TWIP γ* came out 0.2 % too high).
 pub fn riccati_residual(
     f: &DMatrix<f64>,
     g: &DMatrix<f64>,
@@ -21,13 +26,31 @@ pub fn riccati_residual(
     let ftp = f.transpose() * p;
     let pgp = p * g * p;
     let res = &ftp + ftp.transpose() - &pgp + q;
-    let scale = q.norm() + 2.0 * ftp.norm() + pgp.norm();
+    let scale = q.norm() + 2.0 * ftp.norm() + split_quadratic_norm(g, p).max(pgp.norm());
     let relative = if scale > 0.0 {
         res.norm() / scale
     } else {
         res.norm()
     };
     (res, relative)
+}
+
+/// `‖P G₊ P‖_F + ‖P G₋ P‖_F` with `G = V Λ Vᵀ`, `G± = Σ_{±λ_k > 0} |λ_k| v_k v_kᵀ`.
+fn split_quadratic_norm(g: &DMatrix<f64>, p: &DMatrix<f64>) -> f64 {
+    let n = g.nrows();
+    let eig = g.clone().symmetric_eigen();
+    if eig.eigenvalues.iter().all(|&l| l >= 0.0) {
+        return (p * g * p).norm();
+    }
+    let w = p * &eig.eigenvectors;
+    let mut plus = DMatrix::<f64>::zeros(n, n);
+    let mut minus = DMatrix::<f64>::zeros(n, n);
+    for (k, &l) in eig.eigenvalues.iter().enumerate() {
+        let col = w.column(k);
+        let target = if l > 0.0 { &mut plus } else { &mut minus };
+        target.ger(l.abs(), &col, &col, 1.0);
+    }
+    plus.norm() + minus.norm()
 }
 
 /// A refined solution.
