@@ -50,7 +50,29 @@ fn bench_analysis() -> Vec<(String, Duration)> {
     vec![("analyze 256-vertex TWIP box (eigenvalues, H2, H-inf at every vertex)".into(), t)]
 }
 
-const BENCHES: &[Bench] = &[Bench { name: "analysis", run: bench_analysis }];
+/// The 6-state TWIP nominal LQR CARE (Schur method + refinement + verification), and the whole
+/// H∞ γ-iteration (bracketing, bisection to 1e-8, final solve at the back-off).
+fn bench_riccati() -> Vec<(String, Duration)> {
+    use lmisyn::riccati::{hinf_state_feedback, lqr, CareOptions, HinfOptions};
+    let p = problem("problems/twip_paper.toml");
+    let plant = &p.plant.nominal;
+    let care = measure(200, 20000, Duration::from_secs(2), || {
+        black_box(lqr(plant, &CareOptions::default()).unwrap());
+    });
+    let mut solves = 0;
+    let hinf = measure(5, 2000, Duration::from_secs(2), || {
+        solves = black_box(hinf_state_feedback(plant, &HinfOptions::default()).unwrap()).iterations;
+    });
+    vec![
+        ("TWIP 6-state nominal LQR CARE (lqr)".into(), care),
+        (format!("TWIP H-inf gamma-iteration ({solves} Riccati solves)"), hinf),
+    ]
+}
+
+const BENCHES: &[Bench] = &[
+    Bench { name: "analysis", run: bench_analysis },
+    Bench { name: "riccati", run: bench_riccati },
+];
 
 fn main() {
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();

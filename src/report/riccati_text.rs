@@ -34,8 +34,8 @@ pub fn write_summary(w: &mut dyn Write, r: &RiccatiResult) -> io::Result<()> {
             )?;
             writeln!(
                 w,
-                "gamma (gain at back-off {}):  {}",
-                opt(r.backoff, 3),
+                "gamma (gain at back-off {}):     {}",
+                r.backoff.map_or_else(|| "-".into(), |b| format!("{b:.1e}")),
                 real(r.gamma, 10)
             )?;
         }
