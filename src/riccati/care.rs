@@ -222,7 +222,8 @@ pub fn uncontrollable_unstable_mode(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Optio
     let n = a.nrows();
     let scale = a.norm() + b.norm();
     let tol = 1e-10 * scale.max(f64::MIN_POSITIVE);
-    a.complex_eigenvalues()
+    crate::analysis::eigen::eigenvalues(a)
+        .unwrap_or_default()
         .iter()
         .filter(|l| l.re >= -1e-10 * scale)
         .find(|&&lambda| {

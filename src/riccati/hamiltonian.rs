@@ -130,8 +130,9 @@ pub fn solve_symmetric_riccati(
 
     let refined = newton_refine(f, g, q, p, options.max_refinement_steps);
     let closed_loop = f - g * &refined.p;
-    let closed_loop_eigenvalues: Vec<Complex64> =
-        closed_loop.complex_eigenvalues().iter().copied().collect();
+    // LAPACK dgeev: nalgebra's Schur iteration has no iteration cap and was seen to hang on
+    // some COMPleib closed loops.
+    let closed_loop_eigenvalues: Vec<Complex64> = crate::analysis::eigen::eigenvalues(&closed_loop)?;
     let max_real_part = closed_loop_eigenvalues
         .iter()
         .map(|e| e.re)

@@ -311,7 +311,8 @@ pub fn hinf_state_feedback(plant: &Plant, options: &HinfOptions) -> Result<HinfR
         GammaTest::NotAchievable(ob) => return Err(backoff_failed(ob)),
     };
     let k = problem.gain(&sol.p);
-    let closed_loop_eigenvalues = (&problem.a - &problem.b2 * &k).complex_eigenvalues();
+    let closed_loop_eigenvalues = crate::analysis::eigen::eigenvalues(&(&problem.a - &problem.b2 * &k))
+        .map_err(|e| backoff_failed(GammaObstruction::Unreliable(CareError::Linalg(e))))?;
     let max_real_part = closed_loop_eigenvalues
         .iter()
         .map(|e| e.re)
@@ -329,7 +330,7 @@ pub fn hinf_state_feedback(plant: &Plant, options: &HinfOptions) -> Result<HinfR
         k,
         iterations,
         residual: sol.residual,
-        closed_loop_eigenvalues: closed_loop_eigenvalues.iter().copied().collect(),
+        closed_loop_eigenvalues,
     })
 }
 
