@@ -21,6 +21,7 @@ fn main() {
         Command::Analyze(a) => cli::analyze::run(a),
         Command::Synth(a) => cli::synth::run(a),
         Command::Verify(a) => cli::verify::run(a),
+        Command::Riccati(a) => cli::riccati::run(a),
     };
     let code = match result {
         Ok(code) => code,

@@ -21,6 +21,9 @@ pub enum Command {
     Synth(SynthArgs),
     /// Simulate the closed loop at the nominal point, every vertex and N samples; check the specs.
     Verify(VerifyArgs),
+    /// Riccati baseline on the nominal plant: LQR/H2 optimum, or H-infinity gamma* by bisection
+    /// with the central gain at a back-off; every gain verified by the analysis code.
+    Riccati(RiccatiArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -131,4 +134,21 @@ pub struct VerifyArgs {
 pub enum ModelArg {
     Linear,
     Nonlinear,
+}
+#[derive(Debug, clap::Args)]
+pub struct RiccatiArgs {
+    /// Problem file (TOML); only its nominal plant is used.
+    pub problem: PathBuf,
+    /// Norm to minimise.
+    #[arg(long, value_enum)]
+    pub method: MethodArg,
+    /// H-infinity: relative back-off of the returned gain above gamma* (default: the library's).
+    #[arg(long)]
+    pub backoff: Option<f64>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write K.csv, P.csv and result.json into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }

@@ -9,5 +9,6 @@ pub mod analyze;
 pub mod progress;
 pub mod synth;
 pub mod verify;
+pub mod riccati;
 
 pub use exit::{CliError, ExitCode};

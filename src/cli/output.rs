@@ -25,6 +25,12 @@ pub fn write_atomic(
             .with_context(|| format!("cannot write {}", path.display()))
             .map_err(CliError::bad_input)?;
     }
+    // tempfile creates files readable by the owner only; results are ordinary files.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644));
+    }
     tmp.persist(path)
         .map_err(|e| e.error)
         .with_context(|| format!("cannot write {}", path.display()))
@@ -45,7 +51,10 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();
     let r = serde_json::to_writer_pretty(&mut lock, value)
-        .map_err(std::io::Error::other)
+        .map_err(|e| match e.io_error_kind() {
+            Some(kind) => std::io::Error::from(kind),
+            None => std::io::Error::other(e),
+        })
         .and_then(|_| writeln!(lock));
     stdout_result(r)
 }

@@ -5,3 +5,4 @@ pub mod analysis_text;
 pub mod format;
 pub mod synth_text;
 pub mod plot;
+pub mod riccati_text;
