@@ -14,6 +14,7 @@ extern crate openblas_src;
 
 pub mod analysis;
 pub mod batch;
+pub mod compare;
 pub mod linalg;
 pub mod lmi;
 pub mod plant;

@@ -20,6 +20,7 @@ fn main() {
     let result = match args.command {
         Command::Analyze(a) => cli::analyze::run(a),
         Command::Synth(a) => cli::synth::run(a),
+        Command::Compare(a) => cli::compare::run(a),
         Command::Verify(a) => cli::verify::run(a),
         Command::Riccati(a) => cli::riccati::run(a),
     };

@@ -21,6 +21,8 @@ pub enum Command {
     Synth(SynthArgs),
     /// Simulate the closed loop at the nominal point, every vertex and N samples; check the specs.
     Verify(VerifyArgs),
+    /// LMI and Riccati designs side by side on the nominal plant, each verified.
+    Compare(CompareArgs),
     /// Riccati baseline on the nominal plant: LQR/H2 optimum, or H-infinity gamma* by bisection
     /// with the central gain at a back-off; every gain verified by the analysis code.
     Riccati(RiccatiArgs),
@@ -149,6 +151,31 @@ pub struct RiccatiArgs {
     #[arg(long)]
     pub json: bool,
     /// Write K.csv, P.csv and result.json into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CompareMethodArg {
+    H2,
+    Hinf,
+    Both,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Problem file (TOML).
+    pub problem: PathBuf,
+    /// Which designs to compare.
+    #[arg(long, value_enum, default_value = "both")]
+    pub method: CompareMethodArg,
+    /// Relative back-off of both H-infinity gains above their best gamma.
+    #[arg(long, default_value_t = 5e-4)]
+    pub backoff: f64,
+    /// Print one JSON object instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Write compare.json and the gains (K_lmi_<method>.csv, K_riccati_<method>.csv) into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }

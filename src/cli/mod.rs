@@ -6,6 +6,7 @@ pub mod exit;
 pub mod load;
 pub mod output;
 pub mod analyze;
+pub mod compare;
 pub mod progress;
 pub mod synth;
 pub mod verify;

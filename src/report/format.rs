@@ -16,8 +16,10 @@ pub fn real(x: f64, digits: usize) -> String {
     if a != 0.0 && !(1e-3..1e6).contains(&a) {
         format!("{:.*e}", digits.saturating_sub(1), x)
     } else {
-        let int_digits = if a >= 1.0 { a.log10().floor() as usize + 1 } else { 1 };
-        format!("{:.*}", digits.saturating_sub(int_digits), x)
+        // Decimals so that `digits` significant digits show, also below 1 (0.00470, not 0.00).
+        let magnitude = if a == 0.0 { 0 } else { a.log10().floor() as i32 };
+        let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
+        format!("{:.*}", decimals, x)
     }
 }
 
@@ -63,5 +65,7 @@ mod tests {
         assert_eq!(real(1e-7, 3), "1.00e-7");
         assert_eq!(real(f64::INFINITY, 3), "inf");
         assert_eq!(complex(Complex64::new(-2.273, -1.784), 4), "-2.273-1.784i");
+        assert_eq!(real(0.0047, 3), "0.00470");
+        assert_eq!(real(0.0, 3), "0.00");
     }
 }

@@ -2,6 +2,7 @@
 //! Nothing here opens files or decides exit codes.
 
 pub mod analysis_text;
+pub mod compare_text;
 pub mod format;
 pub mod synth_text;
 pub mod plot;

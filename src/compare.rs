@@ -1,0 +1,111 @@
+//! LMI versus Riccati on the nominal plant: both designs, each verified, side by side.
+//!
+//! * H2: the optimal state-feedback gain is unique on the states the disturbance excites (the LQR
+//!   gain `K = R⁻¹(B2ᵀP + D12ᵀC1)`), so the LMI and Riccati gains must coincide there and the LMI
+//!   bound `√trace W` must equal `√trace(B1ᵀPB1)`.
+//! * H∞: sub-optimal gains are not unique — any gain with `‖T‖∞ < γ` is as good — so the gains'
+//!   entries need not agree; compare γ and the verified closed-loop norms instead.
+
+use crate::riccati::baseline::{riccati_baseline, BaselineOptions, Objective, RiccatiResult};
+use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult};
+use crate::linalg::rows::serialize_optional_rows;
+use nalgebra::DMatrix;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One method's side-by-side comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    pub method: Method,
+    /// The LMI design (nominal), or why there is none.
+    pub lmi: Option<SynthResult>,
+    pub lmi_error: Option<String>,
+    pub lmi_seconds: f64,
+    /// The Riccati design, or why there is none.
+    pub riccati: Option<RiccatiResult>,
+    pub riccati_error: Option<String>,
+    pub riccati_seconds: f64,
+    /// Closed-loop eigenvalues of the LMI gain at the nominal point (`[re, im]` pairs).
+    #[serde(serialize_with = "crate::analysis::json::complex_pairs")]
+    pub lmi_closed_loop_eigenvalues: Vec<num_complex::Complex64>,
+    /// `K_lmi − K_riccati`.
+    #[serde(serialize_with = "serialize_optional_rows")]
+    pub gain_difference: Option<DMatrix<f64>>,
+    /// `‖K_lmi − K_riccati‖_F / ‖K_riccati‖_F`.
+    pub gain_relative_difference: Option<f64>,
+    /// `(γ_lmi − γ_riccati) / γ_riccati` of the reported (verified) bounds.
+    pub gamma_relative_difference: Option<f64>,
+    /// H∞: `(γ_best − γ*) / γ*`, the LMI bisection's best level against the Riccati optimum.
+    pub gamma_best_relative_difference: Option<f64>,
+    pub explanation: &'static str,
+}
+
+const H2_NOTE: &str = "H2: the optimal gain is unique on the states the disturbance excites, so the LMI and Riccati gains must coincide there (columns of states w cannot reach may differ without changing the H2 norm), and the LMI bound sqrt(trace W) must equal the LQR optimum sqrt(trace(B1'PB1)).";
+const HINF_NOTE: &str = "H-infinity: sub-optimal gains are not unique - every gain with ||T||inf < gamma is equally valid - so compare gamma and the verified closed-loop norms, not the gains' entries. The LMI gain sits at a back-off above its best gamma to keep it well conditioned; the Riccati central gain at its own back-off above gamma*.";
+
+/// Runs both designs for `method` on the nominal plant of `plant`.
+pub fn compare(
+    plant: &crate::plant::UncertainPlant,
+    method: Method,
+    synth_options: &SynthOptions,
+    riccati_options: &BaselineOptions,
+) -> Comparison {
+    let options = SynthOptions { method, nominal: true, ..synth_options.clone() };
+    let t = Instant::now();
+    let lmi = synthesize(plant, &options, &mut Silent);
+    let lmi_seconds = t.elapsed().as_secs_f64();
+    let objective = match method {
+        Method::H2 => Objective::H2,
+        Method::Hinf => Objective::Hinf,
+    };
+    let t = Instant::now();
+    let riccati = riccati_baseline(&plant.nominal, objective, riccati_options);
+    let riccati_seconds = t.elapsed().as_secs_f64();
+    let (lmi, lmi_error) = match lmi {
+        Ok(r) => (Some(r), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    let (riccati, riccati_error) = match riccati {
+        Ok(r) => (Some(r), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    let lmi_k = lmi.as_ref().and_then(|r| r.k.clone());
+    let lmi_closed_loop_eigenvalues = lmi_k
+        .as_ref()
+        .and_then(|k| crate::analysis::Spectrum::of(&plant.nominal.closed_loop(k).a).ok())
+        .map(|s| s.eigenvalues)
+        .unwrap_or_default();
+    let gain_difference = match (&lmi_k, &riccati) {
+        (Some(k), Some(r)) => Some(k - &r.k),
+        _ => None,
+    };
+    let gain_relative_difference = gain_difference
+        .as_ref()
+        .zip(riccati.as_ref())
+        .map(|(d, r)| d.norm() / r.k.norm().max(f64::MIN_POSITIVE));
+    let lmi_gamma = lmi.as_ref().and_then(|r| r.gamma);
+    let gamma_relative_difference = lmi_gamma.zip(riccati.as_ref()).map(|(g, r)| (g - r.gamma) / r.gamma);
+    let gamma_best_relative_difference = lmi
+        .as_ref()
+        .and_then(|r| r.gamma_best)
+        .zip(riccati.as_ref().and_then(|r| r.gamma_star))
+        .map(|(g, s)| (g - s) / s);
+    Comparison {
+        method,
+        lmi,
+        lmi_error,
+        lmi_seconds,
+        riccati,
+        riccati_error,
+        riccati_seconds,
+        lmi_closed_loop_eigenvalues,
+        gain_difference,
+        gain_relative_difference,
+        gamma_relative_difference,
+        gamma_best_relative_difference,
+        explanation: match method {
+            Method::H2 => H2_NOTE,
+            Method::Hinf => HINF_NOTE,
+        },
+    }
+}
