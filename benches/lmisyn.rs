@@ -70,6 +70,9 @@ fn bench_verify() -> Vec<(String, Duration)> {
         (format!("verify {runs} runs (10,000 samples + 257), 10 s horizon, H-inf gain: total"), total),
         ("  per simulation (wall time / runs)".into(), total / runs),
         (format!("  per simulation (wall time x {threads} threads / runs)"), total * threads / runs),
+    ]
+}
+
 /// The 6-state TWIP nominal LQR CARE (Schur method + refinement + verification), and the whole
 /// H∞ γ-iteration (bracketing, bisection to 1e-8, final solve at the back-off).
 fn bench_riccati() -> Vec<(String, Duration)> {
@@ -89,7 +92,50 @@ fn bench_riccati() -> Vec<(String, Duration)> {
     ]
 }
 
+/// The 256-vertex robust H∞ design of the TWIP (±5 %), and the two vertex strategies at the
+/// same γ level: `--vertices all` (one SDP with all 256 vertex LMIs) against the exact
+/// active-vertex strategy started from its two-corner set (several small SDPs, all 256 vertices
+/// checked by eigenvalues after each). Both must agree on feasibility at that γ. A whole
+/// `--vertices all` bisection (30-40 such SDPs) takes tens of minutes here, so the per-level
+/// ratio is what is measured; the full active design is timed end to end.
+fn bench_synthesis() -> Vec<(String, Duration)> {
+    use lmisyn::synth::formulation::GammaSpec;
+    use lmisyn::synth::run::{LevelOutcome, Objective, Run};
+    use lmisyn::synth::{synthesize, DesignPoints, Silent, SynthOptions, VertexStrategy};
+    let p = problem("problems/twip_paper.toml");
+    let options = SynthOptions::default();
+    let t = Instant::now();
+    let result = synthesize(&p.plant, &options, &mut Silent).unwrap();
+    let full = t.elapsed();
+    let gamma = result.gamma.expect("robust design succeeds") * 1.02;
+    let level = |strategy: VertexStrategy| {
+        let opts = SynthOptions { vertices: strategy, ..SynthOptions::default() };
+        let mut silent = Silent;
+        let mut run = Run::new(DesignPoints::new(&p.plant, false), &opts, &mut silent);
+        let t = Instant::now();
+        let out = run.hinf_level(GammaSpec::Fixed(gamma), Objective::None, opts.margin, "bench").unwrap();
+        (t.elapsed(), matches!(out, LevelOutcome::Feasible(_)), run.stats.sdp_solves, run.active.len())
+    };
+    let (t_active, ok_active, solves_active, active) = level(VertexStrategy::Active);
+    let (t_all, ok_all, _, _) = level(VertexStrategy::All);
+    assert_eq!(ok_active, ok_all, "the two strategies disagree at gamma = {gamma}");
+    println!(
+        "synthesis    robust H-inf: gamma = {:.6} (best {:.6}), {} SDP solves, {} active vertices; level at gamma = {gamma:.4}: feasible = {ok_all}, active strategy {solves_active} SDPs / {active} vertices; ratio all/active = {:.1}",
+        result.gamma.unwrap(),
+        result.gamma_best.unwrap_or(f64::NAN),
+        result.stats.sdp_solves,
+        result.stats.active_vertices.len(),
+        t_all.as_secs_f64() / t_active.as_secs_f64()
+    );
+    vec![
+        ("robust H-inf design, 256 vertices, active strategy (whole bisection)".into(), full),
+        ("one gamma level, --vertices active (from two corners)".into(), t_active),
+        ("one gamma level, --vertices all (one 256-vertex SDP)".into(), t_all),
+    ]
+}
+
 const BENCHES: &[Bench] = &[
+    Bench { name: "synthesis", run: bench_synthesis },
     Bench { name: "analysis", run: bench_analysis },
     Bench { name: "verify", run: bench_verify },
     Bench { name: "riccati", run: bench_riccati },
