@@ -81,3 +81,22 @@ fn sdp_dump_writes_clarabel_json() {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[0]).unwrap()).unwrap();
     assert!(v.get("A").is_some() && v.get("cones").is_some(), "{}", v);
 }
+
+#[test]
+fn unstabilizable_vertex_exits_1_and_names_it() {
+    // B2(δ) = [1 + δ; 0] with δ in [-1, 0]: at δ = -1 the unstable mode (eigenvalue 1) has no input.
+    let dir = std::env::temp_dir().join(format!("lmisyn-unstab-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("unstab.toml");
+    std::fs::write(
+        &file,
+        "[plant]\nA = [[1.0, 0.0], [0.0, -1.0]]\nB1 = [[1.0], [1.0]]\nB2 = [[1.0], [0.0]]\nC1 = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n[[uncertainty]]\nname = \"loss\"\nrange = [-1.0, 0.0]\nB2 = [[1.0], [0.0]]\n",
+    )
+    .unwrap();
+    let (code, out, _) = lmisyn(&["synth", file.to_str().unwrap(), "--method", "hinf", "--json"]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["status"], "infeasible");
+    assert_eq!(v["infeasibility"]["vertex"], 0);
+    assert!(v["message"].as_str().unwrap().contains("not stabilizable") && v["message"].as_str().unwrap().contains("loss=-1"), "{}", v["message"]);
+}

@@ -100,3 +100,25 @@ fn nominal_designs_against_riccati() {
     let norm = hinf.verified.unwrap().hinf_norm.unwrap();
     assert!(norm <= hinf.gamma.unwrap());
 }
+
+#[test]
+fn active_and_all_vertex_strategies_agree_on_h2() {
+    // A 16-vertex TWIP box (four uncertain coefficients): the exact active-vertex strategy must
+    // reach the same optimum as putting every vertex into the SDP.
+    let text = r#"
+[twip]
+coefficients = { a1 = 28.09, a2 = 120.11, b1 = 197.74, b2 = 197.74, b3 = 464.02, b4 = 464.02, b5 = 646.94, b6 = 646.94 }
+uncertainty = { a1 = 0.05, a2 = 0.05, b1 = 0.05, b5 = 0.05 }
+"#;
+    let p = Problem::from_toml_str(text, "twip16.toml").unwrap();
+    assert_eq!(p.plant.vertex_count(), 16);
+    let run = |vertices| {
+        let o = SynthOptions { method: Method::H2, vertices, ..SynthOptions::default() };
+        synthesize(&p.plant, &o, &mut Silent).unwrap()
+    };
+    let active = run(lmisyn::synth::VertexStrategy::Active);
+    let all = run(lmisyn::synth::VertexStrategy::All);
+    let (a, b) = (active.gamma.unwrap(), all.gamma.unwrap());
+    assert!((a - b).abs() <= 1e-6 * b, "active {a} vs all {b}");
+    assert!(active.stats.active_vertices.len() <= 16);
+}
