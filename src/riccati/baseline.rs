@@ -309,17 +309,9 @@ fn verified_order(mut e: Vec<Complex64>) -> Vec<Complex64> {
 mod tests {
     use super::*;
 
-    /// x' = a x + w + u, z = [x; u]: LQR P = a + √(a² + 1) = K, H2 optimum √P.
+    /// x' = a x + w + u, z = [x; u] (see `plant::examples`).
     fn scalar_plant(a: f64) -> Plant {
-        Plant::new(
-            DMatrix::from_element(1, 1, a),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_column_slice(2, 1, &[1.0, 0.0]),
-            None,
-            DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
-        )
-        .unwrap()
+        crate::plant::examples::scalar_plant(a, 1.0)
     }
 
     #[test]

@@ -98,17 +98,9 @@ mod tests {
     use crate::linalg::lyapunov::solve_lyapunov;
     use rand::{Rng, SeedableRng};
 
+    /// x' = a x + w + u, z = [x; u] (see `plant::examples`).
     fn scalar_plant(a: f64) -> Plant {
-        // x' = a x + w + u, z = [x; u].
-        Plant::new(
-            DMatrix::from_element(1, 1, a),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_column_slice(2, 1, &[1.0, 0.0]),
-            None,
-            DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
-        )
-        .unwrap()
+        crate::plant::examples::scalar_plant(a, 1.0)
     }
 
     #[test]

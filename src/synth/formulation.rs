@@ -572,12 +572,7 @@ mod tests {
     use super::*;
     use crate::lmi::SolverSettings;
 
-    fn scalar_plant(a: f64, b: f64) -> Plant {
-        let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let c1 = DMatrix::from_column_slice(2, 1, &[1.0, 0.0]);
-        let d12 = DMatrix::from_column_slice(2, 1, &[0.0, 1.0]);
-        Plant::new(m(a), m(1.0), m(b), c1, None, d12).unwrap()
-    }
+    use crate::plant::examples::scalar_plant;
 
     fn hinf_norm(a: f64, b: f64, k: f64) -> f64 {
         assert!(b * k > a, "closed loop unstable");

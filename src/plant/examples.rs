@@ -1,0 +1,22 @@
+//! Test problems with known answers, shared by unit tests, integration tests and benches.
+
+use super::Plant;
+use nalgebra::DMatrix;
+
+/// The scalar plant `x' = a x + w + b u`, `z = [x; u]` (`B1 = 1`, `C1 = [1; 0]`, `D12 = [0; 1]`).
+///
+/// Known answers (derivations in the tests that use them):
+/// * LQR / H2: `P = (a + √(a² + b²)) / b²`, `K = b P`, optimal `‖T‖₂ = √P`.
+/// * H∞ state feedback (b = 1): `γ* = 1` for `a ≥ 0` (not attained, K → ∞) and
+///   `γ* = 1/√(1 + a²)` for `a < 0`.
+pub fn scalar_plant(a: f64, b: f64) -> Plant {
+    Plant::new(
+        DMatrix::from_element(1, 1, a),
+        DMatrix::from_element(1, 1, 1.0),
+        DMatrix::from_element(1, 1, b),
+        DMatrix::from_column_slice(2, 1, &[1.0, 0.0]),
+        None,
+        DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
+    )
+    .expect("consistent dimensions")
+}
