@@ -26,9 +26,6 @@ impl CliError {
     pub fn bad_input(error: impl Into<anyhow::Error>) -> Self {
         CliError { code: ExitCode::BadInput, error: error.into() }
     }
-    pub fn infeasible(error: impl Into<anyhow::Error>) -> Self {
-        CliError { code: ExitCode::Infeasible, error: error.into() }
-    }
     pub fn numerical(error: impl Into<anyhow::Error>) -> Self {
         CliError { code: ExitCode::NumericalFailure, error: error.into() }
     }

@@ -117,7 +117,8 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let seed = match run.hinf_level(GammaSpec::Minimise, Objective::None, options.margin, "seed: direct min gamma")? {
         LevelOutcome::Feasible(c) => Some(c.gamma),
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run),
-        LevelOutcome::Failed(_) => None,
+        // A direct solution that misses the vertex check still says roughly where γ* is.
+        LevelOutcome::Failed(_) => run.last_gamma.filter(|g| g.is_finite() && *g > 0.0),
     };
     // 2. Bracket: an upper end with room to spare (a well-conditioned X to recentre at), then
     //    downwards until a level is not achieved.
@@ -127,10 +128,13 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let mut levels = 0usize;
     while hi.is_none() {
         levels += 1;
+        // A failure on the way up says nothing about where γ* is (it may well lie above the
+        // optimum); only an infeasibility verdict becomes the lower end. The downward phase below
+        // approaches failing levels step by step from a verified one.
         match test_level(run, g)? {
             LevelOutcome::Feasible(c) => hi = Some(c),
             LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
-            LevelOutcome::Failed(_) => lo = Some((g, LowerEnd::Failed)),
+            LevelOutcome::Failed(_) => {}
         }
         run.observer.bracket(lo.map(|l| l.0), hi.as_ref().map(|c| c.gamma));
         if hi.is_none() {

@@ -60,6 +60,8 @@ pub struct Run<'a, 'o> {
     pub stats: SolverStats,
     pub notes: Vec<String>,
     pub observer: &'o mut dyn SynthObserver,
+    /// γ of the last SDP that returned a solution, verified or not (a hint for bracketing).
+    pub last_gamma: Option<f64>,
 }
 
 impl<'a, 'o> Run<'a, 'o> {
@@ -69,7 +71,7 @@ impl<'a, 'o> Run<'a, 'o> {
             VertexStrategy::Active => ActiveSet::initial(&points),
         };
         let n = points.uncertain_plant().nominal.n_states();
-        Run { points, options, active, coords: Coordinates::identity(n), stats: SolverStats::default(), notes: Vec::new(), observer }
+        Run { points, options, active, coords: Coordinates::identity(n), stats: SolverStats::default(), notes: Vec::new(), observer, last_gamma: None }
     }
 
     /// The active plants in the current coordinates.
@@ -126,6 +128,7 @@ impl<'a, 'o> Run<'a, 'o> {
             }
             let (x, y) = self.coords.to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
             let g = lmis.gamma.value(&sol);
+            self.last_gamma = Some(g);
             if x.clone().cholesky().is_none() {
                 return Ok(LevelOutcome::Failed(sol.status));
             }
