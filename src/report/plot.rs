@@ -6,7 +6,9 @@
 //!   px = left + (t − t_min) / (t_max − t_min) · width,   py = top + (y_max − y) / (y_max − y_min) · height
 //! ```
 //! with the y range padded by 5 % and widened to ±1e-12 when flat. Non-finite points are skipped
-//! (they break a polyline). Renders to any [`Write`].
+//! (they break a polyline). Optional point markers (crosses or circles) can be drawn on top, e.g.
+//! for points where a curve has no value; a marker without a y value sits on the lower edge of
+//! the plot area. Renders to any [`Write`].
 
 use std::io::{self, Write};
 
@@ -37,6 +39,22 @@ pub struct LinePlot {
     pub y_label: String,
     pub bands: Vec<Band>,
     pub lines: Vec<Line>,
+}
+
+/// The symbol of a marker set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkerShape {
+    Cross,
+    Circle,
+}
+
+/// Point markers; a point `(x, None)` is drawn on the lower edge of the plot area.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Markers {
+    pub label: String,
+    pub color: String,
+    pub shape: MarkerShape,
+    pub points: Vec<(f64, Option<f64>)>,
 }
 
 const WIDTH: f64 = 720.0;
@@ -82,7 +100,7 @@ fn label(v: f64) -> String {
 
 impl LinePlot {
     /// `(t_min, t_max, y_min, y_max)` over every finite point, padded (see module docs).
-    fn ranges(&self) -> (f64, f64, f64, f64) {
+    fn ranges(&self, markers: &[Markers]) -> (f64, f64, f64, f64) {
         let mut t = (f64::INFINITY, f64::NEG_INFINITY);
         let mut y = (f64::INFINITY, f64::NEG_INFINITY);
         let mut add = |ti: f64, yi: f64| {
@@ -102,6 +120,22 @@ impl LinePlot {
                 add(ti, yi);
             }
         }
+        let mut x_only = Vec::new();
+        for m in markers {
+            for &(ti, yi) in &m.points {
+                match yi {
+                    Some(yi) => add(ti, yi),
+                    None if ti.is_finite() => x_only.push(ti),
+                    None => {}
+                }
+            }
+        }
+        for ti in x_only {
+            t = (t.0.min(ti), t.1.max(ti));
+        }
+        if y.0 > y.1 && t.0 <= t.1 {
+            y = (-1.0, 1.0);
+        }
         if t.0 > t.1 {
             return (0.0, 1.0, -1.0, 1.0);
         }
@@ -119,7 +153,12 @@ impl LinePlot {
 
     /// Writes the plot as a standalone SVG document.
     pub fn write_svg(&self, w: &mut dyn Write) -> io::Result<()> {
-        let (t0, t1, y0, y1) = self.ranges();
+        self.write_svg_with_markers(w, &[])
+    }
+
+    /// Writes the plot with `markers` drawn over the lines (listed in the legend after them).
+    pub fn write_svg_with_markers(&self, w: &mut dyn Write, markers: &[Markers]) -> io::Result<()> {
+        let (t0, t1, y0, y1) = self.ranges(markers);
         let (pw, ph) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
         let px = |t: f64| LEFT + (t - t0) / (t1 - t0) * pw;
         let py = |y: f64| TOP + (y1 - y) / (y1 - y0) * ph;
@@ -224,16 +263,32 @@ impl LinePlot {
                 writeln!(w, r#""/>"#)?;
             }
         }
+        for m in markers {
+            for &(t, y) in &m.points {
+                let yy = match y {
+                    Some(y) if y.is_finite() => py(y),
+                    Some(_) => continue,
+                    None => TOP + ph,
+                };
+                if t.is_finite() {
+                    write_marker(w, m.shape, &m.color, px(t), yy)?;
+                }
+            }
+        }
         // Legend.
         let entries = self
             .bands
             .iter()
-            .map(|b| (&b.label, &b.color, true))
-            .chain(self.lines.iter().map(|l| (&l.label, &l.color, false)));
+            .map(|b| (&b.label, &b.color, Some(true)))
+            .chain(self.lines.iter().map(|l| (&l.label, &l.color, Some(false))))
+            .chain(markers.iter().map(|m| (&m.label, &m.color, None)));
         for (i, (text, color, filled)) in entries.enumerate() {
             let y = TOP + 14.0 + 16.0 * i as f64;
             let x = LEFT + pw - 210.0;
-            if filled {
+            if filled.is_none() {
+                let m = &markers[i - self.bands.len() - self.lines.len()];
+                write_marker(w, m.shape, color, x + 9.0, y - 4.0)?;
+            } else if filled == Some(true) {
                 writeln!(
                     w,
                     r#"<rect x="{x:.2}" y="{:.2}" width="18" height="9" fill="{}" fill-opacity="0.3"/>"#,
@@ -258,6 +313,26 @@ impl LinePlot {
             )?;
         }
         writeln!(w, "</svg>")
+    }
+}
+
+/// One marker centred at `(x, y)` in pixels.
+fn write_marker(w: &mut dyn Write, shape: MarkerShape, color: &str, x: f64, y: f64) -> io::Result<()> {
+    let c = escape(color);
+    match shape {
+        MarkerShape::Cross => writeln!(
+            w,
+            r#"<path class="marker" d="M{:.2},{:.2} L{:.2},{:.2} M{:.2},{:.2} L{:.2},{:.2}" stroke="{c}" stroke-width="2"/>"#,
+            x - 5.0,
+            y - 5.0,
+            x + 5.0,
+            y + 5.0,
+            x - 5.0,
+            y + 5.0,
+            x + 5.0,
+            y - 5.0
+        ),
+        MarkerShape::Circle => writeln!(w, r#"<circle class="marker" cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{c}"/>"#),
     }
 }
 
@@ -313,5 +388,24 @@ mod tests {
         // The NaN splits the nominal line into two one-point polylines.
         assert_eq!(s.matches("<polyline").count(), 2);
         assert_eq!(s.matches("<polygon").count(), 1);
+    }
+
+    #[test]
+    fn markers_widen_the_range_and_sit_on_the_lower_edge_without_a_value() {
+        let plot = LinePlot {
+            lines: vec![Line { label: "g".into(), color: "black".into(), points: vec![(0.0, 1.0), (1.0, 2.0)] }],
+            ..LinePlot::default()
+        };
+        let marks = [Markers { label: "infeasible".into(), color: "red".into(), shape: MarkerShape::Cross, points: vec![(2.0, None)] }];
+        let mut out = Vec::new();
+        plot.write_svg_with_markers(&mut out, &marks).unwrap();
+        let s = String::from_utf8(out).unwrap();
+        // x range [0, 2]: x = 2 maps to the right edge; no y: the lower edge TOP + ph.
+        let (pw, ph) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
+        let (x, y) = (LEFT + pw, TOP + ph);
+        assert!(s.contains(&format!("M{:.2},{:.2} L{:.2},{:.2}", x - 5.0, y - 5.0, x + 5.0, y + 5.0)), "{s}");
+        // One marker in the plot, one in the legend.
+        assert_eq!(s.matches(r#"class="marker""#).count(), 2);
+        assert!(s.contains(">infeasible</text>"));
     }
 }
