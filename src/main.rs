@@ -21,6 +21,8 @@ fn main() {
         Command::Analyze(a) => cli::analyze::run(a),
         Command::Synth(a) => cli::synth::run(a),
         Command::Verify(a) => cli::verify::run(a),
+        Command::Batch(a) => cli::batch::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     };
     let code = match result {
         Ok(code) => code,

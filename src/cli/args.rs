@@ -21,6 +21,12 @@ pub enum Command {
     Synth(SynthArgs),
     /// Simulate the closed loop at the nominal point, every vertex and N samples; check the specs.
     Verify(VerifyArgs),
+    /// Synthesis for many problem files in parallel: DIR/batch.csv (one row per problem, sorted by
+    /// path) and DIR/<name>/{result.json,K.csv}. Exit code: the worst over the problems.
+    Batch(BatchArgs),
+    /// Robust synthesis over a grid of scales of the uncertainty box, and the largest scale at
+    /// which a robust controller exists.
+    Sweep(SweepArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -131,4 +137,58 @@ pub struct VerifyArgs {
 pub enum ModelArg {
     Linear,
     Nonlinear,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BatchArgs {
+    /// Problem files (TOML); sorted by path, duplicates removed.
+    #[arg(required = true)]
+    pub problems: Vec<PathBuf>,
+    /// Norm to minimise.
+    #[arg(long, value_enum, default_value = "hinf")]
+    pub method: MethodArg,
+    /// Design for the nominal plants only (default: robust over every vertex of each box).
+    #[arg(long)]
+    pub nominal: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Take the I-th of N deterministic slices of the sorted file list (1-based): the files at
+    /// sorted index j with j mod N = I-1.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Output directory: batch.csv and one sub-directory per problem.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Clarabel time limit for each SDP solve, in seconds (a problem's total time is not bounded).
+    #[arg(long, value_name = "S")]
+    pub timeout_per_problem: Option<f64>,
+    /// Seeded samples of the box in the verification of problems with [specs] or [twip]
+    /// (besides the nominal point and the vertices).
+    #[arg(long, default_value_t = 0)]
+    pub verify_samples: usize,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// Problem file (TOML) with at least one [[uncertainty]] parameter.
+    pub problem: PathBuf,
+    /// STEPS equally spaced scales of the box from START to STOP (inclusive).
+    #[arg(long, value_name = "START:STOP:STEPS")]
+    pub scale: String,
+    /// Norm to minimise.
+    #[arg(long, value_enum, default_value = "hinf")]
+    pub method: MethodArg,
+    /// Write sweep.csv, sweep.svg and sweep.json into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress output on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
 }

@@ -6,7 +6,9 @@ pub mod exit;
 pub mod load;
 pub mod output;
 pub mod analyze;
+pub mod batch;
 pub mod progress;
+pub mod sweep;
 pub mod synth;
 pub mod verify;
 
