@@ -5,7 +5,8 @@
 //! **Feasibility limit.** With `s_j` the first infeasible grid scale and `s_{j−1}` the feasible
 //! one before it, bisection on `[s_{j−1}, s_j]` keeps `lo` feasible and `hi` infeasible until
 //! `hi − lo ≤ limit_rtol · lo` (default 1e-3); the limit is `lo`. A numerical failure counts as
-//! "not feasible" (with a warning). Feasibility is decided by the synthesis driver (H∞ probes use
+//! "not feasible" (with a warning): near the limit the closed loop is barely stable and the SDP
+//! may fail rather than prove infeasibility, so `lo` is the largest scale *shown* feasible. Feasibility is decided by the synthesis driver (H∞ probes use
 //! a looser γ tolerance, `max(rtol, 1e-2)`, since only feasibility matters).
 //!
 //! **Monotonicity.** A larger box contains the smaller one, so the optimal γ is non-decreasing in
@@ -103,8 +104,11 @@ pub struct Probe {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FeasibilityLimit {
     pub kind: LimitKind,
+    /// The largest scale found feasible.
     pub largest_feasible: Option<f64>,
-    pub smallest_infeasible: Option<f64>,
+    /// The smallest scale found not feasible (infeasible, or a numerical failure — see the
+    /// warnings).
+    pub smallest_not_feasible: Option<f64>,
     pub probes: Vec<Probe>,
 }
 
@@ -179,8 +183,8 @@ pub fn sweep(plant: &UncertainPlant, grid: &ScaleGrid, options: &SweepOptions, p
 
     let first_bad = points.iter().position(|p| !p.feasible());
     let limit = match first_bad {
-        None => FeasibilityLimit { kind: LimitKind::AboveGrid, largest_feasible: points.last().map(|p| p.scale), smallest_infeasible: None, probes: Vec::new() },
-        Some(0) => FeasibilityLimit { kind: LimitKind::BelowGrid, largest_feasible: None, smallest_infeasible: Some(points[0].scale), probes: Vec::new() },
+        None => FeasibilityLimit { kind: LimitKind::AboveGrid, largest_feasible: points.last().map(|p| p.scale), smallest_not_feasible: None, probes: Vec::new() },
+        Some(0) => FeasibilityLimit { kind: LimitKind::BelowGrid, largest_feasible: None, smallest_not_feasible: Some(points[0].scale), probes: Vec::new() },
         Some(j) => {
             let probe_options = SynthOptions { rtol: synth.rtol.max(1e-2), ..synth.clone() };
             let (mut lo, mut hi) = (points[j - 1].scale, points[j].scale);
@@ -199,7 +203,7 @@ pub fn sweep(plant: &UncertainPlant, grid: &ScaleGrid, options: &SweepOptions, p
                 }
                 probes.push(Probe { scale: mid, status: p.status, seconds: p.seconds });
             }
-            FeasibilityLimit { kind: LimitKind::Bisected, largest_feasible: Some(lo), smallest_infeasible: Some(hi), probes }
+            FeasibilityLimit { kind: LimitKind::Bisected, largest_feasible: Some(lo), smallest_not_feasible: Some(hi), probes }
         }
     };
     Ok(SweepReport { method: synth.method, monotone: warnings.iter().all(|w| w.starts_with("numerical failure")), points, limit, monotone_rtol: tol, warnings })
@@ -253,7 +257,7 @@ mod tests {
         let feasible: Vec<bool> = r.points.iter().map(SweepPoint::feasible).collect();
         assert_eq!(feasible, vec![true, true, false, false], "{r:#?}");
         assert_eq!(r.limit.kind, LimitKind::Bisected);
-        let (lo, hi) = (r.limit.largest_feasible.unwrap(), r.limit.smallest_infeasible.unwrap());
+        let (lo, hi) = (r.limit.largest_feasible.unwrap(), r.limit.smallest_not_feasible.unwrap());
         assert!(lo < 2.0 && 2.0 <= hi * (1.0 + 1e-9) && hi - lo <= 1e-3 * lo, "[{lo}, {hi}]");
         assert!(lo > 2.0 * (1.0 - 2e-3), "{lo}");
         // H2 norm of 1/(s − a) with a = −1 + 0.5·scale at the worst vertex: 1/sqrt(2(1 − 0.5 s)).

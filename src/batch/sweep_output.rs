@@ -71,13 +71,13 @@ pub fn write_text(w: &mut dyn Write, report: &SweepReport, problem: &str) -> io:
     match l.kind {
         LimitKind::Bisected => writeln!(
             w,
-            "largest feasible scale: {} (infeasible at {}, {} bisection probes)",
+            "largest feasible scale: {} (not feasible at {}, {} bisection probes)",
             num(l.largest_feasible),
-            num(l.smallest_infeasible),
+            num(l.smallest_not_feasible),
             l.probes.len()
         )?,
         LimitKind::AboveGrid => writeln!(w, "feasible at every scale: the limit is at least {}", num(l.largest_feasible))?,
-        LimitKind::BelowGrid => writeln!(w, "infeasible at every scale: the limit is below {}", num(l.smallest_infeasible))?,
+        LimitKind::BelowGrid => writeln!(w, "infeasible at every scale: the limit is below {}", num(l.smallest_not_feasible))?,
     }
     if report.warnings.is_empty() {
         writeln!(w, "gamma is non-decreasing in the scale (tolerance {:.1e})", report.monotone_rtol)?;
@@ -108,7 +108,7 @@ mod tests {
         SweepReport {
             method: Method::H2,
             points: vec![p(0.5, Some(1.0)), p(1.0, Some(2.0)), p(1.5, None)],
-            limit: FeasibilityLimit { kind: LimitKind::Bisected, largest_feasible: Some(1.25), smallest_infeasible: Some(1.2505), probes: Vec::new() },
+            limit: FeasibilityLimit { kind: LimitKind::Bisected, largest_feasible: Some(1.25), smallest_not_feasible: Some(1.2505), probes: Vec::new() },
             monotone: true,
             monotone_rtol: 6e-4,
             warnings: Vec::new(),
