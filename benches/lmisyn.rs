@@ -73,9 +73,26 @@ fn bench_verify() -> Vec<(String, Duration)> {
     ]
 }
 
+/// `lmisyn batch` over 12 small COMPleib plants (2–5 states), nominal H2, on the default pool;
+/// run once per measurement (the median of 3).
+fn bench_batch() -> Vec<(String, Duration)> {
+    use lmisyn::batch::{output_names, run_batch, BatchOptions, Quiet};
+    use lmisyn::synth::{Method, SynthOptions};
+    let names = ["NN2", "NN1", "NN3", "AC4", "DIS2", "HE1", "AC1", "AC2", "REA1", "REA2", "AC17", "NN8"];
+    let files: Vec<PathBuf> = names.iter().map(|n| root().join(format!("problems/compleib/{n}.toml"))).collect();
+    let out_names = output_names(&files);
+    let options = BatchOptions { synth: SynthOptions { method: Method::H2, nominal: true, ..SynthOptions::default() }, ..BatchOptions::default() };
+    let load = |p: &Path| Problem::from_file(p).map_err(|e| e.to_string());
+    let t = measure(3, 3, Duration::ZERO, || {
+        black_box(run_batch(&files, &out_names, &options, &load, &Quiet).unwrap());
+    });
+    vec![(format!("batch of {} small COMPleib plants, nominal H2 (bad_input rows for D11 != 0 included)", files.len()), t)]
+}
+
 const BENCHES: &[Bench] = &[
     Bench { name: "analysis", run: bench_analysis },
     Bench { name: "verify", run: bench_verify },
+    Bench { name: "batch", run: bench_batch },
 ];
 
 fn main() {

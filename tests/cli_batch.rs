@@ -5,8 +5,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn lmisyn(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("run lmisyn");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run lmisyn");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn scratch(tag: &str) -> PathBuf {
@@ -28,12 +36,23 @@ type Table = Vec<std::collections::BTreeMap<String, String>>;
 fn read_csv(path: &Path) -> (Vec<String>, Table) {
     let mut rd = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
-    let rows = rd.records().map(|r| header.iter().cloned().zip(r.unwrap().iter().map(String::from)).collect()).collect();
+    let rows = rd
+        .records()
+        .map(|r| {
+            header
+                .iter()
+                .cloned()
+                .zip(r.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect();
     (header, rows)
 }
 
 fn f(row: &std::collections::BTreeMap<String, String>, key: &str) -> f64 {
-    row[key].parse().unwrap_or_else(|_| panic!("{key} = {:?}", row[key]))
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} = {:?}", row[key]))
 }
 
 #[test]
@@ -41,15 +60,44 @@ fn rows_statuses_files_exit_code_and_agreement_with_synth() {
     let dir = scratch("rows");
     let bad = bad_file(&dir);
     let out = dir.join("out");
-    let files = ["problems/compleib/NN2.toml", "problems/compleib/DIS2.toml", "problems/compleib/HE1.toml"];
-    let mut args = vec!["batch", "--method", "hinf", "--nominal", "--jobs", "2", "--out", out.to_str().unwrap()];
+    let files = [
+        "problems/compleib/NN2.toml",
+        "problems/compleib/DIS2.toml",
+        "problems/compleib/HE1.toml",
+    ];
+    let mut args = vec![
+        "batch",
+        "--method",
+        "hinf",
+        "--nominal",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend(files);
     args.push(&bad);
     let (code, stdout, err) = lmisyn(&args);
     // One bad file among successes: exit 2 (bad input), and the others still ran.
     assert_eq!(code, 2, "{stdout}{err}");
     let (header, rows) = read_csv(&out.join("batch.csv"));
-    for col in ["name", "file", "states", "inputs", "vertices", "method", "status", "gamma", "gamma_lower", "verified_norm", "solves", "seconds", "verify_pass", "verify_failed", "message"] {
+    for col in [
+        "name",
+        "file",
+        "states",
+        "inputs",
+        "vertices",
+        "method",
+        "status",
+        "gamma",
+        "gamma_lower",
+        "verified_norm",
+        "solves",
+        "seconds",
+        "verify_pass",
+        "verify_failed",
+        "message",
+    ] {
         assert!(header.iter().any(|h| h == col), "missing column {col}");
     }
     assert_eq!(rows.len(), 4);
@@ -62,28 +110,55 @@ fn rows_statuses_files_exit_code_and_agreement_with_synth() {
         assert!(!r["status"].is_empty());
         if r["file"] == bad {
             assert_eq!(r["status"], "bad_input");
-            assert!(r["message"].contains("broken.toml") && r["message"].contains("B1"), "{}", r["message"]);
+            assert!(
+                r["message"].contains("broken.toml") && r["message"].contains("B1"),
+                "{}",
+                r["message"]
+            );
             assert!(r["gamma"].is_empty());
             continue;
         }
-        assert!(matches!(r["status"].as_str(), "optimal" | "feasible"), "{r:?}");
+        assert!(
+            matches!(r["status"].as_str(), "optimal" | "feasible"),
+            "{r:?}"
+        );
         assert_eq!(r["vertices"], "1");
         assert!(f(r, "verified_norm") <= f(r, "gamma"));
         // Per-problem files, named by the file stem.
-        let stem = Path::new(&r["file"]).file_stem().unwrap().to_str().unwrap().to_string();
+        let stem = Path::new(&r["file"])
+            .file_stem()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_string();
         let k = std::fs::read_to_string(out.join(&stem).join("K.csv")).unwrap();
         assert_eq!(k.lines().count(), r["inputs"].parse::<usize>().unwrap());
-        let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join(&stem).join("result.json")).unwrap()).unwrap();
+        let saved: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(&stem).join("result.json")).unwrap(),
+        )
+        .unwrap();
         assert_eq!(saved["gamma"].as_f64().unwrap(), f(r, "gamma"));
         // The same file through `lmisyn synth` gives the same gamma.
-        let (scode, sout, serr) = lmisyn(&["synth", &r["file"], "--method", "hinf", "--nominal", "--json", "-q"]);
+        let (scode, sout, serr) = lmisyn(&[
+            "synth",
+            &r["file"],
+            "--method",
+            "hinf",
+            "--nominal",
+            "--json",
+            "-q",
+        ]);
         assert_eq!(scode, 0, "{serr}");
         let v: serde_json::Value = serde_json::from_str(&sout).unwrap();
         assert_eq!(v["gamma"].as_f64().unwrap(), f(r, "gamma"), "{}", r["file"]);
         assert_eq!(v["status"].as_str().unwrap(), r["status"]);
     }
     // Nothing partial left behind.
-    let left: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with('.')).collect();
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
     assert!(left.is_empty(), "{left:?}");
 }
 
@@ -91,12 +166,22 @@ fn rows_statuses_files_exit_code_and_agreement_with_synth() {
 fn shards_partition_the_unsharded_run() {
     let dir = scratch("shards");
     let bad = bad_file(&dir);
-    let mut files: Vec<String> = ["NN2", "DIS2", "HE1", "AC1", "REA1", "AC2"].iter().map(|n| format!("problems/compleib/{n}.toml")).collect();
+    let mut files: Vec<String> = ["NN2", "DIS2", "HE1", "AC1", "REA1", "AC2"]
+        .iter()
+        .map(|n| format!("problems/compleib/{n}.toml"))
+        .collect();
     files.push(bad);
     files.push(files[0].clone()); // a duplicate is run once
     let run = |tag: &str, shard: Option<&str>| -> (i32, Table) {
         let out = dir.join(tag);
-        let mut args = vec!["batch", "--method", "h2", "--nominal", "--out", out.to_str().unwrap()];
+        let mut args = vec![
+            "batch",
+            "--method",
+            "h2",
+            "--nominal",
+            "--out",
+            out.to_str().unwrap(),
+        ];
         if let Some(s) = shard {
             args.extend(["--shard", s]);
         }
@@ -131,7 +216,14 @@ fn shards_partition_the_unsharded_run() {
     assert_eq!(union, whole);
     // Usage errors exit 2 before any work.
     for bad_shard in ["4/3", "0/3", "x"] {
-        let (code, _, err) = lmisyn(&["batch", "--shard", bad_shard, "--out", dir.join("u").to_str().unwrap(), &files[0]]);
+        let (code, _, err) = lmisyn(&[
+            "batch",
+            "--shard",
+            bad_shard,
+            "--out",
+            dir.join("u").to_str().unwrap(),
+            &files[0],
+        ]);
         assert_eq!(code, 2, "{bad_shard}: {err}");
         assert!(err.contains("shard"), "{err}");
     }
@@ -142,7 +234,15 @@ fn infeasible_problem_exits_1_and_numerical_failure_3() {
     let dir = scratch("codes");
     // Robust H2 on the ±10 % TWIP box has no common-Lyapunov feedback (GUIDE §4); NN2 succeeds.
     let out = dir.join("inf");
-    let (code, _, err) = lmisyn(&["batch", "--method", "h2", "--out", out.to_str().unwrap(), "problems/twip_paper_10pct.toml", "problems/compleib/NN2.toml"]);
+    let (code, _, err) = lmisyn(&[
+        "batch",
+        "--method",
+        "h2",
+        "--out",
+        out.to_str().unwrap(),
+        "problems/twip_paper_10pct.toml",
+        "problems/compleib/NN2.toml",
+    ]);
     assert_eq!(code, 1, "{err}");
     let (_, rows) = read_csv(&out.join("batch.csv"));
     let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
@@ -153,11 +253,23 @@ fn infeasible_problem_exits_1_and_numerical_failure_3() {
     // A per-solve time limit too small for any SDP: the solver fails, exit 3 outranks 2.
     let out = dir.join("num");
     let bad = bad_file(&dir);
-    let (code, _, err) = lmisyn(&["batch", "--timeout-per-problem", "1e-9", "--nominal", "--out", out.to_str().unwrap(), "problems/compleib/NN2.toml", &bad]);
+    let (code, _, err) = lmisyn(&[
+        "batch",
+        "--timeout-per-problem",
+        "1e-9",
+        "--nominal",
+        "--out",
+        out.to_str().unwrap(),
+        "problems/compleib/NN2.toml",
+        &bad,
+    ]);
     assert_eq!(code, 3, "{err}");
     let (_, rows) = read_csv(&out.join("batch.csv"));
     let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
-    assert!(status.contains(&"numerical_failure") && status.contains(&"bad_input"), "{status:?}");
+    assert!(
+        status.contains(&"numerical_failure") && status.contains(&"bad_input"),
+        "{status:?}"
+    );
 }
 
 #[test]
@@ -189,17 +301,42 @@ settle_time = 15.0
     )
     .unwrap();
     let out = dir.join("out");
-    let (code, _, err) = lmisyn(&["batch", "--method", "h2", "--verify-samples", "5", "--out", out.to_str().unwrap(), p.to_str().unwrap(), "problems/compleib/NN2.toml"]);
+    let (code, _, err) = lmisyn(&[
+        "batch",
+        "--method",
+        "h2",
+        "--verify-samples",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+        p.to_str().unwrap(),
+        "problems/compleib/NN2.toml",
+    ]);
     assert_eq!(code, 0, "{err}");
     let (_, rows) = read_csv(&out.join("batch.csv"));
     let dint = rows.iter().find(|r| r["name"] == "dint").unwrap();
     let nn2 = rows.iter().find(|r| r["name"] == "NN2").unwrap();
     // NN2 has no [specs]: no verification.
     assert!(nn2["verify_pass"].is_empty() && nn2["verify_failed"].is_empty());
-    let (vcode, vout, verr) = lmisyn(&["verify", p.to_str().unwrap(), "--result", out.join("dint").join("result.json").to_str().unwrap(), "--samples", "5", "--json"]);
-    let v: serde_json::Value = serde_json::from_str(&vout).unwrap_or_else(|e| panic!("{e}: {verr}"));
+    let (vcode, vout, verr) = lmisyn(&[
+        "verify",
+        p.to_str().unwrap(),
+        "--result",
+        out.join("dint").join("result.json").to_str().unwrap(),
+        "--samples",
+        "5",
+        "--json",
+    ]);
+    let v: serde_json::Value =
+        serde_json::from_str(&vout).unwrap_or_else(|e| panic!("{e}: {verr}"));
     assert_eq!(v["runs"].as_u64().unwrap(), 1 + 2 + 5);
-    assert_eq!(dint["verify_pass"], v["pass"].as_bool().unwrap().to_string());
-    assert_eq!(dint["verify_failed"], v["failed"].as_u64().unwrap().to_string());
+    assert_eq!(
+        dint["verify_pass"],
+        v["pass"].as_bool().unwrap().to_string()
+    );
+    assert_eq!(
+        dint["verify_failed"],
+        v["failed"].as_u64().unwrap().to_string()
+    );
     assert_eq!(vcode == 0, dint["verify_pass"] == "true");
 }

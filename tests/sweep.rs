@@ -6,8 +6,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn lmisyn(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().expect("run lmisyn");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run lmisyn");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn scratch(tag: &str) -> PathBuf {
@@ -18,7 +26,11 @@ fn scratch(tag: &str) -> PathBuf {
 }
 
 fn csv_rows(path: &Path) -> Vec<csv::StringRecord> {
-    csv::Reader::from_path(path).unwrap().records().map(Result::unwrap).collect()
+    csv::Reader::from_path(path)
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .collect()
 }
 
 /// The (gamma, status) columns must never show γ decreasing with the scale by more than `rtol`,
@@ -32,9 +44,17 @@ fn assert_monotone(rows: &[csv::StringRecord], rtol: f64) {
             lost = true;
             continue;
         }
-        assert!(!lost, "feasible at scale {} after an infeasible scale", &r[0]);
+        assert!(
+            !lost,
+            "feasible at scale {} after an infeasible scale",
+            &r[0]
+        );
         let g: f64 = r[2].parse().unwrap();
-        assert!(g >= best * (1.0 - rtol), "gamma {g} at scale {} below {best}", &r[0]);
+        assert!(
+            g >= best * (1.0 - rtol),
+            "gamma {g} at scale {} below {best}",
+            &r[0]
+        );
         best = best.max(g);
     }
 }
@@ -60,7 +80,17 @@ fn sweep_files_json_and_known_limit() {
     let p = dir.join("mode.toml");
     std::fs::write(&p, UNCONTROLLABLE_MODE).unwrap();
     let out = dir.join("out");
-    let (code, stdout, err) = lmisyn(&["sweep", p.to_str().unwrap(), "--scale", "0.5:3.5:4", "--method", "h2", "--json", "--out", out.to_str().unwrap()]);
+    let (code, stdout, err) = lmisyn(&[
+        "sweep",
+        p.to_str().unwrap(),
+        "--scale",
+        "0.5:3.5:4",
+        "--method",
+        "h2",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let limit = v["feasibility_limit"].as_f64().unwrap();
@@ -75,12 +105,16 @@ fn sweep_files_json_and_known_limit() {
     for (r, s) in rows.iter().zip([0.5f64, 1.5]) {
         let g: f64 = r[2].parse().unwrap();
         let exact = 1.0 / (2.0 * (1.0 - 0.5 * s)).sqrt();
-        assert!(g >= exact * (1.0 - 1e-6) && g <= exact * 1.01, "scale {s}: {g} vs {exact}");
+        assert!(
+            g >= exact * (1.0 - 1e-6) && g <= exact * 1.01,
+            "scale {s}: {g} vs {exact}"
+        );
     }
     assert_monotone(&rows, 1e-3);
     let svg = std::fs::read_to_string(out.join("sweep.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("no robust controller"));
-    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
     assert_eq!(saved["feasibility_limit"], v["feasibility_limit"]);
 }
 
@@ -98,25 +132,68 @@ fn sweep_bad_input_exits_2() {
 /// scale, the limit lies between 1.0 and 1.4 (GUIDE §4: quadratic stabilisability up to about
 /// ±6 %), and `synth` agrees on both sides of it. About 35 s in a release build.
 #[test]
-#[cfg_attr(debug_assertions, ignore = "about 35 s with --release, tens of minutes in a debug build")]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "about 35 s with --release, tens of minutes in a debug build"
+)]
 fn twip_sweep_is_monotone_and_the_limit_separates_feasible_from_infeasible() {
     let dir = scratch("twip");
-    let (code, stdout, err) = lmisyn(&["sweep", "problems/twip_paper.toml", "--scale", "0.2:1.4:4", "--method", "h2", "--json", "--out", dir.to_str().unwrap()]);
+    let (code, stdout, err) = lmisyn(&[
+        "sweep",
+        "problems/twip_paper.toml",
+        "--scale",
+        "0.2:1.4:4",
+        "--method",
+        "h2",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let rows = csv_rows(&dir.join("sweep.csv"));
     assert_eq!(rows.len(), 4);
     assert_monotone(&rows, 6e-4);
-    assert!(v["warnings"].as_array().unwrap().iter().all(|w| !w.as_str().unwrap().contains("decreases")), "{}", v["warnings"]);
+    assert!(
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|w| !w.as_str().unwrap().contains("decreases")),
+        "{}",
+        v["warnings"]
+    );
     let limit = v["feasibility_limit"].as_f64().unwrap();
     assert!(limit > 1.0 && limit < 1.4, "{limit}");
     let hi = v["limit"]["smallest_not_feasible"].as_f64().unwrap();
     assert!(hi - limit <= 1e-3 * limit * (1.0 + 1e-9));
 
-    let problem = Problem::from_file(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/twip_paper.toml").as_path()).unwrap();
-    let options = SynthOptions { method: Method::H2, ..SynthOptions::default() };
-    let below = synthesize(&problem.plant.scaled_box(0.9 * limit), &options, &mut Silent).unwrap();
-    assert!(matches!(below.status, SynthStatus::Optimal | SynthStatus::Feasible), "{}", below.message);
-    let above = synthesize(&problem.plant.scaled_box(1.1 * limit), &options, &mut Silent).unwrap();
+    let problem = Problem::from_file(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("problems/twip_paper.toml")
+            .as_path(),
+    )
+    .unwrap();
+    let options = SynthOptions {
+        method: Method::H2,
+        ..SynthOptions::default()
+    };
+    let below = synthesize(
+        &problem.plant.scaled_box(0.9 * limit),
+        &options,
+        &mut Silent,
+    )
+    .unwrap();
+    assert!(
+        matches!(below.status, SynthStatus::Optimal | SynthStatus::Feasible),
+        "{}",
+        below.message
+    );
+    let above = synthesize(
+        &problem.plant.scaled_box(1.1 * limit),
+        &options,
+        &mut Silent,
+    )
+    .unwrap();
     assert_eq!(above.status, SynthStatus::Infeasible, "{}", above.message);
 }

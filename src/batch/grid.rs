@@ -14,7 +14,12 @@ pub struct ScaleGrid {
 
 impl ScaleGrid {
     pub fn new(start: f64, stop: f64, steps: usize) -> Result<ScaleGrid, BatchError> {
-        let ok = start.is_finite() && stop.is_finite() && start >= 0.0 && stop >= start && steps >= 1 && (steps > 1 || start == stop);
+        let ok = start.is_finite()
+            && stop.is_finite()
+            && start >= 0.0
+            && stop >= start
+            && steps >= 1
+            && (steps > 1 || start == stop);
         if !ok {
             return Err(BatchError::BadGrid(format!("{start}:{stop}:{steps}")));
         }
@@ -27,7 +32,15 @@ impl ScaleGrid {
             return vec![self.start];
         }
         let n = (self.steps - 1) as f64;
-        (0..self.steps).map(|i| if i + 1 == self.steps { self.stop } else { self.start + (self.stop - self.start) * i as f64 / n }).collect()
+        (0..self.steps)
+            .map(|i| {
+                if i + 1 == self.steps {
+                    self.stop
+                } else {
+                    self.start + (self.stop - self.start) * i as f64 / n
+                }
+            })
+            .collect()
     }
 }
 
@@ -36,8 +49,14 @@ impl FromStr for ScaleGrid {
     fn from_str(s: &str) -> Result<ScaleGrid, BatchError> {
         let bad = || BatchError::BadGrid(s.to_string());
         let parts: Vec<&str> = s.split(':').map(str::trim).collect();
-        let [a, b, n] = parts.as_slice() else { return Err(bad()) };
-        let (a, b, n) = (a.parse::<f64>().map_err(|_| bad())?, b.parse::<f64>().map_err(|_| bad())?, n.parse::<usize>().map_err(|_| bad())?);
+        let [a, b, n] = parts.as_slice() else {
+            return Err(bad());
+        };
+        let (a, b, n) = (
+            a.parse::<f64>().map_err(|_| bad())?,
+            b.parse::<f64>().map_err(|_| bad())?,
+            n.parse::<usize>().map_err(|_| bad())?,
+        );
         ScaleGrid::new(a, b, n).map_err(|_| bad())
     }
 }
@@ -60,7 +79,9 @@ mod tests {
 
     #[test]
     fn bad_grids_are_rejected() {
-        for bad in ["1:0:3", "-1:1:3", "0:1:0", "0:1:1", "0:1", "0:x:3", "0:inf:3", "0:1:2:3"] {
+        for bad in [
+            "1:0:3", "-1:1:3", "0:1:0", "0:1:1", "0:1", "0:x:3", "0:inf:3", "0:1:2:3",
+        ] {
             assert!(bad.parse::<ScaleGrid>().is_err(), "{bad}");
         }
     }

@@ -49,7 +49,12 @@ pub fn job_list(paths: &[PathBuf], shard: Shard) -> Vec<PathBuf> {
     let mut sorted: Vec<PathBuf> = paths.to_vec();
     sorted.sort();
     sorted.dedup();
-    sorted.into_iter().enumerate().filter(|(j, _)| shard.contains(*j)).map(|(_, p)| p).collect()
+    sorted
+        .into_iter()
+        .enumerate()
+        .filter(|(j, _)| shard.contains(*j))
+        .map(|(_, p)| p)
+        .collect()
 }
 
 /// Output directory names for `files` (in the given order): the file stem, with `-2`, `-3`, …
@@ -59,7 +64,11 @@ pub fn output_names(files: &[PathBuf]) -> Vec<String> {
     files
         .iter()
         .map(|f| {
-            let stem = f.file_stem().map(|s| s.to_string_lossy().into_owned()).filter(|s| !s.is_empty()).unwrap_or_else(|| "problem".into());
+            let stem = f
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .filter(|s| !s.is_empty())
+                .unwrap_or_else(|| "problem".into());
             let mut name = stem.clone();
             let mut k = 2;
             while !taken.insert(name.clone()) {
@@ -81,7 +90,10 @@ mod tests {
 
     #[test]
     fn shard_parsing_rejects_out_of_range() {
-        assert_eq!("2/3".parse::<Shard>().unwrap(), Shard { index: 2, count: 3 });
+        assert_eq!(
+            "2/3".parse::<Shard>().unwrap(),
+            Shard { index: 2, count: 3 }
+        );
         for bad in ["0/3", "4/3", "1/0", "3", "a/b", "1/2/3", ""] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }
@@ -89,11 +101,18 @@ mod tests {
 
     #[test]
     fn shards_partition_the_sorted_list() {
-        let all = paths(&["e.toml", "a.toml", "c.toml", "b.toml", "d.toml", "a.toml", "f.toml", "g.toml"]);
+        let all = paths(&[
+            "e.toml", "a.toml", "c.toml", "b.toml", "d.toml", "a.toml", "f.toml", "g.toml",
+        ]);
         let whole = job_list(&all, Shard::ALL);
-        assert_eq!(whole, paths(&["a.toml", "b.toml", "c.toml", "d.toml", "e.toml", "f.toml", "g.toml"]));
+        assert_eq!(
+            whole,
+            paths(&["a.toml", "b.toml", "c.toml", "d.toml", "e.toml", "f.toml", "g.toml"])
+        );
         for n in 1..=9 {
-            let mut union: Vec<PathBuf> = (1..=n).flat_map(|i| job_list(&all, Shard::new(i, n).unwrap())).collect();
+            let mut union: Vec<PathBuf> = (1..=n)
+                .flat_map(|i| job_list(&all, Shard::new(i, n).unwrap()))
+                .collect();
             let count = union.len();
             union.sort();
             union.dedup();
@@ -101,12 +120,20 @@ mod tests {
             assert_eq!(union, whole, "N = {n}");
         }
         // Shard 2/3 of a..g (indices 0..6) is indices 1 and 4: b and e.
-        assert_eq!(job_list(&all, Shard::new(2, 3).unwrap()), paths(&["b.toml", "e.toml"]));
+        assert_eq!(
+            job_list(&all, Shard::new(2, 3).unwrap()),
+            paths(&["b.toml", "e.toml"])
+        );
     }
 
     #[test]
     fn output_names_are_unique() {
-        let names = output_names(&paths(&["x/AC1.toml", "y/AC1.toml", "AC1-2.toml", "z/AC1.toml"]));
+        let names = output_names(&paths(&[
+            "x/AC1.toml",
+            "y/AC1.toml",
+            "AC1-2.toml",
+            "z/AC1.toml",
+        ]));
         assert_eq!(names, vec!["AC1", "AC1-2", "AC1-2-2", "AC1-3"]);
     }
 }

@@ -60,7 +60,10 @@ impl From<SynthStatus> for RowStatus {
 
 /// The batch's exit code: the largest [`RowStatus::exit_code`] of `rows` (0 for none).
 pub fn batch_exit_code<'a>(rows: impl IntoIterator<Item = &'a BatchRow>) -> u8 {
-    rows.into_iter().map(|r| r.status.exit_code()).max().unwrap_or(0)
+    rows.into_iter()
+        .map(|r| r.status.exit_code())
+        .max()
+        .unwrap_or(0)
 }
 
 /// One problem's summary.
@@ -85,12 +88,32 @@ pub struct BatchRow {
 
 /// The header line's fields, in column order.
 pub const COLUMNS: [&str; 15] = [
-    "name", "file", "states", "inputs", "vertices", "method", "status", "gamma", "gamma_lower", "verified_norm", "solves", "seconds", "verify_pass", "verify_failed", "message",
+    "name",
+    "file",
+    "states",
+    "inputs",
+    "vertices",
+    "method",
+    "status",
+    "gamma",
+    "gamma_lower",
+    "verified_norm",
+    "solves",
+    "seconds",
+    "verify_pass",
+    "verify_failed",
+    "message",
 ];
 
 impl BatchRow {
     /// A row for a problem that never reached the solver.
-    pub fn bad_input(name: String, file: String, method: Method, message: String, seconds: f64) -> BatchRow {
+    pub fn bad_input(
+        name: String,
+        file: String,
+        method: Method,
+        message: String,
+        seconds: f64,
+    ) -> BatchRow {
         BatchRow {
             name,
             file,
@@ -111,7 +134,13 @@ impl BatchRow {
     }
 
     /// A row from a synthesis result; `states`, `inputs` and `vertices` describe the design.
-    pub fn from_result(name: String, file: String, dims: (usize, usize, u64), r: &SynthResult, seconds: f64) -> BatchRow {
+    pub fn from_result(
+        name: String,
+        file: String,
+        dims: (usize, usize, u64),
+        r: &SynthResult,
+        seconds: f64,
+    ) -> BatchRow {
         let verified_norm = r.verified.as_ref().and_then(|v| match r.method {
             Method::Hinf => v.hinf_norm,
             Method::H2 => v.h2_norm,
@@ -183,7 +212,13 @@ mod tests {
     use super::*;
 
     fn row(status: RowStatus) -> BatchRow {
-        let mut r = BatchRow::bad_input("p".into(), "dir/p, q.toml".into(), Method::Hinf, "line 1\nsays \"x\"".into(), 0.25);
+        let mut r = BatchRow::bad_input(
+            "p".into(),
+            "dir/p, q.toml".into(),
+            Method::Hinf,
+            "line 1\nsays \"x\"".into(),
+            0.25,
+        );
         r.status = status;
         r
     }
@@ -192,11 +227,19 @@ mod tests {
     fn exit_code_is_the_worst_status() {
         let rows = [row(RowStatus::Optimal), row(RowStatus::Feasible)];
         assert_eq!(batch_exit_code(&rows), 0);
-        let rows = [row(RowStatus::Optimal), row(RowStatus::Infeasible), row(RowStatus::Feasible)];
+        let rows = [
+            row(RowStatus::Optimal),
+            row(RowStatus::Infeasible),
+            row(RowStatus::Feasible),
+        ];
         assert_eq!(batch_exit_code(&rows), 1);
         let rows = [row(RowStatus::BadInput), row(RowStatus::Infeasible)];
         assert_eq!(batch_exit_code(&rows), 2);
-        let rows = [row(RowStatus::BadInput), row(RowStatus::NumericalFailure), row(RowStatus::Optimal)];
+        let rows = [
+            row(RowStatus::BadInput),
+            row(RowStatus::NumericalFailure),
+            row(RowStatus::Optimal),
+        ];
         assert_eq!(batch_exit_code(&rows), 3);
         assert_eq!(batch_exit_code(&[]), 0);
     }
@@ -209,7 +252,10 @@ mod tests {
         r.gamma = Some(0.1 + 0.2);
         write_row(&mut out, &r).unwrap();
         let mut rd = csv::Reader::from_reader(out.as_slice());
-        assert_eq!(rd.headers().unwrap().iter().collect::<Vec<_>>(), COLUMNS.to_vec());
+        assert_eq!(
+            rd.headers().unwrap().iter().collect::<Vec<_>>(),
+            COLUMNS.to_vec()
+        );
         let rec = rd.records().next().unwrap().unwrap();
         assert_eq!(rec.len(), COLUMNS.len());
         assert_eq!(&rec[1], "dir/p, q.toml");

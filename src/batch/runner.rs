@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Settings of a batch run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct BatchOptions {
     pub synth: SynthOptions,
     /// Worker threads (`None`: one per core).
@@ -30,11 +30,6 @@ pub struct BatchOptions {
     pub verify_seed: u64,
 }
 
-impl Default for BatchOptions {
-    fn default() -> Self {
-        BatchOptions { synth: SynthOptions::default(), threads: None, verify_samples: 0, verify_seed: 0 }
-    }
-}
 
 /// One finished problem.
 #[derive(Debug, Clone)]
@@ -62,19 +57,31 @@ impl BatchObserver for Quiet {}
 pub type Loader<'a> = dyn Fn(&Path) -> Result<Problem, String> + Sync + 'a;
 
 /// Runs every job; `names[i]` is the output name of `files[i]`.
-pub fn run_batch(files: &[PathBuf], names: &[String], options: &BatchOptions, load: &Loader, observer: &dyn BatchObserver) -> Result<Vec<ProblemOutcome>, BatchError> {
+pub fn run_batch(
+    files: &[PathBuf],
+    names: &[String],
+    options: &BatchOptions,
+    load: &Loader,
+    observer: &dyn BatchObserver,
+) -> Result<Vec<ProblemOutcome>, BatchError> {
     options.synth.validate()?;
     let threads = options.threads.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| BatchError::ThreadPool { threads, message: e.to_string() })?;
+        .map_err(|e| BatchError::ThreadPool {
+            threads,
+            message: e.to_string(),
+        })?;
     Ok(pool.install(|| {
         files
             .par_iter()
             .enumerate()
             .map(|(index, file)| {
-                let name = names.get(index).cloned().unwrap_or_else(|| format!("problem-{index}"));
+                let name = names
+                    .get(index)
+                    .cloned()
+                    .unwrap_or_else(|| format!("problem-{index}"));
                 let o = run_guarded(index, file, name, options, load);
                 observer.finished(&o);
                 o
@@ -84,39 +91,105 @@ pub fn run_batch(files: &[PathBuf], names: &[String], options: &BatchOptions, lo
 }
 
 /// [`run_one`], with a panic turned into a `numerical_failure` row.
-fn run_guarded(index: usize, file: &Path, out_name: String, options: &BatchOptions, load: &Loader) -> ProblemOutcome {
+fn run_guarded(
+    index: usize,
+    file: &Path,
+    out_name: String,
+    options: &BatchOptions,
+    load: &Loader,
+) -> ProblemOutcome {
     let started = Instant::now();
-    catch_unwind(AssertUnwindSafe(|| run_one(index, file, out_name.clone(), options, load))).unwrap_or_else(|panic| {
-        let what = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
-        let mut row = BatchRow::bad_input(out_name.clone(), file.display().to_string(), options.synth.method, format!("internal error (panic): {what}"), started.elapsed().as_secs_f64());
+    catch_unwind(AssertUnwindSafe(|| {
+        run_one(index, file, out_name.clone(), options, load)
+    }))
+    .unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let mut row = BatchRow::bad_input(
+            out_name.clone(),
+            file.display().to_string(),
+            options.synth.method,
+            format!("internal error (panic): {what}"),
+            started.elapsed().as_secs_f64(),
+        );
         row.status = RowStatus::NumericalFailure;
-        ProblemOutcome { index, file: file.to_path_buf(), out_name, row, result: None }
+        ProblemOutcome {
+            index,
+            file: file.to_path_buf(),
+            out_name,
+            row,
+            result: None,
+        }
     })
 }
 
 /// Load, design, verify one problem.
-pub fn run_one(index: usize, file: &Path, out_name: String, options: &BatchOptions, load: &Loader) -> ProblemOutcome {
+pub fn run_one(
+    index: usize,
+    file: &Path,
+    out_name: String,
+    options: &BatchOptions,
+    load: &Loader,
+) -> ProblemOutcome {
     let started = Instant::now();
     let file_str = file.display().to_string();
     let method = options.synth.method;
-    let outcome = |row: BatchRow, result: Option<SynthResult>| ProblemOutcome { index, file: file.to_path_buf(), out_name: out_name.clone(), row, result };
+    let outcome = |row: BatchRow, result: Option<SynthResult>| ProblemOutcome {
+        index,
+        file: file.to_path_buf(),
+        out_name: out_name.clone(),
+        row,
+        result,
+    };
     let problem = match load(file) {
         Ok(p) => p,
-        Err(message) => return outcome(BatchRow::bad_input(out_name.clone(), file_str, method, message, started.elapsed().as_secs_f64()), None),
+        Err(message) => {
+            return outcome(
+                BatchRow::bad_input(
+                    out_name.clone(),
+                    file_str,
+                    method,
+                    message,
+                    started.elapsed().as_secs_f64(),
+                ),
+                None,
+            )
+        }
     };
     let plant = &problem.plant;
-    let dims = (plant.nominal.n_states(), plant.nominal.n_inputs(), if options.synth.nominal { 1 } else { plant.vertex_count() });
+    let dims = (
+        plant.nominal.n_states(),
+        plant.nominal.n_inputs(),
+        if options.synth.nominal {
+            1
+        } else {
+            plant.vertex_count()
+        },
+    );
     let result = match synthesize(plant, &options.synth, &mut Silent) {
         Ok(r) => r,
         Err(e) => {
-            let mut row = BatchRow::bad_input(problem.name.clone(), file_str, method, format!("{}: {e}", file.display()), started.elapsed().as_secs_f64());
+            let mut row = BatchRow::bad_input(
+                problem.name.clone(),
+                file_str,
+                method,
+                format!("{}: {e}", file.display()),
+                started.elapsed().as_secs_f64(),
+            );
             (row.states, row.inputs, row.vertices) = (Some(dims.0), Some(dims.1), Some(dims.2));
             return outcome(row, None);
         }
     };
     let mut row = BatchRow::from_result(problem.name.clone(), file_str, dims, &result, 0.0);
     if let (Some(k), true) = (&result.k, problem.specs.is_some() || problem.twip.is_some()) {
-        let vo = VerifyOptions { samples: options.verify_samples, seed: options.verify_seed, ..VerifyOptions::default() };
+        let vo = VerifyOptions {
+            samples: options.verify_samples,
+            seed: options.verify_seed,
+            ..VerifyOptions::default()
+        };
         match verify(&problem, k, &vo, &mut |_| Ok(()), &|_| {}) {
             Ok(report) => {
                 row.verify_pass = Some(report.aggregates.all_pass());

@@ -37,13 +37,18 @@ pub struct SweepOptions {
 
 impl Default for SweepOptions {
     fn default() -> Self {
-        SweepOptions { synth: SynthOptions::default(), limit_rtol: 1e-3, monotone_rtol: None }
+        SweepOptions {
+            synth: SynthOptions::default(),
+            limit_rtol: 1e-3,
+            monotone_rtol: None,
+        }
     }
 }
 
 impl SweepOptions {
     fn monotone_tolerance(&self) -> f64 {
-        self.monotone_rtol.unwrap_or(self.synth.rtol + self.synth.backoff)
+        self.monotone_rtol
+            .unwrap_or(self.synth.rtol + self.synth.backoff)
     }
 }
 
@@ -67,7 +72,16 @@ impl SweepPoint {
             Method::Hinf => v.hinf_norm,
             Method::H2 => v.h2_norm,
         });
-        SweepPoint { scale, status: r.status, gamma: r.gamma, gamma_best: r.gamma_best, verified_norm, solves: r.stats.sdp_solves, seconds, message: r.message.clone() }
+        SweepPoint {
+            scale,
+            status: r.status,
+            gamma: r.gamma,
+            gamma_best: r.gamma_best,
+            verified_norm,
+            solves: r.stats.sdp_solves,
+            seconds,
+            message: r.message.clone(),
+        }
     }
 
     pub fn feasible(&self) -> bool {
@@ -124,10 +138,18 @@ pub struct SweepReport {
     pub warnings: Vec<String>,
 }
 
-fn design(plant: &UncertainPlant, scale: f64, options: &SynthOptions) -> Result<SweepPoint, BatchError> {
+fn design(
+    plant: &UncertainPlant,
+    scale: f64,
+    options: &SynthOptions,
+) -> Result<SweepPoint, BatchError> {
     let started = Instant::now();
     let r = synthesize(&plant.scaled_box(scale), options, &mut Silent)?;
-    Ok(SweepPoint::from_result(scale, &r, started.elapsed().as_secs_f64()))
+    Ok(SweepPoint::from_result(
+        scale,
+        &r,
+        started.elapsed().as_secs_f64(),
+    ))
 }
 
 /// The warnings of the monotonicity check over `points` (increasing scale).
@@ -141,7 +163,10 @@ pub fn monotonicity_warnings(points: &[SweepPoint], rtol: f64) -> Vec<String> {
             continue;
         }
         if let Some(s) = infeasible_at {
-            warnings.push(format!("feasible at scale {} although infeasible at the smaller scale {s}", p.scale));
+            warnings.push(format!(
+                "feasible at scale {} although infeasible at the smaller scale {s}",
+                p.scale
+            ));
         }
         if let Some(g) = p.level() {
             match best {
@@ -160,11 +185,22 @@ pub fn monotonicity_warnings(points: &[SweepPoint], rtol: f64) -> Vec<String> {
 
 /// Sweeps `plant`'s box over `grid` (grid points in parallel on the current rayon pool, then the
 /// limit bisection); `progress` sees each grid point and probe as it finishes.
-pub fn sweep(plant: &UncertainPlant, grid: &ScaleGrid, options: &SweepOptions, progress: &(dyn Fn(&SweepPoint) + Sync)) -> Result<SweepReport, BatchError> {
-    let synth = SynthOptions { nominal: false, ..options.synth.clone() };
+pub fn sweep(
+    plant: &UncertainPlant,
+    grid: &ScaleGrid,
+    options: &SweepOptions,
+    progress: &(dyn Fn(&SweepPoint) + Sync),
+) -> Result<SweepReport, BatchError> {
+    let synth = SynthOptions {
+        nominal: false,
+        ..options.synth.clone()
+    };
     synth.validate()?;
     if !(options.limit_rtol > 0.0 && options.limit_rtol < 1.0) {
-        return Err(BatchError::BadGrid(format!("limit tolerance {} not in (0, 1)", options.limit_rtol)));
+        return Err(BatchError::BadGrid(format!(
+            "limit tolerance {} not in (0, 1)",
+            options.limit_rtol
+        )));
     }
     let points: Vec<SweepPoint> = grid
         .scales()
@@ -177,16 +213,35 @@ pub fn sweep(plant: &UncertainPlant, grid: &ScaleGrid, options: &SweepOptions, p
         .collect::<Result<_, BatchError>>()?;
     let tol = options.monotone_tolerance();
     let mut warnings = monotonicity_warnings(&points, tol);
-    for p in points.iter().filter(|p| p.status == SynthStatus::NumericalFailure) {
-        warnings.push(format!("numerical failure at scale {} counted as not feasible: {}", p.scale, p.message));
+    for p in points
+        .iter()
+        .filter(|p| p.status == SynthStatus::NumericalFailure)
+    {
+        warnings.push(format!(
+            "numerical failure at scale {} counted as not feasible: {}",
+            p.scale, p.message
+        ));
     }
 
     let first_bad = points.iter().position(|p| !p.feasible());
     let limit = match first_bad {
-        None => FeasibilityLimit { kind: LimitKind::AboveGrid, largest_feasible: points.last().map(|p| p.scale), smallest_not_feasible: None, probes: Vec::new() },
-        Some(0) => FeasibilityLimit { kind: LimitKind::BelowGrid, largest_feasible: None, smallest_not_feasible: Some(points[0].scale), probes: Vec::new() },
+        None => FeasibilityLimit {
+            kind: LimitKind::AboveGrid,
+            largest_feasible: points.last().map(|p| p.scale),
+            smallest_not_feasible: None,
+            probes: Vec::new(),
+        },
+        Some(0) => FeasibilityLimit {
+            kind: LimitKind::BelowGrid,
+            largest_feasible: None,
+            smallest_not_feasible: Some(points[0].scale),
+            probes: Vec::new(),
+        },
         Some(j) => {
-            let probe_options = SynthOptions { rtol: synth.rtol.max(1e-2), ..synth.clone() };
+            let probe_options = SynthOptions {
+                rtol: synth.rtol.max(1e-2),
+                ..synth.clone()
+            };
             let (mut lo, mut hi) = (points[j - 1].scale, points[j].scale);
             let mut probes = Vec::new();
             while hi - lo > options.limit_rtol * lo {
@@ -194,19 +249,38 @@ pub fn sweep(plant: &UncertainPlant, grid: &ScaleGrid, options: &SweepOptions, p
                 let p = design(plant, mid, &probe_options)?;
                 progress(&p);
                 if p.status == SynthStatus::NumericalFailure {
-                    warnings.push(format!("numerical failure at scale {mid} (bisection) counted as not feasible: {}", p.message));
+                    warnings.push(format!(
+                        "numerical failure at scale {mid} (bisection) counted as not feasible: {}",
+                        p.message
+                    ));
                 }
                 if p.feasible() {
                     lo = mid;
                 } else {
                     hi = mid;
                 }
-                probes.push(Probe { scale: mid, status: p.status, seconds: p.seconds });
+                probes.push(Probe {
+                    scale: mid,
+                    status: p.status,
+                    seconds: p.seconds,
+                });
             }
-            FeasibilityLimit { kind: LimitKind::Bisected, largest_feasible: Some(lo), smallest_not_feasible: Some(hi), probes }
+            FeasibilityLimit {
+                kind: LimitKind::Bisected,
+                largest_feasible: Some(lo),
+                smallest_not_feasible: Some(hi),
+                probes,
+            }
         }
     };
-    Ok(SweepReport { method: synth.method, monotone: warnings.iter().all(|w| w.starts_with("numerical failure")), points, limit, monotone_rtol: tol, warnings })
+    Ok(SweepReport {
+        method: synth.method,
+        monotone: warnings.iter().all(|w| w.starts_with("numerical failure")),
+        points,
+        limit,
+        monotone_rtol: tol,
+        warnings,
+    })
 }
 
 #[cfg(test)]
@@ -216,7 +290,11 @@ mod tests {
     fn point(scale: f64, gamma: Option<f64>) -> SweepPoint {
         SweepPoint {
             scale,
-            status: if gamma.is_some() { SynthStatus::Optimal } else { SynthStatus::Infeasible },
+            status: if gamma.is_some() {
+                SynthStatus::Optimal
+            } else {
+                SynthStatus::Infeasible
+            },
             gamma,
             gamma_best: None,
             verified_norm: gamma,
@@ -228,13 +306,30 @@ mod tests {
 
     #[test]
     fn monotonicity_flags_decreases_beyond_tolerance_only() {
-        let ok = [point(0.0, Some(1.0)), point(0.5, Some(0.9995)), point(1.0, Some(2.0)), point(1.5, None), point(2.0, None)];
+        let ok = [
+            point(0.0, Some(1.0)),
+            point(0.5, Some(0.9995)),
+            point(1.0, Some(2.0)),
+            point(1.5, None),
+            point(2.0, None),
+        ];
         assert!(monotonicity_warnings(&ok, 1e-3).is_empty());
-        let bad = [point(0.0, Some(1.0)), point(0.5, Some(1.5)), point(1.0, Some(1.2))];
+        let bad = [
+            point(0.0, Some(1.0)),
+            point(0.5, Some(1.5)),
+            point(1.0, Some(1.2)),
+        ];
         let w = monotonicity_warnings(&bad, 1e-3);
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("from 1.5 at scale 0.5 to 1.2 at scale 1"), "{w:?}");
-        let regained = [point(0.0, Some(1.0)), point(0.5, None), point(1.0, Some(3.0))];
+        assert!(
+            w[0].contains("from 1.5 at scale 0.5 to 1.2 at scale 1"),
+            "{w:?}"
+        );
+        let regained = [
+            point(0.0, Some(1.0)),
+            point(0.5, None),
+            point(1.0, Some(3.0)),
+        ];
         let w = monotonicity_warnings(&regained, 1e-3);
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("infeasible at the smaller scale 0.5"));
@@ -247,24 +342,60 @@ mod tests {
     fn limit_is_bisected_to_the_known_boundary() {
         use crate::plant::{Plant, PlantDirection, UncertainParameter};
         use nalgebra::{dmatrix, DMatrix};
-        let nominal = Plant::new(-DMatrix::identity(2, 2), DMatrix::identity(2, 2), dmatrix![0.0; 1.0], dmatrix![1.0, 0.0; 0.0, 0.0], None, dmatrix![0.0; 1.0]).unwrap();
-        let direction = PlantDirection { a: Some(dmatrix![1.0, 0.0; 0.0, 0.0]), ..PlantDirection::default() };
-        let plant = UncertainPlant::new(nominal, vec![UncertainParameter { name: "a".into(), lo: -0.5, hi: 0.5, direction }]).unwrap();
+        let nominal = Plant::new(
+            -DMatrix::identity(2, 2),
+            DMatrix::identity(2, 2),
+            dmatrix![0.0; 1.0],
+            dmatrix![1.0, 0.0; 0.0, 0.0],
+            None,
+            dmatrix![0.0; 1.0],
+        )
+        .unwrap();
+        let direction = PlantDirection {
+            a: Some(dmatrix![1.0, 0.0; 0.0, 0.0]),
+            ..PlantDirection::default()
+        };
+        let plant = UncertainPlant::new(
+            nominal,
+            vec![UncertainParameter {
+                name: "a".into(),
+                lo: -0.5,
+                hi: 0.5,
+                direction,
+            }],
+        )
+        .unwrap();
         // Unstable once 0.5 · scale ≥ 1: the limit is scale 2.
         let grid = ScaleGrid::new(0.5, 3.5, 4).unwrap(); // 0.5, 1.5, 2.5, 3.5
-        let options = SweepOptions { synth: SynthOptions { method: Method::H2, ..SynthOptions::default() }, ..SweepOptions::default() };
+        let options = SweepOptions {
+            synth: SynthOptions {
+                method: Method::H2,
+                ..SynthOptions::default()
+            },
+            ..SweepOptions::default()
+        };
         let r = sweep(&plant, &grid, &options, &|_| {}).unwrap();
         let feasible: Vec<bool> = r.points.iter().map(SweepPoint::feasible).collect();
         assert_eq!(feasible, vec![true, true, false, false], "{r:#?}");
         assert_eq!(r.limit.kind, LimitKind::Bisected);
-        let (lo, hi) = (r.limit.largest_feasible.unwrap(), r.limit.smallest_not_feasible.unwrap());
-        assert!(lo < 2.0 && 2.0 <= hi * (1.0 + 1e-9) && hi - lo <= 1e-3 * lo, "[{lo}, {hi}]");
+        let (lo, hi) = (
+            r.limit.largest_feasible.unwrap(),
+            r.limit.smallest_not_feasible.unwrap(),
+        );
+        assert!(
+            lo < 2.0 && 2.0 <= hi * (1.0 + 1e-9) && hi - lo <= 1e-3 * lo,
+            "[{lo}, {hi}]"
+        );
         assert!(lo > 2.0 * (1.0 - 2e-3), "{lo}");
         // H2 norm of 1/(s − a) with a = −1 + 0.5·scale at the worst vertex: 1/sqrt(2(1 − 0.5 s)).
         for p in r.points.iter().filter(|p| p.feasible()) {
             let exact = 1.0 / (2.0 * (1.0 - 0.5 * p.scale)).sqrt();
             let g = p.gamma.unwrap();
-            assert!(g >= exact * (1.0 - 1e-6) && g <= exact * 1.01, "scale {}: {g} vs {exact}", p.scale);
+            assert!(
+                g >= exact * (1.0 - 1e-6) && g <= exact * 1.01,
+                "scale {}: {g} vs {exact}",
+                p.scale
+            );
         }
         assert!(r.monotone && r.warnings.is_empty(), "{:?}", r.warnings);
     }

@@ -10,16 +10,37 @@ use crate::synth::Method;
 use std::io::{self, Write};
 
 fn status_str(s: crate::synth::SynthStatus) -> String {
-    serde_json::to_value(s).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
 
 /// Writes `sweep.csv` (one row per grid scale).
 pub fn write_csv(w: &mut dyn Write, report: &SweepReport) -> io::Result<()> {
     let num = |v: Option<f64>| v.map(|x| format!("{x:?}")).unwrap_or_default();
     let mut c = csv::Writer::from_writer(w);
-    c.write_record(["scale", "status", "gamma", "gamma_best", "verified_norm", "solves", "seconds", "message"])?;
+    c.write_record([
+        "scale",
+        "status",
+        "gamma",
+        "gamma_best",
+        "verified_norm",
+        "solves",
+        "seconds",
+        "message",
+    ])?;
     for p in &report.points {
-        c.write_record([format!("{:?}", p.scale), status_str(p.status), num(p.gamma), num(p.gamma_best), num(p.verified_norm), p.solves.to_string(), format!("{:.3}", p.seconds), p.message.replace(['\n', '\r'], " ")])?;
+        c.write_record([
+            format!("{:?}", p.scale),
+            status_str(p.status),
+            num(p.gamma),
+            num(p.gamma_best),
+            num(p.verified_norm),
+            p.solves.to_string(),
+            format!("{:.3}", p.seconds),
+            p.message.replace(['\n', '\r'], " "),
+        ])?;
     }
     c.flush()
 }
@@ -34,21 +55,63 @@ fn method_name(m: Method) -> &'static str {
 /// The plot of γ against the scale.
 pub fn plot(report: &SweepReport, problem: &str) -> (LinePlot, Vec<Markers>) {
     let m = method_name(report.method);
-    let points: Vec<(f64, f64)> = report.points.iter().map(|p| (p.scale, if p.feasible() { p.gamma.unwrap_or(f64::NAN) } else { f64::NAN })).collect();
+    let points: Vec<(f64, f64)> = report
+        .points
+        .iter()
+        .map(|p| {
+            (
+                p.scale,
+                if p.feasible() {
+                    p.gamma.unwrap_or(f64::NAN)
+                } else {
+                    f64::NAN
+                },
+            )
+        })
+        .collect();
     let plot = LinePlot {
         title: format!("{problem}: robust {m} bound against the box scale"),
         x_label: "uncertainty scale (1 = the file's box)".into(),
         y_label: format!("gamma ({m} bound)"),
         bands: Vec::new(),
-        lines: vec![Line { label: format!("robust {m} gamma"), color: "#1f5fa8".into(), points }],
+        lines: vec![Line {
+            label: format!("robust {m} gamma"),
+            color: "#1f5fa8".into(),
+            points,
+        }],
     };
-    let mut markers = vec![Markers { label: format!("robust {m} gamma"), color: "#1f5fa8".into(), shape: MarkerShape::Circle, points: report.points.iter().filter(|p| p.feasible()).map(|p| (p.scale, p.gamma)).collect() }];
-    let bad: Vec<(f64, Option<f64>)> = report.points.iter().filter(|p| !p.feasible()).map(|p| (p.scale, None)).collect();
+    let mut markers = vec![Markers {
+        label: format!("robust {m} gamma"),
+        color: "#1f5fa8".into(),
+        shape: MarkerShape::Circle,
+        points: report
+            .points
+            .iter()
+            .filter(|p| p.feasible())
+            .map(|p| (p.scale, p.gamma))
+            .collect(),
+    }];
+    let bad: Vec<(f64, Option<f64>)> = report
+        .points
+        .iter()
+        .filter(|p| !p.feasible())
+        .map(|p| (p.scale, None))
+        .collect();
     if !bad.is_empty() {
-        markers.push(Markers { label: "no robust controller".into(), color: "#c0392b".into(), shape: MarkerShape::Cross, points: bad });
+        markers.push(Markers {
+            label: "no robust controller".into(),
+            color: "#c0392b".into(),
+            shape: MarkerShape::Cross,
+            points: bad,
+        });
     }
     if let (LimitKind::Bisected, Some(l)) = (report.limit.kind, report.limit.largest_feasible) {
-        markers.push(Markers { label: format!("feasibility limit {l:.4}"), color: "#2e8b57".into(), shape: MarkerShape::Circle, points: vec![(l, None)] });
+        markers.push(Markers {
+            label: format!("feasibility limit {l:.4}"),
+            color: "#2e8b57".into(),
+            shape: MarkerShape::Circle,
+            points: vec![(l, None)],
+        });
     }
     (plot, markers)
 }
@@ -62,10 +125,29 @@ pub fn write_svg(w: &mut dyn Write, report: &SweepReport, problem: &str) -> io::
 /// A text summary: one line per scale, the limit, the warnings.
 pub fn write_text(w: &mut dyn Write, report: &SweepReport, problem: &str) -> io::Result<()> {
     let num = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "-".into());
-    writeln!(w, "{problem}: robust {} sweep over {} scales", method_name(report.method), report.points.len())?;
-    writeln!(w, "{:>10}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9}", "scale", "status", "gamma", "gamma_best", "verified", "solves", "seconds")?;
+    writeln!(
+        w,
+        "{problem}: robust {} sweep over {} scales",
+        method_name(report.method),
+        report.points.len()
+    )?;
+    writeln!(
+        w,
+        "{:>10}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9}",
+        "scale", "status", "gamma", "gamma_best", "verified", "solves", "seconds"
+    )?;
     for p in &report.points {
-        writeln!(w, "{:>10.4}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9.3}", p.scale, status_str(p.status), num(p.gamma), num(p.gamma_best), num(p.verified_norm), p.solves, p.seconds)?;
+        writeln!(
+            w,
+            "{:>10.4}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9.3}",
+            p.scale,
+            status_str(p.status),
+            num(p.gamma),
+            num(p.gamma_best),
+            num(p.verified_norm),
+            p.solves,
+            p.seconds
+        )?;
     }
     let l = &report.limit;
     match l.kind {
@@ -76,11 +158,23 @@ pub fn write_text(w: &mut dyn Write, report: &SweepReport, problem: &str) -> io:
             num(l.smallest_not_feasible),
             l.probes.len()
         )?,
-        LimitKind::AboveGrid => writeln!(w, "feasible at every scale: the limit is at least {}", num(l.largest_feasible))?,
-        LimitKind::BelowGrid => writeln!(w, "infeasible at every scale: the limit is below {}", num(l.smallest_not_feasible))?,
+        LimitKind::AboveGrid => writeln!(
+            w,
+            "feasible at every scale: the limit is at least {}",
+            num(l.largest_feasible)
+        )?,
+        LimitKind::BelowGrid => writeln!(
+            w,
+            "infeasible at every scale: the limit is below {}",
+            num(l.smallest_not_feasible)
+        )?,
     }
     if report.warnings.is_empty() {
-        writeln!(w, "gamma is non-decreasing in the scale (tolerance {:.1e})", report.monotone_rtol)?;
+        writeln!(
+            w,
+            "gamma is non-decreasing in the scale (tolerance {:.1e})",
+            report.monotone_rtol
+        )?;
     }
     for warning in &report.warnings {
         writeln!(w, "warning: {warning}")?;
@@ -97,7 +191,11 @@ mod tests {
     fn report() -> SweepReport {
         let p = |scale: f64, g: Option<f64>| SweepPoint {
             scale,
-            status: if g.is_some() { SynthStatus::Optimal } else { SynthStatus::Infeasible },
+            status: if g.is_some() {
+                SynthStatus::Optimal
+            } else {
+                SynthStatus::Infeasible
+            },
             gamma: g,
             gamma_best: None,
             verified_norm: g,
@@ -108,7 +206,12 @@ mod tests {
         SweepReport {
             method: Method::H2,
             points: vec![p(0.5, Some(1.0)), p(1.0, Some(2.0)), p(1.5, None)],
-            limit: FeasibilityLimit { kind: LimitKind::Bisected, largest_feasible: Some(1.25), smallest_not_feasible: Some(1.2505), probes: Vec::new() },
+            limit: FeasibilityLimit {
+                kind: LimitKind::Bisected,
+                largest_feasible: Some(1.25),
+                smallest_not_feasible: Some(1.2505),
+                probes: Vec::new(),
+            },
             monotone: true,
             monotone_rtol: 6e-4,
             warnings: Vec::new(),

@@ -16,7 +16,10 @@ use super::exit::{CliError, CliResult, ExitCode};
 use super::output;
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use lmisyn::batch::{batch_exit_code, job_list, output_names, row, run_batch, BatchObserver, BatchOptions, ProblemOutcome, Shard};
+use lmisyn::batch::{
+    batch_exit_code, job_list, output_names, row, run_batch, BatchObserver, BatchOptions,
+    ProblemOutcome, Shard,
+};
 use lmisyn::problem::Problem;
 use lmisyn::synth::{Method, SynthOptions};
 use std::fs::File;
@@ -42,7 +45,8 @@ struct Progress<'a> {
 impl BatchObserver for Progress<'_> {
     fn finished(&self, o: &ProblemOutcome) {
         let written = match &o.result {
-            Some(r) => super::synth::write_outputs(&self.dir.join(&o.out_name), r).map_err(|e| e.to_string()),
+            Some(r) => super::synth::write_outputs(&self.dir.join(&o.out_name), r)
+                .map_err(|e| e.to_string()),
             None => Ok(()),
         };
         // A poisoned lock only means another worker panicked mid-write; keep going.
@@ -52,12 +56,14 @@ impl BatchObserver for Progress<'_> {
         }
         if let Some(w) = s.partial.as_mut() {
             if let Err(e) = row::write_row(w, &o.row).and_then(|_| w.flush()) {
-                s.errors.push(format!("{}: {e}", self.dir.join(PARTIAL).display()));
+                s.errors
+                    .push(format!("{}: {e}", self.dir.join(PARTIAL).display()));
                 s.partial = None;
             }
         }
         drop(s);
-        self.bar.set_message(format!("{}: {}", o.row.name, o.row.status.as_str()));
+        self.bar
+            .set_message(format!("{}: {}", o.row.name, o.row.status.as_str()));
         self.bar.inc(1);
     }
 }
@@ -67,7 +73,9 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} problems ({eta}) {msg}") {
+    if let Ok(style) = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:40}] {pos}/{len} problems ({eta}) {msg}",
+    ) {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
@@ -85,15 +93,26 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
     };
     if let Some(s) = args.timeout_per_problem {
         if !(s.is_finite() && s > 0.0) {
-            return Err(CliError::bad_input(anyhow!("--timeout-per-problem {s}: expected a positive number of seconds")));
+            return Err(CliError::bad_input(anyhow!(
+                "--timeout-per-problem {s}: expected a positive number of seconds"
+            )));
         }
         synth.solver.time_limit = Some(s);
     }
     if args.jobs == Some(0) {
-        return Err(CliError::bad_input(anyhow!("--jobs 0: expected at least 1 thread")));
+        return Err(CliError::bad_input(anyhow!(
+            "--jobs 0: expected at least 1 thread"
+        )));
     }
-    synth.validate().map_err(|e| CliError::bad_input(anyhow!("--{e}")))?;
-    Ok(BatchOptions { synth, threads: args.jobs, verify_samples: args.verify_samples, verify_seed: 0 })
+    synth
+        .validate()
+        .map_err(|e| CliError::bad_input(anyhow!("--{e}")))?;
+    Ok(BatchOptions {
+        synth,
+        threads: args.jobs,
+        verify_samples: args.verify_samples,
+        verify_seed: 0,
+    })
 }
 
 fn load(path: &Path) -> Result<Problem, String> {
@@ -102,22 +121,43 @@ fn load(path: &Path) -> Result<Problem, String> {
 
 pub fn run(args: BatchArgs) -> CliResult {
     let shard: Shard = match &args.shard {
-        Some(s) => s.parse().map_err(|e| CliError::bad_input(anyhow!("--shard {e}")))?,
+        Some(s) => s
+            .parse()
+            .map_err(|e| CliError::bad_input(anyhow!("--shard {e}")))?,
         None => Shard::ALL,
     };
     let options = options(&args)?;
     let files: Vec<PathBuf> = job_list(&args.problems, shard);
     let names = output_names(&files);
     let dir = args.out.as_path();
-    std::fs::create_dir_all(dir).map_err(|e| CliError::bad_input(anyhow!("cannot create directory {}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError::bad_input(anyhow!("cannot create directory {}: {e}", dir.display()))
+    })?;
     let partial_path = dir.join(PARTIAL);
-    let mut partial = BufWriter::new(File::create(&partial_path).map_err(|e| CliError::bad_input(anyhow!("cannot write {}: {e}", partial_path.display())))?);
-    row::write_header(&mut partial).and_then(|_| partial.flush()).map_err(|e| CliError::bad_input(anyhow!("cannot write {}: {e}", partial_path.display())))?;
+    let mut partial = BufWriter::new(File::create(&partial_path).map_err(|e| {
+        CliError::bad_input(anyhow!("cannot write {}: {e}", partial_path.display()))
+    })?);
+    row::write_header(&mut partial)
+        .and_then(|_| partial.flush())
+        .map_err(|e| {
+            CliError::bad_input(anyhow!("cannot write {}: {e}", partial_path.display()))
+        })?;
 
-    let observer = Progress { dir, bar: progress_bar(files.len() as u64, args.quiet), stream: Mutex::new(Stream { partial: Some(partial), errors: Vec::new() }) };
-    let outcomes = run_batch(&files, &names, &options, &load, &observer).map_err(CliError::bad_input)?;
+    let observer = Progress {
+        dir,
+        bar: progress_bar(files.len() as u64, args.quiet),
+        stream: Mutex::new(Stream {
+            partial: Some(partial),
+            errors: Vec::new(),
+        }),
+    };
+    let outcomes =
+        run_batch(&files, &names, &options, &load, &observer).map_err(CliError::bad_input)?;
     observer.bar.finish_and_clear();
-    let stream = observer.stream.into_inner().unwrap_or_else(|e| e.into_inner());
+    let stream = observer
+        .stream
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner());
     drop(stream.partial);
 
     output::write_atomic(&dir.join("batch.csv"), |w| {
@@ -137,9 +177,23 @@ pub fn run(args: BatchArgs) -> CliResult {
         *counts.entry(r.status.as_str()).or_insert(0usize) += 1;
     }
     let summary: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
-    let shard_note = if shard == Shard::ALL { String::new() } else { format!(" (shard {}/{})", shard.index, shard.count) };
+    let shard_note = if shard == Shard::ALL {
+        String::new()
+    } else {
+        format!(" (shard {}/{})", shard.index, shard.count)
+    };
     let mut out = std::io::stdout().lock();
-    output::stdout_result(writeln!(out, "{} problems{shard_note}: {}; {}", rows.len(), if summary.is_empty() { "none".into() } else { summary.join(", ") }, dir.join("batch.csv").display()))?;
+    output::stdout_result(writeln!(
+        out,
+        "{} problems{shard_note}: {}; {}",
+        rows.len(),
+        if summary.is_empty() {
+            "none".into()
+        } else {
+            summary.join(", ")
+        },
+        dir.join("batch.csv").display()
+    ))?;
     Ok(match code {
         0 => ExitCode::Success,
         1 => ExitCode::Infeasible,

@@ -35,17 +35,30 @@ pub fn run(args: SweepArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let file = args.problem.display().to_string();
     if problem.plant.n_parameters() == 0 {
-        return Err(CliError::bad_input(anyhow!("{file}: no [[uncertainty]] parameters: there is no box to scale")));
+        return Err(CliError::bad_input(anyhow!(
+            "{file}: no [[uncertainty]] parameters: there is no box to scale"
+        )));
     }
-    let grid: ScaleGrid = args.scale.parse().map_err(|e| CliError::bad_input(anyhow!("--scale {e}")))?;
+    let grid: ScaleGrid = args
+        .scale
+        .parse()
+        .map_err(|e| CliError::bad_input(anyhow!("--scale {e}")))?;
     let method = match args.method {
         MethodArg::H2 => Method::H2,
         MethodArg::Hinf => Method::Hinf,
     };
-    let options = SweepOptions { synth: SynthOptions { method, ..SynthOptions::default() }, ..SweepOptions::default() };
+    let options = SweepOptions {
+        synth: SynthOptions {
+            method,
+            ..SynthOptions::default()
+        },
+        ..SweepOptions::default()
+    };
     let bar = (!args.quiet && !args.json && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new_spinner();
-        if let Ok(style) = ProgressStyle::with_template("{spinner} [{elapsed}] {pos} designs; {msg}") {
+        if let Ok(style) =
+            ProgressStyle::with_template("{spinner} [{elapsed}] {pos} designs; {msg}")
+        {
             b.set_style(style);
         }
         b.enable_steady_tick(std::time::Duration::from_millis(120));
@@ -62,10 +75,20 @@ pub fn run(args: SweepArgs) -> CliResult {
         b.finish_and_clear();
     }
     let report = report.map_err(|e| CliError::bad_input(anyhow!("{file}: {e}")))?;
-    let json = SweepJson { problem: &problem.name, file: file.clone(), grid: grid.scales(), feasibility_limit: report.limit.largest_feasible, report: &report };
+    let json = SweepJson {
+        problem: &problem.name,
+        file: file.clone(),
+        grid: grid.scales(),
+        feasibility_limit: report.limit.largest_feasible,
+        report: &report,
+    };
     if let Some(dir) = &args.out {
-        output::write_atomic(&dir.join("sweep.csv"), |w| sweep_output::write_csv(w, &report))?;
-        output::write_atomic(&dir.join("sweep.svg"), |w| sweep_output::write_svg(w, &report, &problem.name))?;
+        output::write_atomic(&dir.join("sweep.csv"), |w| {
+            sweep_output::write_csv(w, &report)
+        })?;
+        output::write_atomic(&dir.join("sweep.svg"), |w| {
+            sweep_output::write_svg(w, &report, &problem.name)
+        })?;
         output::write_json(&dir.join("sweep.json"), &json)?;
     }
     if args.json {
@@ -75,7 +98,9 @@ pub fn run(args: SweepArgs) -> CliResult {
         output::print_json(&json)?;
     } else {
         let mut w = std::io::stdout().lock();
-        output::stdout_result(sweep_output::write_text(&mut w, &report, &problem.name).and_then(|_| w.flush()))?;
+        output::stdout_result(
+            sweep_output::write_text(&mut w, &report, &problem.name).and_then(|_| w.flush()),
+        )?;
     }
     Ok(ExitCode::Success)
 }

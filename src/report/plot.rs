@@ -317,7 +317,13 @@ impl LinePlot {
 }
 
 /// One marker centred at `(x, y)` in pixels.
-fn write_marker(w: &mut dyn Write, shape: MarkerShape, color: &str, x: f64, y: f64) -> io::Result<()> {
+fn write_marker(
+    w: &mut dyn Write,
+    shape: MarkerShape,
+    color: &str,
+    x: f64,
+    y: f64,
+) -> io::Result<()> {
     let c = escape(color);
     match shape {
         MarkerShape::Cross => writeln!(
@@ -332,7 +338,10 @@ fn write_marker(w: &mut dyn Write, shape: MarkerShape, color: &str, x: f64, y: f
             x + 5.0,
             y - 5.0
         ),
-        MarkerShape::Circle => writeln!(w, r#"<circle class="marker" cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{c}"/>"#),
+        MarkerShape::Circle => writeln!(
+            w,
+            r#"<circle class="marker" cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{c}"/>"#
+        ),
     }
 }
 
@@ -393,17 +402,35 @@ mod tests {
     #[test]
     fn markers_widen_the_range_and_sit_on_the_lower_edge_without_a_value() {
         let plot = LinePlot {
-            lines: vec![Line { label: "g".into(), color: "black".into(), points: vec![(0.0, 1.0), (1.0, 2.0)] }],
+            lines: vec![Line {
+                label: "g".into(),
+                color: "black".into(),
+                points: vec![(0.0, 1.0), (1.0, 2.0)],
+            }],
             ..LinePlot::default()
         };
-        let marks = [Markers { label: "infeasible".into(), color: "red".into(), shape: MarkerShape::Cross, points: vec![(2.0, None)] }];
+        let marks = [Markers {
+            label: "infeasible".into(),
+            color: "red".into(),
+            shape: MarkerShape::Cross,
+            points: vec![(2.0, None)],
+        }];
         let mut out = Vec::new();
         plot.write_svg_with_markers(&mut out, &marks).unwrap();
         let s = String::from_utf8(out).unwrap();
         // x range [0, 2]: x = 2 maps to the right edge; no y: the lower edge TOP + ph.
         let (pw, ph) = (WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM);
         let (x, y) = (LEFT + pw, TOP + ph);
-        assert!(s.contains(&format!("M{:.2},{:.2} L{:.2},{:.2}", x - 5.0, y - 5.0, x + 5.0, y + 5.0)), "{s}");
+        assert!(
+            s.contains(&format!(
+                "M{:.2},{:.2} L{:.2},{:.2}",
+                x - 5.0,
+                y - 5.0,
+                x + 5.0,
+                y + 5.0
+            )),
+            "{s}"
+        );
         // One marker in the plot, one in the legend.
         assert_eq!(s.matches(r#"class="marker""#).count(), 2);
         assert!(s.contains(">infeasible</text>"));
