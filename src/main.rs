@@ -23,6 +23,8 @@ fn main() {
         Command::Compare(a) => cli::compare::run(a),
         Command::Verify(a) => cli::verify::run(a),
         Command::Riccati(a) => cli::riccati::run(a),
+        Command::Batch(a) => cli::batch::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     };
     let code = match result {
         Ok(code) => code,
