@@ -1,19 +1,8 @@
 //! The `analyze` command end to end: exit codes, one-line errors, JSON keys.
 
-use std::process::Command;
+mod common;
+use common::lmisyn;
 
-fn lmisyn(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run lmisyn");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("lmisyn-cli-{}", std::process::id()));

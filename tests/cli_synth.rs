@@ -1,15 +1,8 @@
 //! `lmisyn synth` end to end: exit codes, the JSON contract, output files.
 
-use std::process::Command;
+mod common;
+use common::lmisyn;
 
-fn lmisyn(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run lmisyn");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
-}
 
 #[test]
 fn nominal_hinf_json_contract_and_files() {

@@ -6,7 +6,8 @@ use lmisyn::analysis::analyze_gain;
 use lmisyn::problem::{gain_file::read_gain, Problem};
 use lmisyn::verify::{verify, Model, PointKind, RunRecord, VerifyOptions, VerifyReport};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
+use common::lmisyn;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -21,18 +22,6 @@ fn gain(name: &str) -> nalgebra::DMatrix<f64> {
     read_gain(std::fs::File::open(&path).unwrap(), name).unwrap()
 }
 
-fn lmisyn(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lmisyn"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run lmisyn");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lmisyn-verify-{}-{name}", std::process::id()));
