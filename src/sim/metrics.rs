@@ -102,10 +102,10 @@ pub fn settling_time(times: &[f64], e: &[f64], band: f64) -> Option<f64> {
     }
 }
 
-/// Time with `g > 0` for `g` linear between samples.
-fn time_positive(times: &[f64], g: &[f64]) -> f64 {
+/// `∫ 1{g > 0} dt`: the time with `g > 0` for `g` linear between samples.
+pub fn time_positive(times: &[f64], g: &[f64]) -> f64 {
     let mut total = 0.0;
-    for k in 0..g.len().saturating_sub(1) {
+    for k in 0..g.len().min(times.len()).saturating_sub(1) {
         let (g0, g1, dt) = (g[k], g[k + 1], times[k + 1] - times[k]);
         total += match (g0 > 0.0, g1 > 0.0) {
             (true, true) => dt,

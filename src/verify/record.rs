@@ -7,7 +7,7 @@
 //! `∫ 1{|v_j(t)| > L} dt` with `L` the spec's torque limit (`v_j` linear between samples) — the
 //! time the actuator saturates when the spec saturates, else the time it would.
 
-use crate::sim::{RunMetrics, RunStatus, SimSpec, SpecViolation, Trajectory};
+use crate::sim::{time_positive, RunMetrics, RunStatus, SimSpec, SpecViolation, Trajectory};
 use serde::Serialize;
 
 /// Where a run sits in the box.
@@ -71,21 +71,6 @@ pub struct RunRecord {
     pub pitch_max: f64,
     pub inputs: Vec<InputRecord>,
     pub violations: Vec<SpecViolation>,
-}
-
-/// `∫ 1{g > 0} dt` for `g` linear between samples.
-pub fn time_positive(times: &[f64], g: &[f64]) -> f64 {
-    let mut total = 0.0;
-    for k in 0..g.len().min(times.len()).saturating_sub(1) {
-        let (g0, g1, dt) = (g[k], g[k + 1], times[k + 1] - times[k]);
-        total += match (g0 > 0.0, g1 > 0.0) {
-            (true, true) => dt,
-            (false, false) => 0.0,
-            (true, false) => dt * g0 / (g0 - g1),
-            (false, true) => dt * g1 / (g1 - g0),
-        };
-    }
-    total
 }
 
 impl RunRecord {
