@@ -52,15 +52,7 @@ mod tests {
         DMatrix::from_element(1, 1, v)
     }
 
-    fn second_order(zeta: f64, wn: f64) -> StateSpace {
-        // ωn² / (s² + 2ζωn s + ωn²) in controllable canonical form.
-        StateSpace {
-            a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -wn * wn, -2.0 * zeta * wn]),
-            b: DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
-            c: DMatrix::from_row_slice(1, 2, &[wn * wn, 0.0]),
-            d: DMatrix::zeros(1, 1),
-        }
-    }
+    use crate::plant::examples::second_order;
 
     #[test]
     fn first_order_closed_form() {

@@ -20,3 +20,14 @@ pub fn scalar_plant(a: f64, b: f64) -> Plant {
     )
     .expect("consistent dimensions")
 }
+
+/// `ωn² / (s² + 2ζωn s + ωn²)` in controllable canonical form. Known answers:
+/// `‖G‖∞ = 1/(2ζ√(1−ζ²))` for ζ < 1/√2 (else 1, at ω = 0) and `‖G‖₂ = √(ωn/(4ζ))`.
+pub fn second_order(zeta: f64, wn: f64) -> super::StateSpace {
+    super::StateSpace {
+        a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -wn * wn, -2.0 * zeta * wn]),
+        b: DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        c: DMatrix::from_row_slice(1, 2, &[wn * wn, 0.0]),
+        d: DMatrix::zeros(1, 1),
+    }
+}
