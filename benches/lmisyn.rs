@@ -47,7 +47,10 @@ fn bench_analysis() -> Vec<(String, Duration)> {
     let t = measure(5, 50, Duration::from_secs(2), || {
         black_box(analyze_gain(&p.plant, &k).unwrap());
     });
-    vec![("analyze 256-vertex TWIP box (eigenvalues, H2, H-inf at every vertex)".into(), t)]
+    vec![(
+        "analyze 256-vertex TWIP box (eigenvalues, H2, H-inf at every vertex)".into(),
+        t,
+    )]
 }
 
 /// 10,000 seeded samples of the ±5 % TWIP box (plus nominal and 256 vertices), 10 s horizon,
@@ -56,20 +59,36 @@ fn bench_verify() -> Vec<(String, Duration)> {
     use lmisyn::verify::{verify, VerifyOptions};
     let p = problem("problems/twip_paper.toml");
     let k = gain("problems/paper/K_hinf.csv");
-    let options = VerifyOptions { samples: 10_000, seed: 1, ..VerifyOptions::default() };
+    let options = VerifyOptions {
+        samples: 10_000,
+        seed: 1,
+        ..VerifyOptions::default()
+    };
     let t = Instant::now();
-    let report = verify(&p, &k, &options, &mut |r| {
-        black_box(r);
-        Ok(())
-    }, &|_| {})
+    let report = verify(
+        &p,
+        &k,
+        &options,
+        &mut |r| {
+            black_box(r);
+            Ok(())
+        },
+        &|_| {},
+    )
     .unwrap();
     let total = t.elapsed();
     let runs = report.aggregates.runs as u32;
     let threads = rayon::current_num_threads() as u32;
     vec![
-        (format!("verify {runs} runs (10,000 samples + 257), 10 s horizon, H-inf gain: total"), total),
+        (
+            format!("verify {runs} runs (10,000 samples + 257), 10 s horizon, H-inf gain: total"),
+            total,
+        ),
         ("  per simulation (wall time / runs)".into(), total / runs),
-        (format!("  per simulation (wall time x {threads} threads / runs)"), total * threads / runs),
+        (
+            format!("  per simulation (wall time x {threads} threads / runs)"),
+            total * threads / runs,
+        ),
     ]
 }
 
@@ -88,7 +107,10 @@ fn bench_riccati() -> Vec<(String, Duration)> {
     });
     vec![
         ("TWIP 6-state nominal LQR CARE (lqr)".into(), care),
-        (format!("TWIP H-inf gamma-iteration ({solves} Riccati solves)"), hinf),
+        (
+            format!("TWIP H-inf gamma-iteration ({solves} Riccati solves)"),
+            hinf,
+        ),
     ]
 }
 
@@ -109,16 +131,34 @@ fn bench_synthesis() -> Vec<(String, Duration)> {
     let full = t.elapsed();
     let gamma = result.gamma.expect("robust design succeeds") * 1.02;
     let level = |strategy: VertexStrategy| {
-        let opts = SynthOptions { vertices: strategy, ..SynthOptions::default() };
+        let opts = SynthOptions {
+            vertices: strategy,
+            ..SynthOptions::default()
+        };
         let mut silent = Silent;
         let mut run = Run::new(DesignPoints::new(&p.plant, false), &opts, &mut silent);
         let t = Instant::now();
-        let out = run.hinf_level(GammaSpec::Fixed(gamma), Objective::None, opts.margin, "bench").unwrap();
-        (t.elapsed(), matches!(out, LevelOutcome::Feasible(_)), run.stats.sdp_solves, run.active.len())
+        let out = run
+            .hinf_level(
+                GammaSpec::Fixed(gamma),
+                Objective::None,
+                opts.margin,
+                "bench",
+            )
+            .unwrap();
+        (
+            t.elapsed(),
+            matches!(out, LevelOutcome::Feasible(_)),
+            run.stats.sdp_solves,
+            run.active.len(),
+        )
     };
     let (t_active, ok_active, solves_active, active) = level(VertexStrategy::Active);
     let (t_all, ok_all, _, _) = level(VertexStrategy::All);
-    assert_eq!(ok_active, ok_all, "the two strategies disagree at gamma = {gamma}");
+    assert_eq!(
+        ok_active, ok_all,
+        "the two strategies disagree at gamma = {gamma}"
+    );
     println!(
         "synthesis    robust H-inf: gamma = {:.6} (best {:.6}), {} SDP solves, {} active vertices; level at gamma = {gamma:.4}: feasible = {ok_all}, active strategy {solves_active} SDPs / {active} vertices; ratio all/active = {:.1}",
         result.gamma.unwrap(),
@@ -128,9 +168,18 @@ fn bench_synthesis() -> Vec<(String, Duration)> {
         t_all.as_secs_f64() / t_active.as_secs_f64()
     );
     vec![
-        ("robust H-inf design, 256 vertices, active strategy (whole bisection)".into(), full),
-        ("one gamma level, --vertices active (from two corners)".into(), t_active),
-        ("one gamma level, --vertices all (one 256-vertex SDP)".into(), t_all),
+        (
+            "robust H-inf design, 256 vertices, active strategy (whole bisection)".into(),
+            full,
+        ),
+        (
+            "one gamma level, --vertices active (from two corners)".into(),
+            t_active,
+        ),
+        (
+            "one gamma level, --vertices all (one 256-vertex SDP)".into(),
+            t_all,
+        ),
     ]
 }
 
@@ -139,34 +188,78 @@ fn bench_synthesis() -> Vec<(String, Duration)> {
 fn bench_batch() -> Vec<(String, Duration)> {
     use lmisyn::batch::{output_names, run_batch, BatchOptions, Quiet};
     use lmisyn::synth::{Method, SynthOptions};
-    let names = ["NN2", "NN1", "NN3", "AC4", "DIS2", "HE1", "AC1", "AC2", "REA1", "REA2", "AC17", "NN8"];
-    let files: Vec<PathBuf> = names.iter().map(|n| root().join(format!("problems/compleib/{n}.toml"))).collect();
+    let names = [
+        "NN2", "NN1", "NN3", "AC4", "DIS2", "HE1", "AC1", "AC2", "REA1", "REA2", "AC17", "NN8",
+    ];
+    let files: Vec<PathBuf> = names
+        .iter()
+        .map(|n| root().join(format!("problems/compleib/{n}.toml")))
+        .collect();
     let out_names = output_names(&files);
-    let options = BatchOptions { synth: SynthOptions { method: Method::H2, nominal: true, ..SynthOptions::default() }, ..BatchOptions::default() };
+    let options = BatchOptions {
+        synth: SynthOptions {
+            method: Method::H2,
+            nominal: true,
+            ..SynthOptions::default()
+        },
+        ..BatchOptions::default()
+    };
     let load = |p: &Path| Problem::from_file(p).map_err(|e| e.to_string());
     let t = measure(3, 3, Duration::ZERO, || {
         black_box(run_batch(&files, &out_names, &options, &load, &Quiet).unwrap());
     });
-    vec![(format!("batch of {} small COMPleib plants, nominal H2 (bad_input rows for D11 != 0 included)", files.len()), t)]
+    vec![(
+        format!(
+            "batch of {} small COMPleib plants, nominal H2 (bad_input rows for D11 != 0 included)",
+            files.len()
+        ),
+        t,
+    )]
 }
 
 const BENCHES: &[Bench] = &[
-    Bench { name: "synthesis", run: bench_synthesis },
-    Bench { name: "analysis", run: bench_analysis },
-    Bench { name: "verify", run: bench_verify },
-    Bench { name: "riccati", run: bench_riccati },
-    Bench { name: "batch", run: bench_batch },
+    Bench {
+        name: "synthesis",
+        run: bench_synthesis,
+    },
+    Bench {
+        name: "analysis",
+        run: bench_analysis,
+    },
+    Bench {
+        name: "verify",
+        run: bench_verify,
+    },
+    Bench {
+        name: "riccati",
+        run: bench_riccati,
+    },
+    Bench {
+        name: "batch",
+        run: bench_batch,
+    },
 ];
 
 fn main() {
-    let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
-    println!("lmisyn benchmarks ({} threads)", rayon::current_num_threads());
+    let filter: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    println!(
+        "lmisyn benchmarks ({} threads)",
+        rayon::current_num_threads()
+    );
     for b in BENCHES {
         if !filter.is_empty() && !filter.iter().any(|f| b.name.contains(f.as_str())) {
             continue;
         }
         for (label, t) in (b.run)() {
-            println!("{:<12} {:<75} {:>12.3} ms", b.name, label, t.as_secs_f64() * 1e3);
+            println!(
+                "{:<12} {:<75} {:>12.3} ms",
+                b.name,
+                label,
+                t.as_secs_f64() * 1e3
+            );
         }
     }
     let _ = Path::new(".");

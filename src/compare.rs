@@ -6,9 +6,9 @@
 //! * H∞: sub-optimal gains are not unique — any gain with `‖T‖∞ < γ` is as good — so the gains'
 //!   entries need not agree; compare γ and the verified closed-loop norms instead.
 
+use crate::linalg::rows::serialize_optional_rows;
 use crate::riccati::baseline::{riccati_baseline, BaselineOptions, Objective, RiccatiResult};
 use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult};
-use crate::linalg::rows::serialize_optional_rows;
 use nalgebra::DMatrix;
 use serde::Serialize;
 use std::time::Instant;
@@ -50,7 +50,11 @@ pub fn compare(
     synth_options: &SynthOptions,
     riccati_options: &BaselineOptions,
 ) -> Comparison {
-    let options = SynthOptions { method, nominal: true, ..synth_options.clone() };
+    let options = SynthOptions {
+        method,
+        nominal: true,
+        ..synth_options.clone()
+    };
     let t = Instant::now();
     let lmi = synthesize(plant, &options, &mut Silent);
     let lmi_seconds = t.elapsed().as_secs_f64();
@@ -84,7 +88,9 @@ pub fn compare(
         .zip(riccati.as_ref())
         .map(|(d, r)| d.norm() / r.k.norm().max(f64::MIN_POSITIVE));
     let lmi_gamma = lmi.as_ref().and_then(|r| r.gamma);
-    let gamma_relative_difference = lmi_gamma.zip(riccati.as_ref()).map(|(g, r)| (g - r.gamma) / r.gamma);
+    let gamma_relative_difference = lmi_gamma
+        .zip(riccati.as_ref())
+        .map(|(g, r)| (g - r.gamma) / r.gamma);
     let gamma_best_relative_difference = lmi
         .as_ref()
         .and_then(|r| r.gamma_best)

@@ -12,7 +12,11 @@ fn main() {
         Ok(a) => a,
         Err(e) => {
             // Help and version go to stdout with code 0; usage errors are code 2.
-            let code = if e.use_stderr() { ExitCode::BadInput as i32 } else { 0 };
+            let code = if e.use_stderr() {
+                ExitCode::BadInput as i32
+            } else {
+                0
+            };
             let _ = e.print();
             std::process::exit(code);
         }

@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 mod common;
 use common::lmisyn;
 
-
 fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lmisyn-batch-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

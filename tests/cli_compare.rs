@@ -9,7 +9,12 @@ fn compare_on_a_compleib_plant_agrees_where_theory_says_it_must() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let c = v["comparisons"].as_array().unwrap();
     assert_eq!(c.len(), 2);
@@ -23,7 +28,16 @@ fn compare_on_a_compleib_plant_agrees_where_theory_says_it_must() {
     assert!(h2["gain_relative_difference"].as_f64().unwrap() < 1e-3);
     // H-infinity: both verified, best gamma within 1e-3 of gamma*.
     let hinf = &c[1];
-    assert!(hinf["gamma_best_relative_difference"].as_f64().unwrap().abs() < 1e-3);
-    assert!(hinf["lmi"]["verified"]["hinf_norm"].as_f64().unwrap() <= hinf["lmi"]["gamma"].as_f64().unwrap());
+    assert!(
+        hinf["gamma_best_relative_difference"]
+            .as_f64()
+            .unwrap()
+            .abs()
+            < 1e-3
+    );
+    assert!(
+        hinf["lmi"]["verified"]["hinf_norm"].as_f64().unwrap()
+            <= hinf["lmi"]["gamma"].as_f64().unwrap()
+    );
     assert!(hinf["explanation"].as_str().unwrap().contains("not unique"));
 }

@@ -5,7 +5,6 @@ use nalgebra::DMatrix;
 mod common;
 use common::lmisyn;
 
-
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("lmisyn-cli-riccati-{}-{tag}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -33,7 +32,12 @@ const TWIP_GAMMA_STAR_SCIPY: f64 = 1.518_472_929_5;
 fn twip_hinf_gamma_star_and_verified_gain() {
     let dir = temp_dir("twip");
     let (code, out, err) = lmisyn(&[
-        "riccati", "problems/twip_paper.toml", "--method", "hinf", "--json", "--out",
+        "riccati",
+        "problems/twip_paper.toml",
+        "--method",
+        "hinf",
+        "--json",
+        "--out",
         dir.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
@@ -47,7 +51,10 @@ fn twip_hinf_gamma_star_and_verified_gain() {
     let lower = v["gamma_lower"].as_f64().unwrap();
     assert!(lower <= gamma_star && gamma_star < gamma);
     let hinf = v["verified"]["hinf_norm"].as_f64().unwrap();
-    assert!(hinf <= gamma && hinf >= lower, "‖T‖∞ = {hinf}, [{lower}, {gamma}]");
+    assert!(
+        hinf <= gamma && hinf >= lower,
+        "‖T‖∞ = {hinf}, [{lower}, {gamma}]"
+    );
     assert!(v["verified"]["max_real_eig"].as_f64().unwrap() < 0.0);
     // --out: K.csv is the gain file of the JSON, result.json the same object.
     let k_file = std::fs::read_to_string(dir.join("K.csv")).unwrap();
@@ -59,8 +66,15 @@ fn twip_hinf_gamma_star_and_verified_gain() {
     let p_file = std::fs::read_to_string(dir.join("P.csv")).unwrap();
     assert_eq!(p_file.lines().count(), 6);
     // A larger back-off gives a larger γ.
-    let (code, out2, _) =
-        lmisyn(&["riccati", "problems/twip_paper.toml", "--method", "hinf", "--backoff", "0.05", "--json"]);
+    let (code, out2, _) = lmisyn(&[
+        "riccati",
+        "problems/twip_paper.toml",
+        "--method",
+        "hinf",
+        "--backoff",
+        "0.05",
+        "--json",
+    ]);
     assert_eq!(code, 0);
     let v2: serde_json::Value = serde_json::from_str(&out2).unwrap();
     let g2 = v2["gamma"].as_f64().unwrap();
@@ -73,10 +87,19 @@ fn h2_gain_is_the_lqr_closed_form_and_matches_scipy() {
     let reference = std::fs::read_to_string("tests/data/compleib_reference.csv").unwrap();
     let row = reference.lines().find(|l| l.starts_with("AC3,")).unwrap();
     let scipy_h2: f64 = row.split(',').nth(3).unwrap().parse().unwrap();
-    let (code, out, err) = lmisyn(&["riccati", "problems/compleib/AC3.toml", "--method", "h2", "--json"]);
+    let (code, out, err) = lmisyn(&[
+        "riccati",
+        "problems/compleib/AC3.toml",
+        "--method",
+        "h2",
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let t: toml::Value = std::fs::read_to_string("problems/compleib/AC3.toml").unwrap().parse().unwrap();
+    let t: toml::Value = std::fs::read_to_string("problems/compleib/AC3.toml")
+        .unwrap()
+        .parse()
+        .unwrap();
     let (a, b1, b2, c1, d12) = (
         toml_matrix(&t, "A"),
         toml_matrix(&t, "B1"),
@@ -89,13 +112,19 @@ fn h2_gain_is_the_lqr_closed_form_and_matches_scipy() {
     let rinv = r.clone().try_inverse().unwrap();
     // K = R⁻¹ (B2ᵀ P + D12ᵀ C1).
     let k_closed = &rinv * (b2.transpose() * &p + d12.transpose() * &c1);
-    assert!((&k - &k_closed).norm() < 1e-10 * k.norm(), "K differs from R⁻¹(B2ᵀP + D12ᵀC1)");
+    assert!(
+        (&k - &k_closed).norm() < 1e-10 * k.norm(),
+        "K differs from R⁻¹(B2ᵀP + D12ᵀC1)"
+    );
     // P solves the CARE (residual computed here).
     let pbs = &p * &b2 + c1.transpose() * &d12;
     let res = a.transpose() * &p + &p * &a + c1.transpose() * &c1 - &pbs * &rinv * pbs.transpose();
     assert!(res.norm() < 1e-10 * (p.norm() * a.norm() + (c1.transpose() * &c1).norm()));
     let h2 = (b1.transpose() * &p * &b1).trace().sqrt();
-    assert!((h2 - scipy_h2).abs() < 1e-8 * scipy_h2, "{h2} vs SciPy {scipy_h2}");
+    assert!(
+        (h2 - scipy_h2).abs() < 1e-8 * scipy_h2,
+        "{h2} vs SciPy {scipy_h2}"
+    );
     assert!((v["h2_optimum"].as_f64().unwrap() - scipy_h2).abs() < 1e-8 * scipy_h2);
     let verified = v["verified"]["h2_norm"].as_f64().unwrap();
     assert!((verified - scipy_h2).abs() < 1e-6 * scipy_h2);

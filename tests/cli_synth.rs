@@ -3,11 +3,19 @@
 mod common;
 use common::lmisyn;
 
-
 #[test]
 fn nominal_hinf_json_contract_and_files() {
     let dir = std::env::temp_dir().join(format!("lmisyn-synth-{}", std::process::id()));
-    let (code, out, err) = lmisyn(&["synth", "problems/compleib/AC11.toml", "--method", "hinf", "--nominal", "--json", "--out", dir.to_str().unwrap()]);
+    let (code, out, err) = lmisyn(&[
+        "synth",
+        "problems/compleib/AC11.toml",
+        "--method",
+        "hinf",
+        "--nominal",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for key in ["status", "gamma", "gamma_lower", "K", "verified"] {
@@ -19,22 +27,44 @@ fn nominal_hinf_json_contract_and_files() {
     assert!(norm <= gamma);
     assert!(v["verified"]["max_real_eig"].as_f64().unwrap() < 0.0);
     assert_eq!(v["K"].as_array().unwrap().len(), 2); // AC11: 2 inputs
-    // The gain file round-trips to the same K (u = -K x), and the result JSON is complete.
+                                                     // The gain file round-trips to the same K (u = -K x), and the result JSON is complete.
     let k = std::fs::read_to_string(dir.join("K.csv")).unwrap();
     assert_eq!(k.lines().count(), 2);
-    let first: Vec<f64> = k.lines().next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-    let json_first: Vec<f64> = v["K"][0].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let first: Vec<f64> = k
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let json_first: Vec<f64> = v["K"][0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     assert_eq!(first, json_first);
-    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
     assert_eq!(saved["gamma"], v["gamma"]);
     assert!(dir.join("X.csv").exists());
     // Nothing half-written is left behind.
-    assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with(".tmp")));
+    assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .starts_with(".tmp")));
 }
 
 #[test]
 fn infeasible_box_exits_1_with_the_reason() {
-    let (code, out, _) = lmisyn(&["synth", "problems/twip_paper_10pct.toml", "--method", "h2", "--json"]);
+    let (code, out, _) = lmisyn(&[
+        "synth",
+        "problems/twip_paper_10pct.toml",
+        "--method",
+        "h2",
+        "--json",
+    ]);
     assert_eq!(code, 1);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["status"], "infeasible");
@@ -45,7 +75,13 @@ fn infeasible_box_exits_1_with_the_reason() {
 #[test]
 fn h2_with_feedthrough_is_bad_input() {
     // AC4 has D11 ≠ 0: the H2 norm of any closed loop is infinite.
-    let (code, _, err) = lmisyn(&["synth", "problems/compleib/AC4.toml", "--method", "h2", "--nominal"]);
+    let (code, _, err) = lmisyn(&[
+        "synth",
+        "problems/compleib/AC4.toml",
+        "--method",
+        "h2",
+        "--nominal",
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("D11") && err.contains("hinf"), "{err}");
     assert_eq!(err.trim().lines().count(), 1);
@@ -54,8 +90,22 @@ fn h2_with_feedthrough_is_bad_input() {
 #[test]
 fn bad_options_exit_2() {
     for args in [
-        vec!["synth", "problems/compleib/AC11.toml", "--method", "hinf", "--rtol", "0"],
-        vec!["synth", "problems/compleib/AC11.toml", "--method", "hinf", "--alpha", "-1"],
+        vec![
+            "synth",
+            "problems/compleib/AC11.toml",
+            "--method",
+            "hinf",
+            "--rtol",
+            "0",
+        ],
+        vec![
+            "synth",
+            "problems/compleib/AC11.toml",
+            "--method",
+            "hinf",
+            "--alpha",
+            "-1",
+        ],
         vec!["synth", "problems/compleib/AC11.toml", "--method", "lqg"],
         vec!["synth", "problems/compleib/AC11.toml"],
     ] {
@@ -67,11 +117,24 @@ fn bad_options_exit_2() {
 #[test]
 fn sdp_dump_writes_clarabel_json() {
     let dir = std::env::temp_dir().join(format!("lmisyn-dump-{}", std::process::id()));
-    let (code, _, err) = lmisyn(&["synth", "problems/compleib/AC11.toml", "--method", "h2", "--nominal", "--dump-sdp", dir.to_str().unwrap(), "-q"]);
+    let (code, _, err) = lmisyn(&[
+        "synth",
+        "problems/compleib/AC11.toml",
+        "--method",
+        "h2",
+        "--nominal",
+        "--dump-sdp",
+        dir.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
-    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     assert!(!files.is_empty());
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[0]).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&files[0]).unwrap()).unwrap();
     assert!(v.get("A").is_some() && v.get("cones").is_some(), "{}", v);
 }
 
@@ -86,10 +149,21 @@ fn unstabilizable_vertex_exits_1_and_names_it() {
         "[plant]\nA = [[1.0, 0.0], [0.0, -1.0]]\nB1 = [[1.0], [1.0]]\nB2 = [[1.0], [0.0]]\nC1 = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n[[uncertainty]]\nname = \"loss\"\nrange = [-1.0, 0.0]\nB2 = [[1.0], [0.0]]\n",
     )
     .unwrap();
-    let (code, out, _) = lmisyn(&["synth", file.to_str().unwrap(), "--method", "hinf", "--json"]);
+    let (code, out, _) = lmisyn(&[
+        "synth",
+        file.to_str().unwrap(),
+        "--method",
+        "hinf",
+        "--json",
+    ]);
     assert_eq!(code, 1);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["status"], "infeasible");
     assert_eq!(v["infeasibility"]["vertex"], 0);
-    assert!(v["message"].as_str().unwrap().contains("not stabilizable") && v["message"].as_str().unwrap().contains("loss=-1"), "{}", v["message"]);
+    assert!(
+        v["message"].as_str().unwrap().contains("not stabilizable")
+            && v["message"].as_str().unwrap().contains("loss=-1"),
+        "{}",
+        v["message"]
+    );
 }

@@ -22,7 +22,6 @@ fn gain(name: &str) -> nalgebra::DMatrix<f64> {
     read_gain(std::fs::File::open(&path).unwrap(), name).unwrap()
 }
 
-
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lmisyn-verify-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -318,16 +317,34 @@ fn nonlinear_model_departs_from_the_linear_one_as_the_angle_grows() {
         let mut twip = p.twip.clone().unwrap();
         twip.uncertainty = lmisyn::twip::TwipUncertainty::Uniform(0.0);
         p.twip = Some(twip);
-        p.specs = Some(lmisyn::sim::SimSpec { x0: vec![0.0, 0.0, 0.0, 0.0, theta, 0.0], pitch_limit_deg: 90.0, torque_limit: 1e3, ..Default::default() });
+        p.specs = Some(lmisyn::sim::SimSpec {
+            x0: vec![0.0, 0.0, 0.0, 0.0, theta, 0.0],
+            pitch_limit_deg: 90.0,
+            torque_limit: 1e3,
+            ..Default::default()
+        });
         let (lin, _) = run(&p, &k, &VerifyOptions::default());
-        let (nl, _) = run(&p, &k, &VerifyOptions { model: Model::Nonlinear, ..VerifyOptions::default() });
+        let (nl, _) = run(
+            &p,
+            &k,
+            &VerifyOptions {
+                model: Model::Nonlinear,
+                ..VerifyOptions::default()
+            },
+        );
         assert!(nl.nominal.stable && lin.nominal.stable, "theta0 = {theta}");
         let (a, b) = (lin.nominal.pitch_min, nl.nominal.pitch_min);
         gaps.push((a - b).abs() / a.abs());
     }
     eprintln!("linear/nonlinear relative gaps of the pitch minimum: {gaps:?}");
     assert!(gaps[0] < gaps[1] && gaps[1] < gaps[2], "gaps {gaps:?}");
-    assert!(gaps[2] > 1e-2, "a 0.25 rad start must leave the linear regime: {gaps:?}");
+    assert!(
+        gaps[2] > 1e-2,
+        "a 0.25 rad start must leave the linear regime: {gaps:?}"
+    );
     let ratio = gaps[1] / gaps[0];
-    assert!((5.0..=100.0).contains(&ratio), "gap ratio {ratio} for a 5x larger angle (about 25 expected): {gaps:?}");
+    assert!(
+        (5.0..=100.0).contains(&ratio),
+        "gap ratio {ratio} for a 5x larger angle (about 25 expected): {gaps:?}"
+    );
 }

@@ -77,7 +77,10 @@ fn ragged_rows() {
 #[test]
 fn wrong_dimensions_between_matrices() {
     let m = message(&GOOD.replace("B1  = [[0.0], [1.0]]", "B1  = [[0.0], [1.0], [3.0]]"));
-    assert!(m.contains("plant.B1") && m.contains("2 rows") && m.contains("3x1"), "{m}");
+    assert!(
+        m.contains("plant.B1") && m.contains("2 rows") && m.contains("3x1"),
+        "{m}"
+    );
     let m = message(&GOOD.replace("D12 = [[0.0], [1.0]]", "D12 = [[0.0, 1.0], [1.0, 0.0]]"));
     assert!(m.contains("plant.D12") && m.contains("2x1"), "{m}");
     let m = message(&GOOD.replace("[[0.0, 1.0], [2.0, -1.0]]", "[[0.0, 1.0]]"));
@@ -95,7 +98,10 @@ fn nan_and_inf() {
 #[test]
 fn empty_or_reversed_range() {
     let m = message(&GOOD.replace("[-0.2, 0.2]", "[0.2, -0.2]"));
-    assert!(m.contains("uncertainty \"a21\".range") && m.contains("lo < hi"), "{m}");
+    assert!(
+        m.contains("uncertainty \"a21\".range") && m.contains("lo < hi"),
+        "{m}"
+    );
     let m = message(&GOOD.replace("[-0.2, 0.2]", "[0.1, 0.1]"));
     assert!(m.contains("lo < hi"), "{m}");
     let m = message(&GOOD.replace("[-0.2, 0.2]", "[0.1]"));
@@ -105,7 +111,10 @@ fn empty_or_reversed_range() {
 #[test]
 fn direction_of_wrong_shape() {
     let m = message(&GOOD.replace("A     = [[0.0, 0.0], [2.0, 0.0]]", "B2 = [[1.0, 2.0]]"));
-    assert!(m.contains("uncertainty \"a21\".B2") && m.contains("1x2"), "{m}");
+    assert!(
+        m.contains("uncertainty \"a21\".B2") && m.contains("1x2"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -118,7 +127,10 @@ fn duplicate_parameter_names() {
 #[test]
 fn unknown_keys_get_hints() {
     let m = message(&GOOD.replace("[plant]", "[plnt]"));
-    assert!(m.contains("unknown key `plnt`") && m.contains("did you mean `plant`"), "{m}");
+    assert!(
+        m.contains("unknown key `plnt`") && m.contains("did you mean `plant`"),
+        "{m}"
+    );
     let m = message(&GOOD.replace("D12 =", "D21 ="));
     assert!(m.contains("plant.D21"), "{m}");
     let m = message(&GOOD.replace("range =", "rnage ="));
@@ -130,7 +142,10 @@ fn empty_matrices_are_rejected_not_panicking() {
     let m = message(&GOOD.replace("[[0.0, 1.0], [2.0, -1.0]]", "[]"));
     assert!(m.contains("plant.A") && m.contains("non-empty"), "{m}");
     let m = message(&GOOD.replace("B1  = [[0.0], [1.0]]", "B1 = [[], []]"));
-    assert!(m.contains("plant.B1 row 1") && m.contains("non-empty"), "{m}");
+    assert!(
+        m.contains("plant.B1 row 1") && m.contains("non-empty"),
+        "{m}"
+    );
 }
 
 #[test]

@@ -58,7 +58,10 @@ fn check_verified(p: &Plant, r: &RiccatiResult) -> Result<(), String> {
     let sys = p.closed_loop(&r.k);
     let spectrum = Spectrum::of(&sys.a).map_err(|e| e.to_string())?;
     if !spectrum.is_stable() {
-        return Err(format!("closed loop not stable: max Re = {:e}", spectrum.abscissa));
+        return Err(format!(
+            "closed loop not stable: max Re = {:e}",
+            spectrum.abscissa
+        ));
     }
     match r.objective {
         Objective::Hinf => {
@@ -94,9 +97,15 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                     let got = r.h2_optimum.unwrap();
                     let err = (got - want_h2).abs() / want_h2;
                     if err > 1e-8 {
-                        if open { eprintln!("open: {}: H2 {got:e} vs SciPy {want_h2:e}", row.name); } else {
-                        failures.push(format!("{}: H2 {got:e} vs SciPy {want_h2:e} (rel {err:e})", row.name));
-                    }}
+                        if open {
+                            eprintln!("open: {}: H2 {got:e} vs SciPy {want_h2:e}", row.name);
+                        } else {
+                            failures.push(format!(
+                                "{}: H2 {got:e} vs SciPy {want_h2:e} (rel {err:e})",
+                                row.name
+                            ));
+                        }
+                    }
                     if let Err(e) = check_verified(&p, &r) {
                         failures.push(format!("{}: H2 gain: {e}", row.name));
                     }
@@ -108,7 +117,10 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                     let got = r.gamma_star.unwrap();
                     let err = (got - want_g).abs() / want_g;
                     if err > 1e-5 && open {
-                        eprintln!("open: {}: γ* {got:e} vs SciPy {want_g:e} (rel {err:e})", row.name);
+                        eprintln!(
+                            "open: {}: γ* {got:e} vs SciPy {want_g:e} (rel {err:e})",
+                            row.name
+                        );
                     } else if err > 1e-5 {
                         failures.push(format!(
                             "{}: γ* {got:e} vs SciPy {want_g:e} (rel {err:e}; refuted {:?})",
@@ -127,7 +139,10 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                     Ok(r) => {
                         skip_answered += 1;
                         if let Err(e) = check_verified(&p, &r) {
-                            failures.push(format!("{} ({}, {obj:?}): unverified answer: {e}", row.name, row.status));
+                            failures.push(format!(
+                                "{} ({}, {obj:?}): unverified answer: {e}",
+                                row.name, row.status
+                            ));
                         }
                     }
                     Err(_) => skip_refused += 1,
@@ -135,7 +150,14 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
             }
         }
     }
-    eprintln!("{ok_rows} ok rows; skip rows: {skip_answered} verified answers, {skip_refused} errors");
+    eprintln!(
+        "{ok_rows} ok rows; skip rows: {skip_answered} verified answers, {skip_refused} errors"
+    );
     assert!(ok_rows >= 60, "only {ok_rows} reference rows marked ok");
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }

@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 mod common;
 use common::lmisyn;
 
-
 fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lmisyn-sweep-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

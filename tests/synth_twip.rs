@@ -7,29 +7,50 @@ use lmisyn::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, Synth
 use std::path::Path;
 
 fn problem(name: &str) -> Problem {
-    Problem::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(name)).unwrap()
+    Problem::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("problems")
+            .join(name),
+    )
+    .unwrap()
 }
 
 fn design(p: &Problem, method: Method) -> SynthResult {
-    let options = SynthOptions { method, ..SynthOptions::default() };
+    let options = SynthOptions {
+        method,
+        ..SynthOptions::default()
+    };
     synthesize(&p.plant, &options, &mut Silent).unwrap()
 }
 
 /// Every vertex closed loop stable with norm ≤ γ, checked with the analysis code.
 fn assert_verified_over_box(p: &Problem, r: &SynthResult, method: Method) {
-    assert!(matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible), "{:?}: {}", r.status, r.message);
+    assert!(
+        matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible),
+        "{:?}: {}",
+        r.status,
+        r.message
+    );
     let gamma = r.gamma.unwrap();
     let k = r.k.as_ref().unwrap();
     let a = analyze_gain(&p.plant, k).unwrap();
     assert_eq!(a.closed_loop.len(), 256);
     for point in a.closed_loop.iter().chain(std::iter::once(&a.nominal)) {
-        assert!(point.spectrum.is_stable(), "vertex {:?} unstable", point.vertex);
+        assert!(
+            point.spectrum.is_stable(),
+            "vertex {:?} unstable",
+            point.vertex
+        );
         let norm = match method {
             Method::Hinf => point.hinf.norm,
             Method::H2 => point.h2,
         };
         match norm {
-            Norm::Finite(v) => assert!(v <= gamma * (1.0 + 1e-9), "vertex {:?}: norm {v} > gamma {gamma}", point.vertex),
+            Norm::Finite(v) => assert!(
+                v <= gamma * (1.0 + 1e-9),
+                "vertex {:?}: norm {v} > gamma {gamma}",
+                point.vertex
+            ),
             other => panic!("vertex {:?}: norm {other:?}", point.vertex),
         }
     }
@@ -42,7 +63,11 @@ fn robust_hinf_paper_model_five_percent() {
     assert_verified_over_box(&p, &r, Method::Hinf);
     // The robust bound can only be worse than the nominal optimum (Riccati: 1.51831, GUIDE §4).
     assert!(r.gamma.unwrap() > 1.51831);
-    assert!(r.stats.active_vertices.len() < 64, "active set {}", r.stats.active_vertices.len());
+    assert!(
+        r.stats.active_vertices.len() < 64,
+        "active set {}",
+        r.stats.active_vertices.len()
+    );
 }
 
 #[test]
@@ -66,9 +91,19 @@ fn ten_percent_box_is_reported_infeasible() {
     let p = problem("twip_paper_10pct.toml");
     for method in [Method::Hinf, Method::H2] {
         let r = design(&p, method);
-        assert_eq!(r.status, SynthStatus::Infeasible, "{method:?}: {}", r.message);
+        assert_eq!(
+            r.status,
+            SynthStatus::Infeasible,
+            "{method:?}: {}",
+            r.message
+        );
         assert!(r.k.is_none() && r.gamma.is_none());
-        assert!(r.message.contains("quadratically stabilisable") || r.message.contains("common-Lyapunov"), "{}", r.message);
+        assert!(
+            r.message.contains("quadratically stabilisable")
+                || r.message.contains("common-Lyapunov"),
+            "{}",
+            r.message
+        );
     }
 }
 
@@ -77,12 +112,26 @@ fn nominal_designs_against_riccati() {
     // Independent answers for the nominal TWIP paper model: the LQR optimum (riccati module,
     // Hamiltonian Schur method) and γ* = 1.51831 (GUIDE §4, measured with a Riccati γ-iteration).
     let p = problem("twip_paper.toml");
-    let nominal = SynthOptions { nominal: true, ..SynthOptions::default() };
-    let h2 = synthesize(&p.plant, &SynthOptions { method: Method::H2, ..nominal.clone() }, &mut Silent).unwrap();
+    let nominal = SynthOptions {
+        nominal: true,
+        ..SynthOptions::default()
+    };
+    let h2 = synthesize(
+        &p.plant,
+        &SynthOptions {
+            method: Method::H2,
+            ..nominal.clone()
+        },
+        &mut Silent,
+    )
+    .unwrap();
     let lqr = lmisyn::riccati::lqr(&p.plant.nominal, &Default::default()).unwrap();
     let lqr_norm = lqr.h2_norm.unwrap();
     let bound = h2.gamma.unwrap();
-    assert!(bound >= lqr_norm * (1.0 - 1e-9) && bound <= lqr_norm * (1.0 + 1e-4), "H2 bound {bound} vs LQR {lqr_norm}");
+    assert!(
+        bound >= lqr_norm * (1.0 - 1e-9) && bound <= lqr_norm * (1.0 + 1e-4),
+        "H2 bound {bound} vs LQR {lqr_norm}"
+    );
     // The H2-optimal gain is unique on the part of the state that w excites (x, ẋ, φ, φ̇ here):
     // the disturbance enters only the ẋ and φ̇ rows, so the yaw columns (ψ, ψ̇) do not change the
     // H2 norm at all, and LMI and Riccati may legitimately choose them differently.
@@ -90,12 +139,26 @@ fn nominal_designs_against_riccati() {
     for j in [0usize, 1, 4, 5] {
         for i in 0..2 {
             let (a, b) = (k[(i, j)], lqr.k[(i, j)]);
-            assert!((a - b).abs() <= 1e-4 * lqr.k.norm(), "K[{i}][{j}]: LMI {a} vs LQR {b}");
+            assert!(
+                (a - b).abs() <= 1e-4 * lqr.k.norm(),
+                "K[{i}][{j}]: LMI {a} vs LQR {b}"
+            );
         }
     }
-    let hinf = synthesize(&p.plant, &SynthOptions { method: Method::Hinf, ..nominal }, &mut Silent).unwrap();
+    let hinf = synthesize(
+        &p.plant,
+        &SynthOptions {
+            method: Method::Hinf,
+            ..nominal
+        },
+        &mut Silent,
+    )
+    .unwrap();
     let best = hinf.gamma_best.unwrap();
-    assert!(best >= 1.51831 * (1.0 - 1e-5) && best <= 1.51831 * (1.0 + 1e-3), "gamma_best {best}");
+    assert!(
+        best >= 1.51831 * (1.0 - 1e-5) && best <= 1.51831 * (1.0 + 1e-3),
+        "gamma_best {best}"
+    );
     assert!(hinf.gamma.unwrap() >= best);
     let norm = hinf.verified.unwrap().hinf_norm.unwrap();
     assert!(norm <= hinf.gamma.unwrap());
@@ -113,7 +176,11 @@ uncertainty = { a1 = 0.05, a2 = 0.05, b1 = 0.05, b5 = 0.05 }
     let p = Problem::from_toml_str(text, "twip16.toml").unwrap();
     assert_eq!(p.plant.vertex_count(), 16);
     let run = |vertices| {
-        let o = SynthOptions { method: Method::H2, vertices, ..SynthOptions::default() };
+        let o = SynthOptions {
+            method: Method::H2,
+            vertices,
+            ..SynthOptions::default()
+        };
         synthesize(&p.plant, &o, &mut Silent).unwrap()
     };
     let active = run(lmisyn::synth::VertexStrategy::Active);

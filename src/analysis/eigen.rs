@@ -59,8 +59,12 @@ impl Spectrum {
         let abscissa = spectral_abscissa(&eigenvalues);
         let radius = eigenvalues.iter().map(|e| e.norm()).fold(0.0, f64::max);
         let absolute_tolerance = RADIUS_TOLERANCE * radius + NORM_TOLERANCE * a.norm();
-        let mut spectrum =
-            Spectrum { eigenvalues, abscissa, absolute_tolerance, stability: Stability::Stable };
+        let mut spectrum = Spectrum {
+            eigenvalues,
+            abscissa,
+            absolute_tolerance,
+            stability: Stability::Stable,
+        };
         spectrum.stability = spectrum
             .eigenvalues
             .iter()
@@ -89,7 +93,10 @@ impl Spectrum {
 
 /// `α = max_i Re λ_i`; −∞ for no eigenvalues.
 pub fn spectral_abscissa(eigenvalues: &[Complex64]) -> f64 {
-    eigenvalues.iter().map(|e| e.re).fold(f64::NEG_INFINITY, f64::max)
+    eigenvalues
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Sorts eigenvalues by real part descending, then imaginary part descending.
@@ -102,7 +109,10 @@ pub fn sort_for_display(eigenvalues: &mut [Complex64]) {
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>, LinalgError> {
     let n = a.nrows();
     if a.ncols() != n {
-        return Err(LinalgError::NotSquare { rows: n, cols: a.ncols() });
+        return Err(LinalgError::NotSquare {
+            rows: n,
+            cols: a.ncols(),
+        });
     }
     if a.iter().any(|v| !v.is_finite()) {
         return Err(LinalgError::NotFinite);
@@ -139,7 +149,10 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>, LinalgError> {
         );
     }
     if info != 0 {
-        return Err(LinalgError::Lapack { routine: "dgeev", info });
+        return Err(LinalgError::Lapack {
+            routine: "dgeev",
+            info,
+        });
     }
     let lwork = (query[0] as usize).max(3 * n);
     let mut work = vec![0.0; lwork];
@@ -163,9 +176,16 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>, LinalgError> {
         );
     }
     if info != 0 {
-        return Err(LinalgError::Lapack { routine: "dgeev", info });
+        return Err(LinalgError::Lapack {
+            routine: "dgeev",
+            info,
+        });
     }
-    Ok(wr.iter().zip(&wi).map(|(&r, &i)| Complex64::new(r, i)).collect())
+    Ok(wr
+        .iter()
+        .zip(&wi)
+        .map(|(&r, &i)| Complex64::new(r, i))
+        .collect())
 }
 
 #[cfg(test)]
@@ -179,7 +199,9 @@ mod tests {
         let a = DMatrix::from_row_slice(
             4,
             4,
-            &[0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., -10., -19., -13., -5.],
+            &[
+                0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., -10., -19., -13., -5.,
+            ],
         );
         let s = Spectrum::of(&a).unwrap();
         let expected = [
@@ -191,7 +213,10 @@ mod tests {
         // −1 ± 2i and −1 share a real part, so round-off decides their display order: match as sets.
         assert_eq!(s.eigenvalues.len(), 4);
         for want in expected {
-            assert!(s.eigenvalues.iter().any(|got| (got - want).norm() < 1e-12), "{want} missing");
+            assert!(
+                s.eigenvalues.iter().any(|got| (got - want).norm() < 1e-12),
+                "{want} missing"
+            );
         }
         assert!((s.eigenvalues[3] - expected[3]).norm() < 1e-12);
         assert!((s.abscissa + 1.0).abs() < 1e-12);
@@ -204,7 +229,10 @@ mod tests {
         let osc = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -9.0, 0.0]);
         assert_eq!(Spectrum::of(&osc).unwrap().stability, Stability::Marginal);
         let integrator = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, -1.0]);
-        assert_eq!(Spectrum::of(&integrator).unwrap().stability, Stability::Marginal);
+        assert_eq!(
+            Spectrum::of(&integrator).unwrap().stability,
+            Stability::Marginal
+        );
         let unstable = DMatrix::from_row_slice(2, 2, &[0.1, 1.0, -9.0, 0.1]);
         let s = Spectrum::of(&unstable).unwrap();
         assert_eq!(s.stability, Stability::Unstable);
@@ -217,14 +245,19 @@ mod tests {
         // next to a fast one (ωn = 1e4) makes ‖A‖_F ≈ 1e8, yet Re λ = −2e-3 is clearly stable.
         let block = |z: f64, w: f64| [0.0, 1.0, -w * w, -2.0 * z * w];
         let mut a = DMatrix::zeros(4, 4);
-        a.view_mut((0, 0), (2, 2)).copy_from(&DMatrix::from_row_slice(2, 2, &block(2e-3, 1.0)));
-        a.view_mut((2, 2), (2, 2)).copy_from(&DMatrix::from_row_slice(2, 2, &block(1e-4, 1e4)));
+        a.view_mut((0, 0), (2, 2))
+            .copy_from(&DMatrix::from_row_slice(2, 2, &block(2e-3, 1.0)));
+        a.view_mut((2, 2), (2, 2))
+            .copy_from(&DMatrix::from_row_slice(2, 2, &block(1e-4, 1e4)));
         let s = Spectrum::of(&a).unwrap();
         assert_eq!(s.stability, Stability::Stable);
         assert!((s.abscissa + 2e-3).abs() < 1e-12);
         // A damping ratio of 1e-10 is below ε_ζ: on the axis.
         let barely = DMatrix::from_row_slice(2, 2, &block(1e-10, 5.0));
-        assert_eq!(Spectrum::of(&barely).unwrap().stability, Stability::Marginal);
+        assert_eq!(
+            Spectrum::of(&barely).unwrap().stability,
+            Stability::Marginal
+        );
         let clearly = DMatrix::from_row_slice(2, 2, &block(1e-7, 5.0));
         assert_eq!(Spectrum::of(&clearly).unwrap().stability, Stability::Stable);
     }
@@ -278,6 +311,9 @@ mod tests {
         let mut nan = DMatrix::<f64>::identity(2, 2);
         nan[(0, 1)] = f64::NAN;
         assert_eq!(eigenvalues(&nan), Err(LinalgError::NotFinite));
-        assert!(matches!(eigenvalues(&DMatrix::zeros(2, 3)), Err(LinalgError::NotSquare { .. })));
+        assert!(matches!(
+            eigenvalues(&DMatrix::zeros(2, 3)),
+            Err(LinalgError::NotSquare { .. })
+        ));
     }
 }

@@ -7,7 +7,10 @@ use crate::linalg::LinalgError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnalysisError {
     #[error("gain K must be {}x{} (inputs x states), found {}x{}", expected.0, expected.1, found.0, found.1)]
-    WrongGainShape { expected: (usize, usize), found: (usize, usize) },
+    WrongGainShape {
+        expected: (usize, usize),
+        found: (usize, usize),
+    },
     #[error("gain K has a non-finite entry {value} at row {row}, column {col}")]
     NonFiniteGain { row: usize, col: usize, value: f64 },
     #[error("the plant has a NaN or infinite entry")]

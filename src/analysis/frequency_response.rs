@@ -39,11 +39,18 @@ pub fn frequency_response(
     }
     let n = sys.n_states();
     let resolvent_arg = DMatrix::from_fn(n, n, |i, j| {
-        let diag = if i == j { Complex64::new(0.0, omega) } else { Complex64::new(0.0, 0.0) };
+        let diag = if i == j {
+            Complex64::new(0.0, omega)
+        } else {
+            Complex64::new(0.0, 0.0)
+        };
         diag - sys.a[(i, j)]
     });
     let b = sys.b.map(Complex64::from);
-    let x = resolvent_arg.lu().solve(&b).ok_or(NumericalFailure::SingularResolvent)?;
+    let x = resolvent_arg
+        .lu()
+        .solve(&b)
+        .ok_or(NumericalFailure::SingularResolvent)?;
     if x.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
         return Err(NumericalFailure::SingularResolvent);
     }
@@ -70,11 +77,19 @@ mod tests {
         // G(s) = b c / (s + a) + d  →  G(jω) = b c (a − jω) / (a² + ω²) + d.
         let (a, b, c, d) = (2.0, 3.0, -0.5, 0.25);
         let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let sys = StateSpace { a: m(-a), b: m(b), c: m(c), d: m(d) };
+        let sys = StateSpace {
+            a: m(-a),
+            b: m(b),
+            c: m(c),
+            d: m(d),
+        };
         for omega in [0.0, 0.3, 2.0, 1e3] {
             let g = frequency_response(&sys, omega).unwrap()[(0, 0)];
             let want = Complex64::new(a, -omega) * (b * c) / (a * a + omega * omega) + d;
-            assert!((g - want).norm() < 1e-14 * want.norm().max(1.0), "ω={omega}");
+            assert!(
+                (g - want).norm() < 1e-14 * want.norm().max(1.0),
+                "ω={omega}"
+            );
         }
         assert_eq!(gain_at(&sys, f64::INFINITY).unwrap(), 0.25);
     }

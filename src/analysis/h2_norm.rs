@@ -58,7 +58,12 @@ mod tests {
     fn first_order_closed_form() {
         // b c / (s + a): ‖G‖₂ = |bc| / √(2a).
         for (a, b, c) in [(1.0, 1.0, 1.0), (0.01, 3.0, -2.0), (250.0, -0.1, 7.0)] {
-            let sys = StateSpace { a: scalar(-a), b: scalar(b), c: scalar(c), d: scalar(0.0) };
+            let sys = StateSpace {
+                a: scalar(-a),
+                b: scalar(b),
+                c: scalar(c),
+                d: scalar(0.0),
+            };
             let want = (b * c).abs() / (2.0 * a).sqrt();
             let got = h2_norm(&sys).value().unwrap();
             assert!((got - want).abs() <= 1e-12 * want, "a={a}: {got} vs {want}");
@@ -71,7 +76,10 @@ mod tests {
         for (zeta, wn) in [(0.5f64, 1.0f64), (1e-3, 10.0), (2.0, 0.3), (0.05, 300.0)] {
             let want = (wn / (4.0 * zeta)).sqrt();
             let got = h2_norm(&second_order(zeta, wn)).value().unwrap();
-            assert!((got - want).abs() <= 1e-10 * want, "ζ={zeta}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1e-10 * want,
+                "ζ={zeta}: {got} vs {want}"
+            );
         }
     }
 
@@ -82,13 +90,22 @@ mod tests {
         for n in 2..=12 {
             let (nw, nz) = (rng.gen_range(1..4), rng.gen_range(1..4));
             let m = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
-            let alpha = m.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MIN, f64::max);
+            let alpha = m
+                .complex_eigenvalues()
+                .iter()
+                .map(|e| e.re)
+                .fold(f64::MIN, f64::max);
             let a = &m - DMatrix::identity(n, n) * (alpha + rng.gen_range(0.05..1.0));
             let b = DMatrix::from_fn(n, nw, |_, _| rng.gen_range(-1.0..1.0));
             let c = DMatrix::from_fn(nz, n, |_, _| rng.gen_range(-1.0..1.0));
             let q = solve_lyapunov(&a.transpose(), &(c.transpose() * &c)).unwrap();
             let want = (b.transpose() * q * &b).trace().sqrt();
-            let sys = StateSpace { a, b, c, d: DMatrix::zeros(nz, nw) };
+            let sys = StateSpace {
+                a,
+                b,
+                c,
+                d: DMatrix::zeros(nz, nw),
+            };
             let got = h2_norm(&sys).value().unwrap();
             assert!((got - want).abs() <= 1e-8 * want, "n={n}: {got} vs {want}");
         }
@@ -96,18 +113,42 @@ mod tests {
 
     #[test]
     fn unstable_marginal_and_feedthrough_are_infinite() {
-        let unstable =
-            StateSpace { a: scalar(0.5), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
+        let unstable = StateSpace {
+            a: scalar(0.5),
+            b: scalar(1.0),
+            c: scalar(1.0),
+            d: scalar(0.0),
+        };
         assert_eq!(h2_norm(&unstable), Norm::Infinite(InfiniteReason::Unstable));
-        let integrator =
-            StateSpace { a: scalar(0.0), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
-        assert_eq!(h2_norm(&integrator), Norm::Infinite(InfiniteReason::Marginal));
-        assert_eq!(h2_norm(&second_order(0.0, 2.0)), Norm::Infinite(InfiniteReason::Marginal));
-        let direct =
-            StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(1.0), d: scalar(1e-3) };
-        assert_eq!(h2_norm(&direct), Norm::Infinite(InfiniteReason::Feedthrough));
+        let integrator = StateSpace {
+            a: scalar(0.0),
+            b: scalar(1.0),
+            c: scalar(1.0),
+            d: scalar(0.0),
+        };
+        assert_eq!(
+            h2_norm(&integrator),
+            Norm::Infinite(InfiniteReason::Marginal)
+        );
+        assert_eq!(
+            h2_norm(&second_order(0.0, 2.0)),
+            Norm::Infinite(InfiniteReason::Marginal)
+        );
+        let direct = StateSpace {
+            a: scalar(-1.0),
+            b: scalar(1.0),
+            c: scalar(1.0),
+            d: scalar(1e-3),
+        };
+        assert_eq!(
+            h2_norm(&direct),
+            Norm::Infinite(InfiniteReason::Feedthrough)
+        );
         // Instability outranks feedthrough.
-        let both = StateSpace { d: scalar(1.0), ..unstable };
+        let both = StateSpace {
+            d: scalar(1.0),
+            ..unstable
+        };
         assert_eq!(h2_norm(&both), Norm::Infinite(InfiniteReason::Unstable));
     }
 

@@ -49,7 +49,12 @@ pub struct HinfNorm {
 
 impl HinfNorm {
     fn not_finite(norm: Norm, iterations: usize) -> Self {
-        HinfNorm { norm, peak_frequency: None, upper_bound: None, iterations }
+        HinfNorm {
+            norm,
+            peak_frequency: None,
+            upper_bound: None,
+            iterations,
+        }
     }
 }
 
@@ -109,10 +114,16 @@ fn iterate(
         return Ok(finished(at_infinity, f64::INFINITY, at_infinity, 0)); // G ≡ D
     }
     let poles = &spectrum.eigenvalues;
-    let pole_frequencies = poles.iter().flat_map(|p| [p.norm(), p.im.abs()]).filter(|w| *w > 0.0);
-    let mut best =
-        best_gain(sys, std::iter::once(0.0).chain(pole_frequencies), (at_infinity, f64::INFINITY))
-            .map_err(|f| (f, 0))?;
+    let pole_frequencies = poles
+        .iter()
+        .flat_map(|p| [p.norm(), p.im.abs()])
+        .filter(|w| *w > 0.0);
+    let mut best = best_gain(
+        sys,
+        std::iter::once(0.0).chain(pole_frequencies),
+        (at_infinity, f64::INFINITY),
+    )
+    .map_err(|f| (f, 0))?;
     if best.0 == 0.0 {
         // G vanishes at every test frequency so far: look once more on a log grid around the poles
         // before declaring G ≡ 0 (then ‖G‖∞ = 0 exactly).
@@ -193,7 +204,12 @@ mod tests {
     fn first_order_closed_form() {
         // |b c / (jω + a)| peaks at ω = 0: ‖G‖∞ = |bc| / a.
         for (a, b, c) in [(1.0, 1.0, 1.0), (0.01, 3.0, -2.0), (250.0, -0.1, 7.0)] {
-            let sys = StateSpace { a: scalar(-a), b: scalar(b), c: scalar(c), d: scalar(0.0) };
+            let sys = StateSpace {
+                a: scalar(-a),
+                b: scalar(b),
+                c: scalar(c),
+                d: scalar(0.0),
+            };
             let r = hinf_norm(&sys);
             let want = (b * c).abs() / a;
             let got = r.norm.value().unwrap();
@@ -224,12 +240,18 @@ mod tests {
             } else {
                 (1.0, 0.0)
             };
-            assert!((got - want).abs() <= 1e-8 * want, "ζ={zeta}, ωn={wn}: {got} vs {want}");
+            assert!(
+                (got - want).abs() <= 1e-8 * want,
+                "ζ={zeta}, ωn={wn}: {got} vs {want}"
+            );
             assert!(r.upper_bound.unwrap() >= want * (1.0 - 1e-12));
             let peak = r.peak_frequency.unwrap();
             if w_peak > 0.0 {
                 // The peak is flat: its location is known to about √ε relative.
-                assert!((peak - w_peak).abs() <= 1e-4 * w_peak, "peak {peak} vs {w_peak}");
+                assert!(
+                    (peak - w_peak).abs() <= 1e-4 * w_peak,
+                    "peak {peak} vs {w_peak}"
+                );
             }
         }
     }
@@ -245,8 +267,10 @@ mod tests {
         let want = peak(z1, k1).max(peak(z2, k2));
         assert!(peak(z2, k2) > peak(z1, k1));
         let mut a = DMatrix::zeros(4, 4);
-        a.view_mut((0, 0), (2, 2)).copy_from(&second_order(z1, w1).a);
-        a.view_mut((2, 2), (2, 2)).copy_from(&second_order(z2, w2).a);
+        a.view_mut((0, 0), (2, 2))
+            .copy_from(&second_order(z1, w1).a);
+        a.view_mut((2, 2), (2, 2))
+            .copy_from(&second_order(z2, w2).a);
         let rot = |t: f64| DMatrix::from_row_slice(2, 2, &[t.cos(), -t.sin(), t.sin(), t.cos()]);
         let mut b = DMatrix::zeros(4, 2);
         b[(1, 0)] = 1.0;
@@ -254,7 +278,12 @@ mod tests {
         let mut c = DMatrix::zeros(2, 4);
         c[(0, 0)] = k1 * w1 * w1;
         c[(1, 2)] = k2 * w2 * w2;
-        let sys = StateSpace { a, b: b * rot(0.7), c: rot(-1.1) * c, d: DMatrix::zeros(2, 2) };
+        let sys = StateSpace {
+            a,
+            b: b * rot(0.7),
+            c: rot(-1.1) * c,
+            d: DMatrix::zeros(2, 2),
+        };
         let r = hinf_norm(&sys);
         let got = r.norm.value().unwrap();
         assert!((got - want).abs() <= 1e-8 * want, "{got} vs {want}");
@@ -266,8 +295,9 @@ mod tests {
     /// around the best grid points (and the values at 0 and ∞).
     fn sweep_and_refine(sys: &StateSpace) -> f64 {
         let scale = sys.a.norm().max(1e-3);
-        let grid: Vec<f64> =
-            (0..8001).map(|i| scale * 1e-4 * 1e8f64.powf(i as f64 / 8000.0)).collect();
+        let grid: Vec<f64> = (0..8001)
+            .map(|i| scale * 1e-4 * 1e8f64.powf(i as f64 / 8000.0))
+            .collect();
         let g = |w: f64| gain_at(sys, w).unwrap();
         let values: Vec<f64> = grid.iter().map(|&w| g(w)).collect();
         let mut best = g(0.0).max(g(f64::INFINITY));
@@ -316,8 +346,10 @@ mod tests {
         // the frequency range, not only at ω = 0.
         let mut j = DMatrix::zeros(n, n);
         for k in 0..n / 2 {
-            let (sigma, omega) =
-                (-rng.gen_range(0.02..0.3), 0.3 * rng.gen_range(0.0f64..3.5).exp());
+            let (sigma, omega) = (
+                -rng.gen_range(0.02..0.3),
+                0.3 * rng.gen_range(0.0f64..3.5).exp(),
+            );
             let i = 2 * k;
             j[(i, i)] = sigma;
             j[(i + 1, i + 1)] = sigma;
@@ -365,17 +397,34 @@ mod tests {
             }
         }
         // The systems are built resonant: most peaks must be interior, or the test is too easy.
-        assert!(interior_peaks >= 18, "only {interior_peaks} of 22 peaks are interior");
+        assert!(
+            interior_peaks >= 18,
+            "only {interior_peaks} of 22 peaks are interior"
+        );
     }
 
     #[test]
     fn unstable_and_marginal_are_infinite() {
-        let unstable =
-            StateSpace { a: scalar(0.5), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
-        assert_eq!(hinf_norm(&unstable).norm, Norm::Infinite(InfiniteReason::Unstable));
-        let integrator =
-            StateSpace { a: scalar(0.0), b: scalar(1.0), c: scalar(1.0), d: scalar(0.0) };
-        assert_eq!(hinf_norm(&integrator).norm, Norm::Infinite(InfiniteReason::Marginal));
+        let unstable = StateSpace {
+            a: scalar(0.5),
+            b: scalar(1.0),
+            c: scalar(1.0),
+            d: scalar(0.0),
+        };
+        assert_eq!(
+            hinf_norm(&unstable).norm,
+            Norm::Infinite(InfiniteReason::Unstable)
+        );
+        let integrator = StateSpace {
+            a: scalar(0.0),
+            b: scalar(1.0),
+            c: scalar(1.0),
+            d: scalar(0.0),
+        };
+        assert_eq!(
+            hinf_norm(&integrator).norm,
+            Norm::Infinite(InfiniteReason::Marginal)
+        );
         let oscillator = hinf_norm(&second_order(0.0, 3.0));
         assert_eq!(oscillator.norm, Norm::Infinite(InfiniteReason::Marginal));
         assert_eq!(oscillator.peak_frequency, None);
@@ -395,11 +444,20 @@ mod tests {
         assert!((r.norm.value().unwrap() - 45f64.sqrt()).abs() < 1e-14 * 7.0);
         assert_eq!(r.peak_frequency, Some(f64::INFINITY));
         // C = 0: G ≡ 0.
-        let zero = StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(0.0), d: scalar(0.0) };
+        let zero = StateSpace {
+            a: scalar(-1.0),
+            b: scalar(1.0),
+            c: scalar(0.0),
+            d: scalar(0.0),
+        };
         assert_eq!(hinf_norm(&zero).norm, Norm::Finite(0.0));
         // High-pass 1 − 1/(s + 1) = s/(s + 1): sup is 1, approached as ω → ∞.
-        let high_pass =
-            StateSpace { a: scalar(-1.0), b: scalar(1.0), c: scalar(-1.0), d: scalar(1.0) };
+        let high_pass = StateSpace {
+            a: scalar(-1.0),
+            b: scalar(1.0),
+            c: scalar(-1.0),
+            d: scalar(1.0),
+        };
         let r = hinf_norm(&high_pass);
         assert!((r.norm.value().unwrap() - 1.0).abs() <= 1e-12);
     }
@@ -408,11 +466,18 @@ mod tests {
     fn hamiltonian_has_jw_exactly_where_gamma_is_a_singular_value() {
         // First order: |G(jω)| = |bc|/√(a² + ω²) equals γ at ω = √((bc/γ)² − a²).
         let (a, bc, gamma) = (2.0, 10.0, 4.0);
-        let sys = StateSpace { a: scalar(-a), b: scalar(bc), c: scalar(1.0), d: scalar(0.0) };
+        let sys = StateSpace {
+            a: scalar(-a),
+            b: scalar(bc),
+            c: scalar(1.0),
+            d: scalar(0.0),
+        };
         let h = hamiltonian(&sys, gamma).unwrap();
         let w = ((bc / gamma).powi(2) - a * a).sqrt();
         let eigs = eigenvalues(&h).unwrap();
-        assert!(eigs.iter().any(|e| e.re.abs() < 1e-12 && (e.im.abs() - w).abs() < 1e-12));
+        assert!(eigs
+            .iter()
+            .any(|e| e.re.abs() < 1e-12 && (e.im.abs() - w).abs() < 1e-12));
         assert!(value(&sys) > gamma);
     }
 }

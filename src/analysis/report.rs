@@ -52,7 +52,11 @@ pub struct Worst<T> {
 
 impl<T> Worst<T> {
     fn at(point: &PointAnalysis, value: T) -> Self {
-        Worst { vertex: point.vertex.unwrap_or(0), delta: point.delta.clone(), value }
+        Worst {
+            vertex: point.vertex.unwrap_or(0),
+            delta: point.delta.clone(),
+            value,
+        }
     }
 }
 
@@ -91,7 +95,10 @@ pub fn analyze_gain(
     let nominal = &plant.nominal;
     let expected = (nominal.n_inputs(), nominal.n_states());
     if (k.nrows(), k.ncols()) != expected {
-        return Err(AnalysisError::WrongGainShape { expected, found: (k.nrows(), k.ncols()) });
+        return Err(AnalysisError::WrongGainShape {
+            expected,
+            found: (k.nrows(), k.ncols()),
+        });
     }
     if let Some((index, &value)) = k.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         // Column-major storage: index = col · rows + row.
@@ -104,7 +111,11 @@ pub fn analyze_gain(
         .map(|i| analyze_point(&plant.vertex(i), k))
         .collect::<Result<Vec<_>, _>>()?;
     let worst = worst_case(&closed_loop);
-    Ok(GainAnalysis { nominal, closed_loop, worst })
+    Ok(GainAnalysis {
+        nominal,
+        closed_loop,
+        worst,
+    })
 }
 
 /// Open-loop eigenvalues of the nominal A and PBH stabilizability of (A, B2).
@@ -141,7 +152,13 @@ fn analyze_point(point: &BoxPoint, k: &DMatrix<f64>) -> Result<PointAnalysis, An
     })?;
     let h2 = h2_norm_with_stability(&sys, spectrum.stability);
     let hinf = hinf_norm_with_spectrum(&sys, &spectrum, RELATIVE_TOLERANCE);
-    Ok(PointAnalysis { vertex: point.vertex, delta: point.delta.clone(), spectrum, h2, hinf })
+    Ok(PointAnalysis {
+        vertex: point.vertex,
+        delta: point.delta.clone(),
+        spectrum,
+        h2,
+        hinf,
+    })
 }
 
 /// The worst vertex for each criterion (the first one on ties). `points` is never empty: a box
@@ -252,7 +269,11 @@ impl Serialize for WorstCase {
         let h2 = &self.h2_norm;
         let hi = &self.hinf_norm;
         WorstCaseWire {
-            max_real_eig: WorstEigWire { vertex: e.vertex, delta: &e.delta, value: e.value },
+            max_real_eig: WorstEigWire {
+                vertex: e.vertex,
+                delta: &e.delta,
+                value: e.value,
+            },
             h2_norm: WorstNormWire {
                 vertex: h2.vertex,
                 delta: &h2.delta,
@@ -300,11 +321,21 @@ mod tests {
             direction,
         };
         let params = vec![
-            param("a", a_range, PlantDirection { a: Some(m(1, 1, &[1.0])), ..Default::default() }),
+            param(
+                "a",
+                a_range,
+                PlantDirection {
+                    a: Some(m(1, 1, &[1.0])),
+                    ..Default::default()
+                },
+            ),
             param(
                 "b2",
                 b_range,
-                PlantDirection { b2: Some(m(1, 1, &[1.0])), ..Default::default() },
+                PlantDirection {
+                    b2: Some(m(1, 1, &[1.0])),
+                    ..Default::default()
+                },
             ),
         ];
         UncertainPlant::new(nominal, params).unwrap()
@@ -369,9 +400,18 @@ mod tests {
     fn bad_gains_are_errors() {
         let plant = scalar_box(1.0, 0.1, 2.0, 0.1);
         let err = analyze_gain(&plant, &m(1, 2, &[1.0, 2.0])).unwrap_err();
-        assert_eq!(err, AnalysisError::WrongGainShape { expected: (1, 1), found: (1, 2) });
+        assert_eq!(
+            err,
+            AnalysisError::WrongGainShape {
+                expected: (1, 1),
+                found: (1, 2)
+            }
+        );
         let err = analyze_gain(&plant, &m(1, 1, &[f64::NAN])).unwrap_err();
-        assert!(matches!(err, AnalysisError::NonFiniteGain { row: 0, col: 0, .. }));
+        assert!(matches!(
+            err,
+            AnalysisError::NonFiniteGain { row: 0, col: 0, .. }
+        ));
     }
 
     #[test]
@@ -416,7 +456,12 @@ mod tests {
         assert_eq!(r.nominal.hinf.norm, Norm::Finite(0.0));
         assert!((r.nominal.spectrum.abscissa + 1.0).abs() < 1e-15);
         // Stable without inputs: stabilizable; the same A flipped unstable is not.
-        assert!(analyze_open_loop(&plant).unwrap().stabilizability.stabilizable);
+        assert!(
+            analyze_open_loop(&plant)
+                .unwrap()
+                .stabilizability
+                .stabilizable
+        );
         let mut flipped = plant.clone();
         flipped.nominal.a[(1, 1)] = 2.0;
         let open = analyze_open_loop(&flipped).unwrap();
@@ -434,7 +479,11 @@ mod tests {
         a[(4, 5)] = 1.0;
         a[(1, 4)] = -a1;
         a[(5, 4)] = a2;
-        let b2 = m(6, 2, &[0.0, 0.0, b1, b1, 0.0, 0.0, b3, -b3, 0.0, 0.0, -b5, -b5]);
+        let b2 = m(
+            6,
+            2,
+            &[0.0, 0.0, b1, b1, 0.0, 0.0, b3, -b3, 0.0, 0.0, -b5, -b5],
+        );
         let mut b1m = DMatrix::zeros(6, 2);
         b1m[(1, 0)] = 1.0;
         b1m[(5, 1)] = 1.0;
@@ -452,14 +501,62 @@ mod tests {
             d
         };
         let directions = [
-            ("a1", PlantDirection { a: Some(single(1, 4, -a1, 6, 6)), ..Default::default() }),
-            ("a2", PlantDirection { a: Some(single(5, 4, a2, 6, 6)), ..Default::default() }),
-            ("b1", PlantDirection { b2: Some(single(1, 0, b1, 6, 2)), ..Default::default() }),
-            ("b2", PlantDirection { b2: Some(single(1, 1, b1, 6, 2)), ..Default::default() }),
-            ("b3", PlantDirection { b2: Some(single(3, 0, b3, 6, 2)), ..Default::default() }),
-            ("b4", PlantDirection { b2: Some(single(3, 1, -b3, 6, 2)), ..Default::default() }),
-            ("b5", PlantDirection { b2: Some(single(5, 0, -b5, 6, 2)), ..Default::default() }),
-            ("b6", PlantDirection { b2: Some(single(5, 1, -b5, 6, 2)), ..Default::default() }),
+            (
+                "a1",
+                PlantDirection {
+                    a: Some(single(1, 4, -a1, 6, 6)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "a2",
+                PlantDirection {
+                    a: Some(single(5, 4, a2, 6, 6)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "b1",
+                PlantDirection {
+                    b2: Some(single(1, 0, b1, 6, 2)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "b2",
+                PlantDirection {
+                    b2: Some(single(1, 1, b1, 6, 2)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "b3",
+                PlantDirection {
+                    b2: Some(single(3, 0, b3, 6, 2)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "b4",
+                PlantDirection {
+                    b2: Some(single(3, 1, -b3, 6, 2)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "b5",
+                PlantDirection {
+                    b2: Some(single(5, 0, -b5, 6, 2)),
+                    ..Default::default()
+                },
+            ),
+            (
+                "b6",
+                PlantDirection {
+                    b2: Some(single(5, 1, -b5, 6, 2)),
+                    ..Default::default()
+                },
+            ),
         ];
         let params = directions
             .into_iter()
@@ -521,14 +618,24 @@ mod tests {
         let open = analyze_open_loop(&plant).unwrap();
         // GUIDE §5: open-loop poles 0,0,0,0, ±√a2.
         assert!((open.open_loop_max_real_eig - 120.11f64.sqrt()).abs() < 1e-9 * 11.0);
-        assert!(open.stabilizability.stabilizable, "{:?}", open.stabilizability);
+        assert!(
+            open.stabilizability.stabilizable,
+            "{:?}",
+            open.stabilizability
+        );
         let k = twip_gain(&plant);
         let start = std::time::Instant::now();
         let r = analyze_gain(&plant, &k).unwrap();
         let elapsed = start.elapsed();
         assert_eq!(r.closed_loop.len(), 256);
         // The nominal closed loop has exactly the placed poles −2, −3 (twice), −4, −5.
-        let mut placed: Vec<f64> = r.nominal.spectrum.eigenvalues.iter().map(|e| e.re).collect();
+        let mut placed: Vec<f64> = r
+            .nominal
+            .spectrum
+            .eigenvalues
+            .iter()
+            .map(|e| e.re)
+            .collect();
         placed.sort_by(f64::total_cmp);
         for (got, want) in placed.iter().zip([-5.0, -4.0, -3.0, -3.0, -2.0, -2.0]) {
             assert!((got - want).abs() < 1e-6, "{placed:?}");

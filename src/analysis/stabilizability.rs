@@ -56,16 +56,22 @@ pub fn pbh_stabilizability_with(
 ) -> Result<Stabilizability, AnalysisError> {
     let n = a.nrows();
     if a.ncols() != n {
-        return Err(AnalysisError::Dimension { what: "A must be square" });
+        return Err(AnalysisError::Dimension {
+            what: "A must be square",
+        });
     }
     if b.nrows() != n {
-        return Err(AnalysisError::Dimension { what: "B must have as many rows as A" });
+        return Err(AnalysisError::Dimension {
+            what: "B must have as many rows as A",
+        });
     }
     if b.iter().any(|v| !v.is_finite()) {
         return Err(AnalysisError::NonFinitePlant);
     }
-    let spectrum = Spectrum::of(a)
-        .map_err(|source| AnalysisError::Eigenvalues { point: "the nominal A".into(), source })?;
+    let spectrum = Spectrum::of(a).map_err(|source| AnalysisError::Eigenvalues {
+        point: "the nominal A".into(),
+        source,
+    })?;
     let m = b.ncols();
     let mut modes = Vec::new();
     let mut worst = 1.0f64;
@@ -75,21 +81,36 @@ pub fn pbh_stabilizability_with(
         }
         let pencil = DMatrix::from_fn(n, n + m, |i, j| {
             if j < n {
-                let shift = if i == j { lambda } else { Complex64::new(0.0, 0.0) };
+                let shift = if i == j {
+                    lambda
+                } else {
+                    Complex64::new(0.0, 0.0)
+                };
                 Complex64::from(a[(i, j)]) - shift
             } else {
                 Complex64::from(b[(i, j - n)])
             }
         });
-        let svd = nalgebra::SVD::try_new(pencil, false, false, f64::EPSILON, 1000)
-            .ok_or(AnalysisError::SingularValues { re: lambda.re, im: lambda.im })?;
+        let svd = nalgebra::SVD::try_new(pencil, false, false, f64::EPSILON, 1000).ok_or(
+            AnalysisError::SingularValues {
+                re: lambda.re,
+                im: lambda.im,
+            },
+        )?;
         let sigma = &svd.singular_values; // length n = min(n, n + m)
         let largest = sigma.iter().copied().fold(0.0, f64::max);
         let smallest = sigma.iter().copied().fold(f64::INFINITY, f64::min);
-        let relative = if largest > 0.0 { smallest / largest } else { 0.0 };
+        let relative = if largest > 0.0 {
+            smallest / largest
+        } else {
+            0.0
+        };
         worst = worst.min(relative);
         if relative <= rank_tolerance {
-            modes.push(UncontrollableMode { eigenvalue: lambda, relative_sigma_min: relative });
+            modes.push(UncontrollableMode {
+                eigenvalue: lambda,
+                relative_sigma_min: relative,
+            });
         }
     }
     Ok(Stabilizability {
@@ -112,7 +133,10 @@ mod tests {
             rng.gen_range(-1.0..1.0) + if i == j { 3.0 } else { 0.0 }
         });
         let t_inv = t.clone().try_inverse().unwrap();
-        (&t * DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(diag)) * t_inv, &t * b_hat)
+        (
+            &t * DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(diag)) * t_inv,
+            &t * b_hat,
+        )
     }
 
     #[test]
@@ -157,9 +181,17 @@ mod tests {
         let r = pbh_stabilizability(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 1)).unwrap();
         assert!(r.stabilizable);
         let stable = DMatrix::from_row_slice(1, 1, &[-1.0]);
-        assert!(pbh_stabilizability(&stable, &DMatrix::zeros(1, 0)).unwrap().stabilizable);
+        assert!(
+            pbh_stabilizability(&stable, &DMatrix::zeros(1, 0))
+                .unwrap()
+                .stabilizable
+        );
         let unstable = DMatrix::from_row_slice(1, 1, &[1.0]);
-        assert!(!pbh_stabilizability(&unstable, &DMatrix::zeros(1, 0)).unwrap().stabilizable);
+        assert!(
+            !pbh_stabilizability(&unstable, &DMatrix::zeros(1, 0))
+                .unwrap()
+                .stabilizable
+        );
         assert!(pbh_stabilizability(&unstable, &DMatrix::zeros(2, 1)).is_err());
     }
 }

@@ -30,7 +30,6 @@ pub struct BatchOptions {
     pub verify_seed: u64,
 }
 
-
 /// One finished problem.
 #[derive(Debug, Clone)]
 pub struct ProblemOutcome {

@@ -4,8 +4,8 @@ use super::args::AnalyzeArgs;
 use super::exit::{CliError, CliResult, ExitCode};
 use super::{load, output};
 use lmisyn::analysis::{analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis};
-use lmisyn::report::analysis_text;
 use lmisyn::plant::UncertainPlant;
+use lmisyn::report::analysis_text;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -31,8 +31,16 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let plant = &problem.plant;
     let open_loop = analyze_open_loop(plant).map_err(CliError::numerical)?;
-    let gain = args.gain.as_deref().map(|g| load::gain(g, &plant.nominal)).transpose()?;
-    let closed = gain.as_ref().map(|k| analyze_gain(plant, k)).transpose().map_err(CliError::numerical)?;
+    let gain = args
+        .gain
+        .as_deref()
+        .map(|g| load::gain(g, &plant.nominal))
+        .transpose()?;
+    let closed = gain
+        .as_ref()
+        .map(|k| analyze_gain(plant, k))
+        .transpose()
+        .map_err(CliError::numerical)?;
     if args.json {
         output::print_json(&AnalyzeJson {
             problem: &problem.name,
@@ -43,7 +51,9 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
             parameters: plant.parameters.iter().map(|p| p.name.as_str()).collect(),
             vertex_count: plant.vertex_count(),
             open_loop: &open_loop,
-            gain: gain.as_ref().map(|k| k.row_iter().map(|r| r.iter().copied().collect()).collect()),
+            gain: gain
+                .as_ref()
+                .map(|k| k.row_iter().map(|r| r.iter().copied().collect()).collect()),
             closed: closed.as_ref(),
         })?;
     } else {

@@ -37,11 +37,19 @@ pub fn run(args: CompareArgs) -> CliResult {
         CompareMethodArg::Hinf => vec![Method::Hinf],
         CompareMethodArg::Both => vec![Method::H2, Method::Hinf],
     };
-    let synth = SynthOptions { backoff: args.backoff, ..SynthOptions::default() };
-    synth.validate().map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
+    let synth = SynthOptions {
+        backoff: args.backoff,
+        ..SynthOptions::default()
+    };
+    synth
+        .validate()
+        .map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
     let mut riccati = BaselineOptions::default();
     riccati.hinf.backoff = args.backoff;
-    let comparisons: Vec<Comparison> = methods.iter().map(|&m| compare(&problem.plant, m, &synth, &riccati)).collect();
+    let comparisons: Vec<Comparison> = methods
+        .iter()
+        .map(|&m| compare(&problem.plant, m, &synth, &riccati))
+        .collect();
     if let Some(dir) = &args.out {
         for c in &comparisons {
             let tag = match c.method {
@@ -52,17 +60,30 @@ pub fn run(args: CompareArgs) -> CliResult {
                 output::write_atomic(&dir.join(format!("K_lmi_{tag}.csv")), |w| write_gain(w, k))?;
             }
             if let Some(r) = &c.riccati {
-                output::write_atomic(&dir.join(format!("K_riccati_{tag}.csv")), |w| write_gain(w, &r.k))?;
+                output::write_atomic(&dir.join(format!("K_riccati_{tag}.csv")), |w| {
+                    write_gain(w, &r.k)
+                })?;
             }
         }
-        output::write_json(&dir.join("compare.json"), &CompareJson { problem: &problem.name, comparisons: &comparisons })?;
+        output::write_json(
+            &dir.join("compare.json"),
+            &CompareJson {
+                problem: &problem.name,
+                comparisons: &comparisons,
+            },
+        )?;
     }
     if args.json {
-        output::print_json(&CompareJson { problem: &problem.name, comparisons: &comparisons })?;
+        output::print_json(&CompareJson {
+            problem: &problem.name,
+            comparisons: &comparisons,
+        })?;
     } else {
         let mut w = std::io::stdout().lock();
         for c in &comparisons {
-            output::stdout_result(write_comparison(&mut w, &problem.name, c).and_then(|_| writeln!(w)))?;
+            output::stdout_result(
+                write_comparison(&mut w, &problem.name, c).and_then(|_| writeln!(w)),
+            )?;
         }
     }
     Ok(exit_code(&comparisons))

@@ -24,10 +24,16 @@ pub struct CliError {
 
 impl CliError {
     pub fn bad_input(error: impl Into<anyhow::Error>) -> Self {
-        CliError { code: ExitCode::BadInput, error: error.into() }
+        CliError {
+            code: ExitCode::BadInput,
+            error: error.into(),
+        }
     }
     pub fn numerical(error: impl Into<anyhow::Error>) -> Self {
-        CliError { code: ExitCode::NumericalFailure, error: error.into() }
+        CliError {
+            code: ExitCode::NumericalFailure,
+            error: error.into(),
+        }
     }
 }
 

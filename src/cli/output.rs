@@ -11,7 +11,10 @@ pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create directory {}", dir.display()))
         .map_err(CliError::bad_input)?;
@@ -29,7 +32,9 @@ pub fn write_atomic(
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        let _ = tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644));
+        let _ = tmp
+            .as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644));
     }
     tmp.persist(path)
         .map_err(|e| e.error)
@@ -64,7 +69,9 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
 pub fn stdout_result(r: std::io::Result<()>) -> Result<(), CliError> {
     match r {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(CliError::bad_input(anyhow::anyhow!("cannot write to stdout: {e}"))),
+        Err(e) => Err(CliError::bad_input(anyhow::anyhow!(
+            "cannot write to stdout: {e}"
+        ))),
         Ok(()) => Ok(()),
     }
 }

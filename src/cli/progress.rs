@@ -24,11 +24,22 @@ impl SynthProgress {
     pub fn new(quiet: bool, dump_dir: Option<PathBuf>) -> Self {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::new_spinner();
-            b.set_style(ProgressStyle::with_template("{spinner} [{elapsed}] {msg}").expect("template"));
+            b.set_style(
+                ProgressStyle::with_template("{spinner} [{elapsed}] {msg}").expect("template"),
+            );
             b.enable_steady_tick(std::time::Duration::from_millis(120));
             b
         });
-        SynthProgress { bar, dump_dir, solves: 0, lo: None, hi: None, active: 0, dump_errors: Vec::new(), trace: false }
+        SynthProgress {
+            bar,
+            dump_dir,
+            solves: 0,
+            lo: None,
+            hi: None,
+            active: 0,
+            dump_errors: Vec::new(),
+            trace: false,
+        }
     }
 
     fn show(&self, what: &str) {
@@ -56,12 +67,18 @@ impl SynthObserver for SynthProgress {
         self.solves += 1;
         self.show(label);
         if let Some(dir) = &self.dump_dir {
-            let name: String = label.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+            let name: String = label
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+                .collect();
             let path = dir.join(format!("{:03}-{name}.json", self.solves));
             let r = std::fs::create_dir_all(dir).and_then(|_| {
                 let clarabel = settings.to_clarabel().map_err(std::io::Error::other)?;
                 let file = std::io::BufWriter::new(std::fs::File::create(&path)?);
-                problem.compile().write_json(file, &clarabel).map_err(std::io::Error::other)
+                problem
+                    .compile()
+                    .write_json(file, &clarabel)
+                    .map_err(std::io::Error::other)
             });
             if let Err(e) = r {
                 self.dump_errors.push(format!("{}: {e}", path.display()));

@@ -7,7 +7,7 @@
 //! one object (`status` `infeasible` | `numerical_failure`, `reason`, `gamma` = null, `K` = null).
 //! `--out DIR` writes `K.csv` (gain file contract), `P.csv` and `result.json`, each atomically.
 
-use super::args::{RiccatiArgs, MethodArg};
+use super::args::{MethodArg, RiccatiArgs};
 use super::exit::{CliError, CliResult, ExitCode};
 use super::{load, output};
 use lmisyn::problem::gain_file::write_gain;
@@ -80,7 +80,10 @@ fn failure(name: &str, objective: Objective, e: BaselineError, json: bool) -> Cl
             return e;
         }
     }
-    CliError { code, error: anyhow::anyhow!("{name}: {reason}") }
+    CliError {
+        code,
+        error: anyhow::anyhow!("{name}: {reason}"),
+    }
 }
 
 pub fn run(args: RiccatiArgs) -> CliResult {
@@ -95,7 +98,10 @@ pub fn run(args: RiccatiArgs) -> CliResult {
     if let Some(dir) = &args.out {
         output::write_atomic(&dir.join("K.csv"), |w| write_gain(w, &result.k))?;
         output::write_atomic(&dir.join("P.csv"), |w| write_gain(w, &result.p))?;
-        output::write_json(&dir.join("result.json"), &wire(&problem.name, &problem, &result))?;
+        output::write_json(
+            &dir.join("result.json"),
+            &wire(&problem.name, &problem, &result),
+        )?;
     }
     if args.json {
         output::print_json(&wire(&problem.name, &problem, &result))?;
@@ -124,5 +130,9 @@ fn wire<'a>(
     problem: &lmisyn::problem::Problem,
     result: &'a RiccatiResult,
 ) -> RiccatiJson<'a> {
-    RiccatiJson { problem: name, nominal_only: problem.plant.n_parameters() > 0, result }
+    RiccatiJson {
+        problem: name,
+        nominal_only: problem.plant.n_parameters() > 0,
+        result,
+    }
 }

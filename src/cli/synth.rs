@@ -7,7 +7,9 @@ use super::{load, output};
 use lmisyn::analysis::Spectrum;
 use lmisyn::problem::gain_file::write_gain;
 use lmisyn::report::synth_text::write_synth;
-use lmisyn::synth::{synthesize, GammaSearch, Method, SynthOptions, SynthResult, SynthStatus, VertexStrategy};
+use lmisyn::synth::{
+    synthesize, GammaSearch, Method, SynthOptions, SynthResult, SynthStatus, VertexStrategy,
+};
 
 /// Validated options from the raw flags.
 pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
@@ -31,7 +33,8 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         margin: args.margin,
         ..SynthOptions::default()
     };
-    o.validate().map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
+    o.validate()
+        .map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
     Ok(o)
 }
 
@@ -61,9 +64,17 @@ pub fn run(args: SynthArgs) -> CliResult {
     if args.json {
         output::print_json(&result)?;
     } else {
-        let eig = result.k.as_ref().and_then(|k| Spectrum::of(&problem.plant.nominal.closed_loop(k).a).ok());
+        let eig = result
+            .k
+            .as_ref()
+            .and_then(|k| Spectrum::of(&problem.plant.nominal.closed_loop(k).a).ok());
         let mut w = std::io::stdout().lock();
-        output::stdout_result(write_synth(&mut w, &problem.name, &result, eig.as_ref().map(|s| s.eigenvalues.as_slice())))?;
+        output::stdout_result(write_synth(
+            &mut w,
+            &problem.name,
+            &result,
+            eig.as_ref().map(|s| s.eigenvalues.as_slice()),
+        ))?;
     }
     Ok(exit_code(&result))
 }

@@ -16,7 +16,9 @@ pub fn solve_sylvester(
 ) -> Result<DMatrix<f64>, LinalgError> {
     let (m, n) = (a.nrows(), b.nrows());
     if c.nrows() != m || c.ncols() != n {
-        return Err(LinalgError::Dimension { what: "C must be rows(A) x rows(B)" });
+        return Err(LinalgError::Dimension {
+            what: "C must be rows(A) x rows(B)",
+        });
     }
     if c.iter().any(|v| !v.is_finite()) {
         return Err(LinalgError::NotFinite);
@@ -33,12 +35,26 @@ pub fn solve_sylvester(
     // SAFETY: Ta is m×m, Tb n×n, Y m×n, all column-major with leading dimensions as passed.
     unsafe {
         lapack::dtrsyl(
-            b'N', b'N', &[1], m as i32, n as i32, sa.t.as_slice(), m as i32, sb.t.as_slice(),
-            n as i32, y.as_mut_slice(), m as i32, &mut scale, &mut info,
+            b'N',
+            b'N',
+            &[1],
+            m as i32,
+            n as i32,
+            sa.t.as_slice(),
+            m as i32,
+            sb.t.as_slice(),
+            n as i32,
+            y.as_mut_slice(),
+            m as i32,
+            &mut scale,
+            &mut info,
         );
     }
     if info < 0 {
-        return Err(LinalgError::Lapack { routine: "dtrsyl", info });
+        return Err(LinalgError::Lapack {
+            routine: "dtrsyl",
+            info,
+        });
     }
     // info = 1: A and -B have close eigenvalues; LAPACK perturbed them. Treat as singular.
     if info == 1 || scale[0] == 0.0 {
@@ -52,10 +68,15 @@ pub fn solve_sylvester(
 pub fn solve_lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
     let n = a.nrows();
     if a.ncols() != n {
-        return Err(LinalgError::NotSquare { rows: n, cols: a.ncols() });
+        return Err(LinalgError::NotSquare {
+            rows: n,
+            cols: a.ncols(),
+        });
     }
     if q.nrows() != n || q.ncols() != n {
-        return Err(LinalgError::Dimension { what: "Q must be the size of A" });
+        return Err(LinalgError::Dimension {
+            what: "Q must be the size of A",
+        });
     }
     let x = solve_sylvester(a, &a.transpose(), &(-q))?;
     Ok((&x + x.transpose()) * 0.5)
@@ -73,8 +94,11 @@ mod tests {
     #[test]
     fn scalar_lyapunov_closed_form() {
         // 2 a x + q = 0 → x = -q / (2a).
-        let x = solve_lyapunov(&DMatrix::from_element(1, 1, -3.0), &DMatrix::from_element(1, 1, 2.0))
-            .unwrap();
+        let x = solve_lyapunov(
+            &DMatrix::from_element(1, 1, -3.0),
+            &DMatrix::from_element(1, 1, 2.0),
+        )
+        .unwrap();
         assert!((x[(0, 0)] - 1.0 / 3.0).abs() < 1e-15);
     }
 
@@ -84,7 +108,11 @@ mod tests {
         for n in [2usize, 4, 7, 15] {
             // Stable A: shift a random matrix left of its spectral abscissa.
             let m = random(&mut rng, n, n);
-            let shift = m.complex_eigenvalues().iter().map(|e| e.re).fold(f64::MIN, f64::max);
+            let shift = m
+                .complex_eigenvalues()
+                .iter()
+                .map(|e| e.re)
+                .fold(f64::MIN, f64::max);
             let a = &m - DMatrix::identity(n, n) * (shift + 0.5);
             let b = random(&mut rng, n, 2);
             let q = &b * b.transpose();

@@ -14,7 +14,10 @@ pub fn serialize_rows<S: Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S:
 }
 
 /// `serialize_with` helper for an optional matrix (`null` when absent).
-pub fn serialize_optional_rows<S: Serializer>(m: &Option<DMatrix<f64>>, s: S) -> Result<S::Ok, S::Error> {
+pub fn serialize_optional_rows<S: Serializer>(
+    m: &Option<DMatrix<f64>>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
     serde::Serialize::serialize(&m.as_ref().map(to_rows), s)
 }
 
@@ -23,7 +26,11 @@ pub fn serialize_optional_rows<S: Serializer>(m: &Option<DMatrix<f64>>, s: S) ->
 pub fn spd_sqrt_and_inverse(m: &DMatrix<f64>) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
     let sym = (m + m.transpose()) * 0.5;
     let eig = sym.symmetric_eigen();
-    if eig.eigenvalues.iter().any(|&l| !(l > 0.0) || !l.is_finite()) {
+    if eig
+        .eigenvalues
+        .iter()
+        .any(|&l| !(l > 0.0) || !l.is_finite())
+    {
         return None;
     }
     let q = &eig.eigenvectors;
@@ -44,6 +51,8 @@ mod tests {
         let (s, si) = spd_sqrt_and_inverse(&m).unwrap();
         assert!((&s * &s - &m).norm() < 1e-14);
         assert!((&s * &si - DMatrix::identity(2, 2)).norm() < 1e-14);
-        assert!(spd_sqrt_and_inverse(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])).is_none());
+        assert!(
+            spd_sqrt_and_inverse(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])).is_none()
+        );
     }
 }

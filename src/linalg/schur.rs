@@ -39,14 +39,24 @@ impl RealSchur {
     pub fn new_ordered(a: &DMatrix<f64>, ordering: Ordering) -> Result<(Self, usize), LinalgError> {
         let n = a.nrows();
         if a.ncols() != n {
-            return Err(LinalgError::NotSquare { rows: n, cols: a.ncols() });
+            return Err(LinalgError::NotSquare {
+                rows: n,
+                cols: a.ncols(),
+            });
         }
         if a.iter().any(|v| !v.is_finite()) {
             return Err(LinalgError::NotFinite);
         }
         if n == 0 {
             let empty = DMatrix::zeros(0, 0);
-            return Ok((RealSchur { t: empty.clone(), u: empty, eigenvalues: vec![] }, 0));
+            return Ok((
+                RealSchur {
+                    t: empty.clone(),
+                    u: empty,
+                    eigenvalues: vec![],
+                },
+                0,
+            ));
         }
         let mut t = a.clone(); // column-major, as LAPACK wants
         let mut u = DMatrix::<f64>::zeros(n, n);
@@ -65,27 +75,63 @@ impl RealSchur {
         // SAFETY: all buffers have the sizes dgees documents for an n×n problem.
         unsafe {
             lapack::dgees(
-                b'V', sort, select, ni, t.as_mut_slice(), ni, &mut sdim, &mut wr, &mut wi,
-                u.as_mut_slice(), ni, &mut work_query, -1, &mut bwork, &mut info,
+                b'V',
+                sort,
+                select,
+                ni,
+                t.as_mut_slice(),
+                ni,
+                &mut sdim,
+                &mut wr,
+                &mut wi,
+                u.as_mut_slice(),
+                ni,
+                &mut work_query,
+                -1,
+                &mut bwork,
+                &mut info,
             );
         }
         if info != 0 {
-            return Err(LinalgError::Lapack { routine: "dgees", info });
+            return Err(LinalgError::Lapack {
+                routine: "dgees",
+                info,
+            });
         }
         let lwork = (work_query[0] as usize).max(3 * n);
         let mut work = vec![0.0; lwork];
         // SAFETY: as above, with the queried workspace.
         unsafe {
             lapack::dgees(
-                b'V', sort, select, ni, t.as_mut_slice(), ni, &mut sdim, &mut wr, &mut wi,
-                u.as_mut_slice(), ni, &mut work, lwork as i32, &mut bwork, &mut info,
+                b'V',
+                sort,
+                select,
+                ni,
+                t.as_mut_slice(),
+                ni,
+                &mut sdim,
+                &mut wr,
+                &mut wi,
+                u.as_mut_slice(),
+                ni,
+                &mut work,
+                lwork as i32,
+                &mut bwork,
+                &mut info,
             );
         }
         // info = n+2 means reordering failed because eigenvalues were too close (ill-conditioned).
         if info != 0 {
-            return Err(LinalgError::Lapack { routine: "dgees", info });
+            return Err(LinalgError::Lapack {
+                routine: "dgees",
+                info,
+            });
         }
-        let eigenvalues = wr.iter().zip(&wi).map(|(&r, &i)| Complex64::new(r, i)).collect();
+        let eigenvalues = wr
+            .iter()
+            .zip(&wi)
+            .map(|(&r, &i)| Complex64::new(r, i))
+            .collect();
         Ok((RealSchur { t, u, eigenvalues }, sdim as usize))
     }
 

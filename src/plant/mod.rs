@@ -81,7 +81,10 @@ impl Plant {
         d12: DMatrix<f64>,
     ) -> Result<Self, DimensionError> {
         if a.nrows() != a.ncols() {
-            return Err(DimensionError::NotSquare { rows: a.nrows(), cols: a.ncols() });
+            return Err(DimensionError::NotSquare {
+                rows: a.nrows(),
+                cols: a.ncols(),
+            });
         }
         let n = a.nrows();
         check_shape("B1", &b1, n, b1.ncols())?;
@@ -91,7 +94,14 @@ impl Plant {
         let d11 = d11.unwrap_or_else(|| DMatrix::zeros(nz, nw));
         check_shape("D11", &d11, nz, nw)?;
         check_shape("D12", &d12, nz, nu)?;
-        Ok(Plant { a, b1, b2, c1, d11, d12 })
+        Ok(Plant {
+            a,
+            b1,
+            b2,
+            c1,
+            d11,
+            d12,
+        })
     }
 
     /// Number of states n.

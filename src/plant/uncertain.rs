@@ -55,7 +55,10 @@ fn add_scaled(target: &mut DMatrix<f64>, scale: f64, direction: &Option<DMatrix<
 impl UncertainPlant {
     /// A plant without uncertainty.
     pub fn certain(nominal: Plant) -> Self {
-        UncertainPlant { nominal, parameters: Vec::new() }
+        UncertainPlant {
+            nominal,
+            parameters: Vec::new(),
+        }
     }
 
     /// Builds an uncertain plant, checking the direction shapes against the nominal plant.
@@ -80,7 +83,10 @@ impl UncertainPlant {
                 }
             }
         }
-        Ok(UncertainPlant { nominal, parameters })
+        Ok(UncertainPlant {
+            nominal,
+            parameters,
+        })
     }
 
     /// Number of uncertain parameters k.
@@ -126,12 +132,19 @@ impl UncertainPlant {
         assert!(index < self.vertex_count(), "vertex index out of range");
         let delta = self.vertex_delta(index);
         let plant = self.at(&delta);
-        BoxPoint { vertex: Some(index), delta, plant }
+        BoxPoint {
+            vertex: Some(index),
+            delta,
+            plant,
+        }
     }
 
     /// All vertices, built one at a time.
     pub fn vertices(&self) -> VertexIter<'_> {
-        VertexIter { plant: self, next: 0 }
+        VertexIter {
+            plant: self,
+            next: 0,
+        }
     }
 
     /// The nominal point δ = 0.
@@ -145,7 +158,11 @@ impl UncertainPlant {
 
     /// `count` points drawn uniformly from the box with a seeded generator (ChaCha8), lazily.
     pub fn samples(&self, count: usize, seed: u64) -> SampleIter<'_> {
-        SampleIter { plant: self, rng: ChaCha8Rng::seed_from_u64(seed), left: count }
+        SampleIter {
+            plant: self,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            left: count,
+        }
     }
 
     /// `name=value` pairs describing δ, for messages: `a1=+0.05, b1=-0.05`.
@@ -209,10 +226,20 @@ impl Iterator for SampleIter<'_> {
             .plant
             .parameters
             .iter()
-            .map(|p| if p.hi > p.lo { self.rng.gen_range(p.lo..=p.hi) } else { p.lo })
+            .map(|p| {
+                if p.hi > p.lo {
+                    self.rng.gen_range(p.lo..=p.hi)
+                } else {
+                    p.lo
+                }
+            })
             .collect();
         let plant = self.plant.at(&delta);
-        Some(BoxPoint { vertex: None, delta, plant })
+        Some(BoxPoint {
+            vertex: None,
+            delta,
+            plant,
+        })
     }
 }
 
@@ -280,9 +307,15 @@ mod tests {
             name: "x".into(),
             lo: 0.0,
             hi: 1.0,
-            direction: PlantDirection { b2: Some(DMatrix::zeros(2, 1)), ..Default::default() },
+            direction: PlantDirection {
+                b2: Some(DMatrix::zeros(2, 1)),
+                ..Default::default()
+            },
         }];
         let err = UncertainPlant::new(scalar_plant(1.0), params).unwrap_err();
-        assert!(matches!(err, DimensionError::WrongShape { matrix: "B2", .. }));
+        assert!(matches!(
+            err,
+            DimensionError::WrongShape { matrix: "B2", .. }
+        ));
     }
 }

@@ -7,15 +7,37 @@ pub enum ProblemError {
     #[error("{file}: cannot read: {message}")]
     Io { file: String, message: String },
     #[error("{file}{}: malformed TOML: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
-    Toml { file: String, message: String, line: Option<usize> },
+    Toml {
+        file: String,
+        message: String,
+        line: Option<usize>,
+    },
     #[error("{file}: missing required field `{field}` ({expected})")]
-    Missing { file: String, field: String, expected: String },
+    Missing {
+        file: String,
+        field: String,
+        expected: String,
+    },
     #[error("{file}: {field}: expected {expected}, found {found}")]
-    Invalid { file: String, field: String, expected: String, found: String },
+    Invalid {
+        file: String,
+        field: String,
+        expected: String,
+        found: String,
+    },
     #[error("{file}: [{section}]: {message}")]
-    Section { file: String, section: String, message: String },
+    Section {
+        file: String,
+        section: String,
+        message: String,
+    },
     #[error("{file}: unknown key `{key}`{}", hint.as_ref().map(|h| format!(" (did you mean `{h}`?)")).unwrap_or_else(|| format!(" (allowed: {})", allowed.join(", "))))]
-    UnknownKey { file: String, key: String, hint: Option<String>, allowed: Vec<String> },
+    UnknownKey {
+        file: String,
+        key: String,
+        hint: Option<String>,
+        allowed: Vec<String>,
+    },
 }
 
 /// The allowed key closest to `key` by edit distance, if it is close enough to be a typo.
@@ -43,7 +65,9 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for i in 1..=a.len() {
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            let mut best = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 best = best.min(d[i - 2][j - 2] + 1);
             }
@@ -60,7 +84,10 @@ mod tests {
     #[test]
     fn typos_get_hints() {
         assert_eq!(closest_key("plnt", &["plant", "name"]), Some("plant"));
-        assert_eq!(closest_key("uncertainties", &["uncertainty", "plant"]), Some("uncertainty"));
+        assert_eq!(
+            closest_key("uncertainties", &["uncertainty", "plant"]),
+            Some("uncertainty")
+        );
         assert_eq!(closest_key("zzzzzz", &["plant", "name"]), None);
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("rnage", "range"), 1);

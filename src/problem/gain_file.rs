@@ -21,17 +21,28 @@ pub fn read_gain(reader: impl Read, file: &str) -> Result<DMatrix<f64>, ProblemE
         .from_reader(reader);
     let mut rows: Vec<Vec<f64>> = Vec::new();
     for (i, record) in csv.records().enumerate() {
-        let record = record.map_err(|e| ProblemError::Io { file: file.to_string(), message: e.to_string() })?;
+        let record = record.map_err(|e| ProblemError::Io {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
         if record.iter().all(|f| f.is_empty()) {
             continue;
         }
         let mut row = Vec::with_capacity(record.len());
         for (j, field) in record.iter().enumerate() {
-            let x: f64 = field
-                .parse()
-                .map_err(|_| invalid(format!("row {} column {}", i + 1, j + 1), "a number", format!("{field:?}")))?;
+            let x: f64 = field.parse().map_err(|_| {
+                invalid(
+                    format!("row {} column {}", i + 1, j + 1),
+                    "a number",
+                    format!("{field:?}"),
+                )
+            })?;
             if !x.is_finite() {
-                return Err(invalid(format!("row {} column {}", i + 1, j + 1), "a finite number", field.to_string()));
+                return Err(invalid(
+                    format!("row {} column {}", i + 1, j + 1),
+                    "a finite number",
+                    field.to_string(),
+                ));
             }
             row.push(x);
         }
@@ -47,7 +58,11 @@ pub fn read_gain(reader: impl Read, file: &str) -> Result<DMatrix<f64>, ProblemE
         rows.push(row);
     }
     if rows.is_empty() {
-        return Err(invalid("K".into(), "a non-empty gain matrix (nu rows x n columns)", "an empty file".into()));
+        return Err(invalid(
+            "K".into(),
+            "a non-empty gain matrix (nu rows x n columns)",
+            "an empty file".into(),
+        ));
     }
     let (r, c) = (rows.len(), rows[0].len());
     Ok(DMatrix::from_row_iterator(r, c, rows.into_iter().flatten()))
@@ -76,11 +91,17 @@ mod tests {
 
     #[test]
     fn bad_gain_files() {
-        let e = read_gain("1,2\n3\n".as_bytes(), "k.csv").unwrap_err().to_string();
+        let e = read_gain("1,2\n3\n".as_bytes(), "k.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("row 2") && e.contains("2 columns"), "{e}");
-        let e = read_gain("1,x\n".as_bytes(), "k.csv").unwrap_err().to_string();
+        let e = read_gain("1,x\n".as_bytes(), "k.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("column 2"), "{e}");
-        let e = read_gain("1,NaN\n".as_bytes(), "k.csv").unwrap_err().to_string();
+        let e = read_gain("1,NaN\n".as_bytes(), "k.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("finite"), "{e}");
         assert!(read_gain("".as_bytes(), "k.csv").is_err());
     }

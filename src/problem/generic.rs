@@ -5,9 +5,9 @@ use super::{Problem, ProblemError, TOP_LEVEL_KEYS};
 use crate::plant::{
     DimensionError, Plant, PlantDirection, UncertainParameter, UncertainPlant, MAX_PARAMETERS,
 };
-use nalgebra::DMatrix;
 use crate::sim::SimSpec;
 use crate::twip::TwipSection;
+use nalgebra::DMatrix;
 use toml::{Table, Value};
 
 const PLANT_KEYS: &[&str] = &["A", "B1", "B2", "C1", "D11", "D12"];
@@ -38,11 +38,20 @@ impl Ctx<'_> {
 
     /// A section whose own validation failed; the section's message names the field.
     pub fn invalid_section(&self, section: &str, e: impl std::fmt::Display) -> ProblemError {
-        ProblemError::Section { file: self.file.to_string(), section: section.to_string(), message: e.to_string() }
+        ProblemError::Section {
+            file: self.file.to_string(),
+            section: section.to_string(),
+            message: e.to_string(),
+        }
     }
 
     /// Rejects keys of `table` not in `allowed`, with a did-you-mean hint.
-    pub fn check_keys(&self, table: &Table, prefix: &str, allowed: &[&str]) -> Result<(), ProblemError> {
+    pub fn check_keys(
+        &self,
+        table: &Table,
+        prefix: &str,
+        allowed: &[&str],
+    ) -> Result<(), ProblemError> {
         for key in table.keys() {
             if !allowed.contains(&key.as_str()) {
                 return Err(ProblemError::UnknownKey {
@@ -97,7 +106,11 @@ pub(super) fn matrix(ctx: &Ctx, field: &str, v: &Value) -> Result<DMatrix<f64>, 
     for (i, row) in rows.iter().enumerate() {
         let row_field = format!("{field} row {}", i + 1);
         let row = row.as_array().ok_or_else(|| {
-            ctx.invalid(&row_field, "an array of numbers (matrices are arrays of rows)", type_name(row))
+            ctx.invalid(
+                &row_field,
+                "an array of numbers (matrices are arrays of rows)",
+                type_name(row),
+            )
         })?;
         match ncols {
             None if row.is_empty() => {
@@ -117,12 +130,22 @@ pub(super) fn matrix(ctx: &Ctx, field: &str, v: &Value) -> Result<DMatrix<f64>, 
             data.push(number(ctx, &format!("{field}[{}][{}]", i + 1, j + 1), x)?);
         }
     }
-    Ok(DMatrix::from_row_slice(rows.len(), ncols.unwrap_or(0), &data))
+    Ok(DMatrix::from_row_slice(
+        rows.len(),
+        ncols.unwrap_or(0),
+        &data,
+    ))
 }
 
 fn dimension_error(ctx: &Ctx, prefix: &str, e: DimensionError) -> ProblemError {
     match e {
-        DimensionError::WrongShape { matrix, expected_rows, expected_cols, found_rows, found_cols } => {
+        DimensionError::WrongShape {
+            matrix,
+            expected_rows,
+            expected_cols,
+            found_rows,
+            found_cols,
+        } => {
             let what = match matrix {
                 "B1" | "B2" => format!("{expected_rows} rows (the states of A)"),
                 "C1" => format!("{expected_cols} columns (the states of A)"),
@@ -130,11 +153,17 @@ fn dimension_error(ctx: &Ctx, prefix: &str, e: DimensionError) -> ProblemError {
                 "D12" => format!("{expected_rows}x{expected_cols} (rows of C1 x columns of B2)"),
                 _ => format!("{expected_rows}x{expected_cols}"),
             };
-            ctx.invalid(&format!("{prefix}{matrix}"), &what, format!("{found_rows}x{found_cols}"))
+            ctx.invalid(
+                &format!("{prefix}{matrix}"),
+                &what,
+                format!("{found_rows}x{found_cols}"),
+            )
         }
-        DimensionError::NotSquare { rows, cols } => {
-            ctx.invalid(&format!("{prefix}A"), "a square matrix", format!("{rows}x{cols}"))
-        }
+        DimensionError::NotSquare { rows, cols } => ctx.invalid(
+            &format!("{prefix}A"),
+            "a square matrix",
+            format!("{rows}x{cols}"),
+        ),
     }
 }
 
@@ -144,7 +173,10 @@ fn optional_matrix(
     prefix: &str,
     key: &str,
 ) -> Result<Option<DMatrix<f64>>, ProblemError> {
-    table.get(key).map(|v| matrix(ctx, &format!("{prefix}{key}"), v)).transpose()
+    table
+        .get(key)
+        .map(|v| matrix(ctx, &format!("{prefix}{key}"), v))
+        .transpose()
 }
 
 /// Parses `[plant]`.
@@ -177,9 +209,13 @@ pub(super) fn parse_uncertainty(
     let Some(v) = v else {
         return Ok(UncertainPlant::certain(nominal));
     };
-    let entries = v
-        .as_array()
-        .ok_or_else(|| ctx.invalid("uncertainty", "an array of tables [[uncertainty]]", type_name(v)))?;
+    let entries = v.as_array().ok_or_else(|| {
+        ctx.invalid(
+            "uncertainty",
+            "an array of tables [[uncertainty]]",
+            type_name(v),
+        )
+    })?;
     if entries.len() > MAX_PARAMETERS {
         return Err(ctx.invalid(
             "uncertainty",
@@ -195,27 +231,40 @@ pub(super) fn parse_uncertainty(
             .ok_or_else(|| ctx.invalid(&label, "a table", type_name(entry)))?;
         let name = match table.get("name") {
             Some(Value::String(s)) if !s.trim().is_empty() => s.clone(),
-            Some(Value::String(_)) => return Err(ctx.invalid(&format!("{label}.name"), "a non-empty string", "\"\"")),
-            Some(other) => return Err(ctx.invalid(&format!("{label}.name"), "a string", type_name(other))),
-            None => return Err(ctx.missing(&format!("{label}.name"), "a string naming the parameter")),
+            Some(Value::String(_)) => {
+                return Err(ctx.invalid(&format!("{label}.name"), "a non-empty string", "\"\""))
+            }
+            Some(other) => {
+                return Err(ctx.invalid(&format!("{label}.name"), "a string", type_name(other)))
+            }
+            None => {
+                return Err(ctx.missing(&format!("{label}.name"), "a string naming the parameter"))
+            }
         };
         let prefix = format!("uncertainty \"{name}\".");
         ctx.check_keys(table, &prefix, UNCERTAINTY_KEYS)?;
         if params.iter().any(|p| p.name == name) {
-            return Err(ctx.invalid(&format!("{label}.name"), "a unique parameter name", format!("duplicate \"{name}\"")));
+            return Err(ctx.invalid(
+                &format!("{label}.name"),
+                "a unique parameter name",
+                format!("duplicate \"{name}\""),
+            ));
         }
         let range_field = format!("{prefix}range");
         let range = table
             .get("range")
             .ok_or_else(|| ctx.missing(&range_field, "[lo, hi] with lo < hi"))?;
-        let pair = range
-            .as_array()
-            .filter(|a| a.len() == 2)
-            .ok_or_else(|| ctx.invalid(&range_field, "[lo, hi] (two numbers)", format!("{range}")))?;
+        let pair = range.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+            ctx.invalid(&range_field, "[lo, hi] (two numbers)", format!("{range}"))
+        })?;
         let lo = number(ctx, &range_field, &pair[0])?;
         let hi = number(ctx, &range_field, &pair[1])?;
         if lo >= hi {
-            return Err(ctx.invalid(&range_field, "lo < hi (a non-empty interval)", format!("[{lo}, {hi}]")));
+            return Err(ctx.invalid(
+                &range_field,
+                "lo < hi (a non-empty interval)",
+                format!("[{lo}, {hi}]"),
+            ));
         }
         let direction = PlantDirection {
             a: optional_matrix(ctx, table, &prefix, "A")?,
@@ -225,7 +274,12 @@ pub(super) fn parse_uncertainty(
             d11: optional_matrix(ctx, table, &prefix, "D11")?,
             d12: optional_matrix(ctx, table, &prefix, "D12")?,
         };
-        params.push(UncertainParameter { name, lo, hi, direction });
+        params.push(UncertainParameter {
+            name,
+            lo,
+            hi,
+            direction,
+        });
     }
     // Check shapes one parameter at a time so the message can name it.
     for p in &params {
@@ -254,11 +308,17 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
             return Err(ctx.invalid("twip", "either [plant] or [twip], not both", "both"));
         }
         (None, None) => {
-            return Err(ctx.missing("plant", "a [plant] table with A, B1, B2, C1, D12 (or a [twip] section)"));
+            return Err(ctx.missing(
+                "plant",
+                "a [plant] table with A, B1, B2, C1, D12 (or a [twip] section)",
+            ));
         }
         (Some(plant_value), None) => {
             let nominal = parse_plant(&ctx, plant_value)?;
-            (parse_uncertainty(&ctx, nominal, table.get("uncertainty"))?, None)
+            (
+                parse_uncertainty(&ctx, nominal, table.get("uncertainty"))?,
+                None,
+            )
         }
         (None, Some(twip_value)) => {
             if table.contains_key("uncertainty") {
@@ -269,7 +329,9 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
                 ));
             }
             let section = deserialize_section::<TwipSection>(&ctx, "twip", twip_value)?;
-            let plant = section.to_uncertain_plant().map_err(|e| ctx.invalid_section("twip", e))?;
+            let plant = section
+                .to_uncertain_plant()
+                .map_err(|e| ctx.invalid_section("twip", e))?;
             (plant, Some(section))
         }
     };
@@ -281,7 +343,14 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
         spec.validate(plant.nominal.n_states())
             .map_err(|e| ctx.invalid_section("specs", e))?;
     }
-    Ok(Problem { name, description, source: None, plant, twip, specs })
+    Ok(Problem {
+        name,
+        description,
+        source: None,
+        plant,
+        twip,
+        specs,
+    })
 }
 
 /// Deserialises a serde-described section (`[twip]`, `[specs]`), mapping serde's message.
@@ -290,5 +359,7 @@ fn deserialize_section<T: serde::de::DeserializeOwned>(
     section: &str,
     v: &Value,
 ) -> Result<T, ProblemError> {
-    v.clone().try_into::<T>().map_err(|e| ctx.invalid_section(section, e.message().lines().collect::<Vec<_>>().join("; ")))
+    v.clone().try_into::<T>().map_err(|e| {
+        ctx.invalid_section(section, e.message().lines().collect::<Vec<_>>().join("; "))
+    })
 }

@@ -10,8 +10,8 @@
 //! specifications used by `lmisyn verify` (see [`SimSpec`]).
 
 mod error;
-mod generic;
 pub mod gain_file;
+mod generic;
 
 pub use error::ProblemError;
 
@@ -37,7 +37,14 @@ pub struct Problem {
 }
 
 /// Top-level keys a problem file may have.
-pub const TOP_LEVEL_KEYS: &[&str] = &["name", "description", "plant", "uncertainty", "twip", "specs"];
+pub const TOP_LEVEL_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "plant",
+    "uncertainty",
+    "twip",
+    "specs",
+];
 
 impl Problem {
     /// Reads and validates a problem file.
@@ -59,11 +66,20 @@ impl Problem {
 
     /// Parses and validates problem text; `file` is used in messages only.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Problem, ProblemError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ProblemError::Toml {
-            file: file.to_string(),
-            message: e.message().lines().map(str::trim).collect::<Vec<_>>().join("; "),
-            line: e.span().map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count()),
-        })?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ProblemError::Toml {
+                file: file.to_string(),
+                message: e
+                    .message()
+                    .lines()
+                    .map(str::trim)
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                line: e
+                    .span()
+                    .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count()),
+            })?;
         generic::parse(&table, file)
     }
 }

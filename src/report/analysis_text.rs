@@ -17,7 +17,9 @@ fn norm_text(n: &Norm) -> String {
 
 fn hinf_text(h: &HinfNorm) -> String {
     match (h.norm, h.peak_frequency) {
-        (Norm::Finite(v), Some(w)) if w.is_finite() => format!("{} @ {} rad/s", real(v, 6), real(w, 4)),
+        (Norm::Finite(v), Some(w)) if w.is_finite() => {
+            format!("{} @ {} rad/s", real(v, 6), real(w, 4))
+        }
         (Norm::Finite(v), _) => format!("{} @ inf", real(v, 6)),
         (other, _) => norm_text(&other),
     }
@@ -39,19 +41,43 @@ pub fn write_header(w: &mut dyn Write, name: &str, plant: &UncertainPlant) -> io
 }
 
 /// Nominal matrices, open-loop eigenvalues and stabilizability.
-pub fn write_open_loop(w: &mut dyn Write, plant: &UncertainPlant, ol: &OpenLoopAnalysis) -> io::Result<()> {
+pub fn write_open_loop(
+    w: &mut dyn Write,
+    plant: &UncertainPlant,
+    ol: &OpenLoopAnalysis,
+) -> io::Result<()> {
     let p = &plant.nominal;
-    for (name, m) in [("A", &p.a), ("B1", &p.b1), ("B2", &p.b2), ("C1", &p.c1), ("D11", &p.d11), ("D12", &p.d12)] {
+    for (name, m) in [
+        ("A", &p.a),
+        ("B1", &p.b1),
+        ("B2", &p.b2),
+        ("C1", &p.c1),
+        ("D11", &p.d11),
+        ("D12", &p.d12),
+    ] {
         writeln!(w, "{name} =")?;
         write!(w, "{}", matrix(m, 5, "  "))?;
     }
-    writeln!(w, "open-loop eigenvalues: {}", complex_list(&ol.open_loop_eigenvalues, 5))?;
-    writeln!(w, "open loop: {:?} (max Re = {})", ol.open_loop_stability, real(ol.open_loop_max_real_eig, 5))?;
+    writeln!(
+        w,
+        "open-loop eigenvalues: {}",
+        complex_list(&ol.open_loop_eigenvalues, 5)
+    )?;
+    writeln!(
+        w,
+        "open loop: {:?} (max Re = {})",
+        ol.open_loop_stability,
+        real(ol.open_loop_max_real_eig, 5)
+    )?;
     let s = &ol.stabilizability;
     if s.stabilizable {
         writeln!(w, "(A, B2) is stabilizable at the nominal point (PBH test)")?;
     } else {
-        let modes: Vec<_> = s.uncontrollable_unstable_modes.iter().map(|m| m.eigenvalue).collect();
+        let modes: Vec<_> = s
+            .uncontrollable_unstable_modes
+            .iter()
+            .map(|m| m.eigenvalue)
+            .collect();
         writeln!(
             w,
             "(A, B2) is NOT stabilizable at the nominal point: uncontrollable modes with Re >= 0: {}",
@@ -73,10 +99,22 @@ fn point_row(w: &mut dyn Write, label: &str, p: &PointAnalysis) -> io::Result<()
 }
 
 /// The closed-loop verdict of a gain.
-pub fn write_gain_analysis(w: &mut dyn Write, plant: &UncertainPlant, ga: &GainAnalysis) -> io::Result<()> {
-    writeln!(w, "closed-loop eigenvalues at the nominal point: {}", complex_list(&ga.nominal.spectrum.eigenvalues, 5))?;
+pub fn write_gain_analysis(
+    w: &mut dyn Write,
+    plant: &UncertainPlant,
+    ga: &GainAnalysis,
+) -> io::Result<()> {
+    writeln!(
+        w,
+        "closed-loop eigenvalues at the nominal point: {}",
+        complex_list(&ga.nominal.spectrum.eigenvalues, 5)
+    )?;
     writeln!(w)?;
-    writeln!(w, "{:<14} {:>12}  {:<9} {:>14}  {}", "point", "max Re(eig)", "stability", "H2 norm", "H-inf norm")?;
+    writeln!(
+        w,
+        "{:<14} {:>12}  {:<9} {:>14}  {}",
+        "point", "max Re(eig)", "stability", "H2 norm", "H-inf norm"
+    )?;
     point_row(w, "nominal", &ga.nominal)?;
     if plant.n_parameters() > 0 {
         if ga.closed_loop.len() <= MAX_LISTED_VERTICES {
@@ -84,7 +122,11 @@ pub fn write_gain_analysis(w: &mut dyn Write, plant: &UncertainPlant, ga: &GainA
                 point_row(w, &format!("vertex {}", p.vertex.unwrap_or(0)), p)?;
             }
         }
-        let unstable = ga.closed_loop.iter().filter(|p| !p.spectrum.is_stable()).count();
+        let unstable = ga
+            .closed_loop
+            .iter()
+            .filter(|p| !p.spectrum.is_stable())
+            .count();
         writeln!(w)?;
         writeln!(
             w,
@@ -93,9 +135,27 @@ pub fn write_gain_analysis(w: &mut dyn Write, plant: &UncertainPlant, ga: &GainA
             ga.closed_loop.len()
         )?;
         let wc = &ga.worst;
-        writeln!(w, "worst max Re(eig): {} at vertex {} ({})", real(wc.max_real_eig.value, 6), wc.max_real_eig.vertex, plant.describe_delta(&wc.max_real_eig.delta))?;
-        writeln!(w, "worst H2 norm:     {} at vertex {} ({})", norm_text(&wc.h2_norm.value), wc.h2_norm.vertex, plant.describe_delta(&wc.h2_norm.delta))?;
-        writeln!(w, "worst H-inf norm:  {} at vertex {} ({})", hinf_text(&wc.hinf_norm.value), wc.hinf_norm.vertex, plant.describe_delta(&wc.hinf_norm.delta))?;
+        writeln!(
+            w,
+            "worst max Re(eig): {} at vertex {} ({})",
+            real(wc.max_real_eig.value, 6),
+            wc.max_real_eig.vertex,
+            plant.describe_delta(&wc.max_real_eig.delta)
+        )?;
+        writeln!(
+            w,
+            "worst H2 norm:     {} at vertex {} ({})",
+            norm_text(&wc.h2_norm.value),
+            wc.h2_norm.vertex,
+            plant.describe_delta(&wc.h2_norm.delta)
+        )?;
+        writeln!(
+            w,
+            "worst H-inf norm:  {} at vertex {} ({})",
+            hinf_text(&wc.hinf_norm.value),
+            wc.hinf_norm.vertex,
+            plant.describe_delta(&wc.hinf_norm.delta)
+        )?;
     }
     Ok(())
 }

@@ -17,7 +17,11 @@ pub fn real(x: f64, digits: usize) -> String {
         format!("{:.*e}", digits.saturating_sub(1), x)
     } else {
         // Decimals so that `digits` significant digits show, also below 1 (0.00470, not 0.00).
-        let magnitude = if a == 0.0 { 0 } else { a.log10().floor() as i32 };
+        let magnitude = if a == 0.0 {
+            0
+        } else {
+            a.log10().floor() as i32
+        };
         let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
         format!("{:.*}", decimals, x)
     }
@@ -29,19 +33,28 @@ pub fn complex(z: Complex64, digits: usize) -> String {
         real(z.re, digits)
     } else {
         let sign = if z.im < 0.0 { '-' } else { '+' };
-        format!("{}{}{}i", real(z.re, digits), sign, real(z.im.abs(), digits))
+        format!(
+            "{}{}{}i",
+            real(z.re, digits),
+            sign,
+            real(z.im.abs(), digits)
+        )
     }
 }
 
 /// A list of complex numbers, comma separated.
 pub fn complex_list(zs: &[Complex64], digits: usize) -> String {
-    zs.iter().map(|z| complex(*z, digits)).collect::<Vec<_>>().join(", ")
+    zs.iter()
+        .map(|z| complex(*z, digits))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// A matrix as aligned rows, each line prefixed by `indent`.
 pub fn matrix(m: &DMatrix<f64>, digits: usize, indent: &str) -> String {
-    let cells: Vec<Vec<String>> =
-        (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| real(m[(i, j)], digits)).collect()).collect();
+    let cells: Vec<Vec<String>> = (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| real(m[(i, j)], digits)).collect())
+        .collect();
     let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
     let mut out = String::new();
     for row in cells {

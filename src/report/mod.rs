@@ -4,6 +4,6 @@
 pub mod analysis_text;
 pub mod compare_text;
 pub mod format;
-pub mod synth_text;
 pub mod plot;
 pub mod riccati_text;
+pub mod synth_text;

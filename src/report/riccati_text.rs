@@ -22,7 +22,11 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 pub fn write_summary(w: &mut dyn Write, r: &RiccatiResult) -> io::Result<()> {
     match r.objective {
         Objective::H2 => {
-            writeln!(w, "H2 optimum sqrt(trace(B1' P B1)): {}", opt(r.h2_optimum, 10))?;
+            writeln!(
+                w,
+                "H2 optimum sqrt(trace(B1' P B1)): {}",
+                opt(r.h2_optimum, 10)
+            )?;
             writeln!(w, "gamma (verified H2 norm bound):   {}", real(r.gamma, 10))?;
         }
         Objective::Hinf => {
@@ -68,7 +72,11 @@ pub fn write_riccati(w: &mut dyn Write, name: &str, r: &RiccatiResult) -> io::Re
     write_summary(w, r)?;
     writeln!(w, "K (u = -K x) =")?;
     write!(w, "{}", matrix(&r.k, 6, "  "))?;
-    writeln!(w, "closed-loop eigenvalues: {}", complex_list(&r.closed_loop_eigenvalues, 5))?;
+    writeln!(
+        w,
+        "closed-loop eigenvalues: {}",
+        complex_list(&r.closed_loop_eigenvalues, 5)
+    )?;
     writeln!(w, "P =")?;
     write!(w, "{}", matrix(&r.p, 6, "  "))
 }

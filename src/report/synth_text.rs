@@ -8,7 +8,12 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map(|x| real(x, digits)).unwrap_or_else(|| "-".into())
 }
 
-pub fn write_synth(w: &mut dyn Write, problem: &str, r: &SynthResult, eigenvalues: Option<&[num_complex::Complex64]>) -> io::Result<()> {
+pub fn write_synth(
+    w: &mut dyn Write,
+    problem: &str,
+    r: &SynthResult,
+    eigenvalues: Option<&[num_complex::Complex64]>,
+) -> io::Result<()> {
     let method = match r.method {
         Method::H2 => "H2",
         Method::Hinf => "H-infinity",
@@ -18,7 +23,10 @@ pub fn write_synth(w: &mut dyn Write, problem: &str, r: &SynthResult, eigenvalue
         "{problem}: {method} state feedback, {} design ({} point(s)), status {}",
         if r.robust { "robust" } else { "nominal" },
         r.stats.design_points,
-        serde_json::to_value(r.status).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+        serde_json::to_value(r.status)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default()
     )?;
     writeln!(w, "{}", r.message)?;
     if let Some(inf) = &r.infeasibility {
@@ -40,11 +48,41 @@ pub fn write_synth(w: &mut dyn Write, problem: &str, r: &SynthResult, eigenvalue
         }
     }
     if let Some(v) = &r.verified {
-        writeln!(w, "verification at {} point(s): {}", v.points_checked, if v.all_stable { "all stable" } else { "NOT all stable" })?;
-        writeln!(w, "  max Re(eig)   {}  at {}", real(v.max_real_eig, 6), v.max_real_eig_at)?;
-        writeln!(w, "  H-inf norm    {}  at {}", opt(v.hinf_norm, 8), v.hinf_norm_at)?;
-        writeln!(w, "  H2 norm       {}  at {}", opt(v.h2_norm, 8), v.h2_norm_at)?;
-        writeln!(w, "  ||K||_2 = {}, cond(X) = {}, worst LMI eigenvalue {}", real(v.gain_norm, 4), real(v.x_condition, 3), real(v.certificate_residual, 3))?;
+        writeln!(
+            w,
+            "verification at {} point(s): {}",
+            v.points_checked,
+            if v.all_stable {
+                "all stable"
+            } else {
+                "NOT all stable"
+            }
+        )?;
+        writeln!(
+            w,
+            "  max Re(eig)   {}  at {}",
+            real(v.max_real_eig, 6),
+            v.max_real_eig_at
+        )?;
+        writeln!(
+            w,
+            "  H-inf norm    {}  at {}",
+            opt(v.hinf_norm, 8),
+            v.hinf_norm_at
+        )?;
+        writeln!(
+            w,
+            "  H2 norm       {}  at {}",
+            opt(v.h2_norm, 8),
+            v.h2_norm_at
+        )?;
+        writeln!(
+            w,
+            "  ||K||_2 = {}, cond(X) = {}, worst LMI eigenvalue {}",
+            real(v.gain_norm, 4),
+            real(v.x_condition, 3),
+            real(v.certificate_residual, 3)
+        )?;
     }
     if let Some(k) = &r.k {
         writeln!(w, "K (u = -K x) =")?;

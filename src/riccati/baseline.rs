@@ -199,7 +199,10 @@ fn require_stable(v: &Verification) -> Result<(), BaselineError> {
 }
 
 /// The verified H2 (LQR) design of `plant`.
-pub fn riccati_h2(plant: &Plant, options: &BaselineOptions) -> Result<RiccatiResult, BaselineError> {
+pub fn riccati_h2(
+    plant: &Plant,
+    options: &BaselineOptions,
+) -> Result<RiccatiResult, BaselineError> {
     let max_abs = plant.d11.amax();
     if max_abs > 0.0 {
         return Err(BaselineError::H2Feedthrough { max_abs });

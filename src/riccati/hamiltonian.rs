@@ -132,7 +132,8 @@ pub fn solve_symmetric_riccati(
     let closed_loop = f - g * &refined.p;
     // LAPACK dgeev: nalgebra's Schur iteration has no iteration cap and was seen to hang on
     // some COMPleib closed loops.
-    let closed_loop_eigenvalues: Vec<Complex64> = crate::analysis::eigen::eigenvalues(&closed_loop)?;
+    let closed_loop_eigenvalues: Vec<Complex64> =
+        crate::analysis::eigen::eigenvalues(&closed_loop)?;
     let max_real_part = closed_loop_eigenvalues
         .iter()
         .map(|e| e.re)

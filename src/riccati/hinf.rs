@@ -311,8 +311,9 @@ pub fn hinf_state_feedback(plant: &Plant, options: &HinfOptions) -> Result<HinfR
         GammaTest::NotAchievable(ob) => return Err(backoff_failed(ob)),
     };
     let k = problem.gain(&sol.p);
-    let closed_loop_eigenvalues = crate::analysis::eigen::eigenvalues(&(&problem.a - &problem.b2 * &k))
-        .map_err(|e| backoff_failed(GammaObstruction::Unreliable(CareError::Linalg(e))))?;
+    let closed_loop_eigenvalues =
+        crate::analysis::eigen::eigenvalues(&(&problem.a - &problem.b2 * &k))
+            .map_err(|e| backoff_failed(GammaObstruction::Unreliable(CareError::Linalg(e))))?;
     let max_real_part = closed_loop_eigenvalues
         .iter()
         .map(|e| e.re)

@@ -29,7 +29,9 @@ pub use growth::tail_growth_rate;
 pub use integrator::{
     Integrator, IntegratorConfig, IntegratorError, InvalidSetting, Observe, OdeSystem, SegmentEnd,
 };
-pub use metrics::{settling_time, time_positive, ChannelMetrics, InputMetrics, MetricSettings, RunMetrics};
+pub use metrics::{
+    settling_time, time_positive, ChannelMetrics, InputMetrics, MetricSettings, RunMetrics,
+};
 pub use noise::{standard_normals, HeldNoise};
 pub use rk4::Rk4;
 pub use scenario::{

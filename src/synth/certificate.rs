@@ -21,7 +21,8 @@ pub fn hinf_residuals(
     (0..points.len())
         .into_par_iter()
         .map(|i| {
-            let r = lmi_residual(&points.plant(i), x, y, gamma, decay_rate).unwrap_or(f64::INFINITY);
+            let r =
+                lmi_residual(&points.plant(i), x, y, gamma, decay_rate).unwrap_or(f64::INFINITY);
             (i, if r.is_nan() { f64::INFINITY } else { r })
         })
         .collect()
@@ -29,14 +30,22 @@ pub fn hinf_residuals(
 
 /// The points where the H∞ LMI fails (`residual ≥ 0`), worst first.
 pub fn violations(residuals: &[(u64, f64)]) -> Vec<(u64, f64)> {
-    let mut v: Vec<(u64, f64)> = residuals.iter().copied().filter(|(_, r)| *r >= 0.0).collect();
+    let mut v: Vec<(u64, f64)> = residuals
+        .iter()
+        .copied()
+        .filter(|(_, r)| *r >= 0.0)
+        .collect();
     v.sort_by(|a, b| b.1.total_cmp(&a.1));
     v
 }
 
 /// The worst residual.
 pub fn worst(residuals: &[(u64, f64)]) -> (u64, f64) {
-    residuals.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((0, f64::INFINITY))
+    residuals
+        .iter()
+        .copied()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0, f64::INFINITY))
 }
 
 /// The smallest γ (to relative 1e-10) at which the fixed `(X, Y)` satisfy the H∞ LMI at every
@@ -49,7 +58,11 @@ pub fn certified_gamma(
     gamma_hi: f64,
     decay_rate: f64,
 ) -> Option<f64> {
-    let holds = |g: f64| hinf_residuals(points, x, y, g, decay_rate).iter().all(|(_, r)| *r < 0.0);
+    let holds = |g: f64| {
+        hinf_residuals(points, x, y, g, decay_rate)
+            .iter()
+            .all(|(_, r)| *r < 0.0)
+    };
     if !holds(gamma_hi) {
         return None;
     }
@@ -94,13 +107,19 @@ pub fn h2_residuals(
                 return (i, f64::INFINITY, f64::INFINITY);
             };
             let lyap = lyap.constant_part();
-            let lyap_max = ((&lyap + lyap.transpose()) * 0.5).symmetric_eigen().eigenvalues.max();
+            let lyap_max = ((&lyap + lyap.transpose()) * 0.5)
+                .symmetric_eigen()
+                .eigenvalues
+                .max();
             let shortfall = match &x_chol {
                 Some(ch) => {
                     let z = &plant.c1 * x + &plant.d12 * y;
                     let m = &z * ch.solve(&z.transpose());
                     let d = w - m;
-                    -((&d + d.transpose()) * 0.5).symmetric_eigen().eigenvalues.min()
+                    -((&d + d.transpose()) * 0.5)
+                        .symmetric_eigen()
+                        .eigenvalues
+                        .min()
                 }
                 None => f64::INFINITY,
             };

@@ -23,13 +23,19 @@ pub struct Coordinates {
 impl Coordinates {
     /// The original coordinates (T = I).
     pub fn identity(n: usize) -> Self {
-        Coordinates { t: DMatrix::identity(n, n), t_inv: DMatrix::identity(n, n) }
+        Coordinates {
+            t: DMatrix::identity(n, n),
+            t_inv: DMatrix::identity(n, n),
+        }
     }
 
     /// `T = X^{-1/2}` so that X itself becomes the identity; `None` if X is not positive definite.
     pub fn centred_at(x: &DMatrix<f64>) -> Option<Self> {
         let (sqrt, inv_sqrt) = spd_sqrt_and_inverse(x)?;
-        Some(Coordinates { t: inv_sqrt, t_inv: sqrt })
+        Some(Coordinates {
+            t: inv_sqrt,
+            t_inv: sqrt,
+        })
     }
 
     /// The plant in these coordinates.
@@ -38,7 +44,11 @@ impl Coordinates {
     }
 
     /// `(X, Y)` in the original coordinates from `(X̃, Ỹ)`: `X = T⁻¹ X̃ T⁻ᵀ`, `Y = Ỹ T⁻ᵀ`.
-    pub fn to_original(&self, x_t: &DMatrix<f64>, y_t: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    pub fn to_original(
+        &self,
+        x_t: &DMatrix<f64>,
+        y_t: &DMatrix<f64>,
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
         let x = &self.t_inv * x_t * self.t_inv.transpose();
         let x = (&x + x.transpose()) * 0.5;
         (x, y_t * self.t_inv.transpose())

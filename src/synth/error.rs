@@ -4,7 +4,11 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SynthError {
     #[error("option {field} = {value}: expected {expected}")]
-    InvalidOption { field: &'static str, value: f64, expected: &'static str },
+    InvalidOption {
+        field: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
     #[error("H2 synthesis needs D11 = 0 at every point of the box; {point} has max |D11| = {max_abs} (use --method hinf)")]
     H2NeedsZeroD11 { point: String, max_abs: f64 },
     #[error("the plant contains NaN or infinite entries at {point}")]

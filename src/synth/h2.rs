@@ -26,14 +26,24 @@ fn check_d11(points: &DesignPoints) -> Result<(), SynthError> {
     let plant = points.uncertain_plant();
     let nominal = plant.nominal.d11.amax();
     if nominal != 0.0 {
-        return Err(SynthError::H2NeedsZeroD11 { point: "the nominal plant".into(), max_abs: nominal });
+        return Err(SynthError::H2NeedsZeroD11 {
+            point: "the nominal plant".into(),
+            max_abs: nominal,
+        });
     }
     if !points.is_nominal() {
         for p in &plant.parameters {
             if let Some(d) = &p.direction.d11 {
                 if d.amax() != 0.0 {
                     let v = plant.vertex(plant.vertex_count() - 1);
-                    return Err(SynthError::H2NeedsZeroD11 { point: format!("the box (parameter {} moves D11; e.g. vertex {})", p.name, v.vertex.unwrap_or(0)), max_abs: v.plant.d11.amax() });
+                    return Err(SynthError::H2NeedsZeroD11 {
+                        point: format!(
+                            "the box (parameter {} moves D11; e.g. vertex {})",
+                            p.name,
+                            v.vertex.unwrap_or(0)
+                        ),
+                        max_abs: v.plant.d11.amax(),
+                    });
                 }
             }
         }
@@ -53,17 +63,25 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
     loop {
         let plants: Vec<Plant> = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
-        let opts = SynthesisOptions { margin, decay_rate: run.options.decay_rate, ..SynthesisOptions::default() };
+        let opts = SynthesisOptions {
+            margin,
+            decay_rate: run.options.decay_rate,
+            ..SynthesisOptions::default()
+        };
         let lmis = h2_lmis(&refs, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
         let sol = run.solve("h2: min trace W", &lmis.problem)?;
         if sol.status.is_infeasible() {
-            return Ok(Err(LevelOutcome::Infeasible { certified: sol.status == SolveStatus::PrimalInfeasible }));
+            return Ok(Err(LevelOutcome::Infeasible {
+                certified: sol.status == SolveStatus::PrimalInfeasible,
+            }));
         }
         if !sol.status.has_solution() {
             return Ok(Err(LevelOutcome::Failed(sol.status)));
         }
         // W is invariant under the change of coordinates; X and Y map back.
-        let (x, y) = run.coords.to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
+        let (x, y) = run
+            .coords
+            .to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
         let w = sol.value(&lmis.w);
         let residuals = h2_residuals(&run.points, &x, &y, &w, run.options.decay_rate);
         // A point is violated when its Lyapunov LMI fails, or its W-LMI falls short by more than
@@ -75,11 +93,27 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
             .map(|(i, l, s)| (*i, l.max(*s)))
             .collect();
         if violated.is_empty() {
-            let lyap_worst = residuals.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max);
-            let shortfall = residuals.iter().map(|r| r.2).fold(f64::NEG_INFINITY, f64::max);
+            let lyap_worst = residuals
+                .iter()
+                .map(|r| r.1)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let shortfall = residuals
+                .iter()
+                .map(|r| r.2)
+                .fold(f64::NEG_INFINITY, f64::max);
             let n = w.nrows();
-            let w_cert = if shortfall > 0.0 { &w + DMatrix::identity(n, n) * (shortfall * (1.0 + 1e-9)) } else { w };
-            return Ok(Ok(H2Certificate { x, y, w: w_cert, worst_residual: lyap_worst, status: sol.status }));
+            let w_cert = if shortfall > 0.0 {
+                &w + DMatrix::identity(n, n) * (shortfall * (1.0 + 1e-9))
+            } else {
+                w
+            };
+            return Ok(Ok(H2Certificate {
+                x,
+                y,
+                w: w_cert,
+                worst_residual: lyap_worst,
+                status: sol.status,
+            }));
         }
         if !run.grow(&violated) {
             return Ok(Err(LevelOutcome::Failed(sol.status)));
@@ -87,20 +121,39 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
     }
 }
 
-pub fn synthesize_h2(points: DesignPoints, options: &SynthOptions, observer: &mut dyn SynthObserver) -> Result<SynthResult, SynthError> {
+pub fn synthesize_h2(
+    points: DesignPoints,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
     check_d11(&points)?;
     if let Some(reason) = stabilisable_everywhere(&points)? {
-        return Ok(infeasible_result(options, &points, reason, Default::default(), started));
+        return Ok(infeasible_result(
+            options,
+            &points,
+            reason,
+            Default::default(),
+            started,
+        ));
     }
     let mut run = Run::new(points, options, observer);
     // Remedies for solver trouble: a larger strictness margin.
     let mut outcome = None;
-    for (attempt, margin) in [options.margin, options.margin * 10.0, options.margin * 100.0].into_iter().enumerate() {
+    for (attempt, margin) in [
+        options.margin,
+        options.margin * 10.0,
+        options.margin * 100.0,
+    ]
+    .into_iter()
+    .enumerate()
+    {
         match solve_h2(&mut run, margin)? {
             Ok(cert) => {
                 if attempt > 0 {
-                    run.notes.push(format!("solved with the strictness margin raised to {margin:e}"));
+                    run.notes.push(format!(
+                        "solved with the strictness margin raised to {margin:e}"
+                    ));
                 }
                 outcome = Some(Ok(cert));
                 break;
@@ -113,7 +166,12 @@ pub fn synthesize_h2(points: DesignPoints, options: &SynthOptions, observer: &mu
         }
     }
     let mut r = match outcome {
-        None => empty_result(options, &run.points, SynthStatus::NumericalFailure, "the H2 SDP failed with every strictness margin tried".into()),
+        None => empty_result(
+            options,
+            &run.points,
+            SynthStatus::NumericalFailure,
+            "the H2 SDP failed with every strictness margin tried".into(),
+        ),
         Some(Err(_)) => {
             let reason = Infeasibility {
                 reason: format!(
@@ -147,7 +205,9 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
         return Ok(best);
     }
     for _ in 0..3 {
-        let Some(c) = super::coordinates::Coordinates::centred_at(&best.x) else { break };
+        let Some(c) = super::coordinates::Coordinates::centred_at(&best.x) else {
+            break;
+        };
         run.coords = c;
         match solve_h2(run, run.options.margin)? {
             Ok(next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
@@ -165,7 +225,12 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
 
 fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
     let options = run.options;
-    let mut r = empty_result(options, &run.points, SynthStatus::NumericalFailure, String::new());
+    let mut r = empty_result(
+        options,
+        &run.points,
+        SynthStatus::NumericalFailure,
+        String::new(),
+    );
     r.alpha = options.decay_rate;
     let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
         r.message = "the certificate's X is not positive definite".into();
@@ -180,7 +245,8 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
         }
     };
     let worst = verified.h2_norm;
-    let ok_alpha = options.decay_rate == 0.0 || verified.max_real_eig <= -options.decay_rate * (1.0 - 1e-6);
+    let ok_alpha =
+        options.decay_rate == 0.0 || verified.max_real_eig <= -options.decay_rate * (1.0 - 1e-6);
     if !verified.all_stable || worst.is_none() || !ok_alpha || !bound.is_finite() {
         r.message = format!(
             "the certificate does not survive verification (max Re(eig) = {:e} at {})",
@@ -196,9 +262,16 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
     } else {
         bound
     };
-    r.status = if cert.status == SolveStatus::Solved { SynthStatus::Optimal } else { SynthStatus::Feasible };
+    r.status = if cert.status == SolveStatus::Solved {
+        SynthStatus::Optimal
+    } else {
+        SynthStatus::Feasible
+    };
     if cert.status != SolveStatus::Solved {
-        r.notes.push(format!("the SDP ended {:?}; the certificate was verified anyway", cert.status));
+        r.notes.push(format!(
+            "the SDP ended {:?}; the certificate was verified anyway",
+            cert.status
+        ));
     }
     r.gamma = Some(gamma);
     r.message = format!(

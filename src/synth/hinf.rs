@@ -43,10 +43,20 @@ enum LowerEnd {
     Feedthrough,
 }
 
-pub fn synthesize_hinf(points: DesignPoints, options: &SynthOptions, observer: &mut dyn SynthObserver) -> Result<SynthResult, SynthError> {
+pub fn synthesize_hinf(
+    points: DesignPoints,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
     if let Some(reason) = stabilisable_everywhere(&points)? {
-        return Ok(infeasible_result(options, &points, reason, Default::default(), started));
+        return Ok(infeasible_result(
+            options,
+            &points,
+            reason,
+            Default::default(),
+            started,
+        ));
     }
     let mut run = Run::new(points, options, observer);
     let mut result = match options.search {
@@ -77,14 +87,24 @@ fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {
 }
 
 fn failure(run: &Run, message: String) -> SynthResult {
-    let mut r = empty_result(run.options, &run.points, SynthStatus::NumericalFailure, message);
+    let mut r = empty_result(
+        run.options,
+        &run.points,
+        SynthStatus::NumericalFailure,
+        message,
+    );
     r.alpha = run.options.decay_rate;
     r
 }
 
 /// Tests one γ level, recentring on success.
 fn test_level(run: &mut Run, gamma: f64) -> Result<LevelOutcome, SynthError> {
-    let out = run.hinf_level(GammaSpec::Fixed(gamma), Objective::None, run.options.margin, &format!("gamma = {gamma:.8e}"))?;
+    let out = run.hinf_level(
+        GammaSpec::Fixed(gamma),
+        Objective::None,
+        run.options.margin,
+        &format!("gamma = {gamma:.8e}"),
+    )?;
     if let LevelOutcome::Feasible(cert) = &out {
         run.recenter(cert);
     }
@@ -114,7 +134,12 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let options = run.options;
     let floor = feedthrough_floor(&run.points);
     // 1. Seed.
-    let seed = match run.hinf_level(GammaSpec::Minimise, Objective::None, options.margin, "seed: direct min gamma")? {
+    let seed = match run.hinf_level(
+        GammaSpec::Minimise,
+        Objective::None,
+        options.margin,
+        "seed: direct min gamma",
+    )? {
         LevelOutcome::Feasible(c) => Some(c.gamma),
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run),
         // A direct solution that misses the vertex check still says roughly where γ* is.
@@ -123,8 +148,18 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     // 2. Bracket: an upper end with room to spare (a well-conditioned X to recentre at), then
     //    downwards until a level is not achieved.
     let mut hi: Option<Certificate> = None;
-    let mut lo: Option<(f64, LowerEnd)> = if floor > 0.0 { Some((floor, LowerEnd::Feedthrough)) } else { None };
-    let mut g = seed.map(|s| (s * 1.1).max(floor * 1.1)).unwrap_or_else(|| if floor > 0.0 { 2.0 * floor } else { 1.0 });
+    let mut lo: Option<(f64, LowerEnd)> = if floor > 0.0 {
+        Some((floor, LowerEnd::Feedthrough))
+    } else {
+        None
+    };
+    let mut g = seed.map(|s| (s * 1.1).max(floor * 1.1)).unwrap_or_else(|| {
+        if floor > 0.0 {
+            2.0 * floor
+        } else {
+            1.0
+        }
+    });
     let mut levels = 0usize;
     while hi.is_none() {
         levels += 1;
@@ -136,7 +171,8 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
             LevelOutcome::Failed(_) => {}
         }
-        run.observer.bracket(lo.map(|l| l.0), hi.as_ref().map(|c| c.gamma));
+        run.observer
+            .bracket(lo.map(|l| l.0), hi.as_ref().map(|c| c.gamma));
         if hi.is_none() {
             g *= 4.0;
             if g > options.gamma_max || levels > MAX_LEVELS {
@@ -204,7 +240,11 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         None => None,
     };
     let lower_kind = lo.map(|l| l.1);
-    let status = if converged && lower_kind != Some(LowerEnd::Failed) { SynthStatus::Optimal } else { SynthStatus::Feasible };
+    let status = if converged && lower_kind != Some(LowerEnd::Failed) {
+        SynthStatus::Optimal
+    } else {
+        SynthStatus::Feasible
+    };
     if lower_kind == Some(LowerEnd::Failed) {
         run.notes.push(format!(
             "the lower end of the bracket ({:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best",
@@ -212,7 +252,8 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         ));
     }
     if !converged {
-        run.notes.push("the bisection did not reach the requested tolerance".into());
+        run.notes
+            .push("the bisection did not reach the requested tolerance".into());
     }
     let gamma_best = best.gamma;
     // 4. Back-off solve for a usable gain.
@@ -226,10 +267,18 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
 /// infeasible without strictness margins (in the original coordinates), if any.
 fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthError> {
     let n = run.coords.t.nrows();
-    let saved = std::mem::replace(&mut run.coords, super::coordinates::Coordinates::identity(n));
+    let saved = std::mem::replace(
+        &mut run.coords,
+        super::coordinates::Coordinates::identity(n),
+    );
     let mut found = None;
     for g in [l * (1.0 - 10.0 * rtol), 0.9 * l] {
-        if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(GammaSpec::Fixed(g), Objective::None, 0.0, "lower bound certificate")? {
+        if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(
+            GammaSpec::Fixed(g),
+            Objective::None,
+            0.0,
+            "lower bound certificate",
+        )? {
             found = Some(g);
             break;
         }
@@ -258,11 +307,23 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         run.coords = centre.clone();
         // A plain feasibility solve at γ_b first: its X is further from singular than the best
         // level's, and recentring there makes the next two solves better conditioned.
-        let LevelOutcome::Feasible(c0) = run.hinf_level(GammaSpec::Fixed(gb), Objective::None, margin, "back-off: feasibility")? else {
+        let LevelOutcome::Feasible(c0) = run.hinf_level(
+            GammaSpec::Fixed(gb),
+            Objective::None,
+            margin,
+            "back-off: feasibility",
+        )?
+        else {
             continue;
         };
         run.recenter(&c0);
-        let LevelOutcome::Feasible(c1) = run.hinf_level(GammaSpec::Fixed(gb), Objective::MaxMinEigX, margin, "back-off: max lambda_min(X)")? else {
+        let LevelOutcome::Feasible(c1) = run.hinf_level(
+            GammaSpec::Fixed(gb),
+            Objective::MaxMinEigX,
+            margin,
+            "back-off: max lambda_min(X)",
+        )?
+        else {
             if fallback.is_none() {
                 fallback = Some((c0, backoff));
             }
@@ -270,7 +331,14 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         };
         let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();
         run.recenter(&c1);
-        match run.hinf_level(GammaSpec::Fixed(gb), Objective::MinYNorm { x_floor: 0.5 * lambda_min }, margin, "back-off: min ||K X K'||")? {
+        match run.hinf_level(
+            GammaSpec::Fixed(gb),
+            Objective::MinYNorm {
+                x_floor: 0.5 * lambda_min,
+            },
+            margin,
+            "back-off: min ||K X K'||",
+        )? {
             LevelOutcome::Feasible(c2) => {
                 if multiple > 1.0 {
                     run.notes.push(format!(
@@ -289,18 +357,33 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         run.notes.push(format!("the min-||K X K'|| solves failed; the gain maximises lambda_min(X) at back-off {backoff:e}"));
         return Ok((c1, backoff));
     }
-    run.notes.push("the back-off solves failed; the gain is the best verified level's own (it may be large)".into());
+    run.notes.push(
+        "the back-off solves failed; the gain is the best verified level's own (it may be large)"
+            .into(),
+    );
     Ok((best.clone(), 0.0))
 }
 
 /// Gain, certified γ and closed-loop verification of a certificate.
-fn finish(run: &mut Run, cert: Certificate, gamma_best: Option<f64>, gamma_lower: Option<f64>, status: SynthStatus) -> Result<SynthResult, SynthError> {
+fn finish(
+    run: &mut Run,
+    cert: Certificate,
+    gamma_best: Option<f64>,
+    gamma_lower: Option<f64>,
+    status: SynthStatus,
+) -> Result<SynthResult, SynthError> {
     let alpha = run.options.decay_rate;
     let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
-        return Ok(failure(run, "the certificate's X is not positive definite".into()));
+        return Ok(failure(
+            run,
+            "the certificate's X is not positive definite".into(),
+        ));
     };
     let Some(gamma_cert) = certified_gamma(&run.points, &cert.x, &cert.y, cert.gamma, alpha) else {
-        return Ok(failure(run, "the certificate does not hold at every vertex on re-check".into()));
+        return Ok(failure(
+            run,
+            "the certificate does not hold at every vertex on re-check".into(),
+        ));
     };
     let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
         Ok(v) => v,
@@ -319,7 +402,10 @@ fn finish(run: &mut Run, cert: Certificate, gamma_best: Option<f64>, gamma_lower
     }
     if alpha > 0.0 && verified.max_real_eig > -alpha * (1.0 - 1e-6) {
         r.status = SynthStatus::NumericalFailure;
-        r.message = format!("the decay rate {alpha} is violated: max Re(eig) = {:e}", verified.max_real_eig);
+        r.message = format!(
+            "the decay rate {alpha} is violated: max Re(eig) = {:e}",
+            verified.max_real_eig
+        );
         r.verified = Some(verified);
         return Ok(r);
     }
@@ -365,5 +451,15 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
         }
     };
     let stats = run.stats.clone();
-    Ok(infeasible_result(run.options, &run.points, Infeasibility { reason, vertex: None, delta: None }, stats, started))
+    Ok(infeasible_result(
+        run.options,
+        &run.points,
+        Infeasibility {
+            reason,
+            vertex: None,
+            delta: None,
+        },
+        stats,
+        started,
+    ))
 }

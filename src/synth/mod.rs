@@ -36,7 +36,11 @@ use std::time::Instant;
 
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
 /// `options.nominal`), verified at every design point.
-pub fn synthesize(plant: &UncertainPlant, options: &SynthOptions, observer: &mut dyn SynthObserver) -> Result<SynthResult, SynthError> {
+pub fn synthesize(
+    plant: &UncertainPlant,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
     options.validate()?;
     let points = DesignPoints::new(plant, options.nominal);
     match options.method {
@@ -46,7 +50,12 @@ pub fn synthesize(plant: &UncertainPlant, options: &SynthOptions, observer: &mut
 }
 
 /// A result without a gain.
-pub(crate) fn empty_result(options: &SynthOptions, points: &DesignPoints, status: SynthStatus, message: String) -> SynthResult {
+pub(crate) fn empty_result(
+    options: &SynthOptions,
+    points: &DesignPoints,
+    status: SynthStatus,
+    message: String,
+) -> SynthResult {
     SynthResult {
         status,
         method: options.method,
@@ -68,8 +77,19 @@ pub(crate) fn empty_result(options: &SynthOptions, points: &DesignPoints, status
     }
 }
 
-pub(crate) fn infeasible_result(options: &SynthOptions, points: &DesignPoints, reason: Infeasibility, stats: SolverStats, started: Instant) -> SynthResult {
-    let mut r = empty_result(options, points, SynthStatus::Infeasible, reason.reason.clone());
+pub(crate) fn infeasible_result(
+    options: &SynthOptions,
+    points: &DesignPoints,
+    reason: Infeasibility,
+    stats: SolverStats,
+    started: Instant,
+) -> SynthResult {
+    let mut r = empty_result(
+        options,
+        points,
+        SynthStatus::Infeasible,
+        reason.reason.clone(),
+    );
     r.infeasibility = Some(reason);
     r.stats = stats;
     r.stats.design_points = points.len();

@@ -8,7 +8,8 @@ pub trait SynthObserver {
     /// Called before each SDP solve with the problem exactly as it will be compiled for Clarabel.
     fn before_solve(&mut self, _label: &str, _problem: &Problem, _settings: &SolverSettings) {}
     /// Called after each SDP solve.
-    fn after_solve(&mut self, _label: &str, _status: SolveStatus, _iterations: u32, _seconds: f64) {}
+    fn after_solve(&mut self, _label: &str, _status: SolveStatus, _iterations: u32, _seconds: f64) {
+    }
     /// The γ bracket changed: `lo` not achieved (or infeasible), `hi` verified feasible.
     fn bracket(&mut self, _lo: Option<f64>, _hi: Option<f64>) {}
     /// Vertices joined the active set.

@@ -80,23 +80,54 @@ impl Default for SynthOptions {
     }
 }
 
-fn check(field: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), SynthError> {
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SynthError> {
     if ok && value.is_finite() {
         Ok(())
     } else {
-        Err(SynthError::InvalidOption { field, value, expected })
+        Err(SynthError::InvalidOption {
+            field,
+            value,
+            expected,
+        })
     }
 }
 
 impl SynthOptions {
     pub fn validate(&self) -> Result<(), SynthError> {
-        check("rtol", self.rtol, self.rtol > 0.0 && self.rtol < 1.0, "in (0, 1)")?;
-        check("backoff", self.backoff, self.backoff >= 0.0 && self.backoff < 1.0, "in [0, 1)")?;
+        check(
+            "rtol",
+            self.rtol,
+            self.rtol > 0.0 && self.rtol < 1.0,
+            "in (0, 1)",
+        )?;
+        check(
+            "backoff",
+            self.backoff,
+            self.backoff >= 0.0 && self.backoff < 1.0,
+            "in [0, 1)",
+        )?;
         check("alpha", self.decay_rate, self.decay_rate >= 0.0, ">= 0")?;
-        check("margin", self.margin, self.margin > 0.0 && self.margin < 1.0, "in (0, 1)")?;
+        check(
+            "margin",
+            self.margin,
+            self.margin > 0.0 && self.margin < 1.0,
+            "in (0, 1)",
+        )?;
         check("gamma_max", self.gamma_max, self.gamma_max > 0.0, "> 0")?;
-        check("active_batch", self.active_batch as f64, self.active_batch >= 1, ">= 1")?;
-        self.solver.validate().map_err(|e| SynthError::Solver(e.to_string()))?;
+        check(
+            "active_batch",
+            self.active_batch as f64,
+            self.active_batch >= 1,
+            ">= 1",
+        )?;
+        self.solver
+            .validate()
+            .map_err(|e| SynthError::Solver(e.to_string()))?;
         Ok(())
     }
 }

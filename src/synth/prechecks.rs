@@ -18,7 +18,9 @@ pub fn stabilisable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibi
         .map(|i| {
             let p = points.point(i);
             if !p.plant.is_finite() {
-                return Err(SynthError::NonFinitePlant { point: points.describe(i) });
+                return Err(SynthError::NonFinitePlant {
+                    point: points.describe(i),
+                });
             }
             // Only a clear PBH rank loss blocks the design; a borderline one (relative σ_min between
             // 1e-10 and the PBH tolerance) is left to the SDP, whose certificate is the real proof.
@@ -28,14 +30,18 @@ pub fn stabilisable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibi
             Ok(if ok { None } else { Some((i, p.delta)) })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(bad.into_iter().flatten().next().map(|(i, delta)| Infeasibility {
-        reason: format!(
-            "(A, B2) is not stabilizable at {} (PBH test): no state feedback stabilises it",
-            points.describe(i)
-        ),
-        vertex: if points.is_nominal() { None } else { Some(i) },
-        delta: Some(delta),
-    }))
+    Ok(bad
+        .into_iter()
+        .flatten()
+        .next()
+        .map(|(i, delta)| Infeasibility {
+            reason: format!(
+                "(A, B2) is not stabilizable at {} (PBH test): no state feedback stabilises it",
+                points.describe(i)
+            ),
+            vertex: if points.is_nominal() { None } else { Some(i) },
+            delta: Some(delta),
+        }))
 }
 
 /// The largest `σ_max(D11)` over the design points: every γ must exceed it.

@@ -65,26 +65,48 @@ pub struct Run<'a, 'o> {
 }
 
 impl<'a, 'o> Run<'a, 'o> {
-    pub fn new(points: DesignPoints<'a>, options: &'a SynthOptions, observer: &'o mut dyn SynthObserver) -> Self {
+    pub fn new(
+        points: DesignPoints<'a>,
+        options: &'a SynthOptions,
+        observer: &'o mut dyn SynthObserver,
+    ) -> Self {
         let active = match options.vertices {
             VertexStrategy::All => ActiveSet::all(&points),
             VertexStrategy::Active => ActiveSet::initial(&points),
         };
         let n = points.uncertain_plant().nominal.n_states();
-        Run { points, options, active, coords: Coordinates::identity(n), stats: SolverStats::default(), notes: Vec::new(), observer, last_gamma: None }
+        Run {
+            points,
+            options,
+            active,
+            coords: Coordinates::identity(n),
+            stats: SolverStats::default(),
+            notes: Vec::new(),
+            observer,
+            last_gamma: None,
+        }
     }
 
     /// The active plants in the current coordinates.
     pub fn active_plants(&self) -> Vec<Plant> {
-        self.active.indices().iter().map(|&i| self.coords.plant(&self.points.plant(i))).collect()
+        self.active
+            .indices()
+            .iter()
+            .map(|&i| self.coords.plant(&self.points.plant(i)))
+            .collect()
     }
 
     /// Solves `problem`, telling the observer and counting.
     pub fn solve(&mut self, label: &str, problem: &Problem) -> Result<Solution, SynthError> {
-        self.observer.before_solve(label, problem, &self.options.solver);
-        let sol = problem.solve(&self.options.solver).map_err(|e| SynthError::Formulation(e.to_string()))?;
-        self.stats.record(sol.status, sol.iterations, sol.solve_time);
-        self.observer.after_solve(label, sol.status, sol.iterations, sol.solve_time);
+        self.observer
+            .before_solve(label, problem, &self.options.solver);
+        let sol = problem
+            .solve(&self.options.solver)
+            .map_err(|e| SynthError::Formulation(e.to_string()))?;
+        self.stats
+            .record(sol.status, sol.iterations, sol.solve_time);
+        self.observer
+            .after_solve(label, sol.status, sol.iterations, sol.solve_time);
         Ok(sol)
     }
 
@@ -112,21 +134,36 @@ impl<'a, 'o> Run<'a, 'o> {
 
     /// The H∞ bounded-real LMIs at `gamma` (fixed or minimised) with an extra objective and a
     /// strictness margin, iterated over the active set until every design point holds.
-    pub fn hinf_level(&mut self, gamma: GammaSpec, objective: Objective, margin: f64, label: &str) -> Result<LevelOutcome, SynthError> {
+    pub fn hinf_level(
+        &mut self,
+        gamma: GammaSpec,
+        objective: Objective,
+        margin: f64,
+        label: &str,
+    ) -> Result<LevelOutcome, SynthError> {
         loop {
             let plants = self.active_plants();
             let refs: Vec<&Plant> = plants.iter().collect();
-            let opts = SynthesisOptions { margin, decay_rate: self.options.decay_rate, ..SynthesisOptions::default() };
-            let mut lmis = hinf_lmis(&refs, gamma, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
+            let opts = SynthesisOptions {
+                margin,
+                decay_rate: self.options.decay_rate,
+                ..SynthesisOptions::default()
+            };
+            let mut lmis = hinf_lmis(&refs, gamma, &opts)
+                .map_err(|e| SynthError::Formulation(e.to_string()))?;
             self.add_objective(&mut lmis.problem, &lmis.x.expr(), &lmis.y.expr(), objective)?;
             let sol = self.solve(label, &lmis.problem)?;
             if sol.status.is_infeasible() {
-                return Ok(LevelOutcome::Infeasible { certified: sol.status == SolveStatus::PrimalInfeasible });
+                return Ok(LevelOutcome::Infeasible {
+                    certified: sol.status == SolveStatus::PrimalInfeasible,
+                });
             }
             if !sol.status.has_solution() {
                 return Ok(LevelOutcome::Failed(sol.status));
             }
-            let (x, y) = self.coords.to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
+            let (x, y) = self
+                .coords
+                .to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
             let g = lmis.gamma.value(&sol);
             self.last_gamma = Some(g);
             if x.clone().cholesky().is_none() {
@@ -136,7 +173,13 @@ impl<'a, 'o> Run<'a, 'o> {
             let violated = violations(&residuals);
             if violated.is_empty() {
                 let worst_residual = worst(&residuals).1;
-                return Ok(LevelOutcome::Feasible(Certificate { x, y, gamma: g, worst_residual, solver_status: sol.status }));
+                return Ok(LevelOutcome::Feasible(Certificate {
+                    x,
+                    y,
+                    gamma: g,
+                    worst_residual,
+                    solver_status: sol.status,
+                }));
             }
             if !self.grow(&violated) {
                 return Ok(LevelOutcome::Failed(sol.status));
@@ -144,10 +187,20 @@ impl<'a, 'o> Run<'a, 'o> {
         }
     }
 
-    fn add_objective(&self, problem: &mut Problem, x_t: &AffineMatrix, y_t: &AffineMatrix, objective: Objective) -> Result<(), SynthError> {
+    fn add_objective(
+        &self,
+        problem: &mut Problem,
+        x_t: &AffineMatrix,
+        y_t: &AffineMatrix,
+        objective: Objective,
+    ) -> Result<(), SynthError> {
         let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
         let t_inv_t = self.coords.t_inv.transpose();
-        let x = x_t.left_mul(&self.coords.t_inv).map_err(fe)?.right_mul(&t_inv_t).map_err(fe)?;
+        let x = x_t
+            .left_mul(&self.coords.t_inv)
+            .map_err(fe)?
+            .right_mul(&t_inv_t)
+            .map_err(fe)?;
         let x = x.plus(&x.transpose()).map_err(fe)?.scaled(0.5);
         let n = x.nrows();
         match objective {
@@ -156,18 +209,24 @@ impl<'a, 'o> Run<'a, 'o> {
                 // In the recentred coordinates: X̃ ⪰ s I, i.e. X ⪰ s X₀ relative to the centre.
                 let s = problem.scalar();
                 let si = AffineMatrix::identity_times(n, &s.form());
-                problem.add_positive(x_t.minus(&si).map_err(fe)?, 0.0).map_err(fe)?;
+                problem
+                    .add_positive(x_t.minus(&si).map_err(fe)?, 0.0)
+                    .map_err(fe)?;
                 problem.minimize(s.form().scaled(-1.0)).map_err(fe)?;
             }
             Objective::MinYNorm { x_floor } => {
                 let floor = AffineMatrix::identity_times(n, &AffineForm::constant(x_floor));
-                problem.add_positive(x.minus(&floor).map_err(fe)?, 0.0).map_err(fe)?;
+                problem
+                    .add_positive(x.minus(&floor).map_err(fe)?, 0.0)
+                    .map_err(fe)?;
                 let y = y_t.right_mul(&t_inv_t).map_err(fe)?;
                 let mu = problem.scalar();
                 let top = AffineMatrix::identity_times(y.nrows(), &mu.form());
                 let yt = y.transpose();
                 // [[μI, Y], [Yᵀ, X]] ⪰ 0  ⇔  K X Kᵀ = Y X⁻¹ Yᵀ ⪯ μ I  ⇒  ‖K‖₂² ≤ μ / x_floor.
-                let block = AffineMatrix::blocks(&[vec![Some(&top), Some(&y)], vec![Some(&yt), Some(&x)]]).map_err(fe)?;
+                let block =
+                    AffineMatrix::blocks(&[vec![Some(&top), Some(&y)], vec![Some(&yt), Some(&x)]])
+                        .map_err(fe)?;
                 problem.add_positive(block, 0.0).map_err(fe)?;
                 problem.minimize(mu.form()).map_err(fe)?;
             }
@@ -182,7 +241,12 @@ impl<'a, 'o> Run<'a, 'o> {
         let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
         let scale = self.points.uncertain_plant().nominal.a.norm().max(1.0);
         loop {
-            let plants: Vec<Plant> = self.active.indices().iter().map(|&i| self.points.plant(i)).collect();
+            let plants: Vec<Plant> = self
+                .active
+                .indices()
+                .iter()
+                .map(|&i| self.points.plant(i))
+                .collect();
             let n = plants[0].n_states();
             let mut p = Problem::new();
             let x = p.symmetric(n);
@@ -190,16 +254,20 @@ impl<'a, 'o> Run<'a, 'o> {
             let (xe, ye) = (x.expr(), y.expr());
             p.add_positive(xe.clone(), 0.0).map_err(fe)?;
             let eye = AffineMatrix::identity_times(n, &AffineForm::constant(1.0));
-            p.add_positive(xe.minus(&eye).map_err(fe)?, 0.0).map_err(fe)?;
+            p.add_positive(xe.minus(&eye).map_err(fe)?, 0.0)
+                .map_err(fe)?;
             for plant in &plants {
-                let l = closed_loop_lyapunov(plant, &xe, &ye, self.options.decay_rate).map_err(fe)?;
+                let l =
+                    closed_loop_lyapunov(plant, &xe, &ye, self.options.decay_rate).map_err(fe)?;
                 p.add_negative(l, 1e-6 * scale).map_err(fe)?;
             }
             let trace = AffineForm::combination((0..n).map(|i| (1.0, xe.entry(i, i))));
             p.minimize(trace).map_err(fe)?;
             let sol = self.solve("quadratic stabilisability", &p)?;
             if sol.status.is_infeasible() {
-                return Ok(LevelOutcome::Infeasible { certified: sol.status == SolveStatus::PrimalInfeasible });
+                return Ok(LevelOutcome::Infeasible {
+                    certified: sol.status == SolveStatus::PrimalInfeasible,
+                });
             }
             if !sol.status.has_solution() {
                 return Ok(LevelOutcome::Failed(sol.status));
@@ -212,7 +280,10 @@ impl<'a, 'o> Run<'a, 'o> {
                     let r = closed_loop_lyapunov(&plant, &c(&xv), &c(&yv), self.options.decay_rate)
                         .map(|m| {
                             let m = m.constant_part();
-                            ((&m + m.transpose()) * 0.5).symmetric_eigen().eigenvalues.max()
+                            ((&m + m.transpose()) * 0.5)
+                                .symmetric_eigen()
+                                .eigenvalues
+                                .max()
                         })
                         .unwrap_or(f64::INFINITY);
                     (i, r)
@@ -221,7 +292,13 @@ impl<'a, 'o> Run<'a, 'o> {
             let violated = violations(&residuals);
             if violated.is_empty() {
                 let worst_residual = worst(&residuals).1;
-                return Ok(LevelOutcome::Feasible(Certificate { x: xv, y: yv, gamma: f64::INFINITY, worst_residual, solver_status: sol.status }));
+                return Ok(LevelOutcome::Feasible(Certificate {
+                    x: xv,
+                    y: yv,
+                    gamma: f64::INFINITY,
+                    worst_residual,
+                    solver_status: sol.status,
+                }));
             }
             if !self.grow(&violated) {
                 return Ok(LevelOutcome::Failed(sol.status));

@@ -27,7 +27,10 @@ pub fn verify_gain(
     let analysed = if robust {
         analyze_gain(points.uncertain_plant(), k)?
     } else {
-        analyze_gain(&UncertainPlant::certain(points.uncertain_plant().nominal.clone()), k)?
+        analyze_gain(
+            &UncertainPlant::certain(points.uncertain_plant().nominal.clone()),
+            k,
+        )?
     };
     let all = std::iter::once(&analysed.nominal).chain(analysed.closed_loop.iter());
     let all_stable = all.clone().all(|p| p.spectrum.is_stable());
@@ -37,7 +40,10 @@ pub fn verify_gain(
     let (max_real_eig, max_real_eig_at) = if nominal.spectrum.abscissa > w.max_real_eig.value {
         (nominal.spectrum.abscissa, "the nominal plant".to_string())
     } else {
-        (w.max_real_eig.value, at(points, w.max_real_eig.vertex, robust))
+        (
+            w.max_real_eig.value,
+            at(points, w.max_real_eig.vertex, robust),
+        )
     };
     let pick = |worst_vertex: Norm, vertex: u64, nominal: Norm| -> (Option<f64>, String) {
         if nominal.is_worse_than(&worst_vertex) {
@@ -46,7 +52,11 @@ pub fn verify_gain(
             (worst_vertex.value(), at(points, vertex, robust))
         }
     };
-    let (hinf_norm, hinf_norm_at) = pick(w.hinf_norm.value.norm, w.hinf_norm.vertex, nominal.hinf.norm);
+    let (hinf_norm, hinf_norm_at) = pick(
+        w.hinf_norm.value.norm,
+        w.hinf_norm.vertex,
+        nominal.hinf.norm,
+    );
     let (h2_norm, h2_norm_at) = pick(w.h2_norm.value, w.h2_norm.vertex, nominal.h2);
     let sv = k.clone().singular_values();
     let ev = ((x + x.transpose()) * 0.5).symmetric_eigen().eigenvalues;

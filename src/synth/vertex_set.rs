@@ -13,7 +13,10 @@ pub struct DesignPoints<'a> {
 impl<'a> DesignPoints<'a> {
     /// The vertices of `plant`'s box, or just its nominal point.
     pub fn new(plant: &'a UncertainPlant, nominal_only: bool) -> Self {
-        DesignPoints { plant, nominal_only: nominal_only || plant.n_parameters() == 0 }
+        DesignPoints {
+            plant,
+            nominal_only: nominal_only || plant.n_parameters() == 0,
+        }
     }
 
     pub fn uncertain_plant(&self) -> &'a UncertainPlant {
@@ -70,7 +73,9 @@ pub struct ActiveSet {
 impl ActiveSet {
     /// Every point (strategy "all").
     pub fn all(points: &DesignPoints) -> Self {
-        ActiveSet { indices: (0..points.len()).collect() }
+        ActiveSet {
+            indices: (0..points.len()).collect(),
+        }
     }
 
     /// A small starting set: the two opposite corners (all-low and all-high), or the one point.
@@ -102,8 +107,11 @@ impl ActiveSet {
     /// Adds the `batch` most violated points not yet active (`violations` sorted or not: pairs of
     /// index and residual, larger is worse); returns the added indices.
     pub fn add_worst(&mut self, violations: &[(u64, f64)], batch: usize) -> Vec<u64> {
-        let mut candidates: Vec<(u64, f64)> =
-            violations.iter().copied().filter(|(i, _)| !self.contains(*i)).collect();
+        let mut candidates: Vec<(u64, f64)> = violations
+            .iter()
+            .copied()
+            .filter(|(i, _)| !self.contains(*i))
+            .collect();
         candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
         let added: Vec<u64> = candidates.iter().take(batch).map(|(i, _)| *i).collect();
         self.indices.extend(&added);
@@ -117,7 +125,9 @@ mod tests {
 
     #[test]
     fn add_worst_takes_the_largest_new_violations() {
-        let mut s = ActiveSet { indices: vec![0, 7] };
+        let mut s = ActiveSet {
+            indices: vec![0, 7],
+        };
         let added = s.add_worst(&[(7, 9.0), (3, 1.0), (5, 4.0), (2, 2.0)], 2);
         assert_eq!(added, vec![5, 2]);
         assert_eq!(s.indices(), &[0, 7, 5, 2]);

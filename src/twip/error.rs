@@ -20,7 +20,11 @@ pub enum TwipError {
     UncertaintyOutOfRange { field: String, value: f64 },
 
     #[error("{field} must have {expected} entries, found {found}")]
-    WrongLength { field: &'static str, expected: usize, found: usize },
+    WrongLength {
+        field: &'static str,
+        expected: usize,
+        found: usize,
+    },
 
     #[error("twip.weights.disturbance: unknown state `{name}`, expected one of {expected}")]
     UnknownDisturbance { name: String, expected: String },
@@ -36,7 +40,11 @@ pub enum TwipError {
 
     /// The lumped nonlinear model is not physical (e.g. an indefinite mass matrix).
     #[error("nonlinear TWIP model: {quantity} = {value} but must be {expected}")]
-    NotRealisable { quantity: &'static str, value: f64, expected: &'static str },
+    NotRealisable {
+        quantity: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
 
     /// The state or input passed to the nonlinear model is not finite, or the mass matrix
     /// evaluated there is singular.
@@ -52,7 +60,10 @@ pub(crate) fn positive(field: &str, value: f64) -> Result<f64, TwipError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(TwipError::NotPositive { field: field.to_string(), value })
+        Err(TwipError::NotPositive {
+            field: field.to_string(),
+            value,
+        })
     }
 }
 
@@ -61,6 +72,9 @@ pub(crate) fn non_negative(field: &str, value: f64) -> Result<f64, TwipError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(TwipError::Negative { field: field.to_string(), value })
+        Err(TwipError::Negative {
+            field: field.to_string(),
+            value,
+        })
     }
 }

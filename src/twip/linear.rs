@@ -54,13 +54,24 @@ impl TwipCoefficients {
 
     /// `[a1, a2, b1, b2, b3, b4, b5, b6]`.
     pub fn to_array(&self) -> [f64; 8] {
-        [self.a1, self.a2, self.b1, self.b2, self.b3, self.b4, self.b5, self.b6]
+        [
+            self.a1, self.a2, self.b1, self.b2, self.b3, self.b4, self.b5, self.b6,
+        ]
     }
 
     /// Inverse of [`TwipCoefficients::to_array`].
     pub fn from_array(c: [f64; 8]) -> Self {
         let [a1, a2, b1, b2, b3, b4, b5, b6] = c;
-        TwipCoefficients { a1, a2, b1, b2, b3, b4, b5, b6 }
+        TwipCoefficients {
+            a1,
+            a2,
+            b1,
+            b2,
+            b3,
+            b4,
+            b5,
+            b6,
+        }
     }
 
     /// Checks that every coefficient is finite and positive; `prefix` is the field path used in
@@ -134,7 +145,11 @@ pub(crate) mod tests {
         let rows: Vec<Vec<f64>> = csv
             .lines()
             .filter(|l| !l.trim().is_empty())
-            .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect())
+            .map(|l| {
+                l.split(',')
+                    .map(|v| v.trim().parse::<f64>().unwrap())
+                    .collect()
+            })
             .collect();
         assert_eq!(rows.len(), N_INPUTS);
         DMatrix::from_fn(N_INPUTS, N_STATES, |i, j| rows[i][j])
@@ -218,11 +233,18 @@ pub(crate) mod tests {
     #[test]
     fn recovered_model_open_loop_poles_are_pm_10_96() {
         let c = TwipCoefficients::PAPER_RECOVERED;
-        let mut eig: Vec<Complex<f64>> = c.a_matrix().complex_eigenvalues().iter().copied().collect();
+        let mut eig: Vec<Complex<f64>> =
+            c.a_matrix().complex_eigenvalues().iter().copied().collect();
         eig.sort_by(|p, q| p.re.total_cmp(&q.re));
         // √120.11 = 10.95947…, printed by the GUIDE as ±10.96.
-        assert!((eig[0].re + 10.96).abs() < 5e-3 && eig[0].im == 0.0, "{eig:?}");
-        assert!((eig[5].re - 10.96).abs() < 5e-3 && eig[5].im == 0.0, "{eig:?}");
+        assert!(
+            (eig[0].re + 10.96).abs() < 5e-3 && eig[0].im == 0.0,
+            "{eig:?}"
+        );
+        assert!(
+            (eig[5].re - 10.96).abs() < 5e-3 && eig[5].im == 0.0,
+            "{eig:?}"
+        );
         assert!((eig[5].re - c.unstable_pole()).abs() < 1e-12 * c.a2);
         assert!(eig[1..5].iter().all(|z| z.norm() < 1e-9), "{eig:?}");
     }
@@ -264,7 +286,13 @@ pub(crate) mod tests {
         let mut c = TwipCoefficients::PAPER_RECOVERED;
         c.b4 = -1.0;
         let err = c.validate("twip.coefficients").unwrap_err();
-        assert_eq!(err, TwipError::NotPositive { field: "twip.coefficients.b4".into(), value: -1.0 });
+        assert_eq!(
+            err,
+            TwipError::NotPositive {
+                field: "twip.coefficients.b4".into(),
+                value: -1.0
+            }
+        );
         c.b4 = f64::NAN;
         assert!(c.validate("twip.coefficients").is_err());
     }

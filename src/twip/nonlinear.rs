@@ -47,17 +47,28 @@ impl TwipNonlinear {
             if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(TwipError::NotRealisable { quantity, value, expected: "finite and > 0" })
+                Err(TwipError::NotRealisable {
+                    quantity,
+                    value,
+                    expected: "finite and > 0",
+                })
             }
         };
         check("m_x", m.mass)?;
         check("J_phi", m.pitch_inertia)?;
         check("m_x J_phi - p^2", m.mass * m.pitch_inertia - m.mbh * m.mbh)?;
         check("J_psi0", m.yaw_inertia)?;
-        check("min J_psi(phi)", m.yaw_inertia + m.yaw_tilt_inertia.min(0.0))?;
+        check(
+            "min J_psi(phi)",
+            m.yaw_inertia + m.yaw_tilt_inertia.min(0.0),
+        )?;
         for (q, v) in [("p", m.mbh), ("g", m.g)] {
             if !v.is_finite() {
-                return Err(TwipError::NotRealisable { quantity: q, value: v, expected: "finite" });
+                return Err(TwipError::NotRealisable {
+                    quantity: q,
+                    value: v,
+                    expected: "finite",
+                });
             }
         }
         if m.input.iter().flatten().any(|v| !v.is_finite()) {
@@ -102,7 +113,10 @@ impl TwipNonlinear {
         let j0 = body.yaw_inertia();
         let input = [
             [mass * c.b1 - p * c.b5, mass * c.b2 - p * c.b6],
-            [p * c.b1 - pitch_inertia * c.b5, p * c.b2 - pitch_inertia * c.b6],
+            [
+                p * c.b1 - pitch_inertia * c.b5,
+                p * c.b2 - pitch_inertia * c.b6,
+            ],
             [j0 * c.b3, -j0 * c.b4],
         ];
         TwipNonlinear {
@@ -121,7 +135,10 @@ impl TwipNonlinear {
     pub fn derivative(&self, s: &[f64; 6], u: &[f64; 2]) -> Result<[f64; 6], TwipError> {
         let [_, v, _, w, phi, phid] = *s;
         if s.iter().chain(u).any(|z| !z.is_finite()) {
-            return Err(TwipError::Evaluation { what: "non-finite state or input", phi });
+            return Err(TwipError::Evaluation {
+                what: "non-finite state or input",
+                phi,
+            });
         }
         let (sp, cp) = phi.sin_cos();
         let p = self.mbh;
@@ -135,7 +152,10 @@ impl TwipNonlinear {
         let det = self.mass * self.pitch_inertia - m12 * m12;
         let j_psi = self.yaw_inertia + jt * sp * sp;
         if !(det > 0.0 && j_psi > 0.0) {
-            return Err(TwipError::Evaluation { what: "singular mass matrix", phi });
+            return Err(TwipError::Evaluation {
+                what: "singular mass matrix",
+                phi,
+            });
         }
         let vdot = (self.pitch_inertia * rhs_x - m12 * rhs_phi) / det;
         let phidd = (self.mass * rhs_phi - m12 * rhs_x) / det;
@@ -195,7 +215,10 @@ mod tests {
     fn assert_close(found: &DMatrix<f64>, expected: &DMatrix<f64>, rel_tol: f64) {
         let scale = expected.amax().max(1.0);
         let err = (found - expected).amax();
-        assert!(err <= rel_tol * scale, "error {err} (scale {scale})\n{found}\n{expected}");
+        assert!(
+            err <= rel_tol * scale,
+            "error {err} (scale {scale})\n{found}\n{expected}"
+        );
     }
 
     #[test]
@@ -204,7 +227,10 @@ mod tests {
         for body in [
             TwipPhysical::TABLE_2_1,
             TwipPhysical::TABLE_2_1_HALF_RADIUS,
-            TwipPhysical { iy: Some(4e-3), ..TwipPhysical::TABLE_2_1 },
+            TwipPhysical {
+                iy: Some(4e-3),
+                ..TwipPhysical::TABLE_2_1
+            },
         ] {
             let m = TwipNonlinear::from_physical(&body).unwrap();
             let (a, b) = jacobians(&m, &[0.0; 6], &[0.0; 2]);
@@ -228,13 +254,19 @@ mod tests {
 
     #[test]
     fn coefficient_model_of_a_physical_set_is_the_physical_model() {
-        let body = TwipPhysical { iy: Some(2e-3), ..TwipPhysical::TABLE_2_1 };
+        let body = TwipPhysical {
+            iy: Some(2e-3),
+            ..TwipPhysical::TABLE_2_1
+        };
         let direct = TwipNonlinear::from_physical(&body).unwrap();
         let via = TwipNonlinear::from_coefficients(&body.coefficients(), &body).unwrap();
         let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs().max(1.0);
         assert!(close(via.mass, direct.mass) && close(via.pitch_inertia, direct.pitch_inertia));
         for (r1, r2) in via.input.iter().zip(direct.input) {
-            assert!(close(r1[0], r2[0]) && close(r1[1], r2[1]), "{via:?}\n{direct:?}");
+            assert!(
+                close(r1[0], r2[0]) && close(r1[1], r2[1]),
+                "{via:?}\n{direct:?}"
+            );
         }
     }
 
@@ -251,7 +283,10 @@ mod tests {
     #[test]
     fn energy_is_conserved_without_torque() {
         // A falling, turning robot: the pendulum swings through large angles while yawing.
-        let body = TwipPhysical { iy: Some(2e-3), ..TwipPhysical::TABLE_2_1 };
+        let body = TwipPhysical {
+            iy: Some(2e-3),
+            ..TwipPhysical::TABLE_2_1
+        };
         let m = TwipNonlinear::from_physical(&body).unwrap();
         let mut s = [0.0, 0.4, 0.0, 3.0, 0.3, -1.0];
         let e0 = m.energy(&s);
@@ -260,7 +295,10 @@ mod tests {
             s = rk4(&m, s, 1e-4);
             max_phi = max_phi.max(s[4].abs());
         }
-        assert!(max_phi > 1.5, "the test should exercise large angles, max φ = {max_phi}");
+        assert!(
+            max_phi > 1.5,
+            "the test should exercise large angles, max φ = {max_phi}"
+        );
         let drift = (m.energy(&s) - e0).abs() / e0.abs();
         assert!(drift < 1e-8, "relative energy drift {drift}");
     }
@@ -268,29 +306,47 @@ mod tests {
     /// Lagrange–d'Alembert in the full coordinates q = (X, Y, ψ, φ, θ1, θ2) with the three
     /// rolling constraints, every derivative of the Lagrangian taken numerically: an independent
     /// check of the reduced equations, including the non-holonomic terms.
-    fn full_coordinate_accelerations(b: &TwipPhysical, q: &[f64; 6], qd: &[f64; 6], t: [f64; 2]) -> DVector<f64> {
+    fn full_coordinate_accelerations(
+        b: &TwipPhysical,
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        t: [f64; 2],
+    ) -> DVector<f64> {
         let lagrangian = |q: &[f64; 6], qd: &[f64; 6]| {
             let (s, c) = q[2].sin_cos();
             let (sp, cp) = q[3].sin_cos();
             let (u, w) = (qd[0] * c + qd[1] * s, -qd[0] * s + qd[1] * c);
             let (psid, phid) = (qd[2], qd[3]);
-            let body = 0.5 * b.mb * ((u + b.h * cp * phid).powi(2)
-                + (w + b.h * sp * psid).powi(2)
-                + (b.h * sp * phid).powi(2))
-                + 0.5 * (b.ix * phid * phid + b.iy() * (psid * sp).powi(2) + b.iz * (psid * cp).powi(2));
-            let wheels = 0.5 * b.mw * ((u + b.l * psid).powi(2) + (u - b.l * psid).powi(2) + 2.0 * w * w)
-                + 0.5 * b.ia * (qd[4] * qd[4] + qd[5] * qd[5]);
+            let body = 0.5
+                * b.mb
+                * ((u + b.h * cp * phid).powi(2)
+                    + (w + b.h * sp * psid).powi(2)
+                    + (b.h * sp * phid).powi(2))
+                + 0.5
+                    * (b.ix * phid * phid
+                        + b.iy() * (psid * sp).powi(2)
+                        + b.iz * (psid * cp).powi(2));
+            let wheels =
+                0.5 * b.mw * ((u + b.l * psid).powi(2) + (u - b.l * psid).powi(2) + 2.0 * w * w)
+                    + 0.5 * b.ia * (qd[4] * qd[4] + qd[5] * qd[5]);
             body + wheels - b.mb * b.g * b.h * cp
         };
         let constraints = |q: &[f64; 6]| {
             let (s, c) = q[2].sin_cos();
-            DMatrix::from_row_slice(3, 6, &[
-                -s, c, 0.0, 0.0, 0.0, 0.0,
-                -c, -s, -b.l, 0.0, b.r, 0.0,
-                -c, -s, b.l, 0.0, 0.0, b.r,
-            ])
+            DMatrix::from_row_slice(
+                3,
+                6,
+                &[
+                    -s, c, 0.0, 0.0, 0.0, 0.0, -c, -s, -b.l, 0.0, b.r, 0.0, -c, -s, b.l, 0.0, 0.0,
+                    b.r,
+                ],
+            )
         };
-        let shift = |v: &[f64; 6], i: usize, h: f64| { let mut o = *v; o[i] += h; o };
+        let shift = |v: &[f64; 6], i: usize, h: f64| {
+            let mut o = *v;
+            o[i] += h;
+            o
+        };
         let dl_dqd = |q: &[f64; 6], qd: &[f64; 6], i: usize| {
             let h = 1e-3;
             (lagrangian(q, &shift(qd, i, h)) - lagrangian(q, &shift(qd, i, -h))) / (2.0 * h)
@@ -301,12 +357,18 @@ mod tests {
         for i in 0..6 {
             for k in 0..6 {
                 let h = 1e-3;
-                mass[(i, k)] = (dl_dqd(q, &shift(qd, k, h), i) - dl_dqd(q, &shift(qd, k, -h), i)) / (2.0 * h);
+                mass[(i, k)] =
+                    (dl_dqd(q, &shift(qd, k, h), i) - dl_dqd(q, &shift(qd, k, -h), i)) / (2.0 * h);
             }
             let mixed: f64 = (0..6)
-                .map(|j| (dl_dqd(&shift(q, j, hq), qd, i) - dl_dqd(&shift(q, j, -hq), qd, i)) / (2.0 * hq) * qd[j])
+                .map(|j| {
+                    (dl_dqd(&shift(q, j, hq), qd, i) - dl_dqd(&shift(q, j, -hq), qd, i))
+                        / (2.0 * hq)
+                        * qd[j]
+                })
                 .sum();
-            let dl_dq = (lagrangian(&shift(q, i, hq), qd) - lagrangian(&shift(q, i, -hq), qd)) / (2.0 * hq);
+            let dl_dq =
+                (lagrangian(&shift(q, i, hq), qd) - lagrangian(&shift(q, i, -hq), qd)) / (2.0 * hq);
             rhs[i] = dl_dq - mixed;
         }
         // Motor torques act between wheel and body: Q_θi = T_i, Q_φ = −(T1 + T2).
@@ -316,7 +378,8 @@ mod tests {
         let a = constraints(q);
         let q_plus: [f64; 6] = std::array::from_fn(|i| q[i] + hq * qd[i]);
         let q_minus: [f64; 6] = std::array::from_fn(|i| q[i] - hq * qd[i]);
-        let adot_qd = (constraints(&q_plus) - constraints(&q_minus)) / (2.0 * hq) * DVector::from_column_slice(qd);
+        let adot_qd = (constraints(&q_plus) - constraints(&q_minus)) / (2.0 * hq)
+            * DVector::from_column_slice(qd);
         // [[M, −Aᵀ], [A, 0]] [q̈; λ] = [rhs; −Ȧ q̇]
         let mut kkt = DMatrix::zeros(9, 9);
         kkt.view_mut((0, 0), (6, 6)).copy_from(&mass);
@@ -331,21 +394,41 @@ mod tests {
     #[test]
     fn reduced_equations_match_full_coordinate_lagrange_dalembert() {
         let mut rng = ChaCha8Rng::seed_from_u64(20240521);
-        let body = TwipPhysical { iy: Some(2.5e-3), ..TwipPhysical::TABLE_2_1 };
+        let body = TwipPhysical {
+            iy: Some(2.5e-3),
+            ..TwipPhysical::TABLE_2_1
+        };
         let model = TwipNonlinear::from_physical(&body).unwrap();
         for _ in 0..5 {
             let (psi, phi): (f64, f64) = (rng.gen_range(-3.0..3.0), rng.gen_range(-1.2..1.2));
-            let (v, w, phid): (f64, f64, f64) =
-                (rng.gen_range(-1.0..1.0), rng.gen_range(-3.0..3.0), rng.gen_range(-2.0..2.0));
+            let (v, w, phid): (f64, f64, f64) = (
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-3.0..3.0),
+                rng.gen_range(-2.0..2.0),
+            );
             let t = [rng.gen_range(-0.2..0.2), rng.gen_range(-0.2..0.2)];
             let q = [0.7, -0.2, psi, phi, 0.0, 0.0];
-            let qd = [v * psi.cos(), v * psi.sin(), w, phid, (v + body.l * w) / body.r, (v - body.l * w) / body.r];
+            let qd = [
+                v * psi.cos(),
+                v * psi.sin(),
+                w,
+                phid,
+                (v + body.l * w) / body.r,
+                (v - body.l * w) / body.r,
+            ];
             let qdd = full_coordinate_accelerations(&body, &q, &qd, t);
             // v̇ = Ẍ cosψ + Ÿ sinψ + ψ̇ (−Ẋ sinψ + Ẏ cosψ), the last factor being 0.
             let vdot = qdd[0] * psi.cos() + qdd[1] * psi.sin();
             let reduced = model.derivative(&[0.0, v, psi, w, phi, phid], &t).unwrap();
-            for (found, expected) in [(reduced[1], vdot), (reduced[3], qdd[2]), (reduced[5], qdd[3])] {
-                assert!((found - expected).abs() < 1e-5 * (1.0 + expected.abs()), "{found} vs {expected}");
+            for (found, expected) in [
+                (reduced[1], vdot),
+                (reduced[3], qdd[2]),
+                (reduced[5], qdd[3]),
+            ] {
+                assert!(
+                    (found - expected).abs() < 1e-5 * (1.0 + expected.abs()),
+                    "{found} vs {expected}"
+                );
             }
         }
     }
@@ -353,9 +436,17 @@ mod tests {
     #[test]
     fn non_finite_state_is_a_status_not_a_panic() {
         let m = TwipNonlinear::from_physical(&TwipPhysical::TABLE_2_1).unwrap();
-        let err = m.derivative(&[0.0, 0.0, 0.0, 0.0, f64::NAN, 0.0], &[0.0; 2]).unwrap_err();
+        let err = m
+            .derivative(&[0.0, 0.0, 0.0, 0.0, f64::NAN, 0.0], &[0.0; 2])
+            .unwrap_err();
         assert!(matches!(err, TwipError::Evaluation { .. }));
-        let bad = TwipNonlinear { yaw_tilt_inertia: -1.0, ..m };
-        assert!(matches!(bad.validated(), Err(TwipError::NotRealisable { .. })));
+        let bad = TwipNonlinear {
+            yaw_tilt_inertia: -1.0,
+            ..m
+        };
+        assert!(matches!(
+            bad.validated(),
+            Err(TwipError::NotRealisable { .. })
+        ));
     }
 }

@@ -65,7 +65,10 @@ impl TwipPhysical {
     /// Table 2.1 with `R = 0.0325 m`, i.e. reading the table's 0.065 m as the wheel *diameter*.
     /// This set reproduces the paper's printed open-loop poles ±10.9719 to all printed digits
     /// (Table 2.1 as printed gives ±12.17); see `docs/twip_dynamics.md`.
-    pub const TABLE_2_1_HALF_RADIUS: TwipPhysical = TwipPhysical { r: 0.0325, ..Self::TABLE_2_1 };
+    pub const TABLE_2_1_HALF_RADIUS: TwipPhysical = TwipPhysical {
+        r: 0.0325,
+        ..Self::TABLE_2_1
+    };
 
     /// `Iy`, defaulting to `Ix`.
     pub fn iy(&self) -> f64 {
@@ -88,9 +91,15 @@ impl TwipPhysical {
         non_negative(&f("ia"), self.ia)?;
         positive(&f("g"), self.g)?;
         // Δ = m_x (Mb h² + Ix) − (Mb h)² = (2Mw + 2Ia/R²) Mb h² + m_x Ix must be > 0.
-        positive(&format!("{prefix} (mw, ia, ix all zero: singular mass matrix)"), self.delta())?;
+        positive(
+            &format!("{prefix} (mw, ia, ix all zero: singular mass matrix)"),
+            self.delta(),
+        )?;
         // The yaw inertia at upright must be > 0.
-        positive(&format!("{prefix} (mw, ia, iz all zero: zero yaw inertia)"), self.yaw_inertia())?;
+        positive(
+            &format!("{prefix} (mw, ia, iz all zero: zero yaw inertia)"),
+            self.yaw_inertia(),
+        )?;
         Ok(())
     }
 
@@ -123,7 +132,18 @@ impl TwipPhysical {
 
     /// The eight coefficients by eqs. (8)–(10) exactly as printed in the paper.
     pub fn coefficients(&self) -> TwipCoefficients {
-        let TwipPhysical { mb, mw, h, r, l, ix, iz, ia, g, .. } = *self;
+        let TwipPhysical {
+            mb,
+            mw,
+            h,
+            r,
+            l,
+            ix,
+            iz,
+            ia,
+            g,
+            ..
+        } = *self;
         let r2 = r * r;
         let mx_r2 = (mb + 2.0 * mw) * r2 + 2.0 * ia;
         let d1 = (mb * h * h + ix) * mx_r2 - (mb * r * h).powi(2);
@@ -133,7 +153,16 @@ impl TwipPhysical {
         let b1 = r * (mb * h * h + mb * h * r + ix) / d1;
         let b3 = l / (r * (2.0 * (mw + ia / r2) * l * l + iz));
         let b5 = (mx_r2 + mb * h * r) / d2;
-        TwipCoefficients { a1, a2, b1, b2: b1, b3, b4: b3, b5, b6: b5 }
+        TwipCoefficients {
+            a1,
+            a2,
+            b1,
+            b2: b1,
+            b3,
+            b4: b3,
+            b5,
+            b6: b5,
+        }
     }
 }
 
@@ -152,9 +181,13 @@ mod tests {
     fn table_2_1_gives_the_guide_coefficients() {
         // GUIDE §5, printed to two decimals.
         let c = TwipPhysical::TABLE_2_1.coefficients();
-        for (value, printed) in
-            [(c.a1, 36.95), (c.a2, 148.03), (c.b1, 141.81), (c.b3, 260.52), (c.b5, 469.31)]
-        {
+        for (value, printed) in [
+            (c.a1, 36.95),
+            (c.a2, 148.03),
+            (c.b1, 141.81),
+            (c.b3, 260.52),
+            (c.b5, 469.31),
+        ] {
             assert!((value - printed).abs() <= 0.005, "{value} vs {printed}");
         }
         assert_eq!((c.b2, c.b4, c.b6), (c.b1, c.b3, c.b5));
@@ -165,15 +198,24 @@ mod tests {
         let a = TwipPhysical::TABLE_2_1.coefficients().a_matrix();
         let mut eig: Vec<_> = a.complex_eigenvalues().iter().copied().collect();
         eig.sort_by(|p, q| p.re.total_cmp(&q.re));
-        assert!((eig[0].re + 12.17).abs() < 5e-3 && eig[0].im == 0.0, "{eig:?}");
-        assert!((eig[5].re - 12.17).abs() < 5e-3 && eig[5].im == 0.0, "{eig:?}");
+        assert!(
+            (eig[0].re + 12.17).abs() < 5e-3 && eig[0].im == 0.0,
+            "{eig:?}"
+        );
+        assert!(
+            (eig[5].re - 12.17).abs() < 5e-3 && eig[5].im == 0.0,
+            "{eig:?}"
+        );
         assert!(eig[1..5].iter().all(|z| z.norm() < 1e-9), "{eig:?}");
     }
 
     #[test]
     fn printed_denominators_agree_with_the_mass_matrix_determinant() {
         // D1 = D2 = R² Δ: the printed a2/b5 denominator equals the a1/b1 one.
-        let p = TwipPhysical { iy: Some(3e-3), ..TwipPhysical::TABLE_2_1 };
+        let p = TwipPhysical {
+            iy: Some(3e-3),
+            ..TwipPhysical::TABLE_2_1
+        };
         let c = p.coefficients();
         let mbh = p.mb * p.h;
         // Independent route: solve the upright mass-matrix system by Cramer's rule.
@@ -189,7 +231,11 @@ mod tests {
     fn half_radius_table_reproduces_the_paper_open_loop_poles() {
         // The paper prints {0, 0, −10.9719, 10.9719, 0, 0}.
         let c = TwipPhysical::TABLE_2_1_HALF_RADIUS.coefficients();
-        assert!((c.unstable_pole() - 10.9719).abs() < 5e-5, "{}", c.unstable_pole());
+        assert!(
+            (c.unstable_pole() - 10.9719).abs() < 5e-5,
+            "{}",
+            c.unstable_pole()
+        );
         // And lands within 0.5 % of every coefficient the GUIDE recovered from the gains.
         let recovered = TwipCoefficients::PAPER_RECOVERED.to_array();
         for (v, r) in c.to_array().iter().zip(recovered) {
@@ -213,15 +259,27 @@ mod tests {
 
     #[test]
     fn validation_rejects_negative_masses_and_names_the_field() {
-        let p = TwipPhysical { mb: -0.5, ..TwipPhysical::TABLE_2_1 };
+        let p = TwipPhysical {
+            mb: -0.5,
+            ..TwipPhysical::TABLE_2_1
+        };
         assert_eq!(
             p.validate("twip.physical").unwrap_err(),
-            TwipError::NotPositive { field: "twip.physical.mb".into(), value: -0.5 }
+            TwipError::NotPositive {
+                field: "twip.physical.mb".into(),
+                value: -0.5
+            }
         );
-        let p = TwipPhysical { mw: -0.1, ..TwipPhysical::TABLE_2_1 };
+        let p = TwipPhysical {
+            mw: -0.1,
+            ..TwipPhysical::TABLE_2_1
+        };
         assert!(matches!(p.validate("twip.physical"),
             Err(TwipError::Negative { field, .. }) if field == "twip.physical.mw"));
-        let p = TwipPhysical { g: f64::INFINITY, ..TwipPhysical::TABLE_2_1 };
+        let p = TwipPhysical {
+            g: f64::INFINITY,
+            ..TwipPhysical::TABLE_2_1
+        };
         assert!(p.validate("twip.physical").is_err());
         assert!(TwipPhysical::TABLE_2_1.validate("twip.physical").is_ok());
     }

@@ -118,7 +118,10 @@ impl TwipWeights {
         let mut rows = Vec::with_capacity(self.disturbance.len());
         for name in &self.disturbance {
             let row = STATE_NAMES.iter().position(|s| s == name).ok_or_else(|| {
-                TwipError::UnknownDisturbance { name: name.clone(), expected: STATE_NAMES.join(", ") }
+                TwipError::UnknownDisturbance {
+                    name: name.clone(),
+                    expected: STATE_NAMES.join(", "),
+                }
             })?;
             if rows.contains(&row) {
                 return Err(TwipError::DuplicateDisturbance { name: name.clone() });
@@ -224,9 +227,15 @@ impl TwipSection {
             .map(|i| {
                 let only = c.only(i);
                 let direction = if i < 2 {
-                    PlantDirection { a: Some(only.a_gravity_only()), ..Default::default() }
+                    PlantDirection {
+                        a: Some(only.a_gravity_only()),
+                        ..Default::default()
+                    }
                 } else {
-                    PlantDirection { b2: Some(only.b_matrix()), ..Default::default() }
+                    PlantDirection {
+                        b2: Some(only.b_matrix()),
+                        ..Default::default()
+                    }
                 };
                 UncertainParameter {
                     name: COEFFICIENT_NAMES[i].to_string(),
@@ -245,7 +254,10 @@ impl TwipSection {
         self.validate()?;
         let idx = self.uncertain_coefficients();
         if delta.len() != idx.len() {
-            return Err(TwipError::DeltaLength { expected: idx.len(), found: delta.len() });
+            return Err(TwipError::DeltaLength {
+                expected: idx.len(),
+                found: delta.len(),
+            });
         }
         let mut full = [0.0; 8];
         for (&i, &d) in idx.iter().zip(delta) {
@@ -290,10 +302,22 @@ mod tests {
     #[test]
     fn shipped_files_parse_and_build() {
         let cases = [
-            (include_str!("../../problems/twip_table21.toml"), 0.03, 148.03),
+            (
+                include_str!("../../problems/twip_table21.toml"),
+                0.03,
+                148.03,
+            ),
             (include_str!("../../problems/twip_paper.toml"), 0.05, 120.11),
-            (include_str!("../../problems/twip_paper_10pct.toml"), 0.10, 120.11),
-            (include_str!("../../problems/twip_paper_physical.toml"), 0.05, 120.38),
+            (
+                include_str!("../../problems/twip_paper_10pct.toml"),
+                0.10,
+                120.11,
+            ),
+            (
+                include_str!("../../problems/twip_paper_physical.toml"),
+                0.05,
+                120.38,
+            ),
         ];
         for (text, rho, a2) in cases {
             let file: File = toml::from_str(text).unwrap();
@@ -302,7 +326,11 @@ mod tests {
             assert_eq!(up.n_parameters(), 8);
             assert_eq!(up.vertex_count(), 256);
             assert!(up.parameters.iter().all(|p| p.lo == -rho && p.hi == rho));
-            assert!((up.nominal.a[(5, 4)] - a2).abs() < 5e-3, "{}", up.nominal.a[(5, 4)]);
+            assert!(
+                (up.nominal.a[(5, 4)] - a2).abs() < 5e-3,
+                "{}",
+                up.nominal.a[(5, 4)]
+            );
         }
     }
 
@@ -310,7 +338,15 @@ mod tests {
     fn defaults_are_the_guide_weights() {
         let s = parse(include_str!("../../problems/twip_paper.toml"));
         let p = s.to_uncertain_plant().unwrap().nominal;
-        assert_eq!((p.n_states(), p.n_inputs(), p.n_disturbances(), p.n_outputs()), (6, 2, 2, 8));
+        assert_eq!(
+            (
+                p.n_states(),
+                p.n_inputs(),
+                p.n_disturbances(),
+                p.n_outputs()
+            ),
+            (6, 2, 2, 8)
+        );
         // B1: unit columns on the ẋ and φ̇ rows.
         assert_eq!(p.b1[(1, 0)], 1.0);
         assert_eq!(p.b1[(5, 1)], 1.0);
@@ -318,7 +354,10 @@ mod tests {
         // C1ᵀC1 = diag(q²), D12ᵀD12 = I, C1ᵀD12 = 0.
         let q2 = [100.0, 1.0, 3.16 * 3.16, 1.0, 100.0, 1.0];
         let ctc = p.c1.transpose() * &p.c1;
-        assert_eq!(ctc, DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&q2)));
+        assert_eq!(
+            ctc,
+            DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&q2))
+        );
         assert_eq!(p.d12.transpose() * &p.d12, DMatrix::identity(2, 2));
         assert_eq!(p.c1.transpose() * &p.d12, DMatrix::zeros(6, 2));
     }
@@ -365,31 +404,59 @@ mod tests {
         let coeffs = "coefficients = { a1 = 28.09, a2 = 120.11, b1 = 197.74, b2 = 197.74, b3 = 464.02, b4 = 464.02, b5 = 646.94, b6 = 646.94 }\n";
         let phys = "physical = { mb = -0.502, mw = 0.054, h = 0.31, r = 0.065, l = 0.18, ix = 9.1196e-4, iz = 6.693e-3, ia = 2.851585e-5, g = 9.81 }\n";
         let err = |extra: &str| section(extra).unwrap().to_uncertain_plant().unwrap_err();
-        assert_eq!(err(phys), TwipError::NotPositive { field: "twip.physical.mb".into(), value: -0.502 });
-        assert_eq!(err(&format!("{phys}{coeffs}")), TwipError::ModelChoice { found: "both" });
-        assert_eq!(err("uncertainty = 0.1\n"), TwipError::ModelChoice { found: "neither" });
+        assert_eq!(
+            err(phys),
+            TwipError::NotPositive {
+                field: "twip.physical.mb".into(),
+                value: -0.502
+            }
+        );
+        assert_eq!(
+            err(&format!("{phys}{coeffs}")),
+            TwipError::ModelChoice { found: "both" }
+        );
+        assert_eq!(
+            err("uncertainty = 0.1\n"),
+            TwipError::ModelChoice { found: "neither" }
+        );
         assert_eq!(
             err(&format!("{coeffs}uncertainty = 1.0\n")),
-            TwipError::UncertaintyOutOfRange { field: "twip.uncertainty".into(), value: 1.0 }
+            TwipError::UncertaintyOutOfRange {
+                field: "twip.uncertainty".into(),
+                value: 1.0
+            }
         );
         assert_eq!(
             err(&format!("{coeffs}uncertainty = {{ b3 = -0.01 }}\n")),
-            TwipError::UncertaintyOutOfRange { field: "twip.uncertainty.b3".into(), value: -0.01 }
+            TwipError::UncertaintyOutOfRange {
+                field: "twip.uncertainty.b3".into(),
+                value: -0.01
+            }
         );
         assert_eq!(
             err(&format!("{coeffs}[twip.weights]\nq = [1, 2, 3]\n")),
-            TwipError::WrongLength { field: "twip.weights.q", expected: 6, found: 3 }
+            TwipError::WrongLength {
+                field: "twip.weights.q",
+                expected: 6,
+                found: 3
+            }
         );
         assert_eq!(
             err(&format!("{coeffs}[twip.weights]\nr = [1]\n")),
-            TwipError::WrongLength { field: "twip.weights.r", expected: 2, found: 1 }
+            TwipError::WrongLength {
+                field: "twip.weights.r",
+                expected: 2,
+                found: 1
+            }
         );
         assert!(matches!(
             err(&format!("{coeffs}[twip.weights]\ndisturbance = [\"theta\"]\n")),
             TwipError::UnknownDisturbance { name, .. } if name == "theta"
         ));
         assert!(matches!(
-            err(&format!("{coeffs}[twip.weights]\ndisturbance = [\"phi\", \"phi\"]\n")),
+            err(&format!(
+                "{coeffs}[twip.weights]\ndisturbance = [\"phi\", \"phi\"]\n"
+            )),
             TwipError::DuplicateDisturbance { .. }
         ));
         assert!(matches!(
@@ -416,6 +483,9 @@ mod tests {
         let f = |t: f64| m.derivative(&[0.0; 6], &[t, 0.0]).unwrap()[5];
         let slope = (f(h) - f(-h)) / (2.0 * h);
         assert!((slope - v.plant.b2[(5, 0)]).abs() < 1e-6 * v.plant.b2[(5, 0)].abs());
-        assert!(matches!(s.nonlinear_at(&[0.0; 3]), Err(TwipError::DeltaLength { .. })));
+        assert!(matches!(
+            s.nonlinear_at(&[0.0; 3]),
+            Err(TwipError::DeltaLength { .. })
+        ));
     }
 }
