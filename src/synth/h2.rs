@@ -69,7 +69,8 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
             ..SynthesisOptions::default()
         };
         let lmis = h2_lmis(&refs, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
-        let sol = run.solve("h2: min trace W", &lmis.problem)?;
+        let n_states = plants[0].n_states();
+        let sol = run.solve_with_retry("h2: min trace W", &lmis.problem, n_states)?;
         if sol.status.is_infeasible() {
             return Ok(Err(LevelOutcome::Infeasible {
                 certified: sol.status == SolveStatus::PrimalInfeasible,

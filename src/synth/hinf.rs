@@ -7,15 +7,18 @@
 //!    feasibility SDP on the active vertices, checked at every vertex; every verified level moves
 //!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]).
 //! 3. At `γ_b = (1 + backoff) γ_hi`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
-//!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. If these solves fail, the back-off
-//!    climbs a ladder (×2, ×5, … ×100, at most 0.2); failing all, the last verified level's own
-//!    certificate is used.
+//!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. An objective solve that lands just
+//!    outside the LMIs is blended with the interior point it started from. If these solves fail,
+//!    the back-off climbs a ladder (×2, ×5, … ×100, at most 0.2) until they succeed, and the
+//!    well-conditioned certificate found there is blended with the best level's one so that the
+//!    returned γ is back at the requested back-off (see [`blend_towards_best`]); failing all, the
+//!    last verified level's own certificate is used.
 //! 4. The returned `gamma` is the smallest γ at which the final (X, Y) satisfy the LMIs at every
 //!    vertex (eigenvalue bisection), raised to the worst closed-loop norm the analysis code finds
 //!    if that were larger. `gamma_lower` is the largest tested γ at which Clarabel proved the LMIs
 //!    infeasible even without strictness margins.
 
-use super::certificate::certified_gamma;
+use super::certificate::{certified_gamma, hinf_residuals, violations, worst};
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
 use super::observer::SynthObserver;
@@ -198,16 +201,20 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
     }
     // 3. Bisection.
-    // Repeated solver failures close to the optimum (two in a row within 1e-3, or four anywhere)
-    // mean the bisection has reached the resolution at which the solver can still tell feasible
-    // from infeasible; going on only repeats failures.
+    // A failed level counts as "not achieved" (the lower end moves up to it): on singular
+    // problems Clarabel fails rather than proving infeasibility below γ*, so the bracket closes
+    // in on γ* from a lower end of failures. Repeated failures close to the optimum (two in a
+    // row within 5·rtol, or ten in a row anywhere) mean the bisection has reached the resolution
+    // at which the solver can still tell feasible from infeasible; going on only repeats them.
     let mut steps = 0;
     let mut failures_in_a_row = 0;
     while let Some((l, _)) = lo {
         if best.gamma / l - 1.0 <= options.rtol || steps >= MAX_LEVELS {
             break;
         }
-        if (failures_in_a_row >= 2 && best.gamma / l - 1.0 <= 1e-3) || failures_in_a_row >= 4 {
+        if (failures_in_a_row >= 2 && best.gamma / l - 1.0 <= 5.0 * options.rtol)
+            || failures_in_a_row >= 10
+        {
             run.notes.push(format!(
                 "bisection stopped at a relative bracket of {:.1e}: the solver fails (rather than deciding) this close to the optimum",
                 best.gamma / l - 1.0
@@ -257,7 +264,8 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     }
     let gamma_best = best.gamma;
     // 4. Back-off solve for a usable gain.
-    let (final_cert, backoff) = backoff_solve(run, &best)?;
+    let (conditioned, ladder_backoff) = backoff_solve(run, &best)?;
+    let (final_cert, backoff) = blend_towards_best(run, &best, conditioned, ladder_backoff);
     let mut r = finish(run, final_cert, Some(gamma_best), gamma_lower, status)?;
     r.backoff = Some(backoff);
     Ok(r)
@@ -288,11 +296,13 @@ fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthE
 }
 
 /// The conditioning solves at `γ_b = (1 + b) γ_best` for the back-off ladder
-/// `b = b₀·{1, 2, 5, 10, 20, 50, 100}` (capped at 0.2): the first `b` at which both solves (max
-/// λ_min(X), then min ‖K X Kᵀ‖ with X ⪰ ½ λ_min I) succeed gives the gain. Near a singular optimum
-/// the smallest back-offs leave X too close to singular for the solver; stepping up the ladder
-/// is what keeps the returned gain usable. Returns the certificate and the back-off used (0 when
-/// falling back to the best level's own certificate).
+/// `b = b₀·{1, 2, 5, 10, 20, 50, 100}` (capped at 0.2): the first `b` at which the feasibility
+/// and the max λ_min(X) solves succeed is used; there min ‖K X Kᵀ‖ with X ⪰ ½ λ_min I gives the
+/// gain (or, if that solve fails, the max-λ_min certificate does). Near a singular optimum the
+/// smallest back-offs leave X too close to singular for the solver; stepping up the ladder finds
+/// a well-conditioned certificate, which [`blend_towards_best`] then brings back to `b₀`.
+/// Returns the certificate and the back-off used (0 when falling back to the best level's own
+/// certificate).
 fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64), SynthError> {
     let base = run.options.backoff;
     if base == 0.0 {
@@ -300,28 +310,47 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
     }
     let centre = run.coords.clone();
     let mut fallback: Option<(Certificate, f64)> = None;
+    let mut previous = None;
     for multiple in [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0] {
         let backoff = (base * multiple).min(0.2);
+        if previous == Some(backoff) {
+            break;
+        }
+        previous = Some(backoff);
         let gb = best.gamma * (1.0 + backoff);
         let margin = run.options.margin;
-        run.coords = centre.clone();
         // A plain feasibility solve at γ_b first: its X is further from singular than the best
-        // level's, and recentring there makes the next two solves better conditioned.
-        let LevelOutcome::Feasible(c0) = run.hinf_level(
-            GammaSpec::Fixed(gb),
-            Objective::None,
-            margin,
-            "back-off: feasibility",
-        )?
-        else {
+        // level's, and recentring there makes the next two solves better conditioned. If it
+        // fails in the bisection's last centre, the last well-conditioned centre is tried.
+        let mut centres = vec![centre.clone()];
+        if run.conditioned_coords != centre {
+            centres.push(run.conditioned_coords.clone());
+        }
+        let mut c0 = None;
+        for coords in centres {
+            if c0.is_some() {
+                break;
+            }
+            run.coords = coords;
+            if let LevelOutcome::Feasible(c) = run.hinf_level(
+                GammaSpec::Fixed(gb),
+                Objective::None,
+                margin,
+                "back-off: feasibility",
+            )? {
+                c0 = Some(c);
+            }
+        }
+        let Some(c0) = c0 else {
             continue;
         };
         run.recenter(&c0);
-        let LevelOutcome::Feasible(c1) = run.hinf_level(
+        let LevelOutcome::Feasible(c1) = run.hinf_level_towards(
             GammaSpec::Fixed(gb),
             Objective::MaxMinEigX,
             margin,
             "back-off: max lambda_min(X)",
+            Some(&c0),
         )?
         else {
             if fallback.is_none() {
@@ -331,37 +360,88 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         };
         let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();
         run.recenter(&c1);
-        match run.hinf_level(
+        if multiple > 1.0 {
+            run.notes.push(format!(
+                "the conditioning solves succeeded only at back-off {backoff:e} (not {base:e}): closer to the optimum X is too near singular for the solver (the optimal gains grow without bound)"
+            ));
+        }
+        return match run.hinf_level_towards(
             GammaSpec::Fixed(gb),
             Objective::MinYNorm {
                 x_floor: 0.5 * lambda_min,
             },
             margin,
             "back-off: min ||K X K'||",
+            Some(&c1),
         )? {
-            LevelOutcome::Feasible(c2) => {
-                if multiple > 1.0 {
-                    run.notes.push(format!(
-                        "back-off raised from {base:e} to {backoff:e}: closer to the optimum X is too near singular for the conditioning solves (the optimal gains grow without bound)"
-                    ));
-                }
-                return Ok((c2, backoff));
+            LevelOutcome::Feasible(c2) => Ok((c2, backoff)),
+            _ => {
+                run.notes.push(format!("the min-||K X K'|| solve failed; the gain maximises lambda_min(X) at back-off {backoff:e}"));
+                Ok((c1, backoff))
             }
-            _ => fallback = Some((c1, backoff)),
-        }
-        if backoff >= 0.2 {
-            break;
-        }
+        };
     }
-    if let Some((c1, backoff)) = fallback {
-        run.notes.push(format!("the min-||K X K'|| solves failed; the gain maximises lambda_min(X) at back-off {backoff:e}"));
-        return Ok((c1, backoff));
+    if let Some((c0, backoff)) = fallback {
+        run.notes.push(format!("the max-lambda_min(X) solves failed; the gain is the feasibility solve's at back-off {backoff:e}"));
+        return Ok((c0, backoff));
     }
     run.notes.push(
         "the back-off solves failed; the gain is the best verified level's own (it may be large)"
             .into(),
     );
     Ok((best.clone(), 0.0))
+}
+
+/// Brings a certificate found high up the back-off ladder back to the requested back-off.
+///
+/// At fixed (X, Y) the H∞ LMI is `M₀(X, Y) − γ J` with `M₀` affine, so for two certificates
+/// `A = (X_A, Y_A, γ_A)` (the best bisection level) and `B` (well conditioned, at `γ_B > γ_A`) the
+/// convex combination `θA + (1 − θ)B` holds at `γ_θ = θγ_A + (1 − θ)γ_B` at every design point:
+/// `M₀(θA + (1−θ)B) − γ_θ J = θ M_A(γ_A) + (1 − θ) M_B(γ_B) ≺ 0`. Choosing
+/// `1 − θ = b₀ / b_B` puts `γ_θ` at the requested back-off `b₀` above `γ_A`, and
+/// `X_θ ⪰ (1 − θ) X_B` keeps X away from singular by a known factor, so the gain stays bounded
+/// (`‖K‖ ≤ ‖Y_θ‖ / ((1 − θ) λ_min(X_B))`). The combination is re-checked at every point; if the
+/// check fails (rounding), `B` itself is returned.
+fn blend_towards_best(
+    run: &mut Run,
+    best: &Certificate,
+    conditioned: Certificate,
+    ladder_backoff: f64,
+) -> (Certificate, f64) {
+    let base = run.options.backoff;
+    let gamma_a = best.gamma;
+    let gamma_b = conditioned.gamma;
+    if base <= 0.0 || gamma_b <= gamma_a * (1.0 + base) || conditioned == *best {
+        return (conditioned, ladder_backoff);
+    }
+    let weight_b = (gamma_a * base / (gamma_b - gamma_a)).min(1.0);
+    let theta = 1.0 - weight_b;
+    let x = &best.x * theta + &conditioned.x * weight_b;
+    let y = &best.y * theta + &conditioned.y * weight_b;
+    let gamma = theta * gamma_a + weight_b * gamma_b;
+    let residuals = hinf_residuals(&run.points, &x, &y, gamma, run.options.decay_rate);
+    if !violations(&residuals).is_empty() {
+        run.notes.push(format!(
+            "the blend of the best certificate with the back-off {ladder_backoff:e} one failed its re-check; the gain is the latter's"
+        ));
+        return (conditioned, ladder_backoff);
+    }
+    let gain_b = gain_from_xy(&conditioned.x, &conditioned.y)
+        .map(|k| format!("{:.3e}", k.norm()))
+        .unwrap_or_else(|_| "?".into());
+    run.notes.push(format!(
+        "the gain blends the best level's certificate (weight {theta:.4}) with the well-conditioned one found at back-off {ladder_backoff:.1e} (weight {weight_b:.2e}): back-off {base:.1e}, X >= {weight_b:.2e} X_B; the latter alone has ||K||_F = {gain_b} (use --backoff {ladder_backoff:.1e} for it)"
+    ));
+    (
+        Certificate {
+            x,
+            y,
+            gamma,
+            worst_residual: worst(&residuals).1,
+            solver_status: conditioned.solver_status,
+        },
+        base,
+    )
 }
 
 /// Gain, certified γ and closed-loop verification of a certificate.

@@ -10,7 +10,17 @@ use super::observer::SynthObserver;
 use super::options::{SynthOptions, VertexStrategy};
 use super::result::SolverStats;
 use super::vertex_set::{ActiveSet, DesignPoints};
-use crate::lmi::{AffineForm, AffineMatrix, Problem, Solution, SolveStatus, Variable};
+use crate::lmi::{
+    AffineForm, AffineMatrix, KktSolver, Problem, Solution, SolveStatus, SolverSettings, Variable,
+};
+
+/// Largest `states × active design points` at which a failed faer solve is retried with QDLDL
+/// (see [`Run::solve_with_retry`]).
+pub const QDLDL_RETRY_MAX_STATES: usize = 16;
+
+/// Largest condition number of a certificate's X for its centre to count as well conditioned
+/// (see [`Run::conditioned_coords`]).
+pub const WELL_CONDITIONED_CENTRE: f64 = 1e8;
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 
@@ -57,6 +67,12 @@ pub struct Run<'a, 'o> {
     pub options: &'a SynthOptions,
     pub active: ActiveSet,
     pub coords: Coordinates,
+    /// The last centre whose X had `cond(X) ≤` [`WELL_CONDITIONED_CENTRE`]. Bisection recentres
+    /// at ever more singular X (which is what lets it approach γ*), but a centre at a nearly
+    /// singular X (at γ*, where the optimal gains blow up) makes `T = X^{-1/2}` so ill-conditioned
+    /// that a solve *above* γ* can fail for bad scaling alone (COMPleib DIS3: every back-off solve
+    /// failed in the centre at cond(X) = 5e9). The back-off solves fall back to this centre.
+    pub conditioned_coords: Coordinates,
     pub stats: SolverStats,
     pub notes: Vec<String>,
     pub observer: &'o mut dyn SynthObserver,
@@ -80,6 +96,7 @@ impl<'a, 'o> Run<'a, 'o> {
             options,
             active,
             coords: Coordinates::identity(n),
+            conditioned_coords: Coordinates::identity(n),
             stats: SolverStats::default(),
             notes: Vec::new(),
             observer,
@@ -110,6 +127,46 @@ impl<'a, 'o> Run<'a, 'o> {
         Ok(sol)
     }
 
+    /// [`Self::solve`], and when Clarabel fails (no solution and no infeasibility verdict) with
+    /// faer's KKT factorisation on a problem with at most [`QDLDL_RETRY_MAX_STATES`] states ×
+    /// active points, once more with QDLDL. Near the optimal γ the KKT systems are nearly singular, and QDLDL's
+    /// factorisation (with Clarabel's iterative refinement) often reaches a verdict where faer's
+    /// does not (COMPleib AC7 at γ within 1 % of γ*: faer NumericalError, QDLDL infeasibility
+    /// certificate). On larger problems QDLDL is too slow on the dense PSD blocks to be worth it.
+    pub fn solve_with_retry(
+        &mut self,
+        label: &str,
+        problem: &Problem,
+        n_states: usize,
+    ) -> Result<Solution, SynthError> {
+        let first = self.solve(label, problem)?;
+        if first.status.has_solution()
+            || first.status.is_infeasible()
+            || self.options.solver.kkt_solver != KktSolver::Faer
+            || n_states * self.active.len() > QDLDL_RETRY_MAX_STATES
+        {
+            return Ok(first);
+        }
+        let retry_settings = SolverSettings {
+            kkt_solver: KktSolver::Qdldl,
+            ..self.options.solver.clone()
+        };
+        self.observer
+            .before_solve(&format!("{label} (retry: qdldl)"), problem, &retry_settings);
+        let sol = problem
+            .solve(&retry_settings)
+            .map_err(|e| SynthError::Formulation(e.to_string()))?;
+        self.stats
+            .record(sol.status, sol.iterations, sol.solve_time);
+        self.observer.after_solve(
+            &format!("{label} (retry: qdldl)"),
+            sol.status,
+            sol.iterations,
+            sol.solve_time,
+        );
+        Ok(sol)
+    }
+
     /// Adds the worst violated points to the active set; false when all violations were active
     /// already (then the solver's answer itself is inaccurate).
     pub fn grow(&mut self, violated: &[(u64, f64)]) -> bool {
@@ -123,13 +180,20 @@ impl<'a, 'o> Run<'a, 'o> {
 
     /// Moves the coordinates so that the certificate's X becomes the identity — only for a
     /// cleanly solved SDP: an "almost solved" X sits on the boundary and makes a poor centre.
+    /// Centres with `cond(X) ≤` [`WELL_CONDITIONED_CENTRE`] are also kept as
+    /// [`Run::conditioned_coords`].
     pub fn recenter(&mut self, cert: &Certificate) {
         if !self.options.recenter || cert.solver_status != SolveStatus::Solved {
             return;
         }
-        if let Some(c) = Coordinates::centred_at(&cert.x) {
-            self.coords = c;
+        let Some(c) = Coordinates::centred_at(&cert.x) else {
+            return;
+        };
+        let eig = cert.x.clone().symmetric_eigen().eigenvalues;
+        if eig.max() <= WELL_CONDITIONED_CENTRE * eig.min() {
+            self.conditioned_coords = c.clone();
         }
+        self.coords = c;
     }
 
     /// The H∞ bounded-real LMIs at `gamma` (fixed or minimised) with an extra objective and a
@@ -140,6 +204,25 @@ impl<'a, 'o> Run<'a, 'o> {
         objective: Objective,
         margin: f64,
         label: &str,
+    ) -> Result<LevelOutcome, SynthError> {
+        self.hinf_level_towards(gamma, objective, margin, label, None)
+    }
+
+    /// [`Self::hinf_level`] with a fall-back for solutions that land (by the solver's inaccuracy)
+    /// just outside the feasible set: an objective such as max λ_min(X) or min ‖K X Kᵀ‖ drives the
+    /// solution onto the boundary of the LMIs, where the solver's residual (~1e-8) can leave an
+    /// eigenvalue slightly positive. At a fixed γ every LMI is affine in (X, Y), so its largest
+    /// eigenvalue is convex: with an `interior` certificate (X₀, Y₀) that holds at γ or below,
+    /// `λ_max(L(θX + (1−θ)X₀, θY + (1−θ)Y₀)) ≤ θ λ_max(L(X, Y)) + (1−θ) λ_max(L(X₀, Y₀))`.
+    /// The largest θ from a fixed ladder at which every design point holds is taken; the result
+    /// is still checked point by point (the bound is only the reason it works).
+    pub fn hinf_level_towards(
+        &mut self,
+        gamma: GammaSpec,
+        objective: Objective,
+        margin: f64,
+        label: &str,
+        interior: Option<&Certificate>,
     ) -> Result<LevelOutcome, SynthError> {
         loop {
             let plants = self.active_plants();
@@ -152,7 +235,8 @@ impl<'a, 'o> Run<'a, 'o> {
             let mut lmis = hinf_lmis(&refs, gamma, &opts)
                 .map_err(|e| SynthError::Formulation(e.to_string()))?;
             self.add_objective(&mut lmis.problem, &lmis.x.expr(), &lmis.y.expr(), objective)?;
-            let sol = self.solve(label, &lmis.problem)?;
+            let n_states = plants[0].n_states();
+            let sol = self.solve_with_retry(label, &lmis.problem, n_states)?;
             if sol.status.is_infeasible() {
                 return Ok(LevelOutcome::Infeasible {
                     certified: sol.status == SolveStatus::PrimalInfeasible,
@@ -182,9 +266,47 @@ impl<'a, 'o> Run<'a, 'o> {
                 }));
             }
             if !self.grow(&violated) {
+                if let Some(c0) = interior {
+                    if let Some(cert) = self.blend(&x, &y, g, c0, sol.status) {
+                        return Ok(LevelOutcome::Feasible(cert));
+                    }
+                }
                 return Ok(LevelOutcome::Failed(sol.status));
             }
         }
+    }
+
+    /// The certificate `θ (X, Y) + (1 − θ) (X₀, Y₀)` for the largest θ in
+    /// {0.999, 0.99, 0.95, 0.9, 0.75, 0.5} that holds at every design point at level `gamma`.
+    fn blend(
+        &mut self,
+        x: &DMatrix<f64>,
+        y: &DMatrix<f64>,
+        gamma: f64,
+        c0: &Certificate,
+        status: SolveStatus,
+    ) -> Option<Certificate> {
+        if c0.gamma > gamma * (1.0 + 1e-12) {
+            return None;
+        }
+        for theta in [0.999, 0.99, 0.95, 0.9, 0.75, 0.5] {
+            let xb = x * theta + &c0.x * (1.0 - theta);
+            let yb = y * theta + &c0.y * (1.0 - theta);
+            let residuals = hinf_residuals(&self.points, &xb, &yb, gamma, self.options.decay_rate);
+            if violations(&residuals).is_empty() {
+                self.notes.push(format!(
+                    "a conditioning solve ended {status:?} just outside the LMIs; its answer was blended with an interior certificate (weight {theta})"
+                ));
+                return Some(Certificate {
+                    x: xb,
+                    y: yb,
+                    gamma,
+                    worst_residual: worst(&residuals).1,
+                    solver_status: status,
+                });
+            }
+        }
+        None
     }
 
     fn add_objective(
