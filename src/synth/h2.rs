@@ -198,8 +198,8 @@ pub fn synthesize_h2(
     Ok(r)
 }
 
-/// Re-solves in coordinates centred at the last X (`x̃ = X^{-1/2} x`) while the certified bound
-/// improves: the first solve's X is often badly conditioned, and the optimal H2 gain (unique,
+/// Re-solves in coordinates centred at the last X (`x̃ = X^{-1/2} x`), with the solver's gap and
+/// feasibility tolerances tightened to `polish_tolerance`, while the certified bound improves: the first solve's X is often badly conditioned, and the optimal H2 gain (unique,
 /// the LQR gain for a nominal design) is only as accurate as that solve.
 fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, SynthError> {
     if !run.options.recenter {
@@ -210,7 +210,16 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
             break;
         };
         run.coords = c;
-        match solve_h2(run, run.options.margin)? {
+        // Polishing solves at tighter tolerances: the H2 cost is flat around the optimum, so
+        // the gain is only accurate to about √tolerance (1e-8 → 1e-4 relative).
+        let default_solver = run.solver.clone();
+        let tol = run.options.polish_tolerance;
+        run.solver.tol_gap_abs = tol.min(run.solver.tol_gap_abs);
+        run.solver.tol_gap_rel = tol.min(run.solver.tol_gap_rel);
+        run.solver.tol_feas = tol.min(run.solver.tol_feas);
+        let polished = solve_h2(run, run.options.margin);
+        run.solver = default_solver;
+        match polished? {
             Ok(next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
                 let improved = best.w.trace() - next.w.trace() > 1e-7 * best.w.trace();
                 best = next;
@@ -257,8 +266,17 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
         return r;
     }
     let worst = worst.unwrap_or(f64::INFINITY);
+    // Robust: only the certificate bounds the H2 norm over the whole box (the vertex norms say
+    // nothing about the interior), so γ = max(bound, worst vertex norm). Nominal: the single
+    // closed loop's H2 norm, computed by the analysis code from its Lyapunov equation, is itself
+    // the tightest verified bound; the SDP's √trace W exceeds it by the solver's inaccuracy.
     let gamma = if worst > bound {
         r.notes.push(format!("the analysis found ||T||2 = {worst:.10e} above the certificate's {bound:.10e}; reporting the verified value"));
+        worst
+    } else if run.points.is_nominal() {
+        if bound > worst * (1.0 + 1e-9) {
+            r.notes.push(format!("nominal design: gamma is the closed loop's H2 norm {worst:.10e} (Lyapunov equation); the SDP certificate's bound sqrt(trace W) = {bound:.10e}"));
+        }
         worst
     } else {
         bound
@@ -276,7 +294,7 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
     }
     r.gamma = Some(gamma);
     r.message = format!(
-        "H2 {}: bound sqrt(trace W) = {gamma:.6} verified at {} point(s); worst closed-loop H2 norm {worst:.6} at {}",
+        "H2 {}: H2-norm bound {gamma:.6} verified at {} point(s); worst closed-loop H2 norm {worst:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },
         verified.points_checked,
         verified.h2_norm_at

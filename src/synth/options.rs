@@ -58,6 +58,10 @@ pub struct SynthOptions {
     /// Recentre the state coordinates at the last verified X (`x̃ = X^{-1/2} x`) before each
     /// solve, so that near the optimum the SDP sees a well-conditioned X (default true).
     pub recenter: bool,
+    /// Gap and feasibility tolerance of the H2 polishing solves (default 1e-11; the other
+    /// solves use `solver`'s): the H2 cost is flat at the optimum, so the gain is accurate to
+    /// about the square root of the tolerance the SDP was solved to.
+    pub polish_tolerance: f64,
     pub solver: SolverSettings,
 }
 
@@ -75,6 +79,7 @@ impl Default for SynthOptions {
             gamma_max: 1e8,
             active_batch: 4,
             recenter: true,
+            polish_tolerance: 1e-11,
             solver: SolverSettings::default(),
         }
     }
@@ -119,6 +124,12 @@ impl SynthOptions {
             "in (0, 1)",
         )?;
         check("gamma_max", self.gamma_max, self.gamma_max > 0.0, "> 0")?;
+        check(
+            "polish_tolerance",
+            self.polish_tolerance,
+            self.polish_tolerance > 0.0 && self.polish_tolerance < 1.0,
+            "in (0, 1)",
+        )?;
         check(
             "active_batch",
             self.active_batch as f64,

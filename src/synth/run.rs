@@ -67,6 +67,8 @@ pub struct Run<'a, 'o> {
     pub options: &'a SynthOptions,
     pub active: ActiveSet,
     pub coords: Coordinates,
+    /// The Clarabel settings of the next solves (the options' own, except while polishing).
+    pub solver: SolverSettings,
     /// The last centre whose X had `cond(X) ≤` [`WELL_CONDITIONED_CENTRE`]. Bisection recentres
     /// at ever more singular X (which is what lets it approach γ*), but a centre at a nearly
     /// singular X (at γ*, where the optimal gains blow up) makes `T = X^{-1/2}` so ill-conditioned
@@ -96,6 +98,7 @@ impl<'a, 'o> Run<'a, 'o> {
             options,
             active,
             coords: Coordinates::identity(n),
+            solver: options.solver.clone(),
             conditioned_coords: Coordinates::identity(n),
             stats: SolverStats::default(),
             notes: Vec::new(),
@@ -115,10 +118,9 @@ impl<'a, 'o> Run<'a, 'o> {
 
     /// Solves `problem`, telling the observer and counting.
     pub fn solve(&mut self, label: &str, problem: &Problem) -> Result<Solution, SynthError> {
-        self.observer
-            .before_solve(label, problem, &self.options.solver);
+        self.observer.before_solve(label, problem, &self.solver);
         let sol = problem
-            .solve(&self.options.solver)
+            .solve(&self.solver)
             .map_err(|e| SynthError::Formulation(e.to_string()))?;
         self.stats
             .record(sol.status, sol.iterations, sol.solve_time);
@@ -142,14 +144,14 @@ impl<'a, 'o> Run<'a, 'o> {
         let first = self.solve(label, problem)?;
         if first.status.has_solution()
             || first.status.is_infeasible()
-            || self.options.solver.kkt_solver != KktSolver::Faer
+            || self.solver.kkt_solver != KktSolver::Faer
             || n_states * self.active.len() > QDLDL_RETRY_MAX_STATES
         {
             return Ok(first);
         }
         let retry_settings = SolverSettings {
             kkt_solver: KktSolver::Qdldl,
-            ..self.options.solver.clone()
+            ..self.solver.clone()
         };
         self.observer
             .before_solve(&format!("{label} (retry: qdldl)"), problem, &retry_settings);

@@ -1,0 +1,174 @@
+//! Nominal LMI synthesis on the small COMPleib plants against two independent references: the
+//! tool's own Riccati baseline (game Riccati γ*, LQR) and SciPy's
+//! (`tests/data/compleib_reference.csv`, made by `tools/compleib_reference.py`).
+//!
+//! For every plant with n ≤ 12 that the reference marks `ok` (D11 = 0, D12 of full column rank,
+//! (A, B2) stabilisable, SciPy found the stabilising solutions):
+//!
+//! * H∞: the reported γ within 1e-3 relative of the Riccati γ*, never below it by more than the
+//!   Riccati bisection tolerance, and the returned gain's closed-loop ‖T‖∞, recomputed here with
+//!   the analysis code, ≤ γ with a stable closed loop;
+//! * H2: the reported bound within 1e-4 relative of the LQR optimum √trace(B1ᵀPB1), and the
+//!   gain's closed-loop H2 norm, recomputed here, ≤ the bound; the gain itself within 1e-3
+//!   (Frobenius, relative) of the LQR gain, which is unique.
+
+use lmisyn::analysis::{h2_norm, hinf_norm, Spectrum};
+use lmisyn::linalg::lyapunov::solve_lyapunov;
+use lmisyn::plant::Plant;
+use lmisyn::problem::Problem;
+use lmisyn::riccati::{riccati_baseline, BaselineOptions, Objective};
+use lmisyn::synth::{synthesize, Method, Silent, SynthOptions, SynthStatus};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use std::path::Path;
+
+/// Plants left out of the agreement checks, each with its reason; for these only "a verified
+/// result or a clear status" is enforced (and the numbers are printed).
+/// - DLR1: norms of order 1e-8 and entries spanning 1e-8…1e4; the Riccati γ* reaches its 1e-12
+///   floor and SciPy's γ* is contradicted by a gain we verify at a γ 70 % below it
+///   (`tests/riccati_compleib.rs` lists it as an open disagreement).
+/// - FS (H2 only): Clarabel fails on the H2 SDP; the tool says numerical failure (exit 3).
+const OPEN: &[(&str, &str)] = &[("DLR1", "hinf"), ("DLR1", "h2"), ("FS", "h2")];
+
+/// H2 gains that agree with the LQR gain only to 1e-3 (weighted as in [`weighted_gain_gap`]):
+/// TF1–TF3 (one plant in three files) at 3.0e-4 — the polishing SDP at tolerance 1e-11 ends
+/// "almost solved" and the gain keeps the 1e-8 solve's accuracy (open).
+const GAIN_OPEN: &[&str] = &["TF1", "TF2", "TF3"];
+
+fn reference() -> Vec<(String, usize)> {
+    let text = std::fs::read_to_string("tests/data/compleib_reference.csv").unwrap();
+    text.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let n: usize = f[1].parse().ok()?;
+            (f[2] == "ok" && n <= 12).then(|| (f[0].to_string(), n))
+        })
+        .collect()
+}
+
+fn plant(name: &str) -> Problem {
+    Problem::from_file(Path::new(&format!("problems/compleib/{name}.toml"))).unwrap()
+}
+
+fn closed_loop_checks(p: &Plant, k: &DMatrix<f64>) -> (bool, Option<f64>, Option<f64>) {
+    let sys = p.closed_loop(k);
+    let stable = Spectrum::of(&sys.a).map(|s| s.is_stable()).unwrap_or(false);
+    (stable, hinf_norm(&sys).upper_bound, h2_norm(&sys).value())
+}
+
+/// `‖(K − K_lqr) G^{1/2}‖_F / ‖K_lqr G^{1/2}‖_F` with `G` the controllability Gramian of the LQR
+/// closed loop from w (`A_cl G + G A_clᵀ + B1 B1ᵀ = 0`). The H2 cost depends on the gain only
+/// through the directions that w excites: when `B1 B1ᵀ` is singular the H2-optimal gain is not
+/// unique (COMPleib DIS1 differs from LQR by 11 % in raw entries at an H2 norm equal to 6e-11),
+/// and `G` weights exactly the part of K that is determined.
+fn weighted_gain_gap(p: &Plant, k: &DMatrix<f64>, k_lqr: &DMatrix<f64>) -> Result<f64, String> {
+    let a_cl = &p.a - &p.b2 * k_lqr;
+    let q = &p.b1 * p.b1.transpose();
+    let g = solve_lyapunov(&a_cl, &q).map_err(|e| e.to_string())?;
+    let g = (&g + g.transpose()) * 0.5;
+    let eig = g.symmetric_eigen();
+    let root = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
+    let half = &eig.eigenvectors * DMatrix::from_diagonal(&root) * eig.eigenvectors.transpose();
+    Ok(((k - k_lqr) * &half).norm() / (k_lqr * &half).norm().max(f64::MIN_POSITIVE))
+}
+
+/// One plant and method: `Ok(line)` or `Err(failure)`.
+fn check(name: &str, method: Method) -> Result<String, String> {
+    let problem = plant(name);
+    let nominal = &problem.plant.nominal;
+    let label = match method {
+        Method::Hinf => "hinf",
+        Method::H2 => "h2",
+    };
+    let open = OPEN.contains(&(name, label));
+    let options = SynthOptions {
+        method,
+        nominal: true,
+        ..SynthOptions::default()
+    };
+    let r =
+        synthesize(&problem.plant, &options, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+    let solved = matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible);
+    if !solved {
+        // Only an open case may end without a gain, and then with a message.
+        return if open && !r.message.is_empty() {
+            Ok(format!(
+                "open {name} {label}: {:?}: {}",
+                r.status, r.message
+            ))
+        } else {
+            Err(format!("{name} {label}: {:?}: {}", r.status, r.message))
+        };
+    }
+    let gamma = r.gamma.ok_or(format!("{name}: no gamma"))?;
+    let k = r.k.as_ref().ok_or(format!("{name}: no gain"))?;
+    let (stable, hinf, h2) = closed_loop_checks(nominal, k);
+    if !stable {
+        return Err(format!("{name} {label}: closed loop not stable"));
+    }
+    let baseline = BaselineOptions::default();
+    let mut gain_gap = None;
+    let (reference, tolerance, norm) = match method {
+        Method::Hinf => {
+            let ric = riccati_baseline(nominal, Objective::Hinf, &baseline)
+                .map_err(|e| format!("{name}: riccati: {e}"))?;
+            (ric.gamma_star.unwrap(), 1e-3, hinf)
+        }
+        Method::H2 => {
+            let ric = riccati_baseline(nominal, Objective::H2, &baseline)
+                .map_err(|e| format!("{name}: lqr: {e}"))?;
+            gain_gap = Some(weighted_gain_gap(nominal, k, &ric.k)?);
+            (ric.h2_optimum.unwrap(), 1e-4, h2)
+        }
+    };
+    let norm = norm.ok_or(format!("{name} {label}: closed-loop norm not finite"))?;
+    // The analysis code's norm is an upper bound to its own tolerance (1e-8 relative).
+    if norm > gamma * (1.0 + 1e-8) {
+        return Err(format!(
+            "{name} {label}: verified norm {norm:e} > gamma {gamma:e}"
+        ));
+    }
+    let rel = (gamma - reference) / reference;
+    let line = format!("{name} {label}: gamma {gamma:.9e} vs reference {reference:.9e} (rel {rel:+.2e}), norm {norm:.6e}, gain gap {gain_gap:?}");
+    if open {
+        return Ok(format!("open {line}"));
+    }
+    // Below the reference only by the Riccati bisection's own resolution (1e-8 relative).
+    if rel > tolerance || rel < -1e-7 {
+        return Err(line);
+    }
+    if let Some(gap) = gain_gap {
+        if gap > 1e-4 && !(GAIN_OPEN.contains(&name) && gap <= 1e-3) {
+            return Err(format!("{line}: H2 gain differs from LQR by {gap:e}"));
+        }
+    }
+    Ok(line)
+}
+
+#[test]
+fn nominal_lmi_gamma_agrees_with_riccati_and_every_gain_verifies() {
+    let rows = reference();
+    assert!(rows.len() >= 45, "reference lost rows: {}", rows.len());
+    let outcomes: Vec<Result<String, String>> = rows
+        .par_iter()
+        .flat_map(|(name, _)| {
+            [Method::Hinf, Method::H2]
+                .into_par_iter()
+                .map(move |m| check(name, m))
+        })
+        .collect();
+    let mut failures = Vec::new();
+    for o in &outcomes {
+        match o {
+            Ok(line) => eprintln!("{line}"),
+            Err(e) => failures.push(e.clone()),
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
