@@ -218,7 +218,7 @@ fn shards_partition_the_unsharded_run() {
 }
 
 #[test]
-fn infeasible_problem_exits_1_and_numerical_failure_3() {
+fn infeasible_problem_exits_1_and_time_limit_3() {
     let dir = scratch("codes");
     // Robust H2 on the ±10 % TWIP box has no common-Lyapunov feedback (GUIDE §4); NN2 succeeds.
     let out = dir.join("inf");
@@ -238,7 +238,7 @@ fn infeasible_problem_exits_1_and_numerical_failure_3() {
     assert_eq!(rows[1]["vertices"], "256");
     assert!(!out.join("twip_paper_10pct").join("K.csv").exists());
     assert!(out.join("twip_paper_10pct").join("result.json").exists());
-    // A per-solve time limit too small for any SDP: the solver fails, exit 3 outranks 2.
+    // A per-problem budget too small for any SDP: a time_limit row, exit 3 outranks 2.
     let out = dir.join("num");
     let bad = bad_file(&dir);
     let (code, _, err) = lmisyn(&[
@@ -254,10 +254,20 @@ fn infeasible_problem_exits_1_and_numerical_failure_3() {
     assert_eq!(code, 3, "{err}");
     let (_, rows) = read_csv(&out.join("batch.csv"));
     let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
-    assert!(
-        status.contains(&"numerical_failure") && status.contains(&"bad_input"),
-        "{status:?}"
-    );
+    assert_eq!(status, vec!["bad_input", "time_limit"], "{rows:?}");
+    // A bad budget is a usage error before any work.
+    for bad in ["0", "-1", "nan"] {
+        let flag = format!("--timeout-per-problem={bad}");
+        let (code, _, err) = lmisyn(&[
+            "batch",
+            &flag,
+            "--out",
+            dir.join("u").to_str().unwrap(),
+            "problems/compleib/NN2.toml",
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--timeout-per-problem"), "{err}");
+    }
 }
 
 #[test]

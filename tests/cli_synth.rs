@@ -106,6 +106,14 @@ fn bad_options_exit_2() {
             "--alpha",
             "-1",
         ],
+        vec![
+            "synth",
+            "problems/compleib/AC11.toml",
+            "--method",
+            "hinf",
+            "--time-limit",
+            "0",
+        ],
         vec!["synth", "problems/compleib/AC11.toml", "--method", "lqg"],
         vec!["synth", "problems/compleib/AC11.toml"],
     ] {
@@ -166,4 +174,46 @@ fn unstabilizable_vertex_exits_1_and_names_it() {
         "{}",
         v["message"]
     );
+}
+
+#[test]
+fn time_limit_without_a_verified_gain_exits_3_with_status_time_limit() {
+    // 1 ns: the deadline has passed before the first SDP, so none runs and nothing is claimed.
+    for method in ["hinf", "h2"] {
+        let (code, out, err) = lmisyn(&[
+            "synth",
+            "problems/compleib/AC11.toml",
+            "--method",
+            method,
+            "--nominal",
+            "--time-limit",
+            "1e-9",
+            "--json",
+        ]);
+        assert_eq!(code, 3, "{method}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["status"], "time_limit");
+        assert!(v["K"].is_null() && v["gamma"].is_null() && v["gamma_lower"].is_null());
+        assert_eq!(v["stats"]["sdp_solves"], 0);
+        assert!(v["stats"]["deadline_hits"].as_u64().unwrap() >= 1);
+    }
+    // An ample budget: the same answer as without one.
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "synth",
+            "problems/compleib/AC11.toml",
+            "--method",
+            "hinf",
+            "--nominal",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let (code, out, err) = lmisyn(&args);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()
+    };
+    let (free, bounded) = (run(&[]), run(&["--time-limit", "600"]));
+    assert_eq!(free["gamma"], bounded["gamma"]);
+    assert_eq!(free["K"], bounded["K"]);
+    assert_eq!(bounded["stats"]["deadline_hits"], 0);
 }

@@ -11,8 +11,9 @@ use crate::synth::{Method, SynthResult, SynthStatus};
 use serde::Serialize;
 use std::io::Write;
 
-/// The verdict of one problem: the synthesis statuses plus `bad_input` (unreadable or invalid
-/// file, or a request the driver rejects, e.g. H2 with D11 ≠ 0).
+/// The verdict of one problem: the synthesis statuses (`time_limit`: the per-problem budget ran
+/// out before a verified gain was found) plus `bad_input` (unreadable or invalid file, or a
+/// request the driver rejects, e.g. H2 with D11 ≠ 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RowStatus {
@@ -21,6 +22,7 @@ pub enum RowStatus {
     Infeasible,
     BadInput,
     NumericalFailure,
+    TimeLimit,
 }
 
 impl RowStatus {
@@ -31,18 +33,19 @@ impl RowStatus {
             RowStatus::Infeasible => "infeasible",
             RowStatus::BadInput => "bad_input",
             RowStatus::NumericalFailure => "numerical_failure",
+            RowStatus::TimeLimit => "time_limit",
         }
     }
 
     /// The exit code of the contract: 0 optimal/feasible, 1 infeasible, 2 bad input,
-    /// 3 numerical failure. A batch exits with the largest code over its rows (so numerical
+    /// 3 numerical failure or time limit (no answer, nothing claimed about the problem). A batch exits with the largest code over its rows (so numerical
     /// failure outranks bad input, which outranks infeasibility), 0 when every row succeeded.
     pub fn exit_code(self) -> u8 {
         match self {
             RowStatus::Optimal | RowStatus::Feasible => 0,
             RowStatus::Infeasible => 1,
             RowStatus::BadInput => 2,
-            RowStatus::NumericalFailure => 3,
+            RowStatus::NumericalFailure | RowStatus::TimeLimit => 3,
         }
     }
 }
@@ -54,6 +57,7 @@ impl From<SynthStatus> for RowStatus {
             SynthStatus::Feasible => RowStatus::Feasible,
             SynthStatus::Infeasible => RowStatus::Infeasible,
             SynthStatus::NumericalFailure => RowStatus::NumericalFailure,
+            SynthStatus::TimeLimit => RowStatus::TimeLimit,
         }
     }
 }
@@ -240,6 +244,8 @@ mod tests {
             row(RowStatus::NumericalFailure),
             row(RowStatus::Optimal),
         ];
+        assert_eq!(batch_exit_code(&rows), 3);
+        let rows = [row(RowStatus::TimeLimit), row(RowStatus::BadInput)];
         assert_eq!(batch_exit_code(&rows), 3);
         assert_eq!(batch_exit_code(&[]), 0);
     }

@@ -16,7 +16,7 @@ use crate::verify::{verify, VerifyOptions};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Settings of a batch run.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -28,6 +28,11 @@ pub struct BatchOptions {
     /// (default 0: cheap).
     pub verify_samples: usize,
     pub verify_seed: u64,
+    /// Wall-clock budget of each problem's synthesis (`None`: unbounded): each problem's
+    /// [`SynthOptions::deadline`] is set to its start plus this, replacing `synth.deadline`.
+    /// A problem out of time is a `time_limit` row, or keeps its best verified gain with a note;
+    /// the batch goes on. The verification by simulation afterwards is not included.
+    pub time_per_problem: Option<Duration>,
 }
 
 /// One finished problem.
@@ -168,7 +173,11 @@ pub fn run_one(
             plant.vertex_count()
         },
     );
-    let result = match synthesize(plant, &options.synth, &mut Silent) {
+    let mut synth = options.synth.clone();
+    if let Some(budget) = options.time_per_problem {
+        synth.deadline = Instant::now().checked_add(budget);
+    }
+    let result = match synthesize(plant, &synth, &mut Silent) {
         Ok(r) => r,
         Err(e) => {
             let mut row = BatchRow::bad_input(

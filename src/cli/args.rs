@@ -108,6 +108,11 @@ pub struct SynthArgs {
     /// Print one line per SDP solve (label, solver status, iterations, time) on stderr.
     #[arg(long)]
     pub trace: bool,
+    /// Wall-clock budget of the whole synthesis, in seconds: no SDP starts after it, each gets
+    /// the time left. Out of time: the best verified gain with a note, else status time_limit
+    /// (exit 3).
+    #[arg(long, value_name = "S")]
+    pub time_limit: Option<f64>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -207,9 +212,10 @@ pub struct BatchArgs {
     /// Output directory: batch.csv and one sub-directory per problem.
     #[arg(long)]
     pub out: PathBuf,
-    /// Clarabel time limit for each SDP solve, in seconds (a problem's total time is not bounded).
-    #[arg(long, value_name = "S")]
-    pub timeout_per_problem: Option<f64>,
+    /// Wall-clock budget of each problem's synthesis, in seconds ("inf": none), as synth
+    /// --time-limit: out of time, the best verified gain or status time_limit.
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    pub timeout_per_problem: f64,
     /// Seeded samples of the box in the verification of problems with [specs] or [twip]
     /// (besides the nominal point and the vertices).
     #[arg(long, default_value_t = 0)]

@@ -1,6 +1,10 @@
 //! `lmisyn batch PROBLEMS... [--method h2|hinf] [--nominal] [--jobs N] [--shard I/N] --out DIR
 //! [--timeout-per-problem S] [--verify-samples N]`.
 //!
+//! `--timeout-per-problem S` (default 60, `inf` for none) is a wall-clock budget for each
+//! problem's whole synthesis (`SynthOptions::deadline`): a problem out of time keeps its best
+//! verified gain (with a note) or becomes a `time_limit` row, and the batch goes on.
+//!
 //! Files are sorted by path (duplicates dropped), then sharded. While problems finish (in any
 //! order) their rows are appended to `DIR/.batch.csv.partial` and their `DIR/<name>/result.json`,
 //! `K.csv`, `X.csv` are written (each atomically); at the end `DIR/batch.csv` is written sorted
@@ -26,6 +30,7 @@ use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::time::Duration;
 
 /// The partial (streamed, completion-order) CSV, beside the final one.
 const PARTIAL: &str = ".batch.csv.partial";
@@ -83,7 +88,7 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 
 /// Validated options from the raw flags.
 fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
-    let mut synth = SynthOptions {
+    let synth = SynthOptions {
         method: match args.method {
             MethodArg::H2 => Method::H2,
             MethodArg::Hinf => Method::Hinf,
@@ -91,14 +96,18 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
         nominal: args.nominal,
         ..SynthOptions::default()
     };
-    if let Some(s) = args.timeout_per_problem {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(CliError::bad_input(anyhow!(
-                "--timeout-per-problem {s}: expected a positive number of seconds"
-            )));
-        }
-        synth.solver.time_limit = Some(s);
-    }
+    let s = args.timeout_per_problem;
+    let time_per_problem = if s == f64::INFINITY {
+        None
+    } else {
+        // Validated as a deadline would be (positive, finite, representable).
+        lmisyn::synth::deadline_after(s).map_err(|_| {
+            CliError::bad_input(anyhow!(
+                "--timeout-per-problem {s}: expected a positive number of seconds (or inf)"
+            ))
+        })?;
+        Some(Duration::from_secs_f64(s))
+    };
     if args.jobs == Some(0) {
         return Err(CliError::bad_input(anyhow!(
             "--jobs 0: expected at least 1 thread"
@@ -112,6 +121,7 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
         threads: args.jobs,
         verify_samples: args.verify_samples,
         verify_seed: 0,
+        time_per_problem,
     })
 }
 

@@ -13,6 +13,11 @@ use lmisyn::synth::{
 
 /// Validated options from the raw flags.
 pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
+    let deadline = args
+        .time_limit
+        .map(lmisyn::synth::deadline_after)
+        .transpose()
+        .map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
     let o = SynthOptions {
         method: match args.method {
             MethodArg::H2 => Method::H2,
@@ -31,6 +36,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         backoff: args.backoff,
         decay_rate: args.alpha,
         margin: args.margin,
+        deadline,
         ..SynthOptions::default()
     };
     o.validate()
@@ -43,7 +49,8 @@ pub fn exit_code(r: &SynthResult) -> ExitCode {
     match r.status {
         SynthStatus::Optimal | SynthStatus::Feasible => ExitCode::Success,
         SynthStatus::Infeasible => ExitCode::Infeasible,
-        SynthStatus::NumericalFailure => ExitCode::NumericalFailure,
+        // No answer within the budget: like a numerical failure, nothing is claimed.
+        SynthStatus::NumericalFailure | SynthStatus::TimeLimit => ExitCode::NumericalFailure,
     }
 }
 

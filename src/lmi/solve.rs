@@ -31,6 +31,26 @@ impl Problem {
             .map_err(|e| LmiError::Dump(e.to_string()))?;
         run(&program, clarabel_settings)
     }
+
+    /// The [`Solution`] of a solve that was not attempted (e.g. the caller's deadline had
+    /// passed): `status` as given (not one with a solution or a certificate, by contract), zero
+    /// vectors of the right lengths, no iterations, no time, NaN objectives and residuals.
+    pub fn not_solved(&self, status: super::SolveStatus) -> Solution {
+        debug_assert!(!status.has_solution() && !status.is_infeasible());
+        Solution {
+            status,
+            objective: f64::NAN,
+            dual_objective: f64::NAN,
+            x: vec![0.0; self.unknowns()],
+            z: Vec::new(),
+            s: Vec::new(),
+            iterations: 0,
+            solve_time: 0.0,
+            primal_residual: f64::NAN,
+            dual_residual: f64::NAN,
+            lmi_rows: Vec::new(),
+        }
+    }
 }
 
 fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solution, LmiError> {

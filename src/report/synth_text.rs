@@ -108,5 +108,8 @@ pub fn write_synth(
     if r.status == SynthStatus::NumericalFailure {
         writeln!(w, "no gain is reported: it could not be verified")?;
     }
+    if r.status == SynthStatus::TimeLimit {
+        writeln!(w, "no gain is reported: the time budget ran out first")?;
+    }
     Ok(())
 }

@@ -7,12 +7,14 @@
 //! * [`hinf`] bisects on γ (recentring the coordinates at each verified level, [`coordinates`]),
 //!   backs off for a usable gain and verifies; [`h2`] minimises trace W and verifies.
 //! * [`verification`] re-analyses the returned gain with the analysis code at every vertex.
+//! * [`deadline`] settles a result whose time budget ran out.
 //!
 //! Robust designs certify the whole box: the plant is affine in δ and the LMIs are affine in the
 //! plant, so LMIs holding at the vertices hold everywhere in between.
 
 pub mod certificate;
 pub mod coordinates;
+pub mod deadline;
 pub mod error;
 pub mod formulation;
 pub mod h2;
@@ -27,7 +29,7 @@ pub mod vertex_set;
 
 pub use error::SynthError;
 pub use observer::{Silent, SynthObserver};
-pub use options::{GammaSearch, Method, SynthOptions, VertexStrategy};
+pub use options::{deadline_after, GammaSearch, Method, SynthOptions, VertexStrategy};
 pub use result::{Infeasibility, SolverStats, SynthResult, SynthStatus, Verification};
 pub use vertex_set::DesignPoints;
 
@@ -35,7 +37,8 @@ use crate::plant::UncertainPlant;
 use std::time::Instant;
 
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
-/// `options.nominal`), verified at every design point.
+/// `options.nominal`), verified at every design point, within `options.deadline` if given
+/// (see [`deadline`] for what a result means when the budget ran out).
 pub fn synthesize(
     plant: &UncertainPlant,
     options: &SynthOptions,
@@ -43,10 +46,12 @@ pub fn synthesize(
 ) -> Result<SynthResult, SynthError> {
     options.validate()?;
     let points = DesignPoints::new(plant, options.nominal);
-    match options.method {
+    let mut r = match options.method {
         Method::Hinf => hinf::synthesize_hinf(points, options, observer),
         Method::H2 => h2::synthesize_h2(points, options, observer),
-    }
+    }?;
+    deadline::settle(&mut r);
+    Ok(r)
 }
 
 /// A result without a gain.

@@ -3,6 +3,7 @@
 use super::error::SynthError;
 use crate::lmi::SolverSettings;
 use serde::Serialize;
+use std::time::{Duration, Instant};
 
 /// Which closed-loop norm is minimised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -58,7 +59,34 @@ pub struct SynthOptions {
     /// Recentre the state coordinates at the last verified X (`x̃ = X^{-1/2} x`) before each
     /// solve, so that near the optimum the SDP sees a well-conditioned X (default true).
     pub recenter: bool,
+    /// Wall-clock deadline of the whole synthesis (default `None`: no limit). Checked before
+    /// every SDP; each solve gets the time left as Clarabel's `time_limit` (the smaller of that
+    /// and `solver.time_limit`). Once it has passed no further SDP is run and the drivers wind
+    /// down with what they have; [`super::synthesize`] then reports
+    /// [`super::SynthStatus::TimeLimit`] if no verified gain exists, or the best verified gain
+    /// with a note (see [`super::deadline`]). A synthesis overruns the deadline by at most one
+    /// Clarabel iteration plus the set-up and verification work around the last solve. Any
+    /// instant is valid (one already past means that no SDP runs); build it from a number of
+    /// seconds with [`deadline_after`], which validates that number.
+    pub deadline: Option<Instant>,
     pub solver: SolverSettings,
+}
+
+/// The instant `seconds` from now, for [`SynthOptions::deadline`]: `seconds` must be positive
+/// and finite (and small enough to be representable).
+pub fn deadline_after(seconds: f64) -> Result<Instant, SynthError> {
+    let bad = SynthError::InvalidOption {
+        field: "time_limit",
+        value: seconds,
+        expected: "a positive, finite number of seconds",
+    };
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(bad);
+    }
+    Duration::try_from_secs_f64(seconds)
+        .ok()
+        .and_then(|d| Instant::now().checked_add(d))
+        .ok_or(bad)
 }
 
 impl Default for SynthOptions {
@@ -75,6 +103,7 @@ impl Default for SynthOptions {
             gamma_max: 1e8,
             active_batch: 4,
             recenter: true,
+            deadline: None,
             solver: SolverSettings::default(),
         }
     }
@@ -129,5 +158,32 @@ impl SynthOptions {
             .validate()
             .map_err(|e| SynthError::Solver(e.to_string()))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deadline_after_rejects_non_positive_and_unrepresentable_budgets() {
+        let before = Instant::now();
+        let d = deadline_after(2.5).unwrap();
+        let after = Instant::now();
+        assert!(
+            d >= before + Duration::from_millis(2500) && d <= after + Duration::from_millis(2500)
+        );
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e300] {
+            assert!(
+                matches!(
+                    deadline_after(bad),
+                    Err(SynthError::InvalidOption {
+                        field: "time_limit",
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
     }
 }

@@ -20,6 +20,9 @@ pub enum SynthStatus {
     Infeasible,
     /// The solver could not produce a certificate that survives verification.
     NumericalFailure,
+    /// The time budget ([`super::SynthOptions::deadline`]) ran out before a verified gain was
+    /// found: nothing is claimed about the problem.
+    TimeLimit,
 }
 
 /// The a-posteriori verification of the returned gain with the analysis code at every design
@@ -59,6 +62,9 @@ pub struct SolverStats {
     /// How often each solver status occurred.
     pub statuses: BTreeMap<String, usize>,
     pub bisection_steps: usize,
+    /// SDPs that the time budget ([`super::SynthOptions::deadline`]) cut short (Clarabel stopped
+    /// at the time left) or prevented (the deadline had passed); 0 when it never bound.
+    pub deadline_hits: usize,
 }
 
 impl SolverStats {

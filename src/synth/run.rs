@@ -96,13 +96,34 @@ impl<'a, 'o> Run<'a, 'o> {
             .collect()
     }
 
-    /// Solves `problem`, telling the observer and counting.
+    /// Solves `problem`, telling the observer and counting. With a deadline
+    /// ([`SynthOptions::deadline`]) Clarabel gets the time left as its `time_limit` (or its own
+    /// limit, if smaller); once the deadline has passed the SDP is not run and the answer is a
+    /// [`SolveStatus::TimeLimit`] solution without values, which the drivers treat like any
+    /// other failed solve. Both cases count in `stats.deadline_hits`.
     pub fn solve(&mut self, label: &str, problem: &Problem) -> Result<Solution, SynthError> {
-        self.observer
-            .before_solve(label, problem, &self.options.solver);
+        let mut settings = std::borrow::Cow::Borrowed(&self.options.solver);
+        let mut budget_binds = false;
+        if let Some(deadline) = self.options.deadline {
+            let left = deadline
+                .saturating_duration_since(std::time::Instant::now())
+                .as_secs_f64();
+            if left <= 0.0 {
+                self.stats.deadline_hits += 1;
+                return Ok(problem.not_solved(SolveStatus::TimeLimit));
+            }
+            budget_binds = settings.time_limit.is_none_or(|t| left < t);
+            if budget_binds {
+                settings.to_mut().time_limit = Some(left);
+            }
+        }
+        self.observer.before_solve(label, problem, &settings);
         let sol = problem
-            .solve(&self.options.solver)
+            .solve(&settings)
             .map_err(|e| SynthError::Formulation(e.to_string()))?;
+        if budget_binds && sol.status == SolveStatus::TimeLimit {
+            self.stats.deadline_hits += 1;
+        }
         self.stats
             .record(sol.status, sol.iterations, sol.solve_time);
         self.observer

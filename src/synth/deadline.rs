@@ -1,0 +1,161 @@
+//! What a synthesis result means when its time budget ran out ([`super::SynthOptions::deadline`]).
+//!
+//! [`super::run::Run::solve`] refuses every SDP once the deadline has passed (and gives the ones
+//! before it only the time left); the H∞ and H2 drivers see those as failed solves and wind down
+//! with what they have. The result is then settled here, from `stats.deadline_hits`:
+//!
+//! * **a verified gain exists** (`optimal` or `feasible`): it is returned, with its status
+//!   unchanged — `optimal` (H∞) still means the γ bracket closed to `rtol` before the budget ran
+//!   out — and a note that the budget ran out, so the later steps (H∞: bisection, lower-bound
+//!   certificate, back-off solves; H2: re-centred refinement) were cut short. The gain passed the
+//!   same verification as always. Notes about "failed" solves after that point refer to SDPs that
+//!   were never run.
+//! * **no verified gain, not proven infeasible** (the drivers' `numerical_failure`): the status
+//!   becomes [`SynthStatus::TimeLimit`]; nothing is claimed about the problem.
+//! * **`infeasible`**: kept. The drivers declare infeasibility only on a solver's infeasibility
+//!   verdict or a pre-check, both obtained before the deadline.
+
+use super::result::{SynthResult, SynthStatus};
+
+/// Applies the rules above to `r` (unchanged when the deadline never bound).
+pub fn settle(r: &mut SynthResult) {
+    let hits = r.stats.deadline_hits;
+    if hits == 0 {
+        return;
+    }
+    let what = format!(
+        "the time budget ran out after {:.1} s ({hits} SDP(s) cut short or not run)",
+        r.stats.total_seconds
+    );
+    match r.status {
+        SynthStatus::Optimal | SynthStatus::Feasible => r.notes.insert(
+            0,
+            format!("{what}: the gain is the best verified one found in time; later notes about failed solves refer to SDPs that were not run"),
+        ),
+        SynthStatus::NumericalFailure => {
+            r.notes.insert(0, format!("the driver's own verdict: {}", r.message));
+            r.status = SynthStatus::TimeLimit;
+            r.message = format!("{what} before a verified gain was found; no gain is reported");
+        }
+        SynthStatus::Infeasible | SynthStatus::TimeLimit => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lmi::SolveStatus;
+    use crate::plant::{examples::scalar_plant, UncertainPlant};
+    use crate::synth::{synthesize, Method, Silent, SynthObserver, SynthOptions};
+    use std::time::{Duration, Instant};
+
+    /// `x' = −x + w + u`, `z = [x; u]`: H∞ γ* = 1/√2; H2 optimum √P with P = √2 − 1.
+    fn plant() -> UncertainPlant {
+        UncertainPlant::new(scalar_plant(-1.0, 1.0), Vec::new()).unwrap()
+    }
+
+    fn options(method: Method, deadline: Instant) -> SynthOptions {
+        SynthOptions {
+            method,
+            nominal: true,
+            deadline: Some(deadline),
+            ..SynthOptions::default()
+        }
+    }
+
+    /// Sleeps past `deadline` after the first solved SDP whose label starts with `after`.
+    struct SleepPast {
+        deadline: Instant,
+        after: &'static str,
+        slept: bool,
+    }
+
+    impl SynthObserver for SleepPast {
+        fn after_solve(&mut self, label: &str, status: SolveStatus, _: u32, _: f64) {
+            if !self.slept && status == SolveStatus::Solved && label.starts_with(self.after) {
+                self.slept = true;
+                std::thread::sleep(
+                    self.deadline.saturating_duration_since(Instant::now())
+                        + Duration::from_millis(5),
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn an_expired_deadline_runs_no_sdp_and_claims_nothing() {
+        for method in [Method::Hinf, Method::H2] {
+            let r = synthesize(&plant(), &options(method, Instant::now()), &mut Silent).unwrap();
+            assert_eq!(
+                r.status,
+                SynthStatus::TimeLimit,
+                "{method:?}: {}",
+                r.message
+            );
+            assert_eq!(r.stats.sdp_solves, 0);
+            assert!(r.stats.deadline_hits >= 1);
+            assert!(r.k.is_none() && r.gamma.is_none() && r.gamma_lower.is_none());
+            assert!(r.message.contains("time budget ran out"), "{}", r.message);
+        }
+    }
+
+    #[test]
+    fn hinf_out_of_time_mid_bisection_returns_the_verified_level() {
+        let deadline = Instant::now() + Duration::from_secs(2);
+        let mut obs = SleepPast {
+            deadline,
+            after: "gamma =",
+            slept: false,
+        };
+        let r = synthesize(&plant(), &options(Method::Hinf, deadline), &mut obs).unwrap();
+        assert!(obs.slept);
+        assert_eq!(r.status, SynthStatus::Feasible, "{}", r.message);
+        assert!(r.stats.deadline_hits >= 1);
+        assert!(r.notes[0].contains("time budget ran out"), "{:?}", r.notes);
+        // One verified level only (the bracket's upper end, 1.1 × the seed ≈ γ*): γ is a valid
+        // bound, above γ* and not far from it.
+        let star = 0.5f64.sqrt();
+        let g = r.gamma.unwrap();
+        assert!(g >= star * (1.0 - 1e-6) && g <= 1.2 * star, "{g}");
+        let v = r.verified.as_ref().unwrap();
+        assert!(v.all_stable && v.hinf_norm.unwrap() <= g * (1.0 + 1e-9));
+    }
+
+    #[test]
+    fn h2_out_of_time_after_the_first_solve_keeps_its_certificate() {
+        let deadline = Instant::now() + Duration::from_secs(2);
+        let mut obs = SleepPast {
+            deadline,
+            after: "h2",
+            slept: false,
+        };
+        let r = synthesize(&plant(), &options(Method::H2, deadline), &mut obs).unwrap();
+        assert!(obs.slept);
+        assert_eq!(r.stats.sdp_solves, 1);
+        assert!(r.stats.deadline_hits >= 1);
+        assert_eq!(r.status, SynthStatus::Optimal, "{}", r.message);
+        assert!(r.notes[0].contains("time budget ran out"), "{:?}", r.notes);
+        let exact = (2.0f64.sqrt() - 1.0).sqrt();
+        let g = r.gamma.unwrap();
+        assert!(
+            g >= exact * (1.0 - 1e-9) && g <= exact * (1.0 + 1e-4),
+            "{g} vs {exact}"
+        );
+    }
+
+    #[test]
+    fn an_ample_deadline_changes_nothing() {
+        let far = Instant::now() + Duration::from_secs(3600);
+        for method in [Method::Hinf, Method::H2] {
+            let free = SynthOptions {
+                deadline: None,
+                ..options(method, far)
+            };
+            let a = synthesize(&plant(), &free, &mut Silent).unwrap();
+            let b = synthesize(&plant(), &options(method, far), &mut Silent).unwrap();
+            assert_eq!(b.stats.deadline_hits, 0);
+            assert_eq!((a.status, a.gamma, &a.k), (b.status, b.gamma, &b.k));
+            assert_eq!(a.notes, b.notes);
+        }
+    }
+}
