@@ -4,7 +4,8 @@
 //! - [`runner`] — the parallel runner (rayon pool, observer per finished problem);
 //! - [`row`] — one CSV row per problem, statuses and the batch exit-code rule;
 //! - [`grid`], [`sweep`] — scale grids, robust designs per scale, the feasibility limit, the
-//!   monotonicity check; [`sweep_output`] — the sweep's CSV and SVG (to any writer);
+//!   monotonicity check; [`sweep_bound`] — the best verified bound per scale (a larger box's
+//!   design serves the smaller ones); [`sweep_output`] — the sweep's CSV and SVG (to any writer);
 //! - [`error`] — [`BatchError`].
 
 pub mod error;
@@ -13,6 +14,7 @@ pub mod jobs;
 pub mod row;
 pub mod runner;
 pub mod sweep;
+pub mod sweep_bound;
 pub mod sweep_output;
 
 pub use error::BatchError;

@@ -10,16 +10,24 @@
 //! a looser γ tolerance, `max(rtol, 1e-2)`, since only feasibility matters).
 //!
 //! **Monotonicity.** A larger box contains the smaller one, so the optimal γ is non-decreasing in
-//! the scale, and feasibility can only be lost. Each feasible point's γ (H∞: `gamma_best`, the
-//! bisection's verified level; H2: the verified bound) is compared with the largest γ at smaller
-//! scales; a drop by more than `monotone_rtol` (default: the synthesis `rtol + backoff`) is
-//! reported as a warning, as is a feasible point above an infeasible one. Nothing is hidden or
-//! corrected.
+//! the scale, and feasibility can only be lost. A design's own γ can still drop between scales
+//! when a bisection stops above the optimum (near it Clarabel fails rather than deciding). But a
+//! design for a larger box is verified on every smaller one, so each scale reports, besides its
+//! own `gamma`, the **best verified bound** `gamma_bound` over the designs at it and at every
+//! larger grid scale ([`super::sweep_bound`]): that curve never decreases, every value is
+//! re-checked by the analysis code at the scale it is reported for, and every improvement on a
+//! point's own design beyond `monotone_rtol` (default: the synthesis `rtol + backoff`) is listed
+//! under `notes`. Warnings: a feasible point above one not feasible, a bound the analysis or a
+//! certified lower bound contradicts, a decreasing bound curve (impossible by construction) —
+//! `monotone` is true when there are none of these. A scale counts as feasible for the limit when
+//! it has a verified bound, its own or a larger scale's.
 
 use super::error::BatchError;
 use super::grid::ScaleGrid;
+use super::sweep_bound::inherit_bounds;
 use crate::plant::UncertainPlant;
 use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, SynthStatus};
+use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -57,13 +65,26 @@ impl SweepOptions {
 pub struct SweepPoint {
     pub scale: f64,
     pub status: SynthStatus,
+    /// The verified γ of this scale's own design.
     pub gamma: Option<f64>,
     pub gamma_best: Option<f64>,
+    /// The design's certified lower bound, if any.
+    pub gamma_lower: Option<f64>,
     /// Worst closed-loop norm of the method over the scaled box's vertices.
     pub verified_norm: Option<f64>,
+    /// The best verified bound at this scale: the smallest `gamma` of the designs at this and
+    /// every larger grid scale (see [`super::sweep_bound`]); `None` when none of them has one.
+    pub gamma_bound: Option<f64>,
+    /// The scale whose design gives `gamma_bound`.
+    pub bound_from: Option<f64>,
+    /// Worst closed-loop norm of that design's gain over this scale's box (analysis code).
+    pub bound_norm: Option<f64>,
     pub solves: usize,
     pub seconds: f64,
     pub message: String,
+    /// The design's gain (`u = −K x`), when verified.
+    #[serde(skip)]
+    pub k: Option<DMatrix<f64>>,
 }
 
 impl SweepPoint {
@@ -77,20 +98,34 @@ impl SweepPoint {
             status: r.status,
             gamma: r.gamma,
             gamma_best: r.gamma_best,
+            gamma_lower: r.gamma_lower,
             verified_norm,
+            gamma_bound: None,
+            bound_from: None,
+            bound_norm: None,
             solves: r.stats.sdp_solves,
             seconds,
             message: r.message.clone(),
+            k: r.k.clone(),
         }
     }
 
+    /// This scale's own design is verified.
     pub fn feasible(&self) -> bool {
         matches!(self.status, SynthStatus::Optimal | SynthStatus::Feasible)
     }
 
-    /// The γ compared across scales.
-    pub fn level(&self) -> Option<f64> {
-        self.gamma_best.or(self.gamma)
+    /// A verified bound exists at this scale (its own design's, or a larger scale's).
+    pub fn covered(&self) -> bool {
+        self.gamma_bound.is_some()
+    }
+
+    /// No verified gain, and no verdict either (counted as not feasible, with a warning).
+    pub fn undecided(&self) -> bool {
+        matches!(
+            self.status,
+            SynthStatus::NumericalFailure | SynthStatus::TimeLimit
+        )
     }
 }
 
@@ -132,10 +167,13 @@ pub struct SweepReport {
     pub method: Method,
     pub points: Vec<SweepPoint>,
     pub limit: FeasibilityLimit,
-    /// γ never decreased (beyond `monotone_rtol`) and feasibility was never regained.
+    /// The bound curve never decreases, no design was feasible above a scale without one, and
+    /// no bound was contradicted (see the module documentation).
     pub monotone: bool,
     pub monotone_rtol: f64,
     pub warnings: Vec<String>,
+    /// Where a larger scale's design improved on a point's own (see [`super::sweep_bound`]).
+    pub notes: Vec<String>,
 }
 
 fn design(
@@ -152,28 +190,27 @@ fn design(
     ))
 }
 
-/// The warnings of the monotonicity check over `points` (increasing scale).
+/// The warnings of the monotonicity check over `points` (increasing scale): a feasible design
+/// above a scale whose own design is not feasible, and a `gamma_bound` smaller than one at a
+/// smaller scale (impossible by construction; `rtol` absorbs nothing here but float noise).
 pub fn monotonicity_warnings(points: &[SweepPoint], rtol: f64) -> Vec<String> {
     let mut warnings = Vec::new();
-    let mut best: Option<(f64, f64)> = None; // (γ, scale) of the largest γ so far
+    let mut best: Option<(f64, f64)> = None; // (bound, scale) of the largest bound so far
     let mut infeasible_at: Option<f64> = None;
     for p in points {
         if !p.feasible() {
             infeasible_at.get_or_insert(p.scale);
-            continue;
-        }
-        if let Some(s) = infeasible_at {
+        } else if let Some(s) = infeasible_at {
             warnings.push(format!(
-                "feasible at scale {} although infeasible at the smaller scale {s}",
+                "feasible at scale {} although not feasible at the smaller scale {s}",
                 p.scale
             ));
         }
-        if let Some(g) = p.level() {
+        if let Some(g) = p.gamma_bound {
             match best {
                 Some((gb, sb)) if g < gb * (1.0 - rtol) => warnings.push(format!(
-                    "gamma decreases from {gb} at scale {sb} to {g} at scale {} (relative {:.3e}, beyond the tolerance {rtol:.1e})",
-                    p.scale,
-                    1.0 - g / gb
+                    "the verified bound decreases from {gb} at scale {sb} to {g} at scale {}",
+                    p.scale
                 )),
                 Some((gb, _)) if g <= gb => {}
                 _ => best = Some((g, p.scale)),
@@ -181,6 +218,18 @@ pub fn monotonicity_warnings(points: &[SweepPoint], rtol: f64) -> Vec<String> {
         }
     }
     warnings
+}
+
+fn undecided_warning(p: &SweepPoint, context: &str) -> String {
+    let what = if p.status == SynthStatus::TimeLimit {
+        "time limit"
+    } else {
+        "numerical failure"
+    };
+    format!(
+        "{what} at scale {}{context} counted as not feasible: {}",
+        p.scale, p.message
+    )
 }
 
 /// Sweeps `plant`'s box over `grid` (grid points in parallel on the current rayon pool, then the
@@ -202,7 +251,7 @@ pub fn sweep(
             options.limit_rtol
         )));
     }
-    let points: Vec<SweepPoint> = grid
+    let mut points: Vec<SweepPoint> = grid
         .scales()
         .into_par_iter()
         .map(|s| {
@@ -212,18 +261,16 @@ pub fn sweep(
         })
         .collect::<Result<_, BatchError>>()?;
     let tol = options.monotone_tolerance();
-    let mut warnings = monotonicity_warnings(&points, tol);
-    for p in points
-        .iter()
-        .filter(|p| p.status == SynthStatus::NumericalFailure)
-    {
-        warnings.push(format!(
-            "numerical failure at scale {} counted as not feasible: {}",
-            p.scale, p.message
-        ));
+    let bounds = inherit_bounds(plant, &mut points, synth.method, tol);
+    let mut warnings = bounds.warnings;
+    warnings.extend(monotonicity_warnings(&points, 1e-12));
+    let monotone = warnings.is_empty();
+    for p in points.iter().filter(|p| p.undecided()) {
+        warnings.push(undecided_warning(p, ""));
     }
 
-    let first_bad = points.iter().position(|p| !p.feasible());
+    // Every scale below a covered one is covered: the first uncovered scale bounds the limit.
+    let first_bad = points.iter().position(|p| !p.covered());
     let limit = match first_bad {
         None => FeasibilityLimit {
             kind: LimitKind::AboveGrid,
@@ -248,11 +295,8 @@ pub fn sweep(
                 let mid = 0.5 * (lo + hi);
                 let p = design(plant, mid, &probe_options)?;
                 progress(&p);
-                if p.status == SynthStatus::NumericalFailure {
-                    warnings.push(format!(
-                        "numerical failure at scale {mid} (bisection) counted as not feasible: {}",
-                        p.message
-                    ));
+                if p.undecided() {
+                    warnings.push(undecided_warning(&p, " (bisection)"));
                 }
                 if p.feasible() {
                     lo = mid;
@@ -275,11 +319,12 @@ pub fn sweep(
     };
     Ok(SweepReport {
         method: synth.method,
-        monotone: warnings.iter().all(|w| w.starts_with("numerical failure")),
+        monotone,
         points,
         limit,
         monotone_rtol: tol,
         warnings,
+        notes: bounds.notes,
     })
 }
 
@@ -287,7 +332,8 @@ pub fn sweep(
 mod tests {
     use super::*;
 
-    fn point(scale: f64, gamma: Option<f64>) -> SweepPoint {
+    /// A point whose own design gives `gamma` and whose bound is `bound` (as if inherited).
+    fn point(scale: f64, gamma: Option<f64>, bound: Option<f64>) -> SweepPoint {
         SweepPoint {
             scale,
             status: if gamma.is_some() {
@@ -297,42 +343,48 @@ mod tests {
             },
             gamma,
             gamma_best: None,
+            gamma_lower: None,
             verified_norm: gamma,
+            gamma_bound: bound,
+            bound_from: bound.map(|_| scale),
+            bound_norm: bound,
             solves: 1,
             seconds: 0.0,
             message: String::new(),
+            k: None,
         }
     }
 
     #[test]
-    fn monotonicity_flags_decreases_beyond_tolerance_only() {
+    fn monotonicity_flags_a_decreasing_bound_and_regained_feasibility() {
+        // Own γ may drop (1.5 → 1.2) when the bound curve does not: no warning.
         let ok = [
-            point(0.0, Some(1.0)),
-            point(0.5, Some(0.9995)),
-            point(1.0, Some(2.0)),
-            point(1.5, None),
-            point(2.0, None),
+            point(0.0, Some(1.0), Some(1.0)),
+            point(0.5, Some(1.5), Some(1.2)),
+            point(1.0, Some(1.2), Some(1.2)),
+            point(1.5, None, None),
+            point(2.0, None, None),
         ];
-        assert!(monotonicity_warnings(&ok, 1e-3).is_empty());
+        assert!(monotonicity_warnings(&ok, 1e-12).is_empty());
         let bad = [
-            point(0.0, Some(1.0)),
-            point(0.5, Some(1.5)),
-            point(1.0, Some(1.2)),
+            point(0.0, Some(1.0), Some(1.0)),
+            point(0.5, Some(1.5), Some(1.5)),
+            point(1.0, Some(1.2), Some(1.2)),
         ];
-        let w = monotonicity_warnings(&bad, 1e-3);
+        let w = monotonicity_warnings(&bad, 1e-12);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(
             w[0].contains("from 1.5 at scale 0.5 to 1.2 at scale 1"),
             "{w:?}"
         );
         let regained = [
-            point(0.0, Some(1.0)),
-            point(0.5, None),
-            point(1.0, Some(3.0)),
+            point(0.0, Some(1.0), Some(1.0)),
+            point(0.5, None, Some(3.0)),
+            point(1.0, Some(3.0), Some(3.0)),
         ];
-        let w = monotonicity_warnings(&regained, 1e-3);
+        let w = monotonicity_warnings(&regained, 1e-12);
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("infeasible at the smaller scale 0.5"));
+        assert!(w[0].contains("not feasible at the smaller scale 0.5"));
     }
 
     /// `x1' = (−1 + δ) x1 + w1`, `x2' = −x2 + w2 + u`, `z = [x1; u]`: the uncertain mode is not

@@ -1,8 +1,10 @@
 //! Renderings of a sweep (to any writer): `sweep.csv` with columns
-//! `scale, status, gamma, gamma_best, verified_norm, solves, seconds, message` (grid points, then
-//! the bisection probes are not repeated: they are in the JSON), a text summary, and `sweep.svg`
-//! (γ against the scale; scales without a controller marked by red crosses on the lower edge;
-//! the feasibility limit as a circle on the lower edge).
+//! `scale, status, gamma, gamma_best, verified_norm, solves, seconds, message, gamma_bound,
+//! bound_from, bound_norm` (grid points; the bisection probes are in the JSON), a text summary,
+//! and `sweep.svg` (the best verified bound against the scale, the scales' own designs where
+//! they are worse as open circles; scales without a controller marked by red crosses on the lower
+//! edge; the feasibility limit as a circle on the lower edge). `gamma` is each scale's own
+//! design, `gamma_bound` the best verified bound there (see [`super::sweep_bound`]).
 
 use super::sweep::{LimitKind, SweepReport};
 use crate::report::plot::{Line, LinePlot, MarkerShape, Markers};
@@ -29,6 +31,9 @@ pub fn write_csv(w: &mut dyn Write, report: &SweepReport) -> io::Result<()> {
         "solves",
         "seconds",
         "message",
+        "gamma_bound",
+        "bound_from",
+        "bound_norm",
     ])?;
     for p in &report.points {
         c.write_record([
@@ -40,6 +45,9 @@ pub fn write_csv(w: &mut dyn Write, report: &SweepReport) -> io::Result<()> {
             p.solves.to_string(),
             format!("{:.3}", p.seconds),
             p.message.replace(['\n', '\r'], " "),
+            num(p.gamma_bound),
+            num(p.bound_from),
+            num(p.bound_norm),
         ])?;
     }
     c.flush()
@@ -52,22 +60,13 @@ fn method_name(m: Method) -> &'static str {
     }
 }
 
-/// The plot of γ against the scale.
+/// The plot of the best verified bound against the scale.
 pub fn plot(report: &SweepReport, problem: &str) -> (LinePlot, Vec<Markers>) {
     let m = method_name(report.method);
     let points: Vec<(f64, f64)> = report
         .points
         .iter()
-        .map(|p| {
-            (
-                p.scale,
-                if p.feasible() {
-                    p.gamma.unwrap_or(f64::NAN)
-                } else {
-                    f64::NAN
-                },
-            )
-        })
+        .map(|p| (p.scale, p.gamma_bound.unwrap_or(f64::NAN)))
         .collect();
     let plot = LinePlot {
         title: format!("{problem}: robust {m} bound against the box scale"),
@@ -75,26 +74,40 @@ pub fn plot(report: &SweepReport, problem: &str) -> (LinePlot, Vec<Markers>) {
         y_label: format!("gamma ({m} bound)"),
         bands: Vec::new(),
         lines: vec![Line {
-            label: format!("robust {m} gamma"),
+            label: format!("best verified robust {m} gamma"),
             color: "#1f5fa8".into(),
             points,
         }],
     };
     let mut markers = vec![Markers {
-        label: format!("robust {m} gamma"),
+        label: format!("best verified robust {m} gamma"),
         color: "#1f5fa8".into(),
         shape: MarkerShape::Circle,
         points: report
             .points
             .iter()
-            .filter(|p| p.feasible())
-            .map(|p| (p.scale, p.gamma))
+            .filter(|p| p.covered())
+            .map(|p| (p.scale, p.gamma_bound))
             .collect(),
     }];
+    let worse: Vec<(f64, Option<f64>)> = report
+        .points
+        .iter()
+        .filter(|p| p.feasible() && p.bound_from != Some(p.scale))
+        .map(|p| (p.scale, p.gamma))
+        .collect();
+    if !worse.is_empty() {
+        markers.push(Markers {
+            label: "own design at that scale (worse)".into(),
+            color: "#999999".into(),
+            shape: MarkerShape::Circle,
+            points: worse,
+        });
+    }
     let bad: Vec<(f64, Option<f64>)> = report
         .points
         .iter()
-        .filter(|p| !p.feasible())
+        .filter(|p| !p.covered())
         .map(|p| (p.scale, None))
         .collect();
     if !bad.is_empty() {
@@ -133,20 +146,34 @@ pub fn write_text(w: &mut dyn Write, report: &SweepReport, problem: &str) -> io:
     )?;
     writeln!(
         w,
-        "{:>10}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9}",
-        "scale", "status", "gamma", "gamma_best", "verified", "solves", "seconds"
+        "{:>10}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9}  {:>14} {:>10}",
+        "scale",
+        "status",
+        "gamma",
+        "gamma_best",
+        "verified",
+        "solves",
+        "seconds",
+        "best bound",
+        "from scale"
     )?;
     for p in &report.points {
         writeln!(
             w,
-            "{:>10.4}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9.3}",
+            "{:>10.4}  {:<18} {:>14} {:>14} {:>14} {:>6} {:>9.3}  {:>14} {:>10}",
             p.scale,
             status_str(p.status),
             num(p.gamma),
             num(p.gamma_best),
             num(p.verified_norm),
             p.solves,
-            p.seconds
+            p.seconds,
+            num(p.gamma_bound),
+            match p.bound_from {
+                Some(s) if s == p.scale => "own".to_string(),
+                Some(s) => format!("{s:.4}"),
+                None => "-".into(),
+            }
         )?;
     }
     let l = &report.limit;
@@ -169,12 +196,18 @@ pub fn write_text(w: &mut dyn Write, report: &SweepReport, problem: &str) -> io:
             num(l.smallest_not_feasible)
         )?,
     }
-    if report.warnings.is_empty() {
+    writeln!(
+        w,
+        "best bound: the smallest verified gamma of the designs at this and every larger scale (a design for a larger box holds on every smaller one)"
+    )?;
+    if report.monotone {
         writeln!(
             w,
-            "gamma is non-decreasing in the scale (tolerance {:.1e})",
-            report.monotone_rtol
+            "the best verified bound is non-decreasing in the scale, and no design contradicts another"
         )?;
+    }
+    for note in &report.notes {
+        writeln!(w, "note: {note}")?;
     }
     for warning in &report.warnings {
         writeln!(w, "warning: {warning}")?;
@@ -198,10 +231,15 @@ mod tests {
             },
             gamma: g,
             gamma_best: None,
+            gamma_lower: None,
             verified_norm: g,
+            gamma_bound: g,
+            bound_from: g.map(|_| scale),
+            bound_norm: g,
             solves: 2,
             seconds: 0.5,
             message: "m, with comma".into(),
+            k: None,
         };
         SweepReport {
             method: Method::H2,
@@ -215,6 +253,7 @@ mod tests {
             monotone: true,
             monotone_rtol: 6e-4,
             warnings: Vec::new(),
+            notes: Vec::new(),
         }
     }
 
@@ -229,6 +268,9 @@ mod tests {
         assert_eq!(&rows[2][2], "");
         assert_eq!(rows[1][2].parse::<f64>().unwrap(), 2.0);
         assert_eq!(&rows[0][7], "m, with comma");
+        assert_eq!(rows[1][8].parse::<f64>().unwrap(), 2.0);
+        assert_eq!(rows[1][9].parse::<f64>().unwrap(), 1.0);
+        assert_eq!(&rows[2][8], "");
     }
 
     #[test]
