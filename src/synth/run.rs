@@ -116,12 +116,45 @@ impl<'a, 'o> Run<'a, 'o> {
             .collect()
     }
 
-    /// Solves `problem`, telling the observer and counting.
+    /// Solves `problem`, telling the observer and counting. With a deadline
+    /// ([`SynthOptions::deadline`]) Clarabel gets the time left as its `time_limit` (or its own
+    /// limit, if smaller); once the deadline has passed the SDP is not run and the answer is a
+    /// [`SolveStatus::TimeLimit`] solution without values, which the drivers treat like any
+    /// other failed solve. Both cases count in `stats.deadline_hits`.
     pub fn solve(&mut self, label: &str, problem: &Problem) -> Result<Solution, SynthError> {
-        self.observer.before_solve(label, problem, &self.solver);
+        let settings = self.solver.clone();
+        self.solve_with(label, problem, settings)
+    }
+
+    /// [`Self::solve`] with explicit Clarabel settings (the deadline still applies).
+    fn solve_with(
+        &mut self,
+        label: &str,
+        problem: &Problem,
+        settings: SolverSettings,
+    ) -> Result<Solution, SynthError> {
+        let mut settings = settings;
+        let mut budget_binds = false;
+        if let Some(deadline) = self.options.deadline {
+            let left = deadline
+                .saturating_duration_since(std::time::Instant::now())
+                .as_secs_f64();
+            if left <= 0.0 {
+                self.stats.deadline_hits += 1;
+                return Ok(problem.not_solved(SolveStatus::TimeLimit));
+            }
+            budget_binds = settings.time_limit.is_none_or(|t| left < t);
+            if budget_binds {
+                settings.time_limit = Some(left);
+            }
+        }
+        self.observer.before_solve(label, problem, &settings);
         let sol = problem
-            .solve(&self.solver)
+            .solve(&settings)
             .map_err(|e| SynthError::Formulation(e.to_string()))?;
+        if budget_binds && sol.status == SolveStatus::TimeLimit {
+            self.stats.deadline_hits += 1;
+        }
         self.stats
             .record(sol.status, sol.iterations, sol.solve_time);
         self.observer
@@ -153,20 +186,7 @@ impl<'a, 'o> Run<'a, 'o> {
             kkt_solver: KktSolver::Qdldl,
             ..self.solver.clone()
         };
-        self.observer
-            .before_solve(&format!("{label} (retry: qdldl)"), problem, &retry_settings);
-        let sol = problem
-            .solve(&retry_settings)
-            .map_err(|e| SynthError::Formulation(e.to_string()))?;
-        self.stats
-            .record(sol.status, sol.iterations, sol.solve_time);
-        self.observer.after_solve(
-            &format!("{label} (retry: qdldl)"),
-            sol.status,
-            sol.iterations,
-            sol.solve_time,
-        );
-        Ok(sol)
+        self.solve_with(&format!("{label} (retry: qdldl)"), problem, retry_settings)
     }
 
     /// Adds the worst violated points to the active set; false when all violations were active
