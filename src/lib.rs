@@ -22,6 +22,7 @@ pub mod problem;
 pub mod report;
 pub mod riccati;
 pub mod sim;
+pub mod study;
 pub mod synth;
 pub mod twip;
 pub mod verify;

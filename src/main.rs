@@ -22,6 +22,7 @@ fn main() {
         }
     };
     let result = match args.command {
+        Command::Paper(a) => cli::paper::run(a),
         Command::Analyze(a) => cli::analyze::run(a),
         Command::Synth(a) => cli::synth::run(a),
         Command::Compare(a) => cli::compare::run(a),

@@ -14,6 +14,11 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The seed paper's study on both TWIP models: open-loop poles, the printed gains, our H2 and
+    /// H-infinity designs (nominal and robust), LMI vs Riccati, the largest robust box, responses
+    /// from the paper's x0 and in tracking (linear and nonlinear), verification across the box;
+    /// writes summary.md, study.json, CSVs, gains and SVG figures.
+    Paper(PaperArgs),
     /// Open-loop facts of a problem, or the closed loop of a gain at the nominal point and every vertex.
     Analyze(AnalyzeArgs),
     /// LMI synthesis (Clarabel): H2 or H-infinity state feedback, robust over every vertex of the
@@ -238,4 +243,17 @@ pub struct SweepArgs {
     /// No progress output on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PaperArgs {
+    /// Output directory.
+    #[arg(long, default_value = "results/paper")]
+    pub out: PathBuf,
+    /// Directory holding twip_paper.toml, twip_table21.toml and paper/K_h2.csv, paper/K_hinf.csv.
+    #[arg(long, default_value = "problems")]
+    pub problems: PathBuf,
+    /// Seeded samples of each box in the verification, besides the nominal point and the vertices.
+    #[arg(long, default_value_t = 100)]
+    pub samples: usize,
 }

@@ -8,6 +8,7 @@ pub mod compare;
 pub mod exit;
 pub mod load;
 pub mod output;
+pub mod paper;
 pub mod progress;
 pub mod riccati;
 pub mod sweep;
