@@ -19,8 +19,9 @@
 //!
 //! **Settling** of a response: the 2 % criterion of [`RunMetrics`] (band 2 % of the initial
 //! deviation or of the reference step, floor 1e-4). A channel with neither (pitch during
-//! tracking) uses 2 % of its own peak `|x_i|` instead; a channel that never moves is "not
-//! excited" (`None`).
+//! tracking) uses 2 % of its own peak `|x_i|` instead (same floor); a channel whose peak stays
+//! within the floor (yaw during tracking, moved only by round-off-level asymmetry of a gain) is
+//! "not excited" (`None`).
 //!
 //! **Pitch rebound**: the paper's pitch maxima (0.35° H2, 0.1° H∞) are below the initial pitch
 //! 0.573°, so they cannot include t = 0; they match the largest pitch *after the first zero
@@ -424,13 +425,14 @@ fn respond(
         let has_scale = e.first().is_some_and(|v| *v != 0.0)
             || scenario.references.iter().any(|r| r.state == state);
         let peak = e.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        excited[slot] = has_scale || peak > 0.0;
+        excited[slot] = has_scale || peak > spec.settle_floor;
         settling[slot] = if !metrics.stable {
             None
         } else if has_scale {
             metrics.channel(state).and_then(|c| c.settling_time)
-        } else if peak > 0.0 {
-            settling_time(&traj.times, &e, spec.settle_band * peak)
+        } else if excited[slot] {
+            let band = (spec.settle_band * peak).max(spec.settle_floor);
+            settling_time(&traj.times, &e, band)
         } else {
             None
         };

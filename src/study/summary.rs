@@ -387,7 +387,7 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
         if let Some(r) = m.response("paper_hinf", RunKind::Track, Model::Linear) {
             writeln!(
                 w,
-                "- **Tracking reference**: the paper does not state it. A {} m position step from rest, applied as `u = −K (x − x_ref)`, gives the paper's H∞ gain a pitch range of {:.3} … {:.3}° on {} against the printed −1.073 … 3.955° — a linear response scales with the step, so this fixes the step size. No yaw reference is applied: the paper does not state one, and yaw is decoupled from position and pitch in the linear model, so the paper's 5 s yaw settling cannot be reproduced from what it prints (yaw is \"not excited\" here). The pitch has no reference or initial deviation in this run, so its settling band is 2 % of its own peak.",
+                "- **Tracking reference**: the paper does not state it. A {} m position step from rest, applied as `u = −K (x − x_ref)`, gives the paper's H∞ gain a pitch range of {:.3} … {:.3}° on {} against the printed −1.073 … 3.955° — a linear response scales with the step, so this fixes the step size. No yaw reference is applied: the paper does not state one, and yaw is decoupled from position and pitch in the linear model, so the paper's 5 s yaw settling cannot be reproduced from what it prints (yaw is \"not excited\" here: its peak stays within the 1e-4 rad floor). The pitch has no reference or initial deviation in this run, so its settling band is 2 % of its own peak.",
                 s.tracking_step,
                 r.pitch_min_deg,
                 r.pitch_max_deg,
