@@ -40,7 +40,7 @@ use crate::sim::{
     settling_time, simulate, LinearDynamics, Reference, ReferenceShape, RunMetrics, Scenario,
     SimSpec, Trajectory,
 };
-use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult};
+use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, SynthStatus};
 use crate::verify::plots::{figures, Figure};
 use crate::verify::{resolve_spec, verify, Aggregates, Model, Names, TwipDynamics, VerifyOptions};
 use nalgebra::DMatrix;
@@ -162,6 +162,9 @@ pub struct BoxLimit {
     pub largest_relative: Option<f64>,
     /// Smallest scale found not feasible, and as a relative range.
     pub smallest_not_feasible_relative: Option<f64>,
+    /// Smallest relative range the solver declared infeasible (a grid point or probe with status
+    /// infeasible; numerical failures do not count).
+    pub smallest_infeasible_relative: Option<f64>,
     pub limit_rtol: f64,
     pub comparison_relative: f64,
     pub sweep: SweepReport,
@@ -598,6 +601,14 @@ fn study_model(
             .limit
             .smallest_not_feasible
             .map(|s| s * base_relative),
+        smallest_infeasible_relative: report
+            .points
+            .iter()
+            .map(|p| (p.scale, p.status))
+            .chain(report.limit.probes.iter().map(|p| (p.scale, p.status)))
+            .filter(|(_, status)| *status == SynthStatus::Infeasible)
+            .map(|(scale, _)| scale * base_relative)
+            .reduce(f64::min),
         limit_rtol: options.limit_rtol,
         comparison_relative: options.comparison_box,
         sweep: report,

@@ -22,6 +22,8 @@ pub struct PitchRange {
 /// Settling times in s (`None`: the paper gives none for that channel).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settling {
+    /// One figure for every channel, when the paper gives no split.
+    pub overall: Option<f64>,
     pub position: Option<f64>,
     pub yaw: Option<f64>,
     pub pitch: Option<f64>,
@@ -71,9 +73,10 @@ pub const HINF_CLOSED_LOOP: Quoted<[[f64; 2]; 6]> = Quoted {
 /// within 4 seconds" (no per-channel split), pitch −0.92 … 0.35°.
 pub const STABILISE_H2: PaperRun = PaperRun {
     settling: Settling {
-        position: Some(4.0),
-        yaw: Some(4.0),
-        pitch: Some(4.0),
+        overall: Some(4.0),
+        position: None,
+        yaw: None,
+        pitch: None,
     },
     pitch: PitchRange {
         min_deg: -0.92,
@@ -85,6 +88,7 @@ pub const STABILISE_H2: PaperRun = PaperRun {
 /// Stabilisation with the H∞ gain: position 5 s, pitch 4 s, yaw 4 s, pitch −0.47 … 0.1°.
 pub const STABILISE_HINF: PaperRun = PaperRun {
     settling: Settling {
+        overall: None,
         position: Some(5.0),
         yaw: Some(4.0),
         pitch: Some(4.0),
@@ -100,6 +104,7 @@ pub const STABILISE_HINF: PaperRun = PaperRun {
 /// −1.073 … 3.955°. The reference itself is not stated.
 pub const TRACK_HINF: PaperRun = PaperRun {
     settling: Settling {
+        overall: None,
         position: Some(5.0),
         yaw: Some(5.0),
         pitch: Some(6.5),

@@ -72,6 +72,9 @@ fn peak(r: Option<&Response>) -> String {
 }
 
 fn paper_settling(p: &PaperRun) -> String {
+    if let Some(t) = p.settling.overall {
+        return format!("all within {t} (no split given)");
+    }
     let f = |v: Option<f64>| v.map(|t| format!("{t}")).unwrap_or_else(|| "–".into());
     format!(
         "{} / {} / {}",
@@ -306,7 +309,12 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                     m.paper_gain(pk)
                         .map(|g| format!("{:+.4}", g.worst_abscissa_comparison_box))
                         .unwrap_or_default(),
-                    "no design exists (see largest box)".into(),
+                    match m.limit.smallest_infeasible_relative {
+                        Some(b) if b <= m.limit.comparison_relative => {
+                            "no design exists (see largest box)".into()
+                        }
+                        _ => "–".into(),
+                    },
                 )
             }),
         )?;
@@ -323,7 +331,7 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                     m.limit.smallest_not_feasible_relative,
                 ) {
                     (Some(a), Some(b)) => {
-                        format!("±{:.2} % (none at ±{:.2} %)", 100.0 * a, 100.0 * b)
+                        format!("±{:.2} % (not feasible at ±{:.2} %)", 100.0 * a, 100.0 * b)
                     }
                     (Some(a), None) => format!("at least ±{:.2} %", 100.0 * a),
                     (None, Some(b)) => format!("below ±{:.2} %", 100.0 * b),
@@ -378,10 +386,15 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
         if let Some(r) = m.response("paper_h2", RunKind::Stabilise, Model::Linear) {
             writeln!(
                 w,
-                "- **Pitch maxima**: from x0 the pitch starts at 0.573°, so a range over the whole run has its maximum there ({:.3}° for the paper's H2 gain on {}). The paper's maxima (0.35° H2, 0.1° H∞) are below that; they match the largest pitch after the first zero crossing ({}° here), which is therefore what the paper reports. Both are in the table.",
+                "- **Pitch maxima**: from x0 the pitch starts at 0.573°, so a range over the whole run has its maximum there ({:.3}° for the paper's H2 gain on {}). The paper's maxima (0.35° H2, 0.1° H∞) are below that; they match the largest pitch after the first zero crossing ({}° H2, {}° H∞ here), which is therefore what the paper reports. Both are in the table.",
                 r.pitch_max_deg,
                 m.label,
-                num(r.pitch_rebound_deg, 3)
+                num(r.pitch_rebound_deg, 3),
+                num(
+                    m.response("paper_hinf", RunKind::Stabilise, Model::Linear)
+                        .and_then(|r| r.pitch_rebound_deg),
+                    3
+                )
             )?;
         }
         if let Some(r) = m.response("paper_hinf", RunKind::Track, Model::Linear) {
@@ -425,16 +438,30 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             .collect();
         writeln!(
             w,
-            "- **{} robustness**: the largest box with a common-Lyapunov state feedback is {} (bisection on the box scale to relative {:.0e}, H2 probes; a numerical failure near the limit counts as not feasible). The ±{:.0} % box the paper's robustness is compared against admits none, and the paper's own gains are unstable somewhere in it (worst max Re λ over its vertices: {}).",
+            "- **{} robustness**: the largest box with a common-Lyapunov state feedback is {} (bisection on the box scale to relative {:.0e}, H2 probes; a numerical failure near the limit counts as not feasible). The ±{:.0} % box the paper's robustness is compared against {}; the paper's own gains are {} (worst max Re λ over its vertices: {}).",
             m.label,
             match (l.largest_relative, l.smallest_not_feasible_relative) {
-                (Some(a), Some(b)) => format!("±{} (none at ±{})", pct(a), pct(b)),
+                (Some(a), Some(b)) => format!("±{} (not shown feasible at ±{})", pct(a), pct(b)),
                 (Some(a), None) => format!("at least ±{}", pct(a)),
                 (None, Some(b)) => format!("below ±{}", pct(b)),
                 (None, None) => "unknown".into(),
             },
             l.limit_rtol,
             100.0 * l.comparison_relative,
+            match l.smallest_infeasible_relative {
+                Some(b) if b <= l.comparison_relative => format!(
+                    "admits none (it contains the ±{} box, which the solver declared infeasible)",
+                    pct(b)
+                ),
+                _ => "was not shown infeasible".into(),
+            },
+            if m.paper_gains.iter().all(|g| g.worst_abscissa_comparison_box > 0.0) {
+                "unstable somewhere in it"
+            } else if m.paper_gains.iter().any(|g| g.worst_abscissa_comparison_box > 0.0) {
+                "not all stable in it"
+            } else {
+                "stable at all its vertices"
+            },
             paper10.join(", ")
         )?;
     }
