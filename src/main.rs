@@ -21,6 +21,7 @@ fn main() {
             std::process::exit(code);
         }
     };
+    cli::blas::single_threaded();
     let result = match args.command {
         Command::Paper(a) => cli::paper::run(a),
         Command::Analyze(a) => cli::analyze::run(a),

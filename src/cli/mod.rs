@@ -4,6 +4,7 @@
 pub mod analyze;
 pub mod args;
 pub mod batch;
+pub mod blas;
 pub mod compare;
 pub mod exit;
 pub mod load;

@@ -5,8 +5,7 @@
 //! (Table 2.1, ±3 %) and the printed gains `PROBLEMS/paper/K_h2.csv`, `K_hinf.csv`; writes into
 //! DIR (default `results/paper`), each file atomically: `summary.md`, `study.json`,
 //! `metrics.csv`, `verification.csv`, `gains/K_<model>_<design>.csv` (`u = −K x`) and the SVG
-//! figures. One line per finished stage on stderr, with its time. OpenBLAS runs single-threaded
-//! (the parallelism is over the models).
+//! figures. One line per finished stage on stderr, with its time. The two models run in parallel.
 //!
 //! Exit 0 when the study ran (missed paper specs are results, reported in the summary); 2 when
 //! an input file is missing or invalid; 3 when a stage fails numerically beyond recovery.
@@ -22,18 +21,8 @@ use lmisyn::study::{run_study, GainInput, ModelInput, StudyOptions};
 use lmisyn::synth::Method;
 use std::time::Instant;
 
-extern "C" {
-    /// OpenBLAS's run-time thread count (the system OpenBLAS that Clarabel's PSD cones link).
-    fn openblas_set_num_threads(num_threads: std::os::raw::c_int);
-}
-
 pub fn run(args: PaperArgs) -> CliResult {
     let started = Instant::now();
-    // The study runs its two models in parallel (rayon) and each SDP's BLAS calls are on small
-    // dense blocks: OpenBLAS's own threads only oversubscribe the cores. Measured on one robust
-    // H2 TWIP design: 5.0 s CPU with OpenBLAS threads, 2.5 s with one.
-    // SAFETY: a plain setter of OpenBLAS's global thread count, called before any BLAS work.
-    unsafe { openblas_set_num_threads(1) };
     let dir = &args.problems;
     let models = [
         ("fitted", "fitted model", "twip_paper.toml"),

@@ -83,6 +83,11 @@ pub struct StudyOptions {
     pub tracking_step: f64,
     /// The relative box the paper's robustness is compared against (default 0.10).
     pub comparison_box: f64,
+    /// Back-off of the robust H∞ design that is simulated (default 0.025, i.e. γ 2.5 % above the
+    /// best verified level). Near γ* the H∞ gains grow without bound: on the fitted model the
+    /// synthesis default 5e-4 gives ‖K‖₂ ≈ 600 (γ 10.865), 2.5e-2 gives ‖K‖₂ ≈ 14 (γ 11.16) —
+    /// the same order as the paper's gains, and a torque demand the hardware can deliver.
+    pub robust_hinf_backoff: f64,
 }
 
 impl Default for StudyOptions {
@@ -98,6 +103,7 @@ impl Default for StudyOptions {
             limit_rtol: 1e-2,
             tracking_step: 1.0,
             comparison_box: reference::ROBUST_BOX.value,
+            robust_hinf_backoff: 0.025,
         }
     }
 }
@@ -550,6 +556,10 @@ fn study_model(
         let opts = SynthOptions {
             method,
             nominal: false,
+            backoff: match method {
+                Method::Hinf => options.robust_hinf_backoff,
+                Method::H2 => synth.backoff,
+            },
             ..synth.clone()
         };
         let t = Instant::now();

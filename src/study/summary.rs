@@ -5,7 +5,7 @@
 //! is not in a "paper" column comes from the run.
 
 use super::figures::{kind_key, model_key};
-use super::paper::{ModelStudy, PaperStudy, Response, RunKind};
+use super::paper::{ModelStudy, PaperStudy, Response, RunKind, ROBUST_KEYS};
 use super::reference::{self, PaperRun};
 use super::tables::{worst_peak, worst_pitch_deg, worst_settling};
 use crate::report::format::{complex, real};
@@ -416,6 +416,21 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
         w,
         "- **Our designs are not the paper's**: the paper tuned Q_f, N_f, R_f \"by trial and error\" and does not print them; we use the weights `z = [diag(10, 1, 3.16, 1, 10, 1) x; u]` with the disturbance on the ẋ and φ̇ rows (GUIDE §4), and our robust designs hold over every vertex of the box with one Lyapunov matrix. Different weights give different poles, settling times and efforts; the comparison is of what each design achieves, not of equal designs."
     )?;
+    for m in &s.models {
+        if let Some(d) = m.design(ROBUST_KEYS[1]) {
+            if let (Some(b), Some(v)) = (d.result.backoff, &d.result.verified) {
+                writeln!(
+                    w,
+                    "- **{} robust H∞ (LMI), the design simulated**: γ = {} at a back-off of {:.1} % above the best verified level {} (‖K‖₂ = {}). The synthesis default back-off (5e-4) returns γ within 0.1 % of the optimum, but near the optimum the gains grow without bound, so the study trades a few per cent of γ for a gain of the paper's order.",
+                    m.label,
+                    num(d.result.gamma, 5),
+                    100.0 * b,
+                    num(d.result.gamma_best, 5),
+                    real(v.gain_norm, 4)
+                )?;
+            }
+        }
+    }
     for m in &s.models {
         if let Some(d) = m.design("hinf_nominal") {
             if let Some(v) = &d.result.verified {

@@ -164,6 +164,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         }
     });
     let mut levels = 0usize;
+    let mut last_failed = false;
     while hi.is_none() {
         levels += 1;
         // A failure on the way up says nothing about where γ* is (it may well lie above the
@@ -171,14 +172,28 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         // approaches failing levels step by step from a verified one.
         match test_level(run, g)? {
             LevelOutcome::Feasible(c) => hi = Some(c),
-            LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
-            LevelOutcome::Failed(_) => {}
+            LevelOutcome::Infeasible { .. } => {
+                lo = Some((g, LowerEnd::Infeasible));
+                last_failed = false;
+            }
+            LevelOutcome::Failed(_) => last_failed = true,
         }
         run.observer
             .bracket(lo.map(|l| l.0), hi.as_ref().map(|c| c.gamma));
         if hi.is_none() {
             g *= 4.0;
             if g > options.gamma_max || levels > MAX_LEVELS {
+                // Feasibility is monotone in γ: only an infeasibility verdict at the largest
+                // level tried says that no γ works; failures there say nothing.
+                if last_failed {
+                    return Ok(failure(
+                        run,
+                        format!(
+                            "no gamma level up to {:e} was verified: the solver failed at the largest levels tried ({levels} levels) instead of deciding, so nothing is claimed about feasibility",
+                            g / 4.0
+                        ),
+                    ));
+                }
                 return explain_infeasible(run);
             }
         }
