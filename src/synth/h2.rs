@@ -14,7 +14,7 @@ use super::prechecks::stabilisable_everywhere;
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
-use super::vertex_set::DesignPoints;
+use super::vertex_set::{ActiveSet, DesignPoints};
 use super::{empty_result, infeasible_result};
 use crate::lmi::SolveStatus;
 use crate::plant::Plant;
@@ -164,6 +164,26 @@ pub fn synthesize_h2(
                 break;
             }
             Err(_) => continue,
+        }
+    }
+    // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
+    // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
+    // normalised stabilisability SDP can still decide infeasibility.
+    if outcome.is_none() {
+        let mut decided = run.quadratic_stabilisability()?;
+        if matches!(decided, LevelOutcome::Failed(_))
+            && (run.active.len() as u64) < run.points.len()
+        {
+            // The active subset's SDP failed too: every point at once (small n × n blocks).
+            run.active = ActiveSet::all(&run.points);
+            decided = run.quadratic_stabilisability()?;
+        }
+        if let LevelOutcome::Infeasible { certified } = decided {
+            run.notes.push(
+                "the H2 SDP failed numerically; the quadratic-stabilisability SDP decided instead"
+                    .into(),
+            );
+            outcome = Some(Err(certified));
         }
     }
     let mut r = match outcome {

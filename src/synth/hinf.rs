@@ -84,7 +84,7 @@ fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {
             }
             Ok(r)
         }
-        LevelOutcome::Infeasible { .. } => explain_infeasible(run),
+        LevelOutcome::Infeasible { .. } => explain_infeasible(run, None),
         LevelOutcome::Failed(status) => Ok(failure(run, format!("the direct min-gamma SDP failed ({status:?}) or its solution did not pass the vertex check; try --search bisect"))),
     }
 }
@@ -144,7 +144,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         "seed: direct min gamma",
     )? {
         LevelOutcome::Feasible(c) => Some(c.gamma),
-        LevelOutcome::Infeasible { .. } => return explain_infeasible(run),
+        LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         // A direct solution that misses the vertex check still says roughly where γ* is.
         LevelOutcome::Failed(_) => run.last_gamma.filter(|g| g.is_finite() && *g > 0.0),
     };
@@ -185,20 +185,30 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             if g > options.gamma_max || levels > MAX_LEVELS {
                 // Feasibility is monotone in γ: only an infeasibility verdict at the largest
                 // level tried says that no γ works; failures there say nothing.
-                if last_failed {
-                    return Ok(failure(
-                        run,
-                        format!(
-                            "no gamma level up to {:e} was verified: the solver failed at the largest levels tried ({levels} levels) instead of deciding, so nothing is claimed about feasibility",
-                            g / 4.0
-                        ),
-                    ));
-                }
-                return explain_infeasible(run);
+                return explain_infeasible(run, last_failed.then_some(g / 4.0));
             }
         }
     }
     let mut best = hi.expect("bracket has a verified upper end");
+    // An "almost solved" upper end is a poor centre for the recentred coordinates (see
+    // `Run::recenter`); look a little higher for a cleanly solved level to recentre at, so the
+    // bisection below starts from a well-conditioned geometry (COMPleib AC7: without it every
+    // level between γ* and the almost-solved upper end failed).
+    if best.solver_status != SolveStatus::Solved {
+        let mut up = best.gamma;
+        for _ in 0..3 {
+            up *= 2.0;
+            if up > options.gamma_max {
+                break;
+            }
+            levels += 1;
+            if let LevelOutcome::Feasible(c) = test_level(run, up)? {
+                if c.solver_status == SolveStatus::Solved {
+                    break;
+                }
+            }
+        }
+    }
     let mut factor = seed.map(|s| (s / best.gamma).min(0.99)).unwrap_or(0.5);
     while lo.is_none_or(|(l, _)| l >= best.gamma) {
         let g = best.gamma * factor;
@@ -526,10 +536,19 @@ fn finish(
     Ok(r)
 }
 
-/// No γ worked: say whether the box is quadratically stabilisable at all.
-fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
+/// No γ worked: say whether the box is quadratically stabilisable at all. `failed_up_to`: the
+/// largest γ levels tried failed numerically (rather than being proved infeasible) up to this
+/// value — then a stabilisable box is a numerical failure, not "no γ works" (feasibility is
+/// monotone in γ, so only a verdict at the largest level would say that).
+fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
-    let reason = match run.quadratic_stabilisability()? {
+    let outcome = run.quadratic_stabilisability()?;
+    if let (Some(g), LevelOutcome::Feasible(_)) = (failed_up_to, &outcome) {
+        let mut r = failure(run, format!("the box is quadratically stabilisable, but no gamma level up to {g:e} was verified: the solver failed at the largest levels tried instead of deciding, so nothing is claimed about feasibility"));
+        r.stats = run.stats.clone();
+        return Ok(r);
+    }
+    let reason = match outcome {
         LevelOutcome::Infeasible { .. } => format!(
             "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
             run.points.len(),
