@@ -172,3 +172,42 @@ fn nominal_lmi_gamma_agrees_with_riccati_and_every_gain_verifies() {
         failures.join("\n")
     );
 }
+
+/// AC5, one of the γ* disagreements with SciPy that `tests/riccati_compleib.rs` lists as open:
+/// an LMI gain (no back-off, tight bisection), whose closed-loop ‖T‖∞ the analysis code
+/// computes independently, achieves a norm *below* SciPy's γ* — so SciPy's γ* is too high there
+/// — while the tool's Riccati γ* stays below that norm, as an infimum must.
+#[test]
+fn ac5_scipy_gamma_star_is_contradicted_by_a_verified_lmi_gain() {
+    let scipy: f64 = std::fs::read_to_string("tests/data/compleib_reference.csv")
+        .unwrap()
+        .lines()
+        .find(|l| l.starts_with("AC5,"))
+        .and_then(|l| l.split(',').nth(4)?.parse().ok())
+        .unwrap();
+    let problem = plant("AC5");
+    let options = SynthOptions {
+        method: Method::Hinf,
+        nominal: true,
+        backoff: 0.0,
+        rtol: 1e-6,
+        ..SynthOptions::default()
+    };
+    let r = synthesize(&problem.plant, &options, &mut Silent).unwrap();
+    let k = r.k.expect("a verified gain");
+    let (stable, hinf, _) = closed_loop_checks(&problem.plant.nominal, &k);
+    assert!(stable);
+    let norm = hinf.unwrap();
+    assert!(norm < scipy * (1.0 - 1e-5), "norm {norm} vs SciPy {scipy}");
+    let ric = riccati_baseline(
+        &problem.plant.nominal,
+        Objective::Hinf,
+        &BaselineOptions::default(),
+    )
+    .unwrap();
+    let gamma_star = ric.gamma_star.unwrap();
+    assert!(
+        gamma_star <= norm * (1.0 + 1e-8),
+        "γ* {gamma_star} vs norm {norm}"
+    );
+}

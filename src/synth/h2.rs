@@ -51,6 +51,7 @@ fn check_d11(points: &DesignPoints) -> Result<(), SynthError> {
     Ok(())
 }
 
+#[derive(Debug, Clone, PartialEq)]
 struct H2Certificate {
     x: DMatrix<f64>,
     y: DMatrix<f64>,
@@ -206,8 +207,26 @@ pub fn synthesize_h2(
             infeasible_result(options, &run.points, reason, Default::default(), started)
         }
         Some(Ok(cert)) => {
-            let cert = refine(&mut run, cert)?;
-            finish(&mut run, cert)
+            let polished = refine(&mut run, cert.clone())?;
+            if polished == cert {
+                finish(&mut run, cert)
+            } else {
+                // Polishing must never cost a result: where the optimum is not attained (X
+                // tends to singular, the gains grow without bound — COMPleib NN3, NN9, ROC5)
+                // the tight solves land on a gain that fails verification; then the
+                // unpolished certificate is used.
+                let r = finish(&mut run, polished);
+                if r.status == SynthStatus::NumericalFailure {
+                    let failed = r.message;
+                    let mut r = finish(&mut run, cert);
+                    r.notes.push(format!(
+                        "the polished certificate failed verification ({failed}); the gain is the first solve's"
+                    ));
+                    r
+                } else {
+                    r
+                }
+            }
         }
     };
     r.stats = std::mem::take(&mut run.stats);
@@ -240,8 +259,13 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
         let polished = solve_h2(run, run.options.margin);
         run.solver = default_solver;
         match polished? {
-            Ok(next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
+            Ok(mut next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
                 let improved = best.w.trace() - next.w.trace() > 1e-7 * best.w.trace();
+                // At the tightened tolerances Clarabel often stops at "almost solved"; a
+                // verified bound below a cleanly solved one is at least as close to the optimum.
+                if best.status == SolveStatus::Solved {
+                    next.status = SolveStatus::Solved;
+                }
                 best = next;
                 if !improved {
                     break;
