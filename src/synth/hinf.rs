@@ -18,7 +18,7 @@
 //!    if that were larger. `gamma_lower` is the largest tested γ at which Clarabel proved the LMIs
 //!    infeasible even without strictness margins.
 
-use super::certificate::{certified_gamma, hinf_residuals, violations, worst};
+use super::certificate::certified_gamma;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
 use super::observer::SynthObserver;
@@ -441,32 +441,27 @@ fn blend_towards_best(
     }
     let weight_b = (gamma_a * base / (gamma_b - gamma_a)).min(1.0);
     let theta = 1.0 - weight_b;
-    let x = &best.x * theta + &conditioned.x * weight_b;
-    let y = &best.y * theta + &conditioned.y * weight_b;
     let gamma = theta * gamma_a + weight_b * gamma_b;
-    let residuals = hinf_residuals(&run.points, &x, &y, gamma, run.options.decay_rate);
-    if !violations(&residuals).is_empty() {
+    let Some(blended) = run.convex_combination(
+        &best.x,
+        &best.y,
+        &conditioned,
+        theta,
+        gamma,
+        conditioned.solver_status,
+    ) else {
         run.notes.push(format!(
             "the blend of the best certificate with the back-off {ladder_backoff:e} one failed its re-check; the gain is the latter's"
         ));
         return (conditioned, ladder_backoff);
-    }
+    };
     let gain_b = gain_from_xy(&conditioned.x, &conditioned.y)
         .map(|k| format!("{:.3e}", k.norm()))
         .unwrap_or_else(|_| "?".into());
     run.notes.push(format!(
         "the gain blends the best level's certificate (weight {theta:.4}) with the well-conditioned one found at back-off {ladder_backoff:.1e} (weight {weight_b:.2e}): back-off {base:.1e}, X >= {weight_b:.2e} X_B; the latter alone has ||K||_F = {gain_b} (use --backoff {ladder_backoff:.1e} for it)"
     ));
-    (
-        Certificate {
-            x,
-            y,
-            gamma,
-            worst_residual: worst(&residuals).1,
-            solver_status: conditioned.solver_status,
-        },
-        base,
-    )
+    (blended, base)
 }
 
 /// Gain, certified γ and closed-loop verification of a certificate.

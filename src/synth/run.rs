@@ -312,23 +312,40 @@ impl<'a, 'o> Run<'a, 'o> {
             return None;
         }
         for theta in [0.999, 0.99, 0.95, 0.9, 0.75, 0.5] {
-            let xb = x * theta + &c0.x * (1.0 - theta);
-            let yb = y * theta + &c0.y * (1.0 - theta);
-            let residuals = hinf_residuals(&self.points, &xb, &yb, gamma, self.options.decay_rate);
-            if violations(&residuals).is_empty() {
+            if let Some(cert) = self.convex_combination(x, y, c0, theta, gamma, status) {
                 self.notes.push(format!(
                     "a conditioning solve ended {status:?} just outside the LMIs; its answer was blended with an interior certificate (weight {theta})"
                 ));
-                return Some(Certificate {
-                    x: xb,
-                    y: yb,
-                    gamma,
-                    worst_residual: worst(&residuals).1,
-                    solver_status: status,
-                });
+                return Some(cert);
             }
         }
         None
+    }
+
+    /// `θ (X, Y) + (1 − θ) (X₀, Y₀)` as a certificate at level `gamma`, if its H∞ LMI holds at
+    /// every design point (checked by eigenvalues, whatever the reason it should hold).
+    pub fn convex_combination(
+        &self,
+        x: &DMatrix<f64>,
+        y: &DMatrix<f64>,
+        other: &Certificate,
+        theta: f64,
+        gamma: f64,
+        status: SolveStatus,
+    ) -> Option<Certificate> {
+        let xb = x * theta + &other.x * (1.0 - theta);
+        let yb = y * theta + &other.y * (1.0 - theta);
+        let residuals = hinf_residuals(&self.points, &xb, &yb, gamma, self.options.decay_rate);
+        if !violations(&residuals).is_empty() {
+            return None;
+        }
+        Some(Certificate {
+            x: xb,
+            y: yb,
+            gamma,
+            worst_residual: worst(&residuals).1,
+            solver_status: status,
+        })
     }
 
     fn add_objective(
