@@ -38,6 +38,9 @@ pub fn write_synth(
         match r.method {
             Method::Hinf => {
                 writeln!(w, "gamma (verified bound)   {}", opt(r.gamma, 8))?;
+                if r.gamma_certificate.is_some_and(|c| Some(c) != r.gamma) {
+                    writeln!(w, "gamma (LMI certificate)  {}", opt(r.gamma_certificate, 8))?;
+                }
                 writeln!(w, "gamma_best (bisection)   {}", opt(r.gamma_best, 8))?;
                 writeln!(w, "gamma_lower (certified)  {}", opt(r.gamma_lower, 8))?;
                 if let Some(b) = r.backoff {

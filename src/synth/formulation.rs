@@ -40,6 +40,10 @@ pub struct SynthesisOptions {
     pub x_max: Option<f64>,
     /// Bound κ on `‖K‖₂`, via `‖Y‖₂ ≤ κ x_min` (requires `x_min`). Default none.
     pub gain_bound: Option<f64>,
+    /// At a fixed γ, constrain [`reduced_bounded_real_matrix`] (disturbance block eliminated)
+    /// instead of the full [`bounded_real_matrix`]: the same feasible set, a smaller cone.
+    /// Default true. (With γ a variable the full matrix is always used.)
+    pub eliminate_disturbance: bool,
 }
 
 impl Default for SynthesisOptions {
@@ -50,6 +54,7 @@ impl Default for SynthesisOptions {
             x_min: None,
             x_max: None,
             gain_bound: None,
+            eliminate_disturbance: true,
         }
     }
 }
@@ -294,6 +299,38 @@ pub fn bounded_real_matrix(
     ])
 }
 
+/// The bounded-real matrix at a *fixed* γ with the disturbance block eliminated by its Schur
+/// complement (`−γI ≺ 0` always holds):
+///
+/// ```text
+///   [[ L + B1 B1'/γ,         Z' + B1 D11'/γ       ],
+///    [ Z + D11 B1'/γ,        −γI + D11 D11'/γ     ]]  ≺ 0   ⇔   bounded_real_matrix ≺ 0
+/// ```
+///
+/// Still affine in (X, Y) because `B1` and `D11` are data. The SDP cone shrinks from
+/// `n + nw + nz` to `n + nz` rows, which is what an interior-point iteration pays for (the KKT
+/// system holds a dense block of size `svec` of the cone): COMPleib AC13 (n = nw = nz = 28) goes
+/// from 84 to 56 rows.
+pub fn reduced_bounded_real_matrix(
+    plant: &Plant,
+    x: &AffineMatrix,
+    y: &AffineMatrix,
+    gamma: f64,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let nz = plant.n_outputs();
+    let b1 = &plant.b1;
+    let d11 = &plant.d11;
+    let l = closed_loop_lyapunov(plant, x, y, decay_rate)?
+        .plus(&AffineMatrix::constant(&(b1 * b1.transpose() / gamma)))?;
+    let z = performance_output(plant, x, y)?
+        .plus(&AffineMatrix::constant(&(d11 * b1.transpose() / gamma)))?;
+    let corner = d11 * d11.transpose() / gamma - DMatrix::identity(nz, nz) * gamma;
+    let corner = AffineMatrix::constant(&corner);
+    let zt = z.transpose();
+    AffineMatrix::blocks(&[vec![Some(&l), Some(&zt)], vec![Some(&z), Some(&corner)]])
+}
+
 /// The two H2 matrices: `L + B1 B1'` (must be ≺ 0) and `[[W, Z], [Z', X]]` (must be ≻ 0).
 pub fn h2_matrices(
     plant: &Plant,
@@ -386,13 +423,14 @@ impl HinfLmis {
     /// [`lmi_residual`]).
     pub fn add_vertex(&mut self, plant: &Plant) -> Result<LmiId, FormulationError> {
         self.dims.check(self.vertex_lmis.len(), plant)?;
-        let m = bounded_real_matrix(
-            plant,
-            &self.x.expr(),
-            &self.y.expr(),
-            &self.gamma.form(),
-            self.options.decay_rate,
-        )?;
+        let (x, y) = (self.x.expr(), self.y.expr());
+        let alpha = self.options.decay_rate;
+        let m = match self.gamma {
+            GammaLevel::Fixed(g) if self.options.eliminate_disturbance => {
+                reduced_bounded_real_matrix(plant, &x, &y, g, alpha)?
+            }
+            _ => bounded_real_matrix(plant, &x, &y, &self.gamma.form(), alpha)?,
+        };
         let id = self.problem.add_negative(m, self.options.margin)?;
         self.vertex_lmis.push(id);
         Ok(id)
@@ -607,6 +645,79 @@ mod tests {
         assert!(
             r <= -0.5 * SynthesisOptions::default().margin,
             "residual {r}"
+        );
+    }
+
+    /// Schur complement identity: with `−γI ≺ 0`, the full bounded-real matrix is negative
+    /// definite exactly when the reduced one is — checked on seeded random data with D11 ≠ 0 at
+    /// γ levels on both sides of the smallest feasible one (found on the full matrix).
+    #[test]
+    fn reduced_bounded_real_matrix_has_the_same_sign_as_the_full_one() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut random =
+            |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0));
+        let mut checked = 0;
+        for _ in 0..20 {
+            let (n, nw, nu, nz) = (4, 2, 2, 3);
+            let a = random(n, n) - DMatrix::identity(n, n) * 3.0;
+            let plant = Plant::new(
+                a,
+                random(n, nw),
+                random(n, nu),
+                random(nz, n),
+                Some(random(nz, nw) * 0.3),
+                random(nz, nu),
+            )
+            .unwrap();
+            let r = random(n, n);
+            let x = &r * r.transpose() + DMatrix::identity(n, n);
+            let y = random(nu, n) * 0.2;
+            let c = AffineMatrix::constant;
+            let full = |g: f64| {
+                largest_eigenvalue(
+                    &bounded_real_matrix(&plant, &c(&x), &c(&y), &AffineForm::constant(g), 0.0)
+                        .unwrap()
+                        .constant_part(),
+                )
+            };
+            let reduced = |g: f64| {
+                largest_eigenvalue(
+                    &reduced_bounded_real_matrix(&plant, &c(&x), &c(&y), g, 0.0)
+                        .unwrap()
+                        .constant_part(),
+                )
+            };
+            // The Lyapunov block alone must be stable for any γ to work; skip draws where it is not.
+            if full(1e6) >= 0.0 {
+                continue;
+            }
+            let (mut lo, mut hi) = (1e-6f64, 1e6f64);
+            while hi / lo - 1.0 > 1e-12 {
+                let mid = (lo * hi).sqrt();
+                if full(mid) < 0.0 {
+                    hi = mid
+                } else {
+                    lo = mid
+                }
+            }
+            for g in [hi * 1.001, hi * 1.1, hi * 10.0] {
+                assert!(
+                    reduced(g) < 0.0,
+                    "reduced fails at {g} above the full matrix's threshold {hi}"
+                );
+            }
+            for g in [lo * 0.999, lo * 0.9, lo * 0.1] {
+                assert!(
+                    reduced(g) >= 0.0,
+                    "reduced holds at {g} below the full matrix's threshold {lo}"
+                );
+            }
+            checked += 1;
+        }
+        assert!(
+            checked >= 10,
+            "only {checked} of 20 draws had a stabilising (X, Y)"
         );
     }
 

@@ -28,7 +28,7 @@ use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{Certificate, LevelOutcome, Objective, Run};
 use super::verification::verify_gain;
 use super::vertex_set::DesignPoints;
-use super::{empty_result, infeasible_result};
+use super::{empty_result, infeasible_result, NOMINAL_NORM_CUSHION};
 use crate::lmi::SolveStatus;
 use std::time::Instant;
 
@@ -137,13 +137,18 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let options = run.options;
     let floor = feedthrough_floor(&run.points);
     // 1. Seed.
+    let mut seed_cert = None;
     let seed = match run.hinf_level(
         GammaSpec::Minimise,
         Objective::None,
         options.margin,
         "seed: direct min gamma",
     )? {
-        LevelOutcome::Feasible(c) => Some(c.gamma),
+        LevelOutcome::Feasible(c) => {
+            let g = c.gamma;
+            seed_cert = Some(c);
+            Some(g)
+        }
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         // A direct solution that misses the vertex check still says roughly where γ* is.
         LevelOutcome::Failed(_) => run.last_gamma.filter(|g| g.is_finite() && *g > 0.0),
@@ -209,10 +214,28 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             }
         }
     }
-    let mut factor = seed.map(|s| (s / best.gamma).min(0.99)).unwrap_or(0.5);
+    // A verified direct solution is a certificate like any other, and usually the best one: the
+    // direct SDP stops within its gap tolerance of γ*. It stays out of the coordinates (its X is
+    // nearly singular); the well-conditioned upper end above remains the centre.
+    let seeded = match seed_cert {
+        Some(c) if c.gamma < best.gamma => {
+            best = c;
+            true
+        }
+        _ => false,
+    };
+    // Downwards from the best level: close to a verified direct solution first (γ* is usually
+    // within 10·rtol … 100·rtol of it), then in large steps.
+    let mut factors: Vec<f64> = if seeded {
+        vec![1.0 - 10.0 * options.rtol, 1.0 - 100.0 * options.rtol, 0.9]
+    } else {
+        vec![seed.map(|s| (s / best.gamma).min(0.99)).unwrap_or(0.5)]
+    };
+    factors.retain(|f| *f > 0.0 && *f < 1.0);
+    factors.reverse();
     while lo.is_none_or(|(l, _)| l >= best.gamma) {
+        let factor = factors.pop().unwrap_or(0.25);
         let g = best.gamma * factor;
-        factor = 0.25;
         levels += 1;
         if g < 1e-12 * best.gamma || levels > MAX_LEVELS {
             lo = None;
@@ -510,13 +533,20 @@ fn finish(
         return Ok(r);
     }
     let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
+    let tight = worst_norm * (1.0 + NOMINAL_NORM_CUSHION);
     let gamma = if worst_norm > gamma_cert {
         r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
         worst_norm
+    } else if run.points.is_nominal() && tight < gamma_cert {
+        // One plant: the closed loop's norm is computed exactly (Hamiltonian test, relative
+        // 2e-10), so it is the sharper verified statement; the certificate's γ stays in
+        // `gamma_certificate`.
+        tight
     } else {
         gamma_cert
     };
     r.gamma = Some(gamma);
+    r.gamma_certificate = Some(gamma_cert);
     r.gamma_best = gamma_best;
     r.gamma_lower = gamma_lower;
     r.message = format!(

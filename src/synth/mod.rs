@@ -36,6 +36,11 @@ pub use vertex_set::DesignPoints;
 use crate::plant::UncertainPlant;
 use std::time::Instant;
 
+/// Relative cushion on a nominal H∞ design's computed closed-loop norm when it is reported as
+/// `gamma`: the Hamiltonian γ-iteration brackets the norm to relative 2e-10, so any independent
+/// computation accurate to 1e-6 stays at or below the reported value.
+pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
+
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
 /// `options.nominal`), verified at every design point, within `options.deadline` if given
 /// (see [`deadline`] for what a result means when the budget ran out).
@@ -70,6 +75,7 @@ pub(crate) fn empty_result(
         gamma: None,
         gamma_lower: None,
         gamma_best: None,
+        gamma_certificate: None,
         backoff: None,
         alpha: options.decay_rate,
         k: None,

@@ -103,6 +103,11 @@ pub struct SynthResult {
     /// A certified lower bound: the largest γ at which Clarabel returned a primal infeasibility
     /// certificate for the LMIs without strictness margins (H∞); `null` when none was obtained.
     pub gamma_lower: Option<f64>,
+    /// H∞: the γ that the returned Lyapunov certificate `X` proves at every design point (LMI
+    /// eigenvalue check). Robust designs report `gamma` = max(this, worst vertex norm); nominal
+    /// designs report the closed loop's computed norm (with a relative cushion of
+    /// [`crate::synth::NOMINAL_NORM_CUSHION`]) when that is smaller.
+    pub gamma_certificate: Option<f64>,
     /// H∞: the smallest γ at which the bisection found a verified certificate (the returned gain
     /// sits at the back-off above it).
     pub gamma_best: Option<f64>,

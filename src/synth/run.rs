@@ -249,9 +249,14 @@ impl<'a, 'o> Run<'a, 'o> {
         loop {
             let plants = self.active_plants();
             let refs: Vec<&Plant> = plants.iter().collect();
+            // Feasibility levels use the smaller, disturbance-eliminated LMI (the bisection's
+            // speed); the conditioning objectives keep the full bounded-real matrix, on which
+            // Clarabel's max-λ_min(X) solves succeed where they fail on the reduced one (TWIP
+            // robust design: every max-λ_min solve up to back-off 5e-2 failed on the reduced form).
             let opts = SynthesisOptions {
                 margin,
                 decay_rate: self.options.decay_rate,
+                eliminate_disturbance: objective == Objective::None,
                 ..SynthesisOptions::default()
             };
             let mut lmis = hinf_lmis(&refs, gamma, &opts)
