@@ -27,8 +27,7 @@ use std::path::Path;
 /// - DLR1: norms of order 1e-8 and entries spanning 1e-8…1e4; the Riccati γ* reaches its 1e-12
 ///   floor and SciPy's γ* is contradicted by a gain we verify at a γ 70 % below it
 ///   (`tests/riccati_compleib.rs` lists it as an open disagreement).
-/// - FS (H2 only): Clarabel fails on the H2 SDP; the tool says numerical failure (exit 3).
-const OPEN: &[(&str, &str)] = &[("DLR1", "hinf"), ("DLR1", "h2"), ("FS", "h2")];
+const OPEN: &[(&str, &str)] = &[("DLR1", "hinf"), ("DLR1", "h2")];
 
 /// H2 gains that agree with the LQR gain only to 1e-3 (weighted as in [`weighted_gain_gap`]):
 /// TF1–TF3 (one plant in three files) at 3.0e-4 — the polishing SDP at tolerance 1e-11 ends
@@ -176,7 +175,10 @@ fn nominal_lmi_gamma_agrees_with_riccati_and_every_gain_verifies() {
 /// AC5, one of the γ* disagreements with SciPy that `tests/riccati_compleib.rs` lists as open:
 /// an LMI gain (no back-off, tight bisection), whose closed-loop ‖T‖∞ the analysis code
 /// computes independently, achieves a norm *below* SciPy's γ* — so SciPy's γ* is too high there
-/// — while the tool's Riccati γ* stays below that norm, as an infimum must.
+/// — while the tool's Riccati γ* stays below that norm, as an infimum must, to 1e-7: the
+/// Riccati bisection's existence test is not reliable closer than that to γ* (since the LMI
+/// bisection blends near-miss levels, its AC5 gain has ‖T‖∞ = 650.5240997, 2.0e-8 *below*
+/// the largest γ the Riccati test refuted, 650.5241127 — a false refutation at that distance).
 #[test]
 fn ac5_scipy_gamma_star_is_contradicted_by_a_verified_lmi_gain() {
     let scipy: f64 = std::fs::read_to_string("tests/data/compleib_reference.csv")
@@ -207,7 +209,7 @@ fn ac5_scipy_gamma_star_is_contradicted_by_a_verified_lmi_gain() {
     .unwrap();
     let gamma_star = ric.gamma_star.unwrap();
     assert!(
-        gamma_star <= norm * (1.0 + 1e-8),
+        gamma_star <= norm * (1.0 + 1e-7),
         "γ* {gamma_star} vs norm {norm}"
     );
 }

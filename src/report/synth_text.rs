@@ -39,7 +39,11 @@ pub fn write_synth(
             Method::Hinf => {
                 writeln!(w, "gamma (verified bound)   {}", opt(r.gamma, 8))?;
                 if r.gamma_certificate.is_some_and(|c| Some(c) != r.gamma) {
-                    writeln!(w, "gamma (LMI certificate)  {}", opt(r.gamma_certificate, 8))?;
+                    writeln!(
+                        w,
+                        "gamma (LMI certificate)  {}",
+                        opt(r.gamma_certificate, 8)
+                    )?;
                 }
                 writeln!(w, "gamma_best (bisection)   {}", opt(r.gamma_best, 8))?;
                 writeln!(w, "gamma_lower (certified)  {}", opt(r.gamma_lower, 8))?;

@@ -60,7 +60,24 @@ struct H2Certificate {
     status: SolveStatus,
 }
 
-fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOutcome>, SynthError> {
+/// What one H2 solve (grown over the active set) came to.
+#[derive(Debug, Clone, PartialEq)]
+enum H2Attempt {
+    Certified(H2Certificate),
+    /// Infeasible on the active points (hence everywhere); `certified`: a primal infeasibility
+    /// certificate, not merely "almost".
+    Infeasible {
+        certified: bool,
+    },
+    /// No certificate. `x`: the solver's X (in the original coordinates) when it returned one
+    /// that is positive definite but fails the a-posteriori check — a centre to retry from.
+    Failed {
+        status: SolveStatus,
+        x: Option<DMatrix<f64>>,
+    },
+}
+
+fn solve_h2(run: &mut Run, margin: f64) -> Result<H2Attempt, SynthError> {
     loop {
         let plants: Vec<Plant> = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
@@ -73,12 +90,15 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
         let n_states = plants[0].n_states();
         let sol = run.solve_with_retry("h2: min trace W", &lmis.problem, n_states)?;
         if sol.status.is_infeasible() {
-            return Ok(Err(LevelOutcome::Infeasible {
+            return Ok(H2Attempt::Infeasible {
                 certified: sol.status == SolveStatus::PrimalInfeasible,
-            }));
+            });
         }
         if !sol.status.has_solution() {
-            return Ok(Err(LevelOutcome::Failed(sol.status)));
+            return Ok(H2Attempt::Failed {
+                status: sol.status,
+                x: None,
+            });
         }
         // W is invariant under the change of coordinates; X and Y map back.
         let (x, y) = run
@@ -109,7 +129,7 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
             } else {
                 w
             };
-            return Ok(Ok(H2Certificate {
+            return Ok(H2Attempt::Certified(H2Certificate {
                 x,
                 y,
                 w: w_cert,
@@ -118,7 +138,11 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<Result<H2Certificate, LevelOut
             }));
         }
         if !run.grow(&violated) {
-            return Ok(Err(LevelOutcome::Failed(sol.status)));
+            let x = x.clone().cholesky().is_some().then_some(x);
+            return Ok(H2Attempt::Failed {
+                status: sol.status,
+                x,
+            });
         }
     }
 }
@@ -140,9 +164,14 @@ pub fn synthesize_h2(
         ));
     }
     let mut run = Run::new(points, options, observer);
-    // Remedies for solver trouble: a larger strictness margin.
+    // Remedies for solver trouble: a larger strictness margin, and a retry in coordinates
+    // centred at a solution that just missed the check. The margin is absolute in the current
+    // coordinates, so where X is huge (COMPleib FS: eigenvalues 9 … 1e8, the Lyapunov LMI missed
+    // by 1.4e-3, i.e. 1e-11 relative) it is lost in the solver's tolerance; in coordinates where
+    // that X is the identity it is relative to X again.
     let mut outcome = None;
-    for (attempt, margin) in [
+    let mut recentred_at_miss = false;
+    'margins: for (attempt, margin) in [
         options.margin,
         options.margin * 10.0,
         options.margin * 100.0,
@@ -150,21 +179,35 @@ pub fn synthesize_h2(
     .into_iter()
     .enumerate()
     {
-        match solve_h2(&mut run, margin)? {
-            Ok(cert) => {
-                if attempt > 0 {
-                    run.notes.push(format!(
-                        "solved with the strictness margin raised to {margin:e}"
-                    ));
+        for retry in [false, true] {
+            match solve_h2(&mut run, margin)? {
+                H2Attempt::Certified(cert) => {
+                    if attempt > 0 {
+                        run.notes.push(format!(
+                            "solved with the strictness margin raised to {margin:e}"
+                        ));
+                    }
+                    if recentred_at_miss {
+                        run.notes.push("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X".into());
+                    }
+                    outcome = Some(Ok(cert));
+                    break 'margins;
                 }
-                outcome = Some(Ok(cert));
-                break;
+                H2Attempt::Infeasible { certified } => {
+                    outcome = Some(Err(certified));
+                    break 'margins;
+                }
+                H2Attempt::Failed { x: Some(x), .. } if !retry && options.recenter => {
+                    match super::coordinates::Coordinates::centred_at(&x) {
+                        Some(c) => {
+                            run.coords = c;
+                            recentred_at_miss = true;
+                        }
+                        None => continue 'margins,
+                    }
+                }
+                H2Attempt::Failed { .. } => continue 'margins,
             }
-            Err(LevelOutcome::Infeasible { certified }) => {
-                outcome = Some(Err(certified));
-                break;
-            }
-            Err(_) => continue,
         }
     }
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
@@ -259,7 +302,7 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
         let polished = solve_h2(run, run.options.margin);
         run.solver = default_solver;
         match polished? {
-            Ok(mut next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
+            H2Attempt::Certified(mut next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
                 let improved = best.w.trace() - next.w.trace() > 1e-7 * best.w.trace();
                 // At the tightened tolerances Clarabel often stops at "almost solved"; a
                 // verified bound below a cleanly solved one is at least as close to the optimum.

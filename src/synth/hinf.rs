@@ -100,13 +100,20 @@ fn failure(run: &Run, message: String) -> SynthResult {
     r
 }
 
-/// Tests one γ level, recentring on success.
-fn test_level(run: &mut Run, gamma: f64) -> Result<LevelOutcome, SynthError> {
-    let out = run.hinf_level(
+/// Tests one γ level, recentring on success. With `interior` (the best certificate so far, at a
+/// higher γ), a solution that misses the a-posteriori check by the solver's tolerance is blended
+/// with it: the result holds at a γ between the two levels (see [`Run::hinf_level_towards`]).
+fn test_level(
+    run: &mut Run,
+    gamma: f64,
+    interior: Option<&Certificate>,
+) -> Result<LevelOutcome, SynthError> {
+    let out = run.hinf_level_towards(
         GammaSpec::Fixed(gamma),
         Objective::None,
         run.options.margin,
         &format!("gamma = {gamma:.8e}"),
+        interior,
     )?;
     if let LevelOutcome::Feasible(cert) = &out {
         run.recenter(cert);
@@ -118,19 +125,19 @@ fn test_level(run: &mut Run, gamma: f64) -> Result<LevelOutcome, SynthError> {
 /// proving infeasibility), first steps towards it from `best` in two geometric steps — each
 /// verified step recentres the coordinates — and tries `target` once more.
 fn probe(run: &mut Run, target: f64, best: &mut Certificate) -> Result<LevelOutcome, SynthError> {
-    let first = test_level(run, target)?;
+    let first = test_level(run, target, Some(best))?;
     if !matches!(first, LevelOutcome::Failed(_)) {
         return Ok(first);
     }
     for fraction in [1.0 / 3.0, 2.0 / 3.0] {
         let g = best.gamma.powf(1.0 - fraction) * target.powf(fraction);
-        match test_level(run, g)? {
+        match test_level(run, g, Some(best))? {
             LevelOutcome::Feasible(c) => *best = c,
             _ => return Ok(first),
         }
         run.observer.bracket(None, Some(best.gamma));
     }
-    test_level(run, target)
+    test_level(run, target, Some(best))
 }
 
 fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
@@ -175,7 +182,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         // A failure on the way up says nothing about where γ* is (it may well lie above the
         // optimum); only an infeasibility verdict becomes the lower end. The downward phase below
         // approaches failing levels step by step from a verified one.
-        match test_level(run, g)? {
+        match test_level(run, g, None)? {
             LevelOutcome::Feasible(c) => hi = Some(c),
             LevelOutcome::Infeasible { .. } => {
                 lo = Some((g, LowerEnd::Infeasible));
@@ -207,7 +214,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
                 break;
             }
             levels += 1;
-            if let LevelOutcome::Feasible(c) = test_level(run, up)? {
+            if let LevelOutcome::Feasible(c) = test_level(run, up, None)? {
                 if c.solver_status == SolveStatus::Solved {
                     break;
                 }
@@ -462,17 +469,31 @@ fn blend_towards_best(
     if base <= 0.0 || gamma_b <= gamma_a * (1.0 + base) || conditioned == *best {
         return (conditioned, ladder_backoff);
     }
-    let weight_b = (gamma_a * base / (gamma_b - gamma_a)).min(1.0);
-    let theta = 1.0 - weight_b;
-    let gamma = theta * gamma_a + weight_b * gamma_b;
-    let Some(blended) = run.convex_combination(
-        &best.x,
-        &best.y,
-        &conditioned,
-        theta,
-        gamma,
-        conditioned.solver_status,
-    ) else {
+    // The weight that lands on the requested back-off first; if rounding spoils the re-check
+    // there (the best level's residual is ~1e-12), larger weights of the conditioned certificate
+    // (a slightly larger back-off, still below the ladder's) are tried.
+    let first_weight = gamma_a * base / (gamma_b - gamma_a);
+    let mut found = None;
+    for factor in [1.0, 1.5, 2.0, 3.0, 5.0] {
+        let weight_b = first_weight * factor;
+        if weight_b >= 1.0 {
+            break;
+        }
+        let theta = 1.0 - weight_b;
+        let gamma = theta * gamma_a + weight_b * gamma_b;
+        if let Some(c) = run.convex_combination(
+            &best.x,
+            &best.y,
+            &conditioned,
+            theta,
+            gamma,
+            conditioned.solver_status,
+        ) {
+            found = Some((c, theta, weight_b, gamma / gamma_a - 1.0));
+            break;
+        }
+    }
+    let Some((blended, theta, weight_b, backoff)) = found else {
         run.notes.push(format!(
             "the blend of the best certificate with the back-off {ladder_backoff:e} one failed its re-check; the gain is the latter's"
         ));
@@ -482,9 +503,9 @@ fn blend_towards_best(
         .map(|k| format!("{:.3e}", k.norm()))
         .unwrap_or_else(|_| "?".into());
     run.notes.push(format!(
-        "the gain blends the best level's certificate (weight {theta:.4}) with the well-conditioned one found at back-off {ladder_backoff:.1e} (weight {weight_b:.2e}): back-off {base:.1e}, X >= {weight_b:.2e} X_B; the latter alone has ||K||_F = {gain_b} (use --backoff {ladder_backoff:.1e} for it)"
+        "the gain blends the best level's certificate (weight {theta:.4}) with the well-conditioned one found at back-off {ladder_backoff:.1e} (weight {weight_b:.2e}): back-off {backoff:.1e}, X >= {weight_b:.2e} X_B; the latter alone has ||K||_F = {gain_b} (use --backoff {ladder_backoff:.1e} for it)"
     ));
-    (blended, base)
+    (blended, backoff)
 }
 
 /// Gain, certified γ and closed-loop verification of a certificate.

@@ -65,6 +65,9 @@ pub struct SolverStats {
     /// SDPs that the time budget ([`super::SynthOptions::deadline`]) cut short (Clarabel stopped
     /// at the time left) or prevented (the deadline had passed); 0 when it never bound.
     pub deadline_hits: usize,
+    /// Bisection levels whose solution missed the LMIs by the solver's tolerance and was
+    /// blended with the best certificate into a verified one at a level in between.
+    pub blended_levels: usize,
 }
 
 impl SolverStats {

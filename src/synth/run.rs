@@ -233,11 +233,15 @@ impl<'a, 'o> Run<'a, 'o> {
     /// [`Self::hinf_level`] with a fall-back for solutions that land (by the solver's inaccuracy)
     /// just outside the feasible set: an objective such as max λ_min(X) or min ‖K X Kᵀ‖ drives the
     /// solution onto the boundary of the LMIs, where the solver's residual (~1e-8) can leave an
-    /// eigenvalue slightly positive. At a fixed γ every LMI is affine in (X, Y), so its largest
-    /// eigenvalue is convex: with an `interior` certificate (X₀, Y₀) that holds at γ or below,
-    /// `λ_max(L(θX + (1−θ)X₀, θY + (1−θ)Y₀)) ≤ θ λ_max(L(X, Y)) + (1−θ) λ_max(L(X₀, Y₀))`.
-    /// The largest θ from a fixed ladder at which every design point holds is taken; the result
-    /// is still checked point by point (the bound is only the reason it works).
+    /// eigenvalue slightly positive. Every LMI is affine in (X, Y, γ), so its largest
+    /// eigenvalue is convex: with an `interior` certificate (X₀, Y₀, γ₀),
+    /// `λ_max(L(θX + (1−θ)X₀, θY + (1−θ)Y₀, θγ + (1−θ)γ₀)) ≤ θ λ_max(L(X, Y, γ)) + (1−θ) λ_max(L(X₀, Y₀, γ₀))`.
+    /// The largest θ from a fixed ladder at which every design point holds is taken (see
+    /// [`Self::blend`] for the level it holds at); the result is still checked point by point
+    /// (the bound is only the reason it works). Bisection levels pass the best certificate as
+    /// `interior`, so a level whose solution just misses the LMIs still yields a verified
+    /// certificate between it and the best one (COMPleib JE1: most levels within 1e-3 of γ*
+    /// ended "solved" just outside).
     pub fn hinf_level_towards(
         &mut self,
         gamma: GammaSpec,
@@ -294,7 +298,7 @@ impl<'a, 'o> Run<'a, 'o> {
             }
             if !self.grow(&violated) {
                 if let Some(c0) = interior {
-                    if let Some(cert) = self.blend(&x, &y, g, c0, sol.status) {
+                    if let Some(cert) = self.blend(&x, &y, g, c0, sol.status, objective) {
                         return Ok(LevelOutcome::Feasible(cert));
                     }
                 }
@@ -304,7 +308,12 @@ impl<'a, 'o> Run<'a, 'o> {
     }
 
     /// The certificate `θ (X, Y) + (1 − θ) (X₀, Y₀)` for the largest θ in
-    /// {0.999, 0.99, 0.95, 0.9, 0.75, 0.5} that holds at every design point at level `gamma`.
+    /// {0.999, 0.99, 0.95, 0.9, 0.75, 0.5} that holds at every design point, at the level
+    /// `γ_θ = θ γ + (1 − θ) max(γ₀, γ)`. The H∞ LMI is `M₀(X, Y) − γ J`, affine in (X, Y, γ)
+    /// jointly, so the combination of a solution that misses the LMIs at γ by `e₁` and a
+    /// certificate holding at γ₀ with margin `e₀` holds at `γ_θ` once `θ e₁ < (1 − θ) e₀`. For
+    /// `γ₀ ≤ γ` (the conditioning solves) that is γ itself; for `γ₀ > γ` (a bisection level
+    /// below the best one) it is a level in between — still progress.
     fn blend(
         &mut self,
         x: &DMatrix<f64>,
@@ -312,15 +321,18 @@ impl<'a, 'o> Run<'a, 'o> {
         gamma: f64,
         c0: &Certificate,
         status: SolveStatus,
+        objective: Objective,
     ) -> Option<Certificate> {
-        if c0.gamma > gamma * (1.0 + 1e-12) {
-            return None;
-        }
         for theta in [0.999, 0.99, 0.95, 0.9, 0.75, 0.5] {
-            if let Some(cert) = self.convex_combination(x, y, c0, theta, gamma, status) {
-                self.notes.push(format!(
-                    "a conditioning solve ended {status:?} just outside the LMIs; its answer was blended with an interior certificate (weight {theta})"
-                ));
+            let level = theta * gamma + (1.0 - theta) * c0.gamma.max(gamma);
+            if let Some(cert) = self.convex_combination(x, y, c0, theta, level, status) {
+                if objective == Objective::None {
+                    self.stats.blended_levels += 1;
+                } else {
+                    self.notes.push(format!(
+                        "a conditioning solve ended {status:?} just outside the LMIs; its answer was blended with an interior certificate (weight {theta})"
+                    ));
+                }
                 return Some(cert);
             }
         }

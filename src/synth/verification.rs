@@ -71,6 +71,11 @@ pub fn verify_gain(
         h2_norm_at,
         certificate_residual,
         gain_norm: sv.max(),
-        x_condition: ev.max() / ev.min(),
+        // λ_min(X) ≤ 0 at rounding level (a numerically singular certificate): infinite.
+        x_condition: if ev.min() > 0.0 {
+            ev.max() / ev.min()
+        } else {
+            f64::INFINITY
+        },
     })
 }
