@@ -13,14 +13,14 @@ use lmisyn::problem::Problem;
 use lmisyn::riccati::{riccati_baseline, BaselineOptions, Objective, RiccatiResult};
 use std::path::Path;
 
-/// UNRESOLVED disagreements with the SciPy reference (found 2024-12, not yet investigated; see
-/// the rcli report). For these only the verification of our gains is enforced, and the
-/// differences are printed. AC5, NN6: our γ* is 5.4e-5 / 1.4e-5 *below* SciPy's (our gain at
-/// the back-off verifies; suspect SciPy's residual test refusing accurate solutions near γ*, the
-/// bug fixed here in `riccati::refine`). LAH: ours 1.3e-5 above. DLR1 (norms ~1e-8, badly
-/// scaled): our H2 optimum is 0 and γ* hits the 1e-12 floor. Not a loosened tolerance: an open
-/// item to be settled by checking the Hamiltonian at the disputed γ directly.
-const OPEN_DISAGREEMENTS: &[&str] = &["AC5", "NN6", "LAH", "DLR1"];
+/// Plants where SciPy's γ* (or H2 optimum) is wrong, settled by the 50-digit mpmath reference
+/// `tests/data/compleib_hinf_highprec.csv` (`tools/hinf_gamma_highprec.py`: the game Hamiltonian's
+/// stable subspace and P ⪰ 0 tested in 50-digit arithmetic, bisection to 1e-12):
+/// AC5, NN6: SciPy 5.4e-5 / 1.6e-5 above the true γ*; LAH: SciPy 1.3e-5 below it; DLR1: the true
+/// γ* is 0 (D12 = I makes C1ᵀC1 − S R⁻¹ Sᵀ vanish and A − B2 C1 is stable, so the gain −C1 gives
+/// z ≡ 0), SciPy says 3.3e-7. The SciPy comparison skips them; [`gamma_star_matches_the_50_digit_reference`]
+/// checks our γ* on them instead.
+const SCIPY_WRONG: &[&str] = &["AC5", "NN6", "LAH", "DLR1"];
 
 struct Row {
     name: String,
@@ -88,7 +88,7 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
     let (mut ok_rows, mut skip_answered, mut skip_refused) = (0, 0, 0);
     for row in reference() {
         let p = plant(&row.name);
-        let open = OPEN_DISAGREEMENTS.contains(&row.name.as_str());
+        let open = SCIPY_WRONG.contains(&row.name.as_str());
         if row.status == "ok" {
             ok_rows += 1;
             let (want_h2, want_g) = (row.h2.unwrap(), row.gamma_star.unwrap());
@@ -98,7 +98,10 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                     let err = (got - want_h2).abs() / want_h2;
                     if err > 1e-8 {
                         if open {
-                            eprintln!("open: {}: H2 {got:e} vs SciPy {want_h2:e}", row.name);
+                            eprintln!(
+                                "SciPy wrong here: {}: H2 {got:e} vs SciPy {want_h2:e}",
+                                row.name
+                            );
                         } else {
                             failures.push(format!(
                                 "{}: H2 {got:e} vs SciPy {want_h2:e} (rel {err:e})",
@@ -118,7 +121,7 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                     let err = (got - want_g).abs() / want_g;
                     if err > 1e-5 && open {
                         eprintln!(
-                            "open: {}: γ* {got:e} vs SciPy {want_g:e} (rel {err:e})",
+                            "SciPy wrong here: {}: γ* {got:e} vs SciPy {want_g:e} (rel {err:e})",
                             row.name
                         );
                     } else if err > 1e-5 {
@@ -160,4 +163,41 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
         failures.len(),
         failures.join("\n")
     );
+}
+
+/// γ* against the 50-digit reference (an independent method in another arithmetic): within 1e-5
+/// relative on every plant it lists, including the four where SciPy is wrong; on DLR1, whose γ*
+/// is exactly 0, our bisection must end at its floor.
+#[test]
+fn gamma_star_matches_the_50_digit_reference() {
+    let text = std::fs::read_to_string("tests/data/compleib_hinf_highprec.csv").unwrap();
+    let o = BaselineOptions::default();
+    let mut failures = Vec::new();
+    let mut rows = 0;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let want: f64 = f[2].parse().unwrap();
+        let r = riccati_baseline(&plant(f[0]), Objective::Hinf, &o).unwrap();
+        let got = r.gamma_star.unwrap();
+        rows += 1;
+        if want == 0.0 {
+            if got > 100.0 * o.hinf.gamma_floor {
+                failures.push(format!("{}: γ* {got:e}, exact 0", f[0]));
+            }
+            continue;
+        }
+        let err = (got - want).abs() / want;
+        eprintln!(
+            "{}: γ* {got:.12e} vs 50-digit {want:.12e} (rel {err:.1e})",
+            f[0]
+        );
+        if err > 1e-5 {
+            failures.push(format!(
+                "{}: γ* {got:e} vs 50-digit {want:e} (rel {err:e})",
+                f[0]
+            ));
+        }
+    }
+    assert_eq!(rows, 7);
+    assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -32,7 +32,7 @@ pub fn write_summary(w: &mut dyn Write, r: &RiccatiResult) -> io::Result<()> {
         Objective::Hinf => {
             writeln!(
                 w,
-                "gamma* (bisection):               {}  (largest refuted: {})",
+                "gamma* (bisection):               {}  (largest refuted by the numerical test: {})",
                 opt(r.gamma_star, 10),
                 opt(r.gamma_lower, 10)
             )?;

@@ -129,7 +129,10 @@ pub struct RiccatiResult {
     pub status: &'static str,
     /// H∞: the verified bound `(1 + backoff) γ*`; H2: the verified H2 norm of the closed loop.
     pub gamma: f64,
-    /// H∞: the largest γ shown infeasible; H2: the optimum itself (no gain does better).
+    /// H∞: the largest γ at which the double-precision existence test failed — *not* a
+    /// certified lower bound: near γ* the test refuses some achievable levels (against the
+    /// 50-digit reference `tests/data/compleib_hinf_highprec.csv` it lay up to 1.4e-6 above the
+    /// true γ*, on COMPleib NN6). H2: the optimum itself (no gain does better).
     pub gamma_lower: Option<f64>,
     /// H∞: γ* (smallest γ found achievable, to `rel_tol`).
     pub gamma_star: Option<f64>,

@@ -194,6 +194,13 @@ pub fn synthesize_h2(
                     break 'margins;
                 }
                 H2Attempt::Infeasible { certified } => {
+                    let verdict = LevelOutcome::Infeasible { certified };
+                    if let Some(why) =
+                        super::prechecks::unproven_infeasibility(&run.points, &verdict, "H2")
+                    {
+                        run.notes.push(format!("{why} (the H2 LMIs are feasible exactly when the points are quadratically stabilisable); not taken as a verdict"));
+                        continue 'margins;
+                    }
                     outcome = Some(Err(certified));
                     break 'margins;
                 }
@@ -222,7 +229,13 @@ pub fn synthesize_h2(
             run.active = ActiveSet::all(&run.points);
             decided = run.quadratic_stabilisability()?;
         }
-        if let LevelOutcome::Infeasible { certified } = decided {
+        if let Some(why) = super::prechecks::unproven_infeasibility(
+            &run.points,
+            &decided,
+            "quadratic-stabilisability",
+        ) {
+            run.notes.push(format!("every H2 solve failed, and {why}"));
+        } else if let LevelOutcome::Infeasible { certified } = decided {
             run.notes.push(
                 "the H2 SDP failed numerically; the quadratic-stabilisability SDP decided instead"
                     .into(),

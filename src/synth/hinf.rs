@@ -23,7 +23,7 @@ use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
 use super::observer::SynthObserver;
 use super::options::{GammaSearch, SynthOptions};
-use super::prechecks::{feedthrough_floor, stabilisable_everywhere};
+use super::prechecks::{feedthrough_floor, stabilisable_everywhere, unproven_infeasibility};
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{Certificate, LevelOutcome, Objective, Run};
 use super::verification::verify_gain;
@@ -591,6 +591,14 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
     let outcome = run.quadratic_stabilisability()?;
     if let (Some(g), LevelOutcome::Feasible(_)) = (failed_up_to, &outcome) {
         let mut r = failure(run, format!("the box is quadratically stabilisable, but no gamma level up to {g:e} was verified: the solver failed at the largest levels tried instead of deciding, so nothing is claimed about feasibility"));
+        r.stats = run.stats.clone();
+        return Ok(r);
+    }
+    if let Some(why) = unproven_infeasibility(&run.points, &outcome, "quadratic-stabilisability") {
+        let mut r = failure(
+            run,
+            format!("no gamma level was verified, and {why}: nothing is claimed about feasibility"),
+        );
         r.stats = run.stats.clone();
         return Ok(r);
     }

@@ -1,8 +1,10 @@
 //! Checks before any SDP: finite data and PBH stabilisability of (A, B2) at every design point.
-//! A point that no state feedback can stabilise makes the whole design infeasible.
+//! A point that no state feedback can stabilise makes the whole design infeasible. Also which
+//! infeasibility verdicts of the SDPs stand against these checks ([`unproven_infeasibility`]).
 
 use super::error::SynthError;
 use super::result::Infeasibility;
+use super::run::LevelOutcome;
 use super::vertex_set::DesignPoints;
 use crate::analysis::pbh_stabilizability;
 use rayon::prelude::*;
@@ -56,4 +58,22 @@ pub fn feedthrough_floor(points: &DesignPoints) -> f64 {
             }
         })
         .fold(0.0, f64::max)
+}
+
+/// Why an infeasibility verdict of the quadratic-stabilisability SDP proves nothing, if it does
+/// not: without Clarabel's primal infeasibility certificate ("almost infeasible" only), or for a
+/// single plant that passed the PBH stabilisability test — a stabilisable plant always has a
+/// Lyapunov certificate, so the SDP's verdict is then numerical (COMPleib AC10, 55 states:
+/// "almost primal infeasible" after 15 failed levels). `None` when the verdict stands (or is no
+/// infeasibility verdict).
+pub fn unproven_infeasibility(
+    points: &DesignPoints,
+    outcome: &LevelOutcome,
+    sdp: &str,
+) -> Option<String> {
+    match outcome {
+        LevelOutcome::Infeasible { certified: false } => Some(format!("the {sdp} SDP ended almost infeasible, without a certificate")),
+        LevelOutcome::Infeasible { certified: true } if points.len() == 1 => Some(format!("the {sdp} SDP claims infeasibility although the PBH test proved the plant stabilisable")),
+        _ => None,
+    }
 }
