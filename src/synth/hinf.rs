@@ -144,21 +144,20 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let options = run.options;
     let floor = feedthrough_floor(&run.points);
     // 1. Seed.
-    let mut seed_cert = None;
-    let seed = match run.hinf_level(
+    let seed_cert = match run.hinf_level(
         GammaSpec::Minimise,
         Objective::None,
         options.margin,
         "seed: direct min gamma",
     )? {
-        LevelOutcome::Feasible(c) => {
-            let g = c.gamma;
-            seed_cert = Some(c);
-            Some(g)
-        }
+        LevelOutcome::Feasible(c) => Some(c),
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
-        // A direct solution that misses the vertex check still says roughly where γ* is.
-        LevelOutcome::Failed(_) => run.last_gamma.filter(|g| g.is_finite() && *g > 0.0),
+        LevelOutcome::Failed(_) => None,
+    };
+    // A direct solution that misses the vertex check still says roughly where γ* is.
+    let seed = match &seed_cert {
+        Some(c) => Some(c.gamma),
+        None => run.last_gamma.filter(|g| g.is_finite() && *g > 0.0),
     };
     // 2. Bracket: an upper end with room to spare (a well-conditioned X to recentre at), then
     //    downwards until a level is not achieved.
@@ -233,15 +232,14 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     };
     // Downwards from the best level: close to a verified direct solution first (γ* is usually
     // within 10·rtol … 100·rtol of it), then in large steps.
-    let mut factors: Vec<f64> = if seeded {
+    let first_factors = if seeded {
         vec![1.0 - 10.0 * options.rtol, 1.0 - 100.0 * options.rtol, 0.9]
     } else {
         vec![seed.map(|s| (s / best.gamma).min(0.99)).unwrap_or(0.5)]
     };
-    factors.retain(|f| *f > 0.0 && *f < 1.0);
-    factors.reverse();
+    let mut factors = first_factors.into_iter().filter(|f| *f > 0.0 && *f < 1.0);
     while lo.is_none_or(|(l, _)| l >= best.gamma) {
-        let factor = factors.pop().unwrap_or(0.25);
+        let factor = factors.next().unwrap_or(0.25);
         let g = best.gamma * factor;
         levels += 1;
         if g < 1e-12 * best.gamma || levels > MAX_LEVELS {
