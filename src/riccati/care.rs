@@ -6,7 +6,8 @@
 //! ```
 //! rewritten without the cross term as `Fᵀ P + P F − P G P + Q̂ = 0` with `F = A − B R⁻¹ Sᵀ`,
 //! `G = B R⁻¹ Bᵀ`, `Q̂ = Q − S R⁻¹ Sᵀ` ([`ReducedCare`]) and solved by
-//! [`solve_symmetric_riccati`]. R is factored by Cholesky, never inverted.
+//! [`solve_symmetric_riccati`]. R is factored by Cholesky, never inverted. The solution is then
+//! refined by Newton steps on the equation as posed ([`refine_as_posed`]).
 
 use super::hamiltonian::{solve_symmetric_riccati, RiccatiSolution};
 use crate::linalg::LinalgError;
@@ -88,7 +89,7 @@ pub struct CareSolution {
     pub p: DMatrix<f64>,
     /// K = R⁻¹ (Bᵀ P + Sᵀ), for u = −K x.
     pub k: DMatrix<f64>,
-    /// Relative Frobenius residual (see [`super::refine::riccati_residual`]).
+    /// Relative Frobenius residual of the equation as posed (see [`ReducedCare::posed_residual`]).
     pub residual: f64,
     /// Eigenvalues of A − B K.
     pub closed_loop_eigenvalues: Vec<Complex64>,
@@ -102,6 +103,9 @@ pub struct CareSolution {
 /// `Q̂ = Q − S R⁻¹ Sᵀ`, with the Cholesky factor of R kept for the gain.
 #[derive(Debug, Clone)]
 pub struct ReducedCare {
+    /// A and Q as posed (with the cross term), for [`refine_as_posed`].
+    a: DMatrix<f64>,
+    q_posed: DMatrix<f64>,
     pub f: DMatrix<f64>,
     pub g: DMatrix<f64>,
     pub q: DMatrix<f64>,
@@ -155,6 +159,8 @@ impl ReducedCare {
             }
         };
         Ok(ReducedCare {
+            a: a.clone(),
+            q_posed: symmetric_part(q),
             f,
             g,
             q: q_hat,
@@ -168,6 +174,61 @@ impl ReducedCare {
     pub fn gain(&self, p: &DMatrix<f64>) -> DMatrix<f64> {
         self.r.solve(&(&self.b_t * p + &self.s_t))
     }
+
+    /// The residual of the equation as posed, `Aᵀ P + P A − (P B + S) K + Q` with
+    /// `K = R⁻¹ (Bᵀ P + Sᵀ)` by a Cholesky solve, and its size relative to the terms,
+    /// `‖Res‖_F / (‖Q‖_F + 2 ‖Aᵀ P‖_F + ‖(P B + S) K‖_F)`.
+    pub fn posed_residual(&self, p: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
+        let rhs = &self.b_t * p + &self.s_t;
+        let k = self.r.solve(&rhs);
+        let atp = self.a.transpose() * p;
+        let quad = rhs.transpose() * k;
+        let mut res = &atp + atp.transpose() - &quad + &self.q_posed;
+        super::refine::symmetrize(&mut res);
+        let scale = self.q_posed.norm() + 2.0 * atp.norm() + quad.norm();
+        let relative = if scale > 0.0 {
+            res.norm() / scale
+        } else {
+            res.norm()
+        };
+        (res, relative)
+    }
+}
+
+/// Newton steps on the equation as posed: `(A − B K)ᵀ Δ + Δ (A − B K) + Res(P) = 0` with the
+/// residual of [`ReducedCare::posed_residual`], keeping a step only while it lowers the relative
+/// residual. The reduced form's explicit `G = B R⁻¹ Bᵀ` carries the rounding of an
+/// ill-conditioned R into every residual it computes, so refinement on it stalls where the
+/// equation itself is still far from solved to working precision (CAREX 8, cond R ≈ 4e6: the
+/// reduced form stalls at max |Res| ≈ 6e-7 of the posed equation; these steps reach 1e-10).
+pub fn refine_as_posed(
+    reduced: &ReducedCare,
+    p: DMatrix<f64>,
+    max_steps: usize,
+) -> (DMatrix<f64>, f64, usize) {
+    let (mut res, mut rel) = reduced.posed_residual(&p);
+    let mut best = p;
+    let mut steps = 0;
+    for _ in 0..max_steps {
+        if rel.is_nan() || rel <= f64::EPSILON {
+            break;
+        }
+        let ac = &reduced.a - reduced.b_t.transpose() * reduced.gain(&best);
+        let Some(delta) = super::refine::solve_lyapunov_transposed(&ac, &res) else {
+            break;
+        };
+        let candidate = &best + delta;
+        let (cand_res, cand_rel) = reduced.posed_residual(&candidate);
+        if cand_rel.is_nan() || cand_rel >= rel {
+            break;
+        }
+        let stalled = cand_rel > 0.5 * rel;
+        (best, res, rel, steps) = (candidate, cand_res, cand_rel, steps + 1);
+        if stalled {
+            break;
+        }
+    }
+    (best, rel, steps)
 }
 
 /// Solves the CARE `Aᵀ P + P A − (P B + S) R⁻¹ (Bᵀ P + Sᵀ) + Q = 0` for its stabilising
@@ -182,7 +243,12 @@ pub fn solve_care(
     options: &CareOptions,
 ) -> Result<CareSolution, CareError> {
     let reduced = ReducedCare::new(a, b, q, r, s)?;
-    let solution = match solve_symmetric_riccati(&reduced.f, &reduced.g, &reduced.q, options) {
+    // The accuracy test applies to the equation as posed, after [`refine_as_posed`].
+    let inner = CareOptions {
+        max_residual: f64::INFINITY,
+        ..*options
+    };
+    let solution = match solve_symmetric_riccati(&reduced.f, &reduced.g, &reduced.q, &inner) {
         Ok(sol) => sol,
         Err(
             err @ (CareError::IllConditioned { .. } | CareError::ImaginaryAxisEigenvalues { .. }),
@@ -199,13 +265,28 @@ pub fn solve_care(
     };
     let RiccatiSolution {
         p,
-        closed_loop_eigenvalues,
-        residual,
         u11_condition,
         refinement_steps,
         ..
     } = solution;
+    let (p, residual, posed_steps) = refine_as_posed(&reduced, p, options.max_refinement_steps);
+    let refinement_steps = refinement_steps + posed_steps;
     let k = reduced.gain(&p);
+    let closed_loop_eigenvalues =
+        crate::analysis::eigen::eigenvalues(&(a - b * &k)).map_err(CareError::Linalg)?;
+    let max_real_part = closed_loop_eigenvalues
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::MIN, f64::max);
+    if max_real_part.is_nan() || max_real_part >= 0.0 {
+        return Err(CareError::ClosedLoopUnstable { max_real_part });
+    }
+    if residual.is_nan() || residual > options.max_residual {
+        return Err(CareError::Inaccurate {
+            residual,
+            tolerance: options.max_residual,
+        });
+    }
     Ok(CareSolution {
         p,
         k,

@@ -1,11 +1,17 @@
 //! CAREX benchmarks (Benner, Laub, Mehrmann, "A collection of benchmark examples for the numerical
 //! solution of algebraic Riccati equations I: continuous-time case", TU Chemnitz SPC 95_22, 1995),
-//! default parameters, as SciPy's `test_solve_continuous_are` lists them. For each case SciPy
-//! documents the number of decimals to which its own solution's residual
-//! `Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q` (absolute, entrywise) vanishes; `None` marks the cases SciPy
-//! fails. We demand at least SciPy's accuracy, and for SciPy's failures either that accuracy
-//! at 1e-5 or a clear error — never a wrong answer. (Cases 6, 15, 18, 19 and 20 come from data
-//! files and are not reproduced here.)
+//! default parameters: the 20 cases SciPy's `TestSolveContinuousAre` lists. Fifteen are built
+//! here from their definitions; cases 6, 15, 18, 19 and 20 are read from `tests/data/carex/`,
+//! exported from SciPy's own data files by `tools/carex_export.py`. The same tool measured the
+//! residual `max |X A + Aᵀ X − X B R⁻¹ Bᵀ X + Q|` (entrywise, SciPy's check) that SciPy 1.17.1's
+//! `solve_continuous_are` reaches on each case (`tests/data/carex/scipy.csv`), together with the
+//! `min_decimal` SciPy's test documents (none for its known failures: 7, 12, 17, 19, 20).
+//!
+//! Where SciPy passes we must solve the case with a residual at most that of SciPy's solution
+//! (stored beside the data), both measured by one evaluator in double-double arithmetic
+//! ([`super::exact_residual`]; in doubles the evaluation's own rounding can exceed both), or at
+//! the rounding floor of X itself; where SciPy fails we must either solve it well
+//! (residual ≤ 1e-10 of the terms) or say why not — never return a wrong answer.
 
 use super::care::{solve_care, CareOptions};
 use nalgebra::DMatrix;
@@ -16,8 +22,6 @@ struct Carex {
     b: DMatrix<f64>,
     q: DMatrix<f64>,
     r: DMatrix<f64>,
-    /// SciPy's `min_decimal` (max |res_ij| < 1.5·10^-d), `None` for its known failures.
-    scipy_decimals: Option<i32>,
 }
 
 fn m(rows: usize, cols: usize, data: &[f64]) -> DMatrix<f64> {
@@ -32,7 +36,6 @@ fn cases() -> Vec<Carex> {
             b: m(2, 1, &[0., 1.]),
             q: m(2, 2, &[1., 0., 0., 2.]),
             r: m(1, 1, &[1.]),
-            scipy_decimals: Some(14),
         },
         Carex {
             number: 2,
@@ -40,7 +43,6 @@ fn cases() -> Vec<Carex> {
             b: m(2, 1, &[1., -1.]),
             q: m(2, 2, &[9., 6., 6., 4.]),
             r: m(1, 1, &[1.]),
-            scipy_decimals: Some(12),
         },
         Carex {
             number: 3,
@@ -66,7 +68,6 @@ fn cases() -> Vec<Carex> {
                 ],
             ),
             r: DMatrix::identity(2, 2),
-            scipy_decimals: Some(13),
         },
         Carex {
             number: 4,
@@ -109,7 +110,6 @@ fn cases() -> Vec<Carex> {
                 ],
             ),
             r: DMatrix::identity(2, 2),
-            scipy_decimals: Some(14),
         },
         Carex {
             number: 5,
@@ -142,7 +142,6 @@ fn cases() -> Vec<Carex> {
             ),
             q: DMatrix::identity(9, 9),
             r: DMatrix::identity(3, 3),
-            scipy_decimals: Some(11),
         },
         Carex {
             number: 7,
@@ -150,7 +149,6 @@ fn cases() -> Vec<Carex> {
             b: m(2, 1, &[1e-6, 0.]),
             q: DMatrix::from_element(2, 2, 1.0),
             r: m(1, 1, &[1.]),
-            scipy_decimals: None,
         },
         Carex {
             number: 8,
@@ -158,7 +156,6 @@ fn cases() -> Vec<Carex> {
             b: m(2, 2, &[0.100, 0.000, 0.001, 0.010]),
             q: m(2, 2, &[100., 1000., 1000., 10000.]),
             r: m(2, 2, &[1. + 1e-6, 1., 1., 1.]),
-            scipy_decimals: Some(5),
         },
         Carex {
             number: 9,
@@ -166,7 +163,6 @@ fn cases() -> Vec<Carex> {
             b: m(2, 1, &[0., 1.]),
             q: DMatrix::identity(2, 2),
             r: m(1, 1, &[1.]),
-            scipy_decimals: Some(7),
         },
         Carex {
             number: 10,
@@ -174,7 +170,6 @@ fn cases() -> Vec<Carex> {
             b: DMatrix::identity(2, 2),
             q: DMatrix::identity(2, 2),
             r: DMatrix::identity(2, 2),
-            scipy_decimals: Some(14),
         },
         Carex {
             number: 11,
@@ -182,7 +177,6 @@ fn cases() -> Vec<Carex> {
             b: m(2, 1, &[1., 1.]),
             q: m(2, 2, &[-11., -5., -5., -2.]),
             r: m(1, 1, &[1.]),
-            scipy_decimals: Some(14),
         },
     ];
     let t = m(3, 3, &[1., -2., -2., -2., 1., -2., -2., -2., 1.]);
@@ -193,7 +187,6 @@ fn cases() -> Vec<Carex> {
         q: &t * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e-6, 1., 1e6])) * &t
             / 9.0,
         r: DMatrix::identity(3, 3) * 1e6,
-        scipy_decimals: None,
     });
     v.push(Carex {
         number: 13,
@@ -210,7 +203,6 @@ fn cases() -> Vec<Carex> {
         b: m(4, 1, &[0., 0., 0., 1e6]),
         q: DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1., 0., 1., 0.])),
         r: m(1, 1, &[1.]),
-        scipy_decimals: Some(9),
     });
     v.push(Carex {
         number: 14,
@@ -227,7 +219,6 @@ fn cases() -> Vec<Carex> {
         b: DMatrix::from_element(4, 1, 1.0),
         q: DMatrix::from_element(4, 4, 1.0),
         r: m(1, 1, &[1.]),
-        scipy_decimals: Some(14),
     });
     // #16: 64×64, A = tridiag(1, −2, 1) plus ones in the corners (periodic), B = Q = R = I.
     let n16 = 64;
@@ -246,7 +237,6 @@ fn cases() -> Vec<Carex> {
         b: DMatrix::identity(n16, n16),
         q: DMatrix::identity(n16, n16),
         r: DMatrix::identity(n16, n16),
-        scipy_decimals: Some(14),
     });
     // #17: 21×21 shift (Jordan block at 0), B = e_21, Q = e_1 e_1ᵀ, R = 1.
     let n17 = 21;
@@ -256,34 +246,133 @@ fn cases() -> Vec<Carex> {
         b: DMatrix::from_fn(n17, 1, |i, _| if i == n17 - 1 { 1.0 } else { 0.0 }),
         q: DMatrix::from_fn(n17, n17, |i, j| if i == 0 && j == 0 { 1.0 } else { 0.0 }),
         r: m(1, 1, &[1.]),
-        scipy_decimals: None,
     });
     v
 }
 
-/// SciPy's check: `Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q`, computed independently of the solver.
-fn scipy_residual(c: &Carex, x: &DMatrix<f64>) -> DMatrix<f64> {
-    let xb = x * &c.b;
-    let rinv_btx = c.r.clone().lu().solve(&xb.transpose()).unwrap();
-    x * &c.a + c.a.transpose() * x + &c.q - xb * rinv_btx
+/// The matrices in one file of `tests/data/carex/` (sparse triplets, see `tools/carex_export.py`).
+fn read_matrices(file: &str) -> std::collections::HashMap<String, DMatrix<f64>> {
+    let path = format!("{}/tests/data/carex/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let mut mats = std::collections::HashMap::new();
+    let mut current: Option<(String, DMatrix<f64>)> = None;
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if f[0] == "matrix" {
+            if let Some((name, mat)) = current.take() {
+                mats.insert(name, mat);
+            }
+            let (rows, cols) = (f[2].parse().unwrap(), f[3].parse().unwrap());
+            current = Some((f[1].to_string(), DMatrix::zeros(rows, cols)));
+        } else {
+            let mat = &mut current.as_mut().expect("an entry before its matrix").1;
+            let (i, j): (usize, usize) = (f[0].parse().unwrap(), f[1].parse().unwrap());
+            mat[(i, j)] = f[2].parse().unwrap();
+        }
+    }
+    if let Some((name, mat)) = current {
+        mats.insert(name, mat);
+    }
+    mats
+}
+
+/// A case exported from SciPy's data files.
+fn data_case(number: usize) -> Carex {
+    let mut mats = read_matrices(&format!("carex_{number}.txt"));
+    let mut take = |k: &str| {
+        mats.remove(k)
+            .unwrap_or_else(|| panic!("CAREX {number}: no matrix {k}"))
+    };
+    Carex {
+        number,
+        a: take("A"),
+        b: take("B"),
+        q: take("Q"),
+        r: take("R"),
+    }
+}
+
+/// SciPy's solution of a case it passes.
+fn scipy_solution(number: usize) -> DMatrix<f64> {
+    read_matrices(&format!("scipy_x_{number}.txt"))
+        .remove("X")
+        .unwrap_or_else(|| panic!("CAREX {number}: no SciPy X"))
+}
+
+/// `max |X A + Aᵀ X + Q − (X B) R⁻¹ (X B)ᵀ|`, SciPy's check, evaluated in double-double.
+fn residual(c: &Carex, x: &DMatrix<f64>) -> f64 {
+    super::exact_residual::care_residual_max(&c.a, &c.b, &c.q, &c.r, x)
+}
+
+/// What SciPy reaches on a case (`tests/data/carex/scipy.csv`).
+struct ScipyAccuracy {
+    /// SciPy's documented `min_decimal`; `None` for its known failures.
+    min_decimal: Option<i32>,
+    /// The residual SciPy's solver reached here; `None` where it raised an error.
+    reached: Option<f64>,
+}
+
+fn scipy_accuracy() -> std::collections::BTreeMap<usize, ScipyAccuracy> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/carex/scipy.csv");
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("carex"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].parse().unwrap(),
+                ScipyAccuracy {
+                    min_decimal: f[1].parse().ok(),
+                    reached: f[2].parse().ok(),
+                },
+            )
+        })
+        .collect()
+}
+
+fn all_cases() -> Vec<Carex> {
+    let mut v = cases();
+    v.extend([6, 15, 18, 19, 20].map(data_case));
+    v.sort_by_key(|c| c.number);
+    v
+}
+
+#[test]
+fn all_twenty_of_scipys_cases_are_here() {
+    let numbers: Vec<usize> = all_cases().iter().map(|c| c.number).collect();
+    assert_eq!(numbers, (1..=20).collect::<Vec<_>>());
+    assert_eq!(scipy_accuracy().len(), 20);
+    // The exported data are the published sizes (CAREX 20: 421 states, 211 inputs).
+    let c20 = data_case(20);
+    assert_eq!((c20.a.nrows(), c20.b.ncols()), (421, 211));
 }
 
 #[test]
 fn carex_at_least_as_accurate_as_scipy_or_a_clear_error() {
     let options = CareOptions::default();
-    for case in cases() {
+    let scipy = scipy_accuracy();
+    for case in all_cases() {
+        let sp = &scipy[&case.number];
         let result = solve_care(&case.a, &case.b, &case.q, &case.r, None, &options);
-        match (case.scipy_decimals, result) {
-            (Some(dec), Ok(sol)) => {
-                let res = scipy_residual(&case, &sol.p).abs().max();
-                let bound = 1.5 * 10f64.powi(-dec);
+        // The size of the equation's terms: the residual of X rounded to doubles is of order
+        // ε times this even when X is exact.
+        let terms = |x: &DMatrix<f64>| {
+            2.0 * x.abs().max() * case.a.abs().max() * case.a.nrows() as f64 + case.q.abs().max()
+        };
+        match (sp.min_decimal, result) {
+            (Some(_), Ok(sol)) => {
+                let ours = residual(&case, &sol.p);
+                let theirs = residual(&case, &scipy_solution(case.number));
+                let floor = 2.0 * f64::EPSILON * terms(&sol.p);
                 eprintln!(
-                    "CAREX {}: max|res| = {res:e} (SciPy bound {bound:e}), rel {:e}",
-                    case.number, sol.residual
+                    "CAREX {:2}: max|res| = {ours:.2e}, SciPy's X {theirs:.2e} (double-double; SciPy measured {:.2e} in doubles; rounding floor {floor:.1e})",
+                    case.number,
+                    sp.reached.unwrap_or(f64::NAN)
                 );
                 assert!(
-                    res < bound,
-                    "CAREX {}: max|res| = {res:e} ≥ {bound:e}",
+                    ours <= theirs.max(floor),
+                    "CAREX {}: max|res| = {ours:e} > SciPy's {theirs:e}",
                     case.number
                 );
                 let max_re = sol
@@ -300,19 +389,21 @@ fn carex_at_least_as_accurate_as_scipy_or_a_clear_error() {
             (Some(_), Err(e)) => panic!("CAREX {}: SciPy solves it, we failed: {e}", case.number),
             (None, Ok(sol)) => {
                 // SciPy fails here; ours must be right if it answers at all.
-                let res = scipy_residual(&case, &sol.p).abs().max();
+                let ours = residual(&case, &sol.p);
                 eprintln!(
-                    "CAREX {} (SciPy fails): max|res| = {res:e}, rel {:e}",
-                    case.number, sol.residual
+                    "CAREX {:2} (SciPy fails, reaching {:?}): max|res| = {ours:.2e}, rel {:.1e}",
+                    case.number, sp.reached, sol.residual
                 );
-                let scale = sol.p.norm() * case.a.norm() + case.q.norm();
                 assert!(
-                    res < 1e-10 * scale,
-                    "CAREX {}: answered with max|res| = {res:e}",
+                    ours < 1e-10 * terms(&sol.p),
+                    "CAREX {}: answered with max|res| = {ours:e}",
                     case.number
                 );
             }
-            (None, Err(e)) => eprintln!("CAREX {} (SciPy fails): error: {e}", case.number),
+            (None, Err(e)) => eprintln!(
+                "CAREX {:2} (SciPy fails, reaching {:?}): error: {e}",
+                case.number, sp.reached
+            ),
         }
     }
 }

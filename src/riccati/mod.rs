@@ -24,6 +24,8 @@ pub mod refine;
 
 #[cfg(test)]
 mod carex_tests;
+#[cfg(test)]
+mod exact_residual;
 
 pub use baseline::{
     riccati_baseline, BaselineError, BaselineOptions, FailureKind, Objective, RiccatiResult,

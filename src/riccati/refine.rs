@@ -123,7 +123,10 @@ pub fn symmetrize(m: &mut DMatrix<f64>) {
 /// Solves `A_cᵀ X + X A_c + C = 0` with one real Schur form `A_cᵀ = U T Uᵀ`:
 /// `T Y + Y Tᵀ = −Uᵀ C U` (LAPACK `dtrsyl`), `X = U Y Uᵀ`. `None` if the equation is singular
 /// to working precision or LAPACK fails.
-fn solve_lyapunov_transposed(ac: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+pub(super) fn solve_lyapunov_transposed(
+    ac: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+) -> Option<DMatrix<f64>> {
     let n = ac.nrows();
     let schur = RealSchur::new(&ac.transpose()).ok()?;
     let mut y = -(schur.u.transpose() * c * &schur.u);
