@@ -6,6 +6,7 @@
 //! An [`UncertainPlant`] is `plant(δ) = nominal + Σ_i δ_i · direction_i` with each δ_i in a closed
 //! interval; the box's 2^k vertices are enumerated lazily by [`UncertainPlant::vertex`].
 
+pub mod balance;
 pub mod examples;
 mod uncertain;
 

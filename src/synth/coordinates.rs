@@ -8,10 +8,24 @@
 //! solution `X₀` makes `X̃₀ = I`: the next SDP, at a slightly smaller γ, sees a well-conditioned
 //! starting geometry, and its strictness margin `X̃ ⪰ εI` becomes the relative margin `X ⪰ ε X₀`.
 //! Certificates are always mapped back and checked in the original coordinates.
+//!
+//! The first SDPs run in the plant's own coordinates; when they fail there, the run switches to
+//! [`Coordinates::balanced`]: a diagonal power-of-two scaling that balances the plant data
+//! ([`crate::plant::balance`]).
 
 use crate::linalg::rows::spd_sqrt_and_inverse;
-use crate::plant::Plant;
-use nalgebra::DMatrix;
+use crate::plant::balance::{balancing_scaling, ScalingPattern};
+use crate::plant::{Plant, UncertainPlant};
+use nalgebra::{DMatrix, DVector};
+
+/// Least factor by which balancing must shrink the plant data (`‖[A B; C 0]‖_F` of the
+/// magnitudes) for [`Coordinates::balanced`] to offer it. The SDPs switch to balanced coordinates
+/// only after failing in the plant's own (see `Run::adopt_balanced_coordinates`), and a failure
+/// there is not always one of scaling: on the TWIP boxes near their limit (balancing gain 12–16)
+/// the robust H2 retry in balanced coordinates kept adding vertices for minutes where the plant's
+/// own coordinates end in a clear verdict within seconds. The badly scaled COMPleib plants it
+/// rescues have gains of 25 (CM2) to 12,000 (AC10).
+pub const MIN_BALANCING_GAIN: f64 = 20.0;
 
 /// A state transformation `x̃ = T x` with its inverse.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,6 +41,35 @@ impl Coordinates {
             t: DMatrix::identity(n, n),
             t_inv: DMatrix::identity(n, n),
         }
+    }
+
+    /// The balancing diagonal scaling `T = diag(t)` of the box's data: the nominal plant's
+    /// magnitudes plus each parameter direction's, weighted by the larger end of its interval;
+    /// `None` unless it shrinks `‖[A B; C 0]‖_F` of those magnitudes by at least
+    /// [`MIN_BALANCING_GAIN`].
+    pub fn balanced(plant: &UncertainPlant) -> Option<Self> {
+        let mut pattern = ScalingPattern::of(&plant.nominal);
+        for p in &plant.parameters {
+            let d = &p.direction;
+            let b = match (&d.b1, &d.b2) {
+                (None, None) => None,
+                (b1, b2) => {
+                    let b1 = b1.clone().unwrap_or_else(|| plant.nominal.b1.map(|_| 0.0));
+                    let b2 = b2.clone().unwrap_or_else(|| plant.nominal.b2.map(|_| 0.0));
+                    Some(nalgebra::stack![b1, b2])
+                }
+            };
+            pattern.add(p.lo.abs().max(p.hi.abs()), d.a.as_ref(), b, d.c1.as_ref());
+        }
+        let t = balancing_scaling(&pattern);
+        let ones = DVector::from_element(t.len(), 1.0);
+        if pattern.scaled_norm(&ones) < MIN_BALANCING_GAIN * pattern.scaled_norm(&t) {
+            return None;
+        }
+        Some(Coordinates {
+            t: DMatrix::from_diagonal(&t),
+            t_inv: DMatrix::from_diagonal(&t.map(|v| 1.0 / v)),
+        })
     }
 
     /// `T = X^{-1/2}` so that X itself becomes the identity; `None` if X is not positive definite.

@@ -164,58 +164,10 @@ pub fn synthesize_h2(
         ));
     }
     let mut run = Run::new(points, options, observer);
-    // Remedies for solver trouble: a larger strictness margin, and a retry in coordinates
-    // centred at a solution that just missed the check. The margin is absolute in the current
-    // coordinates, so where X is huge (COMPleib FS: eigenvalues 9 … 1e8, the Lyapunov LMI missed
-    // by 1.4e-3, i.e. 1e-11 relative) it is lost in the solver's tolerance; in coordinates where
-    // that X is the identity it is relative to X again.
-    let mut outcome = None;
-    let mut recentred_at_miss = false;
-    'margins: for (attempt, margin) in [
-        options.margin,
-        options.margin * 10.0,
-        options.margin * 100.0,
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        for retry in [false, true] {
-            match solve_h2(&mut run, margin)? {
-                H2Attempt::Certified(cert) => {
-                    if attempt > 0 {
-                        run.notes.push(format!(
-                            "solved with the strictness margin raised to {margin:e}"
-                        ));
-                    }
-                    if recentred_at_miss {
-                        run.notes.push("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X".into());
-                    }
-                    outcome = Some(Ok(cert));
-                    break 'margins;
-                }
-                H2Attempt::Infeasible { certified } => {
-                    let verdict = LevelOutcome::Infeasible { certified };
-                    if let Some(why) =
-                        super::prechecks::unproven_infeasibility(&run.points, &verdict, "H2")
-                    {
-                        run.notes.push(format!("{why} (the H2 LMIs are feasible exactly when the points are quadratically stabilisable); not taken as a verdict"));
-                        continue 'margins;
-                    }
-                    outcome = Some(Err(certified));
-                    break 'margins;
-                }
-                H2Attempt::Failed { x: Some(x), .. } if !retry && options.recenter => {
-                    match super::coordinates::Coordinates::centred_at(&x) {
-                        Some(c) => {
-                            run.coords = c;
-                            recentred_at_miss = true;
-                        }
-                        None => continue 'margins,
-                    }
-                }
-                H2Attempt::Failed { .. } => continue 'margins,
-            }
-        }
+    let mut outcome = h2_attempts(&mut run)?;
+    if outcome.is_none() && run.adopt_balanced_coordinates() {
+        run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
+        outcome = h2_attempts(&mut run)?;
     }
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
@@ -291,6 +243,65 @@ pub fn synthesize_h2(
     r.stats.total_seconds = started.elapsed().as_secs_f64();
     r.notes.extend(run.notes);
     Ok(r)
+}
+
+/// The H2 solves with their remedies for solver trouble: a larger strictness margin, and a retry
+/// in coordinates centred at a solution that just missed the check. The margin is absolute in
+/// the current coordinates, so where X is huge (COMPleib FS: eigenvalues 9 … 1e8, the Lyapunov
+/// LMI missed by 1.4e-3, i.e. 1e-11 relative) it is lost in the solver's tolerance; in
+/// coordinates where that X is the identity it is relative to X again. `None`: every attempt
+/// failed; `Some(Err(certified))`: an infeasibility verdict.
+fn h2_attempts(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
+    let options = run.options;
+    let mut outcome = None;
+    let mut recentred_at_miss = false;
+    'margins: for (attempt, margin) in [
+        options.margin,
+        options.margin * 10.0,
+        options.margin * 100.0,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for retry in [false, true] {
+            match solve_h2(run, margin)? {
+                H2Attempt::Certified(cert) => {
+                    if attempt > 0 {
+                        run.notes.push(format!(
+                            "solved with the strictness margin raised to {margin:e}"
+                        ));
+                    }
+                    if recentred_at_miss {
+                        run.notes.push("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X".into());
+                    }
+                    outcome = Some(Ok(cert));
+                    break 'margins;
+                }
+                H2Attempt::Infeasible { certified } => {
+                    let verdict = LevelOutcome::Infeasible { certified };
+                    if let Some(why) =
+                        super::prechecks::unproven_infeasibility(&run.points, &verdict, "H2")
+                    {
+                        run.notes.push(format!("{why} (the H2 LMIs are feasible exactly when the points are quadratically stabilisable); not taken as a verdict"));
+                        continue 'margins;
+                    }
+                    outcome = Some(Err(certified));
+                    break 'margins;
+                }
+                H2Attempt::Failed { x: Some(x), .. } if !retry && options.recenter => {
+                    match super::coordinates::Coordinates::centred_at(&x) {
+                        Some(c) => {
+                            run.coords = c;
+                            recentred_at_miss = true;
+                        }
+                        None => continue 'margins,
+                    }
+                }
+                H2Attempt::Failed { .. } => continue 'margins,
+            }
+        }
+    }
+    Ok(outcome)
 }
 
 /// Re-solves in coordinates centred at the last X (`x̃ = X^{-1/2} x`), with the solver's gap and

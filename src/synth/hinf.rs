@@ -140,16 +140,47 @@ fn probe(run: &mut Run, target: f64, best: &mut Certificate) -> Result<LevelOutc
     test_level(run, target, Some(best))
 }
 
+/// Most states at which a lower end that is a solver failure still gets the two lower-bound
+/// certificate SDPs ([`certify_lower`]). In the COMPleib batch (93 plants) a certificate was
+/// found on 27 plants, none above 21 states, while on 40–60 states each attempt failed after
+/// 12–25 s.
+pub const CERTIFY_LOWER_MAX_STATES: usize = 24;
+
+/// Interior-point iterations allowed to the seeding direct min-γ SDP of the bisection.
+pub const SEED_MAX_ITERATIONS: u32 = 80;
+
+/// The seeding direct min-γ SDP, with at most [`SEED_MAX_ITERATIONS`] iterations.
+fn seed_solve(run: &mut Run) -> Result<LevelOutcome, SynthError> {
+    let full_iterations = run.solver.max_iterations;
+    run.solver.max_iterations = full_iterations.min(SEED_MAX_ITERATIONS);
+    let outcome = run.hinf_level(
+        GammaSpec::Minimise,
+        Objective::None,
+        run.options.margin,
+        "seed: direct min gamma",
+    );
+    run.solver.max_iterations = full_iterations;
+    outcome
+}
+
 fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let options = run.options;
     let floor = feedthrough_floor(&run.points);
-    // 1. Seed.
-    let seed_cert = match run.hinf_level(
-        GammaSpec::Minimise,
-        Objective::None,
-        options.margin,
-        "seed: direct min gamma",
-    )? {
+    // 1. Seed, with at most SEED_MAX_ITERATIONS interior-point iterations: it is only a head
+    //    start, and a direct solve that has not converged by then rarely passes the vertex
+    //    check (COMPleib AC10: 200 iterations, 121 s, "almost solved" 95 % above γ*).
+    //    When it fails in the plant's own coordinates, it is tried once more in balanced ones,
+    //    which the whole run then keeps (see `Run::adopt_balanced_coordinates`).
+    let mut seed_outcome = seed_solve(run)?;
+    if !matches!(
+        seed_outcome,
+        LevelOutcome::Feasible(_) | LevelOutcome::Infeasible { certified: true }
+    ) && run.adopt_balanced_coordinates()
+    {
+        run.notes.push("the seeding SDP failed in the plant's own coordinates; every SDP after it ran in balanced coordinates (a diagonal state scaling)".into());
+        seed_outcome = seed_solve(run)?;
+    }
+    let seed_cert = match seed_outcome {
         LevelOutcome::Feasible(c) => Some(c),
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         LevelOutcome::Failed(_) => None,
@@ -294,8 +325,13 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let converged = lo.is_some_and(|(l, _)| best.gamma / l - 1.0 <= options.rtol);
     // Certified lower bound: re-solve the lower end without margins; a primal infeasibility
     // certificate there proves that no γ ≤ γ_lo is achievable.
+    let n_states = run.points.uncertain_plant().nominal.n_states();
     let gamma_lower = match lo {
         Some((l, LowerEnd::Feedthrough)) => Some(l),
+        Some((_, LowerEnd::Failed)) if n_states > CERTIFY_LOWER_MAX_STATES => {
+            run.notes.push(format!("no lower-bound certificate attempted: the lower end is a solver failure, and above {CERTIFY_LOWER_MAX_STATES} states the certificate SDPs have not been seen to decide"));
+            None
+        }
         Some((l, _)) => certify_lower(run, l, options.rtol)?,
         None => None,
     };
@@ -325,13 +361,9 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
 }
 
 /// The larger of `l(1 − 10 rtol)` and `0.9 l` at which Clarabel proves the LMIs
-/// infeasible without strictness margins (in the original coordinates), if any.
+/// infeasible without strictness margins (in the run's base coordinates), if any.
 fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthError> {
-    let n = run.coords.t.nrows();
-    let saved = std::mem::replace(
-        &mut run.coords,
-        super::coordinates::Coordinates::identity(n),
-    );
+    let saved = std::mem::replace(&mut run.coords, run.base_coords.clone());
     let mut found = None;
     for g in [l * (1.0 - 10.0 * rtol), 0.9 * l] {
         if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(
@@ -380,6 +412,7 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
             centres.push(run.conditioned_coords.clone());
         }
         let mut c0 = None;
+        let feasibility_started = Instant::now();
         for coords in centres {
             if c0.is_some() {
                 break;
@@ -398,38 +431,30 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
             continue;
         };
         run.recenter(&c0);
-        let LevelOutcome::Feasible(c1) = run.hinf_level_towards(
-            GammaSpec::Fixed(gb),
-            Objective::MaxMinEigX,
-            margin,
-            "back-off: max lambda_min(X)",
-            Some(&c0),
-        )?
-        else {
+        // The objective solves carry extra cones and take many more iterations; each SDP gets
+        // CONDITIONING_TIME_FACTOR times what the feasibility level took (at least
+        // CONDITIONING_MIN_SECONDS), and one that runs out counts as failed.
+        let own_limit = run.solver.time_limit;
+        let cap = (CONDITIONING_TIME_FACTOR * feasibility_started.elapsed().as_secs_f64())
+            .max(CONDITIONING_MIN_SECONDS);
+        run.solver.time_limit = Some(own_limit.map_or(cap, |t| t.min(cap)));
+        let conditioned = conditioning_solves(run, gb, margin, &c0);
+        run.solver.time_limit = own_limit;
+        let Some(c1) = conditioned? else {
             if fallback.is_none() {
                 fallback = Some((c0, backoff));
             }
             continue;
         };
-        let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();
-        run.recenter(&c1);
         if multiple > 1.0 {
             run.notes.push(format!(
                 "the conditioning solves succeeded only at back-off {backoff:e} (not {base:e}): closer to the optimum X is too near singular for the solver (the optimal gains grow without bound)"
             ));
         }
-        return match run.hinf_level_towards(
-            GammaSpec::Fixed(gb),
-            Objective::MinYNorm {
-                x_floor: 0.5 * lambda_min,
-            },
-            margin,
-            "back-off: min ||K X K'||",
-            Some(&c1),
-        )? {
-            LevelOutcome::Feasible(c2) => Ok((c2, backoff)),
-            _ => {
-                run.notes.push(format!("the min-||K X K'|| solve failed; the gain maximises lambda_min(X) at back-off {backoff:e}"));
+        return match c1 {
+            (c2, true) => Ok((c2, backoff)),
+            (c1, false) => {
+                run.notes.push(format!("the min-||K X K'|| solve failed or ran out of its time (at most {cap:.1} s per SDP); the gain maximises lambda_min(X) at back-off {backoff:e}"));
                 Ok((c1, backoff))
             }
         };
@@ -443,6 +468,51 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
             .into(),
     );
     Ok((best.clone(), 0.0))
+}
+
+/// Time allowed to each conditioning SDP of the back-off, as a multiple of the feasibility
+/// level's time at the same γ. On 40–60 states the objective solves took 3–10× as long per
+/// iteration and up to 3× the iterations (COMPleib DLR2: feasibility 12 s, max λ_min 40 s,
+/// min ‖K X Kᵀ‖ 115 s; CM2: the latter over 8 minutes and 2 GB).
+pub const CONDITIONING_TIME_FACTOR: f64 = 5.0;
+/// Least time allowed to each conditioning SDP, in seconds.
+pub const CONDITIONING_MIN_SECONDS: f64 = 10.0;
+
+/// The two objective solves of the back-off at `gb` from the feasible `c0`: max λ_min(X), then
+/// min ‖K X Kᵀ‖ with `X ⪰ ½ λ_min I`. `None` when the first fails; otherwise the best certificate
+/// with whether the second succeeded.
+fn conditioning_solves(
+    run: &mut Run,
+    gb: f64,
+    margin: f64,
+    c0: &Certificate,
+) -> Result<Option<(Certificate, bool)>, SynthError> {
+    let LevelOutcome::Feasible(c1) = run.hinf_level_towards(
+        GammaSpec::Fixed(gb),
+        Objective::MaxMinEigX,
+        margin,
+        "back-off: max lambda_min(X)",
+        Some(c0),
+    )?
+    else {
+        return Ok(None);
+    };
+    let lambda_min = c1.x.clone().symmetric_eigen().eigenvalues.min();
+    run.recenter(&c1);
+    Ok(Some(
+        match run.hinf_level_towards(
+            GammaSpec::Fixed(gb),
+            Objective::MinYNorm {
+                x_floor: 0.5 * lambda_min,
+            },
+            margin,
+            "back-off: min ||K X K'||",
+            Some(&c1),
+        )? {
+            LevelOutcome::Feasible(c2) => (c2, true),
+            _ => (c1, false),
+        },
+    ))
 }
 
 /// Brings a certificate found high up the back-off ladder back to the requested back-off.

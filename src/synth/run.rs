@@ -18,8 +18,8 @@ use crate::lmi::{
 /// (see [`Run::solve_with_retry`]).
 pub const QDLDL_RETRY_MAX_STATES: usize = 16;
 
-/// Largest condition number of a certificate's X for its centre to count as well conditioned
-/// (see [`Run::conditioned_coords`]).
+/// Largest condition number of a certificate's X (in the run's base coordinates) for its centre to
+/// count as well conditioned (see [`Run::conditioned_coords`]).
 pub const WELL_CONDITIONED_CENTRE: f64 = 1e8;
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -67,6 +67,12 @@ pub struct Run<'a, 'o> {
     pub options: &'a SynthOptions,
     pub active: ActiveSet,
     pub coords: Coordinates,
+    /// The coordinates of the first SDPs, of the stabilisability tests and of the lower-bound
+    /// certificates: the plant's own, until [`Run::adopt_balanced_coordinates`].
+    pub base_coords: Coordinates,
+    /// The balanced coordinates of the plant data ([`Coordinates::balanced`]); `None` when
+    /// balancing would change the data too little to be worth a retry.
+    pub balanced: Option<Coordinates>,
     /// The Clarabel settings of the next solves (the options' own, except while polishing).
     pub solver: SolverSettings,
     /// The last centre whose X had `cond(X) ≤` [`WELL_CONDITIONED_CENTRE`]. Bisection recentres
@@ -93,11 +99,14 @@ impl<'a, 'o> Run<'a, 'o> {
             VertexStrategy::Active => ActiveSet::initial(&points),
         };
         let n = points.uncertain_plant().nominal.n_states();
+        let balanced = Coordinates::balanced(points.uncertain_plant());
         Run {
             points,
             options,
             active,
             coords: Coordinates::identity(n),
+            base_coords: Coordinates::identity(n),
+            balanced,
             solver: options.solver.clone(),
             conditioned_coords: Coordinates::identity(n),
             stats: SolverStats::default(),
@@ -200,6 +209,26 @@ impl<'a, 'o> Run<'a, 'o> {
         true
     }
 
+    /// Switches every later SDP to the balanced coordinates ([`Coordinates::balanced`]); false
+    /// when they are adopted already or equal the plant's own. The drivers call this when the
+    /// first SDPs fail in the plant's own coordinates: on data in badly scaled physical units
+    /// (COMPleib DLR2, JE2: |A_ij| up to 1.9e4 and 9.2e5 against eigenvalues below 140 and 330)
+    /// Clarabel fails at every level there and converges after balancing, while on the TWIP the
+    /// plant's own coordinates give the better solves (the balanced ones failed every robust H2
+    /// SDP), so balancing is a remedy, not the default.
+    pub fn adopt_balanced_coordinates(&mut self) -> bool {
+        let Some(b) = self.balanced.clone() else {
+            return false;
+        };
+        if self.base_coords == b {
+            return false;
+        }
+        self.coords = b.clone();
+        self.conditioned_coords = b.clone();
+        self.base_coords = b;
+        true
+    }
+
     /// Moves the coordinates so that the certificate's X becomes the identity — only for a
     /// cleanly solved SDP: an "almost solved" X sits on the boundary and makes a poor centre.
     /// Centres with `cond(X) ≤` [`WELL_CONDITIONED_CENTRE`] are also kept as
@@ -211,7 +240,10 @@ impl<'a, 'o> Run<'a, 'o> {
         let Some(c) = Coordinates::centred_at(&cert.x) else {
             return;
         };
-        let eig = cert.x.clone().symmetric_eigen().eigenvalues;
+        // Conditioning is judged in the balanced coordinates: the original ones may be badly
+        // scaled for reasons that have nothing to do with γ (units).
+        let t = &self.base_coords.t;
+        let eig = (t * &cert.x * t.transpose()).symmetric_eigen().eigenvalues;
         if eig.max() <= WELL_CONDITIONED_CENTRE * eig.min() {
             self.conditioned_coords = c.clone();
         }
@@ -415,15 +447,40 @@ impl<'a, 'o> Run<'a, 'o> {
     /// Quadratic stabilisability of the design points: is there `X ≻ 0`, `Y` with
     /// `A_i X + X A_iᵀ + 2αX + B2_i Y + Yᵀ B2_iᵀ ≺ 0` at every point? Homogeneous in (X, Y), so
     /// normalised by `X ⪰ I` and a margin relative to the plant's scale; objective `min trace X`.
+    /// Solved in the plant's own coordinates and, when the solver fails there, once more in the
+    /// balanced ones (the TWIP boxes beyond the limit are decided in the former and fail in the
+    /// latter; badly scaled plants may need the latter).
     pub fn quadratic_stabilisability(&mut self) -> Result<LevelOutcome, SynthError> {
+        let n = self.points.uncertain_plant().nominal.n_states();
+        let mut candidates = vec![Coordinates::identity(n)];
+        candidates.extend(self.balanced.clone());
+        let mut outcome = None;
+        for coords in candidates {
+            let o = self.quadratic_stabilisability_in(&coords)?;
+            if !matches!(o, LevelOutcome::Failed(_)) {
+                return Ok(o);
+            }
+            outcome.get_or_insert(o);
+        }
+        Ok(outcome.expect("at least one coordinate system"))
+    }
+
+    fn quadratic_stabilisability_in(
+        &mut self,
+        coords: &Coordinates,
+    ) -> Result<LevelOutcome, SynthError> {
         let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
-        let scale = self.points.uncertain_plant().nominal.a.norm().max(1.0);
+        let scale = coords
+            .plant(&self.points.uncertain_plant().nominal)
+            .a
+            .norm()
+            .max(1.0);
         loop {
             let plants: Vec<Plant> = self
                 .active
                 .indices()
                 .iter()
-                .map(|&i| self.points.plant(i))
+                .map(|&i| coords.plant(&self.points.plant(i)))
                 .collect();
             let n = plants[0].n_states();
             let mut p = Problem::new();
@@ -450,7 +507,7 @@ impl<'a, 'o> Run<'a, 'o> {
             if !sol.status.has_solution() {
                 return Ok(LevelOutcome::Failed(sol.status));
             }
-            let (xv, yv) = (sol.value(&x), sol.value(&y));
+            let (xv, yv) = coords.to_original(&sol.value(&x), &sol.value(&y));
             let residuals: Vec<(u64, f64)> = (0..self.points.len())
                 .map(|i| {
                     let plant = self.points.plant(i);
