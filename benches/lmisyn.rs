@@ -39,6 +39,8 @@ fn measure(min_runs: usize, max_runs: usize, min_time: Duration, mut f: impl FnM
 struct Bench {
     name: &'static str,
     run: fn() -> Vec<(String, Duration)>,
+    /// Runs only when named exactly on the command line (minutes long).
+    explicit_only: bool,
 }
 
 fn bench_analysis() -> Vec<(String, Duration)> {
@@ -183,6 +185,45 @@ fn bench_synthesis() -> Vec<(String, Duration)> {
     ]
 }
 
+/// The whole robust H∞ design of the TWIP (±5 %, 256 vertices) with `--vertices all` against
+/// `--vertices active`, end to end (seeded bisection, back-off, verification), once each: the
+/// issue's "same γ" comparison. Minutes long, so only on `cargo bench -- design-all-vertices`.
+fn bench_design_all_vertices() -> Vec<(String, Duration)> {
+    use lmisyn::synth::{synthesize, Silent, SynthOptions, VertexStrategy};
+    let p = problem("problems/twip_paper.toml");
+    let run = |vertices: VertexStrategy| {
+        let options = SynthOptions {
+            vertices,
+            ..SynthOptions::default()
+        };
+        let t = Instant::now();
+        let r = synthesize(&p.plant, &options, &mut Silent).unwrap();
+        (t.elapsed(), r)
+    };
+    let (t_active, active) = run(VertexStrategy::Active);
+    let (t_all, all) = run(VertexStrategy::All);
+    let (g_active, g_all) = (active.gamma.unwrap(), all.gamma.unwrap());
+    println!(
+        "design-all-vertices  gamma active {g_active:.6} ({} SDPs, best {:.6}), all {g_all:.6} ({} SDPs, best {:.6}); relative difference {:+.1e}; time ratio all/active = {:.1}",
+        active.stats.sdp_solves,
+        active.gamma_best.unwrap_or(f64::NAN),
+        all.stats.sdp_solves,
+        all.gamma_best.unwrap_or(f64::NAN),
+        g_all / g_active - 1.0,
+        t_all.as_secs_f64() / t_active.as_secs_f64()
+    );
+    vec![
+        (
+            "robust H-inf design, --vertices active (end to end)".into(),
+            t_active,
+        ),
+        (
+            "robust H-inf design, --vertices all (end to end)".into(),
+            t_all,
+        ),
+    ]
+}
+
 /// `lmisyn batch` over 12 small COMPleib plants (2–5 states), nominal H2, on the default pool;
 /// run once per measurement (the median of 3).
 fn bench_batch() -> Vec<(String, Duration)> {
@@ -221,22 +262,32 @@ const BENCHES: &[Bench] = &[
     Bench {
         name: "synthesis",
         run: bench_synthesis,
+        explicit_only: false,
+    },
+    Bench {
+        name: "design-all-vertices",
+        run: bench_design_all_vertices,
+        explicit_only: true,
     },
     Bench {
         name: "analysis",
         run: bench_analysis,
+        explicit_only: false,
     },
     Bench {
         name: "verify",
         run: bench_verify,
+        explicit_only: false,
     },
     Bench {
         name: "riccati",
         run: bench_riccati,
+        explicit_only: false,
     },
     Bench {
         name: "batch",
         run: bench_batch,
+        explicit_only: false,
     },
 ];
 
@@ -251,6 +302,9 @@ fn main() {
     );
     for b in BENCHES {
         if !filter.is_empty() && !filter.iter().any(|f| b.name.contains(f.as_str())) {
+            continue;
+        }
+        if b.explicit_only && !filter.iter().any(|f| f == b.name) {
             continue;
         }
         for (label, t) in (b.run)() {

@@ -146,13 +146,18 @@ fn probe(run: &mut Run, target: f64, best: &mut Certificate) -> Result<LevelOutc
 /// 12–25 s.
 pub const CERTIFY_LOWER_MAX_STATES: usize = 24;
 
-/// Interior-point iterations allowed to the seeding direct min-γ SDP of the bisection.
+/// Interior-point iterations allowed to the seeding direct min-γ SDP of the bisection on
+/// problems with more than [`CERTIFY_LOWER_MAX_STATES`] states, where an iteration costs seconds.
+/// (On small ones the full count stays: COMPleib ROC10's seed needs more than 80 iterations, and
+/// without it the bisection ends at a gain it cannot verify.)
 pub const SEED_MAX_ITERATIONS: u32 = 80;
 
-/// The seeding direct min-γ SDP, with at most [`SEED_MAX_ITERATIONS`] iterations.
+/// The seeding direct min-γ SDP (at most [`SEED_MAX_ITERATIONS`] iterations on large problems).
 fn seed_solve(run: &mut Run) -> Result<LevelOutcome, SynthError> {
     let full_iterations = run.solver.max_iterations;
-    run.solver.max_iterations = full_iterations.min(SEED_MAX_ITERATIONS);
+    if run.points.uncertain_plant().nominal.n_states() > CERTIFY_LOWER_MAX_STATES {
+        run.solver.max_iterations = full_iterations.min(SEED_MAX_ITERATIONS);
+    }
     let outcome = run.hinf_level(
         GammaSpec::Minimise,
         Objective::None,
@@ -166,9 +171,9 @@ fn seed_solve(run: &mut Run) -> Result<LevelOutcome, SynthError> {
 fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let options = run.options;
     let floor = feedthrough_floor(&run.points);
-    // 1. Seed, with at most SEED_MAX_ITERATIONS interior-point iterations: it is only a head
-    //    start, and a direct solve that has not converged by then rarely passes the vertex
-    //    check (COMPleib AC10: 200 iterations, 121 s, "almost solved" 95 % above γ*).
+    // 1. Seed, on large problems with at most SEED_MAX_ITERATIONS interior-point iterations: it
+    //    is only a head start, and a direct solve that has not converged by then rarely passes
+    //    the vertex check (COMPleib AC10: 200 iterations, 121 s, "almost solved" 95 % above γ*).
     //    When it fails in the plant's own coordinates, it is tried once more in balanced ones,
     //    which the whole run then keeps (see `Run::adopt_balanced_coordinates`).
     let mut seed_outcome = seed_solve(run)?;
@@ -637,7 +642,16 @@ fn finish(
     r.gamma = Some(gamma);
     r.gamma_certificate = Some(gamma_cert);
     r.gamma_best = gamma_best;
-    r.gamma_lower = gamma_lower;
+    // An infeasibility certificate is Clarabel's, to its tolerances; a verified gain with a
+    // smaller norm refutes it (COMPleib UWV, whose γ* is 0: a "certificate" at 4.9e-8 beside a
+    // verified closed-loop norm of 3.7e-14).
+    r.gamma_lower = match gamma_lower {
+        Some(l) if l > worst_norm => {
+            r.notes.push(format!("the solver's infeasibility certificate at gamma = {l:e} is contradicted by the verified closed-loop norm {worst_norm:e}; no lower bound is reported"));
+            None
+        }
+        other => other,
+    };
     r.message = format!(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },
