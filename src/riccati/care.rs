@@ -274,19 +274,7 @@ pub fn solve_care(
     let k = reduced.gain(&p);
     let closed_loop_eigenvalues =
         crate::analysis::eigen::eigenvalues(&(a - b * &k)).map_err(CareError::Linalg)?;
-    let max_real_part = closed_loop_eigenvalues
-        .iter()
-        .map(|e| e.re)
-        .fold(f64::MIN, f64::max);
-    if max_real_part.is_nan() || max_real_part >= 0.0 {
-        return Err(CareError::ClosedLoopUnstable { max_real_part });
-    }
-    if residual.is_nan() || residual > options.max_residual {
-        return Err(CareError::Inaccurate {
-            residual,
-            tolerance: options.max_residual,
-        });
-    }
+    super::hamiltonian::check_accepted(&closed_loop_eigenvalues, residual, options.max_residual)?;
     Ok(CareSolution {
         p,
         k,

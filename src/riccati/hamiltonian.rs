@@ -134,19 +134,11 @@ pub fn solve_symmetric_riccati(
     // some COMPleib closed loops.
     let closed_loop_eigenvalues: Vec<Complex64> =
         crate::analysis::eigen::eigenvalues(&closed_loop)?;
-    let max_real_part = closed_loop_eigenvalues
-        .iter()
-        .map(|e| e.re)
-        .fold(f64::MIN, f64::max);
-    if max_real_part.is_nan() || max_real_part >= 0.0 {
-        return Err(CareError::ClosedLoopUnstable { max_real_part });
-    }
-    if refined.residual.is_nan() || refined.residual > options.max_residual {
-        return Err(CareError::Inaccurate {
-            residual: refined.residual,
-            tolerance: options.max_residual,
-        });
-    }
+    check_accepted(
+        &closed_loop_eigenvalues,
+        refined.residual,
+        options.max_residual,
+    )?;
     Ok(RiccatiSolution {
         p: refined.p,
         closed_loop,
@@ -156,4 +148,27 @@ pub fn solve_symmetric_riccati(
         imaginary_axis_distance: distance,
         refinement_steps: refined.steps,
     })
+}
+
+/// The acceptance test of a computed solution: a stable closed loop, and a relative residual
+/// within `max_residual`.
+pub(super) fn check_accepted(
+    closed_loop_eigenvalues: &[Complex64],
+    residual: f64,
+    max_residual: f64,
+) -> Result<(), CareError> {
+    let max_real_part = closed_loop_eigenvalues
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::MIN, f64::max);
+    if max_real_part.is_nan() || max_real_part >= 0.0 {
+        return Err(CareError::ClosedLoopUnstable { max_real_part });
+    }
+    if residual.is_nan() || residual > max_residual {
+        return Err(CareError::Inaccurate {
+            residual,
+            tolerance: max_residual,
+        });
+    }
+    Ok(())
 }
