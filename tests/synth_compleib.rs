@@ -213,3 +213,38 @@ fn ac5_scipy_gamma_star_is_contradicted_by_a_verified_lmi_gain() {
         "γ* {gamma_star} vs norm {norm}"
     );
 }
+
+/// COMPleib JE2 (21 states, |A_ij| up to 9.2e5 against eigenvalues below 330): in the plant's own
+/// coordinates every SDP fails, so only the retry in balanced coordinates gives a γ. It must be
+/// within 1e-3 of the Riccati γ* (an independent method), with the returned gain's norm,
+/// recomputed here, at most γ. (Before the balanced retry this was a numerical failure.)
+#[test]
+fn badly_scaled_je2_is_solved_in_balanced_coordinates() {
+    let problem = plant("JE2");
+    let nominal = &problem.plant.nominal;
+    let options = SynthOptions {
+        method: Method::Hinf,
+        nominal: true,
+        ..SynthOptions::default()
+    };
+    let r = synthesize(&problem.plant, &options, &mut Silent).unwrap();
+    assert!(
+        matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible),
+        "{:?}: {}",
+        r.status,
+        r.message
+    );
+    assert!(
+        r.notes.iter().any(|n| n.contains("balanced coordinates")),
+        "{:?}",
+        r.notes
+    );
+    let gamma = r.gamma.unwrap();
+    let (stable, hinf, _) = closed_loop_checks(nominal, r.k.as_ref().unwrap());
+    assert!(stable);
+    assert!(hinf.unwrap() <= gamma * (1.0 + 1e-8));
+    let ric = riccati_baseline(nominal, Objective::Hinf, &BaselineOptions::default()).unwrap();
+    let gamma_star = ric.gamma_star.unwrap();
+    let rel = gamma / gamma_star - 1.0;
+    assert!((-1e-7..=1e-3).contains(&rel), "gamma {gamma} vs Riccati {gamma_star}: {rel:e}");
+}
