@@ -62,9 +62,7 @@ impl ScalingPattern {
             self.c += c.abs() * weight;
         }
     }
-}
 
-impl ScalingPattern {
     /// `‖[A B; C 0]‖_F` of the magnitudes after the state scaling t (`Ã_ij = t_i A_ij / t_j`,
     /// `B̃_i· = t_i B_i·`, `C̃_·i = C_·i / t_i`).
     pub fn scaled_norm(&self, t: &DVector<f64>) -> f64 {

@@ -140,14 +140,15 @@ fn probe(run: &mut Run, target: f64, best: &mut Certificate) -> Result<LevelOutc
     test_level(run, target, Some(best))
 }
 
-/// Most states at which a lower end that is a solver failure still gets the two lower-bound
-/// certificate SDPs ([`certify_lower`]). In the COMPleib batch (93 plants) a certificate was
-/// found on 27 plants, none above 21 states, while on 40–60 states each attempt failed after
-/// 12–25 s.
-pub const CERTIFY_LOWER_MAX_STATES: usize = 24;
+/// Above this many states an SDP iteration costs seconds, and the bisection spends less on
+/// head starts and proofs: the seed's iterations are capped ([`SEED_MAX_ITERATIONS`]), and a
+/// lower end that is a solver failure gets no lower-bound certificate SDPs ([`certify_lower`]).
+/// In the COMPleib batch (93 plants) a certificate was found on 27 plants, none above 21
+/// states, while on 40–60 states each attempt failed after 12–25 s.
+pub const LARGE_PROBLEM_STATES: usize = 24;
 
 /// Interior-point iterations allowed to the seeding direct min-γ SDP of the bisection on
-/// problems with more than [`CERTIFY_LOWER_MAX_STATES`] states, where an iteration costs seconds.
+/// problems with more than [`LARGE_PROBLEM_STATES`] states.
 /// (On small ones the full count stays: COMPleib ROC10's seed needs more than 80 iterations, and
 /// without it the bisection ends at a gain it cannot verify.)
 pub const SEED_MAX_ITERATIONS: u32 = 80;
@@ -155,7 +156,7 @@ pub const SEED_MAX_ITERATIONS: u32 = 80;
 /// The seeding direct min-γ SDP (at most [`SEED_MAX_ITERATIONS`] iterations on large problems).
 fn seed_solve(run: &mut Run) -> Result<LevelOutcome, SynthError> {
     let full_iterations = run.solver.max_iterations;
-    if run.points.uncertain_plant().nominal.n_states() > CERTIFY_LOWER_MAX_STATES {
+    if run.points.uncertain_plant().nominal.n_states() > LARGE_PROBLEM_STATES {
         run.solver.max_iterations = full_iterations.min(SEED_MAX_ITERATIONS);
     }
     let outcome = run.hinf_level(
@@ -333,8 +334,8 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let n_states = run.points.uncertain_plant().nominal.n_states();
     let gamma_lower = match lo {
         Some((l, LowerEnd::Feedthrough)) => Some(l),
-        Some((_, LowerEnd::Failed)) if n_states > CERTIFY_LOWER_MAX_STATES => {
-            run.notes.push(format!("no lower-bound certificate attempted: the lower end is a solver failure, and above {CERTIFY_LOWER_MAX_STATES} states the certificate SDPs have not been seen to decide"));
+        Some((_, LowerEnd::Failed)) if n_states > LARGE_PROBLEM_STATES => {
+            run.notes.push(format!("no lower-bound certificate attempted: the lower end is a solver failure, and above {LARGE_PROBLEM_STATES} states the certificate SDPs have not been seen to decide"));
             None
         }
         Some((l, _)) => certify_lower(run, l, options.rtol)?,
