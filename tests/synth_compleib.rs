@@ -246,5 +246,8 @@ fn badly_scaled_je2_is_solved_in_balanced_coordinates() {
     let ric = riccati_baseline(nominal, Objective::Hinf, &BaselineOptions::default()).unwrap();
     let gamma_star = ric.gamma_star.unwrap();
     let rel = gamma / gamma_star - 1.0;
-    assert!((-1e-7..=1e-3).contains(&rel), "gamma {gamma} vs Riccati {gamma_star}: {rel:e}");
+    assert!(
+        (-1e-7..=1e-3).contains(&rel),
+        "gamma {gamma} vs Riccati {gamma_star}: {rel:e}"
+    );
 }
