@@ -205,30 +205,14 @@ pub fn refine_as_posed(
     reduced: &ReducedCare,
     p: DMatrix<f64>,
     max_steps: usize,
-) -> (DMatrix<f64>, f64, usize) {
-    let (mut res, mut rel) = reduced.posed_residual(&p);
-    let mut best = p;
-    let mut steps = 0;
-    for _ in 0..max_steps {
-        if rel.is_nan() || rel <= f64::EPSILON {
-            break;
-        }
-        let ac = &reduced.a - reduced.b_t.transpose() * reduced.gain(&best);
-        let Some(delta) = super::refine::solve_lyapunov_transposed(&ac, &res) else {
-            break;
-        };
-        let candidate = &best + delta;
-        let (cand_res, cand_rel) = reduced.posed_residual(&candidate);
-        if cand_rel.is_nan() || cand_rel >= rel {
-            break;
-        }
-        let stalled = cand_rel > 0.5 * rel;
-        (best, res, rel, steps) = (candidate, cand_res, cand_rel, steps + 1);
-        if stalled {
-            break;
-        }
-    }
-    (best, rel, steps)
+) -> super::refine::Refined {
+    super::refine::newton_steps(
+        p,
+        max_steps,
+        0.0,
+        |p| reduced.posed_residual(p),
+        |p| &reduced.a - reduced.b_t.transpose() * reduced.gain(p),
+    )
 }
 
 /// Solves the CARE `Aᵀ P + P A − (P B + S) R⁻¹ (Bᵀ P + Sᵀ) + Q = 0` for its stabilising
@@ -269,8 +253,9 @@ pub fn solve_care(
         refinement_steps,
         ..
     } = solution;
-    let (p, residual, posed_steps) = refine_as_posed(&reduced, p, options.max_refinement_steps);
-    let refinement_steps = refinement_steps + posed_steps;
+    let posed = refine_as_posed(&reduced, p, options.max_refinement_steps);
+    let (p, residual) = (posed.p, posed.residual);
+    let refinement_steps = refinement_steps + posed.steps;
     let k = reduced.gain(&p);
     let closed_loop_eigenvalues =
         crate::analysis::eigen::eigenvalues(&(a - b * &k)).map_err(CareError::Linalg)?;

@@ -72,7 +72,28 @@ pub fn newton_refine(
     p: DMatrix<f64>,
     max_steps: usize,
 ) -> Refined {
-    let (mut res, mut rel) = riccati_residual(f, g, q, &p);
+    let floor = f.nrows() as f64 * f64::EPSILON;
+    newton_steps(
+        p,
+        max_steps,
+        floor,
+        |p| riccati_residual(f, g, q, p),
+        |p| f - g * p,
+    )
+}
+
+/// The Newton loop for any form of the Riccati residual: `residual(P)` gives `(Res(P), relative
+/// size)`, `closed_loop(P)` the `A_c` of the step `A_cᵀ Δ + Δ A_c + Res(P) = 0`. A step is kept
+/// only if it lowers the relative residual; the loop stops when the decrease stalls (less than a
+/// factor 2), the residual reaches ε (or `floor`), or a Lyapunov solve is singular.
+pub fn newton_steps(
+    p: DMatrix<f64>,
+    max_steps: usize,
+    floor: f64,
+    residual: impl Fn(&DMatrix<f64>) -> (DMatrix<f64>, f64),
+    closed_loop: impl Fn(&DMatrix<f64>) -> DMatrix<f64>,
+) -> Refined {
+    let (mut res, mut rel) = residual(&p);
     let mut best = Refined {
         p,
         residual: rel,
@@ -82,18 +103,16 @@ pub fn newton_refine(
         if rel.is_nan() || rel <= f64::EPSILON {
             break;
         }
-        let ac = f - g * &best.p;
-        let Some(delta) = solve_lyapunov_transposed(&ac, &res) else {
+        let Some(delta) = solve_lyapunov_transposed(&closed_loop(&best.p), &res) else {
             break;
         };
         let mut candidate = &best.p + delta;
         symmetrize(&mut candidate);
-        let (cand_res, cand_rel) = riccati_residual(f, g, q, &candidate);
+        let (cand_res, cand_rel) = residual(&candidate);
         if cand_rel.is_nan() || cand_rel >= rel {
             break;
         }
-        let n = f.nrows() as f64;
-        let stalled = cand_rel > 0.5 * rel || cand_rel <= n * f64::EPSILON;
+        let stalled = cand_rel > 0.5 * rel || cand_rel <= floor;
         best = Refined {
             p: candidate,
             residual: cand_rel,

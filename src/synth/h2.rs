@@ -318,13 +318,15 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
         run.coords = c;
         // Polishing solves at tighter tolerances: the H2 cost is flat around the optimum, so
         // the gain is only accurate to about √tolerance (1e-8 → 1e-4 relative).
-        let default_solver = run.solver.clone();
         let tol = run.options.polish_tolerance;
-        run.solver.tol_gap_abs = tol.min(run.solver.tol_gap_abs);
-        run.solver.tol_gap_rel = tol.min(run.solver.tol_gap_rel);
-        run.solver.tol_feas = tol.min(run.solver.tol_feas);
-        let polished = solve_h2(run, run.options.margin);
-        run.solver = default_solver;
+        let polished = run.with_solver(
+            |s| {
+                s.tol_gap_abs = tol.min(s.tol_gap_abs);
+                s.tol_gap_rel = tol.min(s.tol_gap_rel);
+                s.tol_feas = tol.min(s.tol_feas);
+            },
+            |run| solve_h2(run, run.options.margin),
+        );
         match polished? {
             H2Attempt::Certified(mut next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
                 let improved = best.w.trace() - next.w.trace() > 1e-7 * best.w.trace();

@@ -155,18 +155,22 @@ pub const SEED_MAX_ITERATIONS: u32 = 80;
 
 /// The seeding direct min-γ SDP (at most [`SEED_MAX_ITERATIONS`] iterations on large problems).
 fn seed_solve(run: &mut Run) -> Result<LevelOutcome, SynthError> {
-    let full_iterations = run.solver.max_iterations;
-    if run.points.uncertain_plant().nominal.n_states() > LARGE_PROBLEM_STATES {
-        run.solver.max_iterations = full_iterations.min(SEED_MAX_ITERATIONS);
-    }
-    let outcome = run.hinf_level(
-        GammaSpec::Minimise,
-        Objective::None,
-        run.options.margin,
-        "seed: direct min gamma",
-    );
-    run.solver.max_iterations = full_iterations;
-    outcome
+    let large = run.points.uncertain_plant().nominal.n_states() > LARGE_PROBLEM_STATES;
+    run.with_solver(
+        |s| {
+            if large {
+                s.max_iterations = s.max_iterations.min(SEED_MAX_ITERATIONS);
+            }
+        },
+        |run| {
+            run.hinf_level(
+                GammaSpec::Minimise,
+                Objective::None,
+                run.options.margin,
+                "seed: direct min gamma",
+            )
+        },
+    )
 }
 
 fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
@@ -440,12 +444,12 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         // The objective solves carry extra cones and take many more iterations; each SDP gets
         // CONDITIONING_TIME_FACTOR times what the feasibility level took (at least
         // CONDITIONING_MIN_SECONDS), and one that runs out counts as failed.
-        let own_limit = run.solver.time_limit;
         let cap = (CONDITIONING_TIME_FACTOR * feasibility_started.elapsed().as_secs_f64())
             .max(CONDITIONING_MIN_SECONDS);
-        run.solver.time_limit = Some(own_limit.map_or(cap, |t| t.min(cap)));
-        let conditioned = conditioning_solves(run, gb, margin, &c0);
-        run.solver.time_limit = own_limit;
+        let conditioned = run.with_solver(
+            |s| s.time_limit = Some(s.time_limit.map_or(cap, |t| t.min(cap))),
+            |run| conditioning_solves(run, gb, margin, &c0),
+        );
         let Some(c1) = conditioned? else {
             if fallback.is_none() {
                 fallback = Some((c0, backoff));

@@ -171,6 +171,20 @@ impl<'a, 'o> Run<'a, 'o> {
         Ok(sol)
     }
 
+    /// Runs `f` with the Clarabel settings of the next solves changed by `change`, and restores
+    /// them afterwards (whatever `f` returns).
+    pub fn with_solver<R>(
+        &mut self,
+        change: impl FnOnce(&mut SolverSettings),
+        f: impl FnOnce(&mut Self) -> R,
+    ) -> R {
+        let saved = self.solver.clone();
+        change(&mut self.solver);
+        let out = f(self);
+        self.solver = saved;
+        out
+    }
+
     /// [`Self::solve`], and when Clarabel fails (no solution and no infeasibility verdict) with
     /// faer's KKT factorisation on a problem with at most [`QDLDL_RETRY_MAX_STATES`] states ×
     /// active points, once more with QDLDL. Near the optimal γ the KKT systems are nearly singular, and QDLDL's
