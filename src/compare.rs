@@ -2,7 +2,7 @@
 //!
 //! * H2: the optimal state-feedback gain is unique on the states the disturbance excites (the LQR
 //!   gain `K = R⁻¹(B2ᵀP + D12ᵀC1)`), so the LMI and Riccati gains must coincide there and the LMI
-//!   bound `√trace W` must equal `√trace(B1ᵀPB1)`.
+//!   bound (√trace(Z X⁻¹ Zᵀ), at most the textbook √trace W) must equal `√trace(B1ᵀPB1)`.
 //! * H∞: sub-optimal gains are not unique — any gain with `‖T‖∞ < γ` is as good — so the gains'
 //!   entries need not agree; compare γ and the verified closed-loop norms instead.
 
@@ -40,7 +40,7 @@ pub struct Comparison {
     pub explanation: &'static str,
 }
 
-const H2_NOTE: &str = "H2: the optimal gain is unique on the states the disturbance excites, so the LMI and Riccati gains must coincide there (columns of states w cannot reach may differ without changing the H2 norm), and the LMI bound sqrt(trace W) must equal the LQR optimum sqrt(trace(B1'PB1)).";
+const H2_NOTE: &str = "H2: the optimal gain is unique on the states the disturbance excites, so the LMI and Riccati gains must coincide there (columns of states w cannot reach may differ without changing the H2 norm), and the LMI bound sqrt(trace(Z X^-1 Z')) must equal the LQR optimum sqrt(trace(B1'PB1)).";
 const HINF_NOTE: &str = "H-infinity: sub-optimal gains are not unique - every gain with ||T||inf < gamma is equally valid - so compare gamma and the verified closed-loop norms, not the gains' entries. The LMI gain sits at a back-off above its best gamma to keep it well conditioned; the Riccati central gain at its own back-off above gamma*.";
 
 /// Runs both designs for `method` on the nominal plant of `plant`.

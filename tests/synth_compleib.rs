@@ -29,11 +29,6 @@ use std::path::Path;
 ///   (`tests/riccati_compleib.rs` lists it as an open disagreement).
 const OPEN: &[(&str, &str)] = &[("DLR1", "hinf"), ("DLR1", "h2")];
 
-/// H2 gains that agree with the LQR gain only to 1e-3 (weighted as in [`weighted_gain_gap`]):
-/// TF1–TF3 (one plant in three files) at 3.0e-4 — the polishing SDP at tolerance 1e-11 ends
-/// "almost solved" and the gain keeps the 1e-8 solve's accuracy (open).
-const GAIN_OPEN: &[&str] = &["TF1", "TF2", "TF3"];
-
 fn reference() -> Vec<(String, usize)> {
     let text = std::fs::read_to_string("tests/data/compleib_reference.csv").unwrap();
     text.lines()
@@ -138,7 +133,7 @@ fn check(name: &str, method: Method) -> Result<String, String> {
         return Err(line);
     }
     if let Some(gap) = gain_gap {
-        if gap > 1e-4 && !(GAIN_OPEN.contains(&name) && gap <= 1e-3) {
+        if gap > 1e-4 {
             return Err(format!("{line}: H2 gain differs from LQR by {gap:e}"));
         }
     }

@@ -1,10 +1,10 @@
-//! A-posteriori checks of an LMI certificate `(X, Y[, W], γ)` at every design point, by
+//! A-posteriori checks of an LMI certificate `(X, Y[, γ])` at every design point, by
 //! eigenvalue tests in the original coordinates — independent of what the solver claimed.
 //!
 //! Because the plant is affine in δ and each LMI is affine in the plant, the LMIs holding at every
 //! vertex certify the whole box (quadratic stability with a common X).
 
-use super::formulation::{h2_matrices, lmi_residual};
+use super::formulation::{h2_lyapunov_matrix, h2_output_cost, lmi_residual};
 use super::vertex_set::DesignPoints;
 use crate::lmi::AffineMatrix;
 use nalgebra::DMatrix;
@@ -87,23 +87,20 @@ pub fn certified_gamma(
 }
 
 /// The H2 certificate's residuals at every point: `λ_max(A X + X Aᵀ + 2αX + B2 Y + Yᵀ B2ᵀ + B1 B1ᵀ)`
-/// (must be `< 0`) and `λ_min(W − Z X⁻¹ Zᵀ)` with `Z = C1 X + D12 Y` (the W-LMI holds iff ≥ 0 —
-/// reported as the shortfall `−λ_min`, so again `< 0` is good and a positive value is the amount
-/// `W` must grow by).
+/// (must be `< 0`) and the squared bound `trace(Z X⁻¹ Zᵀ)` with `Z = C1 X + D12 Y` that X
+/// certifies there (infinite if X is not positive definite).
 pub fn h2_residuals(
     points: &DesignPoints,
     x: &DMatrix<f64>,
     y: &DMatrix<f64>,
-    w: &DMatrix<f64>,
     decay_rate: f64,
 ) -> Vec<(u64, f64, f64)> {
-    let x_chol = ((x + x.transpose()) * 0.5).cholesky();
     (0..points.len())
         .into_par_iter()
         .map(|i| {
             let plant = points.plant(i);
             let c = AffineMatrix::constant;
-            let Ok((lyap, _)) = h2_matrices(&plant, &c(x), &c(y), &c(w), decay_rate) else {
+            let Ok(lyap) = h2_lyapunov_matrix(&plant, &c(x), &c(y), decay_rate) else {
                 return (i, f64::INFINITY, f64::INFINITY);
             };
             let lyap = lyap.constant_part();
@@ -111,20 +108,9 @@ pub fn h2_residuals(
                 .symmetric_eigen()
                 .eigenvalues
                 .max();
-            let shortfall = match &x_chol {
-                Some(ch) => {
-                    let z = &plant.c1 * x + &plant.d12 * y;
-                    let m = &z * ch.solve(&z.transpose());
-                    let d = w - m;
-                    -((&d + d.transpose()) * 0.5)
-                        .symmetric_eigen()
-                        .eigenvalues
-                        .min()
-                }
-                None => f64::INFINITY,
-            };
+            let cost = h2_output_cost(&plant, x, y).unwrap_or(f64::INFINITY);
             let nan_to_inf = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
-            (i, nan_to_inf(lyap_max), nan_to_inf(shortfall))
+            (i, nan_to_inf(lyap_max), cost)
         })
         .collect()
 }

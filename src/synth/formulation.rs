@@ -9,9 +9,17 @@
 //!     [[ L,   B1,   Z'  ],
 //!      [ B1', −γI,  D11'],   ≺ 0 at every vertex   ⇔   ‖T_zw‖∞ < γ  for F = Y X⁻¹
 //!      [ Z,   D11,  −γI ]]
-//!   H2 (D11 = 0):  minimise trace W  s.t.  L + B1 B1' ≺ 0,  [[W, Z], [Z', X]] ≻ 0,
-//!                  ‖T_zw‖₂ ≤ √trace W
+//!   H2 (D11 = 0), with R = (D12' D12)^{1/2}, Π = D12 D12⁺, C⊥ = (I − Π) C1, V = Y + D12⁺ C1 X:
+//!     minimise t  s.t.  L + B1 B1' ≺ 0,   [[W, R V], [V' R, X]] ≻ 0,   t ≥ ⟨C⊥'C⊥, X⟩ + trace W,
+//!     ‖T_zw‖₂² ≤ trace(Z X⁻¹ Z') ≤ t
 //! ```
+//! The H2 output constraint is the textbook `[[W, Z], [Z', X]] ≻ 0` (W of size nz) with its
+//! affine part taken out. Splitting `Z = C⊥ X + D12 V` into the part of the output that u cannot
+//! reach and the part it can (`C⊥' D12 = 0`), `trace(Z X⁻¹ Z') = ⟨C⊥'C⊥, X⟩ + trace(R V X⁻¹ V' R)`:
+//! two nonnegative terms, so no cancellation where X is huge (COMPleib FS: X up to 1e8 with a
+//! cross term `D12'C1 ≠ 0`), and only the second needs a Schur complement, of size `n + nu`
+//! instead of `n + nz` (COMPleib DLR2: 42 rows, not 82). Vertices that share `(C1, D12)` share
+//! one W and one bound row.
 //! Always `X ⪰ max(x_min, ε) I`; optionally `X ⪯ x_max I`. A gain bound κ is imposed as
 //! `[[κ x_min I, Y'], [Y, κ x_min I]] ⪰ 0` (i.e. `‖Y‖₂ ≤ κ x_min`), which with `X ⪰ x_min I`
 //! gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ ‖Y‖₂ ‖X⁻¹‖₂ ≤ κ` — sufficient, hence somewhat conservative; it needs
@@ -44,6 +52,20 @@ pub struct SynthesisOptions {
     /// instead of the full [`bounded_real_matrix`]: the same feasible set, a smaller cone.
     /// Default true. (With γ a variable the full matrix is always used.)
     pub eliminate_disturbance: bool,
+    /// How the H2 output constraint is posed. Default [`H2Output::Split`].
+    pub h2_output: H2Output,
+}
+
+/// The H2 output constraint `trace(Z X⁻¹ Z') ≤ t` as an LMI (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum H2Output {
+    /// `⟨C⊥'C⊥, X⟩ + trace W` with `[[W, R V], [V' R, X]] ≻ 0`: a cone of `n + nu` rows.
+    #[default]
+    Split,
+    /// The textbook `trace W` with `[[W, Z], [Z', X]] ≻ 0`: `n + nz` rows. The remedy when the
+    /// split form fails (COMPleib FS: recentred at an X with eigenvalues 9 … 1e8, every split
+    /// solve ended "almost infeasible" while the textbook one solves).
+    Textbook,
 }
 
 impl Default for SynthesisOptions {
@@ -55,6 +77,7 @@ impl Default for SynthesisOptions {
             x_max: None,
             gain_bound: None,
             eliminate_disturbance: true,
+            h2_output: H2Output::Split,
         }
     }
 }
@@ -154,11 +177,23 @@ pub struct H2Lmis {
     pub problem: Problem,
     pub x: SymmetricVar,
     pub y: MatrixVar,
-    pub w: SymmetricVar,
-    /// Per vertex: (Lyapunov LMI, output LMI).
-    pub vertex_lmis: Vec<(LmiId, LmiId)>,
+    /// Per vertex: its Lyapunov LMI.
+    pub lyapunov_lmis: Vec<LmiId>,
+    /// One per distinct `(C1, D12)` among the vertices added.
+    outputs: Vec<OutputGroup>,
+    /// With two or more output groups, the epigraph variable t of `max_j f_j` (the objective).
+    epigraph: Option<ScalarVar>,
     pub options: SynthesisOptions,
     dims: Dims,
+}
+
+/// The H2 output constraint shared by the vertices with this `(C1, D12)`.
+#[derive(Debug, Clone)]
+struct OutputGroup {
+    c1: DMatrix<f64>,
+    d12: DMatrix<f64>,
+    /// `f = ⟨C⊥'C⊥, X⟩ + trace W ≥ trace(Z X⁻¹ Z')`.
+    cost: AffineForm,
 }
 
 /// (n, nw, nu, nz).
@@ -331,20 +366,83 @@ pub fn reduced_bounded_real_matrix(
     AffineMatrix::blocks(&[vec![Some(&l), Some(&zt)], vec![Some(&z), Some(&corner)]])
 }
 
-/// The two H2 matrices: `L + B1 B1'` (must be ≺ 0) and `[[W, Z], [Z', X]]` (must be ≻ 0).
-pub fn h2_matrices(
+/// The H2 Lyapunov matrix `L + B1 B1'` (must be ≺ 0).
+pub fn h2_lyapunov_matrix(
     plant: &Plant,
     x: &AffineMatrix,
     y: &AffineMatrix,
-    w: &AffineMatrix,
     decay_rate: f64,
-) -> Result<(AffineMatrix, AffineMatrix), LmiError> {
+) -> Result<AffineMatrix, LmiError> {
     let b1b1 = AffineMatrix::constant(&(&plant.b1 * plant.b1.transpose()));
-    let lyap = closed_loop_lyapunov(plant, x, y, decay_rate)?.plus(&b1b1)?;
-    let z = performance_output(plant, x, y)?;
-    let zt = z.transpose();
-    let out = AffineMatrix::blocks(&[vec![Some(w), Some(&z)], vec![Some(&zt), Some(x)]])?;
-    Ok((lyap, out))
+    closed_loop_lyapunov(plant, x, y, decay_rate)?.plus(&b1b1)
+}
+
+/// The split of the H2 output `Z = C1 X + D12 Y = C⊥ X + D12 V` (see the module docs).
+#[derive(Debug, Clone)]
+pub struct OutputSplit {
+    /// `C⊥ = (I − D12 D12⁺) C1`: the output directions the input cannot reach.
+    pub c_perp: DMatrix<f64>,
+    /// `D12⁺ C1`, so that `V = Y + D12⁺ C1 X`.
+    pub shift: DMatrix<f64>,
+    /// `R = (D12' D12)^{1/2}` (symmetric).
+    pub root: DMatrix<f64>,
+    /// `‖C1‖_F²`, the scale of rounding in `C⊥'C⊥`.
+    scale: f64,
+}
+
+impl OutputSplit {
+    pub fn of(plant: &Plant) -> Self {
+        let d12 = &plant.d12;
+        let (rows, cols) = d12.shape();
+        let svd = d12.clone().svd(true, true);
+        let sigma_max = svd.singular_values.iter().fold(0.0f64, |m, v| m.max(*v));
+        let tol = rows.max(cols) as f64 * f64::EPSILON * sigma_max;
+        let pinv = svd
+            .pseudo_inverse(tol.max(f64::MIN_POSITIVE))
+            .unwrap_or_else(|_| DMatrix::zeros(cols, rows));
+        let shift = &pinv * &plant.c1;
+        let c_perp = &plant.c1 - d12 * &shift;
+        let g = d12.transpose() * d12;
+        let eig = ((&g + g.transpose()) * 0.5).symmetric_eigen();
+        let root = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
+        let root = &eig.eigenvectors * DMatrix::from_diagonal(&root) * eig.eigenvectors.transpose();
+        OutputSplit {
+            c_perp,
+            shift,
+            root,
+            scale: plant.c1.norm_squared(),
+        }
+    }
+
+    /// `⟨C⊥'C⊥, X⟩ = trace(C⊥ X C⊥')`, the part of `trace(Z X⁻¹ Z')` that is affine in X
+    /// (entries of `C⊥'C⊥` at rounding level of `‖C1‖²` dropped).
+    pub fn affine_cost(&self, x: &AffineMatrix) -> AffineForm {
+        let mut q = self.c_perp.transpose() * &self.c_perp;
+        let floor = f64::EPSILON * q.amax().max(self.scale);
+        q.iter_mut()
+            .filter(|v| v.abs() <= floor)
+            .for_each(|v| *v = 0.0);
+        let n = q.nrows();
+        AffineForm::combination(
+            (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .map(|(i, j)| (q[(i, j)], x.entry(i, j))),
+        )
+    }
+
+    /// `R V = R (Y + D12⁺ C1 X)`.
+    pub fn reachable(&self, x: &AffineMatrix, y: &AffineMatrix) -> Result<AffineMatrix, LmiError> {
+        y.plus(&x.left_mul(&self.shift)?)?.left_mul(&self.root)
+    }
+}
+
+/// `trace(Z X⁻¹ Z')` with `Z = C1 X + D12 Y`: the squared H2 bound that X certifies at a vertex
+/// whose Lyapunov LMI holds. `None` unless X is positive definite (by Cholesky).
+pub fn h2_output_cost(plant: &Plant, x: &DMatrix<f64>, y: &DMatrix<f64>) -> Option<f64> {
+    let chol = ((x + x.transpose()) * 0.5).cholesky()?;
+    let z = &plant.c1 * x + &plant.d12 * y;
+    let v = (&z * chol.solve(&z.transpose())).trace();
+    v.is_finite().then_some(v)
 }
 
 /// Adds `X ⪰ max(x_min, ε) I`, `X ⪯ x_max I` and the gain bound.
@@ -442,7 +540,7 @@ impl HinfLmis {
     }
 }
 
-/// H2 synthesis SDP over `vertices` with common `X, Y, W`; objective `min trace W`.
+/// H2 synthesis SDP over `vertices` with common `X, Y`; objective `min t` (see the module docs).
 pub fn h2_lmis(
     vertices: &[&Plant],
     options: &SynthesisOptions,
@@ -452,17 +550,14 @@ pub fn h2_lmis(
     let mut problem = Problem::new();
     let x = problem.symmetric(dims.n);
     let y = problem.matrix(dims.nu, dims.n);
-    let w = problem.symmetric(dims.nz);
-    let we = w.expr();
-    let trace = AffineForm::combination((0..dims.nz).map(|i| (1.0, we.entry(i, i))));
-    problem.minimize(trace)?;
     add_common_constraints(&mut problem, &x, &y, options)?;
     let mut lmis = H2Lmis {
         problem,
         x,
         y,
-        w,
-        vertex_lmis: Vec::new(),
+        lyapunov_lmis: Vec::new(),
+        outputs: Vec::new(),
+        epigraph: None,
         options: options.clone(),
         dims,
     };
@@ -473,32 +568,103 @@ pub fn h2_lmis(
 }
 
 impl H2Lmis {
-    /// Adds the two H2 LMIs of one more vertex.
-    pub fn add_vertex(&mut self, plant: &Plant) -> Result<(LmiId, LmiId), FormulationError> {
-        let vertex = self.vertex_lmis.len();
+    /// Adds the Lyapunov LMI of one more vertex and, if its `(C1, D12)` is new, its output
+    /// constraint ([`H2Output`]) with its cost f (`⟨C⊥'C⊥, X⟩ + trace W` or `trace W`). The
+    /// objective is `f` itself while all vertices share one `(C1, D12)` (nominal designs, and
+    /// boxes that do not move C1 and D12); from a second group on it is an epigraph variable
+    /// `t ≥ f_j` for every group j.
+    pub fn add_vertex(&mut self, plant: &Plant) -> Result<LmiId, FormulationError> {
+        let vertex = self.lyapunov_lmis.len();
         self.dims.check(vertex, plant)?;
         let max_abs = plant.d11.amax();
         if max_abs != 0.0 {
             return Err(FormulationError::NonzeroD11 { vertex, max_abs });
         }
-        let (lyap, out) = h2_matrices(
-            plant,
-            &self.x.expr(),
-            &self.y.expr(),
-            &self.w.expr(),
-            self.options.decay_rate,
-        )?;
-        let ids = (
-            self.problem.add_negative(lyap, self.options.margin)?,
-            self.problem.add_positive(out, self.options.margin)?,
-        );
-        self.vertex_lmis.push(ids);
-        Ok(ids)
+        let (x, y) = (self.x.expr(), self.y.expr());
+        let lyap = h2_lyapunov_matrix(plant, &x, &y, self.options.decay_rate)?;
+        let id = self.problem.add_negative(lyap, self.options.margin)?;
+        self.lyapunov_lmis.push(id);
+        let known = self
+            .outputs
+            .iter()
+            .any(|g| g.c1 == plant.c1 && g.d12 == plant.d12);
+        if known {
+            return Ok(id);
+        }
+        let cost = match self.options.h2_output {
+            H2Output::Split => self.add_split_output(plant, &x, &y)?,
+            H2Output::Textbook => {
+                let w = self.problem.symmetric(self.dims.nz);
+                let we = w.expr();
+                let z = performance_output(plant, &x, &y)?;
+                let zt = z.transpose();
+                let block =
+                    AffineMatrix::blocks(&[vec![Some(&we), Some(&z)], vec![Some(&zt), Some(&x)]])?;
+                self.problem.add_positive(block, self.options.margin)?;
+                AffineForm::combination((0..self.dims.nz).map(|i| (1.0, we.entry(i, i))))
+            }
+        };
+        self.outputs.push(OutputGroup {
+            c1: plant.c1.clone(),
+            d12: plant.d12.clone(),
+            cost: cost.clone(),
+        });
+        match (self.outputs.len(), self.epigraph) {
+            (1, _) => self.problem.minimize(cost)?,
+            (_, Some(t)) => self.add_epigraph_row(t, &cost)?,
+            (_, None) => {
+                let t = self.problem.scalar();
+                self.problem.minimize(t.form())?;
+                self.epigraph = Some(t);
+                let costs: Vec<AffineForm> = self.outputs.iter().map(|g| g.cost.clone()).collect();
+                for f in &costs {
+                    self.add_epigraph_row(t, f)?;
+                }
+            }
+        }
+        Ok(id)
     }
 
-    /// The certified bound `√trace W` on the H2 norm (NaN if trace W < 0, i.e. no solution).
+    /// The [`H2Output::Split`] constraint of one output group; returns its cost `f`.
+    fn add_split_output(
+        &mut self,
+        plant: &Plant,
+        x: &AffineMatrix,
+        y: &AffineMatrix,
+    ) -> Result<AffineForm, LmiError> {
+        let split = OutputSplit::of(plant);
+        let mut cost = split.affine_cost(x);
+        if split.root.amax() > 0.0 {
+            let w = self.problem.symmetric(self.dims.nu);
+            let we = w.expr();
+            let rv = split.reachable(x, y)?;
+            let rvt = rv.transpose();
+            let block =
+                AffineMatrix::blocks(&[vec![Some(&we), Some(&rv)], vec![Some(&rvt), Some(x)]])?;
+            self.problem.add_positive(block, self.options.margin)?;
+            cost = cost.plus(&AffineForm::combination(
+                (0..self.dims.nu).map(|i| (1.0, we.entry(i, i))),
+            ));
+        }
+        Ok(cost)
+    }
+
+    /// `t − f ≥ 0`.
+    fn add_epigraph_row(&mut self, t: ScalarVar, f: &AffineForm) -> Result<(), LmiError> {
+        let row = t.form().plus(&f.scaled(-1.0));
+        self.problem
+            .add_positive(AffineMatrix::from_forms(1, 1, vec![row]), 0.0)?;
+        Ok(())
+    }
+
+    /// The squared bound the solution claims: the objective, `max_j f_j`.
+    pub fn cost(&self, solution: &Solution) -> f64 {
+        self.problem.objective().evaluate(&solution.x)
+    }
+
+    /// The bound `√cost` on the H2 norm that the solution claims (NaN if negative).
     pub fn bound(&self, solution: &Solution) -> f64 {
-        solution.value(&self.w).trace().sqrt()
+        self.cost(solution).sqrt()
     }
 
     /// `K = −Y X⁻¹` from a solution.
@@ -582,21 +748,22 @@ pub fn lmi_residual(
     Ok(largest_eigenvalue(&m.constant_part()))
 }
 
-/// The H2 counterpart: `max(λ_max(L + B1B1'), λ_max(−[[W, Z], [Z', X]]))`; `< 0` means both hold.
+/// The H2 counterpart: `max(λ_max(L + B1B1'), trace(Z X⁻¹ Z') − t)`; `< 0` means the Lyapunov
+/// LMI holds and X certifies the bound √t (infinite if X is not positive definite).
 pub fn h2_residual(
     vertex: &Plant,
     x: &DMatrix<f64>,
     y: &DMatrix<f64>,
-    w: &DMatrix<f64>,
+    cost: f64,
     decay_rate: f64,
 ) -> Result<f64, FormulationError> {
     let n = vertex.n_states();
     check_shape("X", x, n, n)?;
     check_shape("Y", y, vertex.n_inputs(), n)?;
-    check_shape("W", w, vertex.n_outputs(), vertex.n_outputs())?;
     let c = AffineMatrix::constant;
-    let (lyap, out) = h2_matrices(vertex, &c(x), &c(y), &c(w), decay_rate)?;
-    Ok(largest_eigenvalue(&lyap.constant_part()).max(largest_eigenvalue(&(-out.constant_part()))))
+    let lyap = h2_lyapunov_matrix(vertex, &c(x), &c(y), decay_rate)?;
+    let output = h2_output_cost(vertex, x, y).map_or(f64::INFINITY, |v| v - cost);
+    Ok(largest_eigenvalue(&lyap.constant_part()).max(output))
 }
 
 #[cfg(test)]
@@ -639,12 +806,21 @@ mod tests {
         // The bound is a true bound on the achieved closed-loop H2 norm.
         let h2 = ((1.0 + k * k) / (2.0 * (b * k - a))).sqrt();
         assert!(h2 <= bound * (1.0 + 1e-7) && h2 >= p_lqr.sqrt() * (1.0 - 1e-9));
-        let (xv, yv, wv) = (sol.value(&lmis.x), sol.value(&lmis.y), sol.value(&lmis.w));
-        let r = h2_residual(&scalar_plant(a, b), &xv, &yv, &wv, 0.0).unwrap();
-        // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the LMI holds strictly.
+        let (xv, yv) = (sol.value(&lmis.x), sol.value(&lmis.y));
+        let t = lmis.cost(&sol);
+        let r = h2_residual(&scalar_plant(a, b), &xv, &yv, t, 0.0).unwrap();
+        // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the Lyapunov LMI holds
+        // strictly, and t covers trace(Z X⁻¹ Z') to the solver's tolerance.
+        assert!(r <= 1e-8 * t, "residual {r}");
+        let lyap = h2_lyapunov_matrix(
+            &scalar_plant(a, b),
+            &AffineMatrix::constant(&xv),
+            &AffineMatrix::constant(&yv),
+            0.0,
+        )
+        .unwrap();
         assert!(
-            r <= -0.5 * SynthesisOptions::default().margin,
-            "residual {r}"
+            largest_eigenvalue(&lyap.constant_part()) <= -0.5 * SynthesisOptions::default().margin
         );
     }
 

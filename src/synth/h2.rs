@@ -1,13 +1,14 @@
-//! H2 state-feedback synthesis: `min trace W` over the active vertices with a common X, grown until
-//! the LMIs hold at every vertex, then certified and verified.
+//! H2 state-feedback synthesis: `min t` over the active vertices with a common X (see
+//! [`super::formulation`]), grown until the LMIs hold at every vertex, then certified and verified.
 //!
-//! The bound is certified a posteriori: the Lyapunov LMI must hold at every vertex, and W is
-//! raised to `W + max(0, max_i λ_max(Z_i X⁻¹ Z_iᵀ − W)) I` if the solver's W falls short anywhere,
-//! so `‖T_zw(δ)‖₂ ≤ √trace W_cert` on the whole box.
+//! The bound is certified a posteriori: the Lyapunov LMI must hold at every vertex, and the
+//! squared bound is `max_i trace(Z_i X⁻¹ Z_iᵀ)` computed from (X, Y) — not the solver's t — so
+//! `‖T_zw(δ)‖₂² ≤ max_i trace(Z_i X⁻¹ Z_iᵀ)` on the whole box (convex in δ, hence largest at a
+//! vertex).
 
 use super::certificate::h2_residuals;
 use super::error::SynthError;
-use super::formulation::{gain_from_xy, h2_lmis, SynthesisOptions};
+use super::formulation::{gain_from_xy, h2_lmis, h2_output_cost, H2Output, SynthesisOptions};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
 use super::prechecks::stabilisable_everywhere;
@@ -16,6 +17,8 @@ use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
 use super::vertex_set::{ActiveSet, DesignPoints};
 use super::{empty_result, infeasible_result};
+use crate::analysis::h2_norm;
+use crate::linalg::lyapunov::solve_lyapunov;
 use crate::lmi::SolveStatus;
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -55,7 +58,12 @@ fn check_d11(points: &DesignPoints) -> Result<(), SynthError> {
 struct H2Certificate {
     x: DMatrix<f64>,
     y: DMatrix<f64>,
-    w: DMatrix<f64>,
+    /// The certified squared bound `max_i trace(Z_i X⁻¹ Z_iᵀ)`.
+    cost: f64,
+    /// Nominal designs: the gain read from the solve's dual (see [`dual_gain`]).
+    dual_gain: Option<DMatrix<f64>>,
+    /// The output constraint it was solved with (the polishing solves keep it).
+    output: H2Output,
     worst_residual: f64,
     status: SolveStatus,
 }
@@ -77,18 +85,19 @@ enum H2Attempt {
     },
 }
 
-fn solve_h2(run: &mut Run, margin: f64) -> Result<H2Attempt, SynthError> {
+fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, SynthError> {
     loop {
         let plants: Vec<Plant> = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
         let opts = SynthesisOptions {
             margin,
             decay_rate: run.options.decay_rate,
+            h2_output: output,
             ..SynthesisOptions::default()
         };
         let lmis = h2_lmis(&refs, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
         let n_states = plants[0].n_states();
-        let sol = run.solve_with_retry("h2: min trace W", &lmis.problem, n_states)?;
+        let sol = run.solve_with_retry("h2: min bound", &lmis.problem, n_states)?;
         if sol.status.is_infeasible() {
             return Ok(H2Attempt::Infeasible {
                 certified: sol.status == SolveStatus::PrimalInfeasible,
@@ -100,39 +109,42 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<H2Attempt, SynthError> {
                 x: None,
             });
         }
-        // W is invariant under the change of coordinates; X and Y map back.
+        // The bound is invariant under the change of coordinates; X and Y map back.
         let (x, y) = run
             .coords
             .to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
-        let w = sol.value(&lmis.w);
-        let residuals = h2_residuals(&run.points, &x, &y, &w, run.options.decay_rate);
-        // A point is violated when its Lyapunov LMI fails, or its W-LMI falls short by more than
-        // the solver's tolerance (a tiny shortfall is absorbed into W_cert below).
-        let tol = 1e-7 * w.norm().max(1.0);
+        let t = lmis.cost(&sol);
+        let residuals = h2_residuals(&run.points, &x, &y, run.options.decay_rate);
+        // A point is violated when its Lyapunov LMI fails, or its bound exceeds the solver's t by
+        // more than the solver's tolerance (points outside the SDP whose (C1, D12) it has not
+        // seen can exceed it by any amount).
+        let tol = 1e-7 * t.abs().max(1.0);
         let violated: Vec<(u64, f64)> = residuals
             .iter()
-            .filter(|(_, l, s)| *l >= 0.0 || *s > tol)
-            .map(|(i, l, s)| (*i, l.max(*s)))
+            .filter(|(_, l, c)| *l >= 0.0 || *c > t + tol)
+            .map(|(i, l, c)| (*i, l.max(c - t)))
             .collect();
         if violated.is_empty() {
             let lyap_worst = residuals
                 .iter()
                 .map(|r| r.1)
                 .fold(f64::NEG_INFINITY, f64::max);
-            let shortfall = residuals
+            let cost = residuals
                 .iter()
                 .map(|r| r.2)
                 .fold(f64::NEG_INFINITY, f64::max);
-            let n = w.nrows();
-            let w_cert = if shortfall > 0.0 {
-                &w + DMatrix::identity(n, n) * (shortfall * (1.0 + 1e-9))
+            let dual_gain = if run.points.is_nominal() {
+                sol.dual(lmis.lyapunov_lmis[0])
+                    .and_then(|p| dual_gain(&plants[0], &p, &run.coords.t))
             } else {
-                w
+                None
             };
             return Ok(H2Attempt::Certified(H2Certificate {
                 x,
                 y,
-                w: w_cert,
+                cost,
+                dual_gain,
+                output,
                 worst_residual: lyap_worst,
                 status: sol.status,
             }));
@@ -145,6 +157,24 @@ fn solve_h2(run: &mut Run, margin: f64) -> Result<H2Attempt, SynthError> {
             });
         }
     }
+}
+
+/// The gain `K = (D12ᵀD12)⁻¹ (B2ᵀ P + D12ᵀ C1)` from the dual `P ⪰ 0` of the Lyapunov LMI of a
+/// nominal H2 solve, mapped back to the original coordinates (`K = K̃ T`); `None` when D12 has
+/// not full column rank.
+///
+/// The KKT conditions of `min t` (see [`super::formulation`]) make P the LQR Riccati solution:
+/// stationarity in W, Y and X gives `S₁₁ = I`, `R S₁₂ = B2ᵀP + D12ᵀC1` and
+/// `AᵀP + PA + C1ᵀC1 = S₂₂` for the dual `S` of `[[W, RY], [YᵀR, X]]`, and complementary slackness
+/// `S₁₂ = −R Y X⁻¹ = R K`. So both `−Y X⁻¹` and this K are the optimal gain, but near an
+/// optimum where X is nearly singular (B1 barely excites some states; COMPleib TF1) `Y X⁻¹` is
+/// poorly determined while P, the closed loop's observability Gramian, is not: on TF1 the
+/// primal gain is 7e-3 from the LQR gain, this one 4e-5.
+fn dual_gain(plant: &Plant, p: &DMatrix<f64>, t: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let r = plant.d12.transpose() * &plant.d12;
+    let rhs = plant.b2.transpose() * p + plant.d12.transpose() * &plant.c1;
+    let k = r.cholesky()?.solve(&rhs) * t;
+    k.iter().all(|v| v.is_finite()).then_some(k)
 }
 
 pub fn synthesize_h2(
@@ -164,10 +194,10 @@ pub fn synthesize_h2(
         ));
     }
     let mut run = Run::new(points, options, observer);
-    let mut outcome = h2_attempts(&mut run)?;
+    let mut outcome = h2_forms(&mut run)?;
     if outcome.is_none() && run.adopt_balanced_coordinates() {
         run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
-        outcome = h2_attempts(&mut run)?;
+        outcome = h2_forms(&mut run)?;
     }
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
@@ -215,7 +245,9 @@ pub fn synthesize_h2(
             infeasible_result(options, &run.points, reason, Default::default(), started)
         }
         Some(Ok(cert)) => {
-            let polished = refine(&mut run, cert.clone())?;
+            let mut duals: Vec<DMatrix<f64>> = cert.dual_gain.iter().cloned().collect();
+            let polished = refine(&mut run, cert.clone(), &mut duals)?;
+            let finish = |run: &mut Run, cert| finish(run, cert, &duals);
             if polished == cert {
                 finish(&mut run, cert)
             } else {
@@ -251,7 +283,26 @@ pub fn synthesize_h2(
 /// LMI missed by 1.4e-3, i.e. 1e-11 relative) it is lost in the solver's tolerance; in
 /// coordinates where that X is the identity it is relative to X again. `None`: every attempt
 /// failed; `Some(Err(certified))`: an infeasibility verdict.
-fn h2_attempts(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
+/// [`h2_attempts`] with the split output constraint, then, if every one failed, with the
+/// textbook one from the run's starting coordinates ([`H2Output::Textbook`]).
+fn h2_forms(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
+    let start = run.coords.clone();
+    let outcome = h2_attempts(run, H2Output::Split)?;
+    if outcome.is_some() {
+        return Ok(outcome);
+    }
+    run.coords = start;
+    let outcome = h2_attempts(run, H2Output::Textbook)?;
+    if outcome.is_some() {
+        run.notes.push("every H2 solve with the split output constraint failed; the textbook [[W, Z], [Z', X]] form solved".into());
+    }
+    Ok(outcome)
+}
+
+fn h2_attempts(
+    run: &mut Run,
+    output: H2Output,
+) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
     let options = run.options;
     let mut outcome = None;
     let mut recentred_at_miss = false;
@@ -264,7 +315,7 @@ fn h2_attempts(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, Syn
     .enumerate()
     {
         for retry in [false, true] {
-            match solve_h2(run, margin)? {
+            match solve_h2(run, margin, output)? {
                 H2Attempt::Certified(cert) => {
                     if attempt > 0 {
                         run.notes.push(format!(
@@ -307,7 +358,14 @@ fn h2_attempts(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, Syn
 /// Re-solves in coordinates centred at the last X (`x̃ = X^{-1/2} x`), with the solver's gap and
 /// feasibility tolerances tightened to `polish_tolerance`, while the certified bound improves: the first solve's X is often badly conditioned, and the optimal H2 gain (unique,
 /// the LQR gain for a nominal design) is only as accurate as that solve.
-fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, SynthError> {
+///
+/// The dual gain of every certified solve is pushed to `duals` (the most accurate one need not
+/// come from the solve with the best bound).
+fn refine(
+    run: &mut Run,
+    mut best: H2Certificate,
+    duals: &mut Vec<DMatrix<f64>>,
+) -> Result<H2Certificate, SynthError> {
     if !run.options.recenter {
         return Ok(best);
     }
@@ -325,11 +383,15 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
                 s.tol_gap_rel = tol.min(s.tol_gap_rel);
                 s.tol_feas = tol.min(s.tol_feas);
             },
-            |run| solve_h2(run, run.options.margin),
+            |run| solve_h2(run, run.options.margin, best.output),
         );
-        match polished? {
-            H2Attempt::Certified(mut next) if next.w.trace() < best.w.trace() * (1.0 - 1e-10) => {
-                let improved = best.w.trace() - next.w.trace() > 1e-7 * best.w.trace();
+        let polished = polished?;
+        if let H2Attempt::Certified(c) = &polished {
+            duals.extend(c.dual_gain.iter().cloned());
+        }
+        match polished {
+            H2Attempt::Certified(mut next) if next.cost < best.cost * (1.0 - 1e-10) => {
+                let improved = best.cost - next.cost > 1e-7 * best.cost;
                 // At the tightened tolerances Clarabel often stops at "almost solved"; a
                 // verified bound below a cleanly solved one is at least as close to the optimum.
                 if best.status == SolveStatus::Solved {
@@ -346,7 +408,50 @@ fn refine(run: &mut Run, mut best: H2Certificate) -> Result<H2Certificate, Synth
     Ok(best)
 }
 
-fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
+/// A gain with the Lyapunov certificate X that [`finish`] reports.
+struct CertifiedGain {
+    k: DMatrix<f64>,
+    x: DMatrix<f64>,
+    /// Squared H2 bound X certifies.
+    cost: f64,
+    /// `λ_max` of the Lyapunov LMI at X.
+    worst_residual: f64,
+}
+
+/// Nominal designs: the dual gain with the smallest closed-loop H2 norm, if that norm is no
+/// larger than the primal gain's `primal_norm` (the H2 cost exceeds its optimum by
+/// `trace(ΔKᵀ R ΔK G)` for a gain error ΔK, G the closed loop's Gramian, so the smaller norm is
+/// the gain nearer the optimum where it matters). Its certificate solves
+/// `A_cl X + X A_clᵀ + B1 B1ᵀ + εI = 0`, `ε = √eps_mach ‖B1 B1ᵀ‖_F` (the Lyapunov LMI with a
+/// relative margin).
+fn best_dual_gain(run: &Run, duals: &[DMatrix<f64>], primal_norm: f64) -> Option<CertifiedGain> {
+    let plant = &run.points.uncertain_plant().nominal;
+    let (norm, k) = duals
+        .iter()
+        .filter_map(|k| Some((h2_norm(&plant.closed_loop(k)).value()?, k)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))?;
+    if !(norm <= primal_norm * (1.0 + 1e-12)) {
+        return None;
+    }
+    let cl = plant.closed_loop(k);
+    let n = plant.n_states();
+    let bbt = &cl.b * cl.b.transpose();
+    let epsilon = f64::EPSILON.sqrt() * bbt.norm().max(f64::MIN_POSITIVE);
+    let q = bbt + DMatrix::identity(n, n) * epsilon;
+    let x = solve_lyapunov(&cl.a, &q).ok()?;
+    let x = (&x + x.transpose()) * 0.5;
+    let y = -k * &x;
+    let cost = h2_output_cost(plant, &x, &y)?;
+    let residual = h2_residuals(&run.points, &x, &y, run.options.decay_rate)[0].1;
+    Some(CertifiedGain {
+        k: k.clone(),
+        x,
+        cost,
+        worst_residual: residual,
+    })
+}
+
+fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthResult {
     let options = run.options;
     let mut r = empty_result(
         options,
@@ -359,8 +464,29 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
         r.message = "the certificate's X is not positive definite".into();
         return r;
     };
-    let bound = cert.w.trace().sqrt();
-    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+    let mut chosen = CertifiedGain {
+        k,
+        x: cert.x.clone(),
+        cost: cert.cost,
+        worst_residual: cert.worst_residual,
+    };
+    if run.points.is_nominal() && options.decay_rate == 0.0 {
+        let plant = &run.points.uncertain_plant().nominal;
+        if let Some(primal) = h2_norm(&plant.closed_loop(&chosen.k)).value() {
+            if let Some(dual) = best_dual_gain(run, duals, primal) {
+                r.notes.push(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) from the SDP's dual P (closed-loop H2 norm {:.15e}, the primal -Y X^-1's {primal:.15e}); X is its closed-loop Gramian plus a margin", h2_norm(&plant.closed_loop(&dual.k)).value().unwrap_or(f64::NAN)));
+                chosen = dual;
+            }
+        }
+    }
+    let CertifiedGain {
+        k,
+        x,
+        cost,
+        worst_residual,
+    } = chosen;
+    let bound = cost.max(0.0).sqrt();
+    let verified = match verify_gain(&run.points, &k, worst_residual, &x) {
         Ok(v) => v,
         Err(e) => {
             r.message = format!("verification failed: {e}");
@@ -382,13 +508,13 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
     // Robust: only the certificate bounds the H2 norm over the whole box (the vertex norms say
     // nothing about the interior), so γ = max(bound, worst vertex norm). Nominal: the single
     // closed loop's H2 norm, computed by the analysis code from its Lyapunov equation, is itself
-    // the tightest verified bound; the SDP's √trace W exceeds it by the solver's inaccuracy.
+    // the tightest verified bound; the certificate's bound exceeds it by the solver's inaccuracy.
     let gamma = if worst > bound {
         r.notes.push(format!("the analysis found ||T||2 = {worst:.10e} above the certificate's {bound:.10e}; reporting the verified value"));
         worst
     } else if run.points.is_nominal() {
         if bound > worst * (1.0 + 1e-9) {
-            r.notes.push(format!("nominal design: gamma is the closed loop's H2 norm {worst:.10e} (Lyapunov equation); the SDP certificate's bound sqrt(trace W) = {bound:.10e}"));
+            r.notes.push(format!("nominal design: gamma is the closed loop's H2 norm {worst:.10e} (Lyapunov equation); the SDP certificate's bound sqrt(trace(Z X^-1 Z')) = {bound:.10e}"));
         }
         worst
     } else {
@@ -413,7 +539,7 @@ fn finish(run: &mut Run, cert: H2Certificate) -> SynthResult {
         verified.h2_norm_at
     );
     r.k = Some(k);
-    r.x = Some(cert.x);
+    r.x = Some(x);
     r.verified = Some(verified);
     r
 }

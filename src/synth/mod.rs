@@ -5,7 +5,7 @@
 //! * [`run`] is the basic step: solve on the active vertices, check every vertex by an
 //!   eigenvalue test ([`certificate`]), grow the active set, repeat (exact active-vertex strategy).
 //! * [`hinf`] bisects on γ (recentring the coordinates at each verified level, [`coordinates`]),
-//!   backs off for a usable gain and verifies; [`h2`] minimises trace W and verifies.
+//!   backs off for a usable gain and verifies; [`h2`] minimises the H2 bound and verifies.
 //! * [`verification`] re-analyses the returned gain with the analysis code at every vertex.
 //! * [`deadline`] settles a result whose time budget ran out.
 //!
