@@ -824,6 +824,51 @@ mod tests {
         );
     }
 
+    /// The split of the H2 output: `⟨C⊥'C⊥, X⟩ + trace(R V X⁻¹ V' R) = trace(Z X⁻¹ Z')` for
+    /// seeded random X ≻ 0, Y, C1 and D12 of full column rank, rank-deficient and zero (so with
+    /// cross terms `D12'C1 ≠ 0`), and `C⊥' D12 = 0`.
+    #[test]
+    fn split_output_cost_equals_trace_z_xinv_zt() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut random =
+            |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0));
+        for (n, nz, nu, rank) in [(4, 5, 2, 2), (6, 3, 3, 2), (5, 4, 2, 0), (7, 7, 1, 1)] {
+            let g = random(n, n);
+            let x = &g * g.transpose() + DMatrix::identity(n, n) * 0.1;
+            let y = random(nu, n);
+            let c1 = random(nz, n);
+            let d12 = if rank == 0 {
+                DMatrix::zeros(nz, nu)
+            } else {
+                random(nz, rank) * random(rank, nu)
+            };
+            let plant = Plant::new(
+                DMatrix::zeros(n, n),
+                DMatrix::identity(n, 1),
+                DMatrix::zeros(n, nu),
+                c1.clone(),
+                None,
+                d12.clone(),
+            )
+            .unwrap();
+            let split = OutputSplit::of(&plant);
+            let scale = c1.norm_squared() * x.norm() * (1.0 + y.norm().powi(2));
+            assert!(
+                (split.c_perp.transpose() * &d12).amax() < 1e-12 * (1.0 + c1.norm() * d12.norm())
+            );
+            let c = AffineMatrix::constant;
+            let linear = split.affine_cost(&c(&x)).constant_part();
+            let rv = split.reachable(&c(&x), &c(&y)).unwrap().constant_part();
+            let quadratic = (&rv * x.clone().cholesky().unwrap().solve(&rv.transpose())).trace();
+            let direct = h2_output_cost(&plant, &x, &y).unwrap();
+            assert!(
+                (linear + quadratic - direct).abs() <= 1e-11 * scale,
+                "n={n} nz={nz} nu={nu} rank={rank}: {linear} + {quadratic} vs {direct}"
+            );
+        }
+    }
+
     /// Schur complement identity: with `−γI ≺ 0`, the full bounded-real matrix is negative
     /// definite exactly when the reduced one is — checked on seeded random data with D11 ≠ 0 at
     /// γ levels on both sides of the smallest feasible one (found on the full matrix).
