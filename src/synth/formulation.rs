@@ -68,6 +68,30 @@ pub enum H2Output {
     Textbook,
 }
 
+impl H2Output {
+    /// The form to try first: [`H2Output::Split`] when it removes at least `n/2` rows from the
+    /// output cone (`2 (nz − nu) ≥ n`), else [`H2Output::Textbook`]. Both are equivalent; the
+    /// split form pays off where its cone is much smaller (COMPleib DLR2: 42 rows instead of 82,
+    /// CSE2 62 instead of 92; robust TWIP H2 0.3 s instead of 4.3 s), while on COMPleib JE1
+    /// (38 → 33 rows, cond X 7e8) its first solve is "solved" 1 % above the optimum, which the
+    /// textbook path reaches.
+    pub fn preferred(n: usize, nz: usize, nu: usize) -> Self {
+        if 2 * nz.saturating_sub(nu) >= n {
+            H2Output::Split
+        } else {
+            H2Output::Textbook
+        }
+    }
+
+    /// The other form.
+    pub fn other(self) -> Self {
+        match self {
+            H2Output::Split => H2Output::Textbook,
+            H2Output::Textbook => H2Output::Split,
+        }
+    }
+}
+
 impl Default for SynthesisOptions {
     fn default() -> Self {
         SynthesisOptions {

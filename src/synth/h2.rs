@@ -283,18 +283,23 @@ pub fn synthesize_h2(
 /// LMI missed by 1.4e-3, i.e. 1e-11 relative) it is lost in the solver's tolerance; in
 /// coordinates where that X is the identity it is relative to X again. `None`: every attempt
 /// failed; `Some(Err(certified))`: an infeasibility verdict.
-/// [`h2_attempts`] with the split output constraint, then, if every one failed, with the
-/// textbook one from the run's starting coordinates ([`H2Output::Textbook`]).
+/// [`h2_attempts`] with the preferred output constraint ([`H2Output::preferred`]), then, if
+/// every one failed, with the other form from the run's starting coordinates.
 fn h2_forms(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
+    let plant = &run.points.uncertain_plant().nominal;
+    let first = H2Output::preferred(plant.n_states(), plant.n_outputs(), plant.n_inputs());
     let start = run.coords.clone();
-    let outcome = h2_attempts(run, H2Output::Split)?;
+    let outcome = h2_attempts(run, first)?;
     if outcome.is_some() {
         return Ok(outcome);
     }
     run.coords = start;
-    let outcome = h2_attempts(run, H2Output::Textbook)?;
+    let outcome = h2_attempts(run, first.other())?;
     if outcome.is_some() {
-        run.notes.push("every H2 solve with the split output constraint failed; the textbook [[W, Z], [Z', X]] form solved".into());
+        run.notes.push(format!(
+            "every H2 solve with the {first:?} output constraint failed; the {:?} form solved",
+            first.other()
+        ));
     }
     Ok(outcome)
 }
