@@ -195,9 +195,24 @@ pub fn synthesize_h2(
     }
     let mut run = Run::new(points, options, observer);
     let mut outcome = h2_forms(&mut run)?;
-    if outcome.is_none() && run.adopt_balanced_coordinates() {
-        run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
-        outcome = h2_forms(&mut run)?;
+    // Balanced coordinates when every solve failed, and also when the certificate comes from a
+    // solve that ended "almost solved": on a badly scaled plant that certificate can be far
+    // from the optimum (COMPleib AC10, balancing gain 1.2e4: 52.7 against the LQR optimum
+    // 1.75). The better of the two certificates is kept.
+    let unsure = matches!(&outcome, Some(Ok(c)) if c.status != SolveStatus::Solved);
+    if (outcome.is_none() || unsure) && run.adopt_balanced_coordinates() {
+        let retry = h2_forms(&mut run)?;
+        outcome = match (outcome, retry) {
+            (None, retry) => {
+                run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
+                retry
+            }
+            (Some(Ok(first)), Some(Ok(second))) if second.cost < first.cost => {
+                run.notes.push(format!("the first certificate came from an {:?} solve; the solve in balanced coordinates (a diagonal state scaling) certified a smaller bound ({:.6e} against {:.6e})", first.status, second.cost.sqrt(), first.cost.sqrt()));
+                Some(Ok(second))
+            }
+            (first, _) => first,
+        };
     }
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
@@ -426,9 +441,12 @@ struct CertifiedGain {
 /// Nominal designs: the dual gain with the smallest closed-loop H2 norm, if that norm is no
 /// larger than the primal gain's `primal_norm` (the H2 cost exceeds its optimum by
 /// `trace(ΔKᵀ R ΔK G)` for a gain error ΔK, G the closed loop's Gramian, so the smaller norm is
-/// the gain nearer the optimum where it matters). Its certificate solves
-/// `A_cl X + X A_clᵀ + B1 B1ᵀ + εI = 0`, `ε = √eps_mach ‖B1 B1ᵀ‖_F` (the Lyapunov LMI with a
-/// relative margin).
+/// the gain nearer the optimum where it matters). Its certificate `X = G + εU` solves
+/// `A_cl X + X A_clᵀ + B1 B1ᵀ + εI = 0` (G, U: the closed loop's Gramians of `B1 B1ᵀ` and of I),
+/// with `ε = min(√eps_mach ‖B1 B1ᵀ‖_F, 1e-9 trace(C G Cᵀ) / trace(C U Cᵀ))`, raised tenfold
+/// until the Lyapunov LMI holds in floating point (checked; else `None`): a strict certificate
+/// whose bound exceeds the H2 norm by about 1e-9 relative (a plain `√eps` margin inflated
+/// AC10's bound from 1.75 to 77, its closed loop being slow).
 fn best_dual_gain(run: &Run, duals: &[DMatrix<f64>], primal_norm: f64) -> Option<CertifiedGain> {
     let plant = &run.points.uncertain_plant().nominal;
     let (norm, k) = duals
@@ -441,19 +459,30 @@ fn best_dual_gain(run: &Run, duals: &[DMatrix<f64>], primal_norm: f64) -> Option
     let cl = plant.closed_loop(k);
     let n = plant.n_states();
     let bbt = &cl.b * cl.b.transpose();
-    let epsilon = f64::EPSILON.sqrt() * bbt.norm().max(f64::MIN_POSITIVE);
-    let q = bbt + DMatrix::identity(n, n) * epsilon;
-    let x = solve_lyapunov(&cl.a, &q).ok()?;
-    let x = (&x + x.transpose()) * 0.5;
-    let y = -k * &x;
-    let cost = h2_output_cost(plant, &x, &y)?;
-    let residual = h2_residuals(&run.points, &x, &y, run.options.decay_rate)[0].1;
-    Some(CertifiedGain {
-        k: k.clone(),
-        x,
-        cost,
-        worst_residual: residual,
-    })
+    let gramian = solve_lyapunov(&cl.a, &bbt).ok()?;
+    let unit = solve_lyapunov(&cl.a, &DMatrix::identity(n, n)).ok()?;
+    let trace_c = |m: &DMatrix<f64>| (&cl.c * m * cl.c.transpose()).trace();
+    let mut epsilon = (f64::EPSILON.sqrt() * bbt.norm())
+        .min(1e-9 * trace_c(&gramian) / trace_c(&unit).max(f64::MIN_POSITIVE))
+        .max(f64::MIN_POSITIVE);
+    // Raised tenfold while rounding in A_cl X + X A_clᵀ still hides the margin.
+    for _ in 0..12 {
+        let x = &gramian + &unit * epsilon;
+        let x = (&x + x.transpose()) * 0.5;
+        let y = -k * &x;
+        let residual = h2_residuals(&run.points, &x, &y, run.options.decay_rate)[0].1;
+        if residual < 0.0 {
+            let cost = h2_output_cost(plant, &x, &y)?;
+            return Some(CertifiedGain {
+                k: k.clone(),
+                x,
+                cost,
+                worst_residual: residual,
+            });
+        }
+        epsilon *= 10.0;
+    }
+    None
 }
 
 fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthResult {
@@ -519,7 +548,7 @@ fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthRe
         worst
     } else if run.points.is_nominal() {
         if bound > worst * (1.0 + 1e-9) {
-            r.notes.push(format!("nominal design: gamma is the closed loop's H2 norm {worst:.10e} (Lyapunov equation); the SDP certificate's bound sqrt(trace(Z X^-1 Z')) = {bound:.10e}"));
+            r.notes.push(format!("nominal design: gamma is the closed loop's H2 norm {worst:.10e} (Lyapunov equation); the certificate X's bound sqrt(trace(Z X^-1 Z')) = {bound:.10e}"));
         }
         worst
     } else {
