@@ -224,6 +224,79 @@ fn bench_design_all_vertices() -> Vec<(String, Duration)> {
     ]
 }
 
+/// One H2 SDP with the split output constraint against the textbook `[[W, Z], [Z', X]]` form
+/// (`H2Output`), same plants, same solver settings, both must reach the same optimal cost: the
+/// robust TWIP (±5 %, all 256 vertices in one SDP; n = 6, nz = 8, nu = 2, one shared output
+/// cone of 8 or 14 rows next to 256 Lyapunov cones, so no gain is expected) and, with
+/// `h2-output-large`, COMPleib DLR2 (n = 40: an output cone of 42 rows against 82).
+fn h2_output_ratio(rel: &str, nominal: bool, label: &str) -> Vec<(String, Duration)> {
+    use lmisyn::lmi::{SolveStatus, SolverSettings};
+    use lmisyn::synth::formulation::{h2_lmis, H2Output, SynthesisOptions};
+    let p = problem(rel);
+    let plants: Vec<lmisyn::plant::Plant> = if nominal {
+        vec![p.plant.nominal.clone()]
+    } else {
+        (0..p.plant.vertex_count())
+            .map(|i| p.plant.vertex(i).plant)
+            .collect()
+    };
+    let refs: Vec<&lmisyn::plant::Plant> = plants.iter().collect();
+    let solve = |output: H2Output| {
+        let opts = SynthesisOptions {
+            h2_output: output,
+            ..SynthesisOptions::default()
+        };
+        let lmis = h2_lmis(&refs, &opts).expect("h2 lmis");
+        let t = Instant::now();
+        let sol = lmis
+            .problem
+            .solve(&SolverSettings::default())
+            .expect("solve");
+        (t.elapsed(), sol.status, lmis.cost(&sol), sol.iterations)
+    };
+    let (t_split, s_split, c_split, i_split) = solve(H2Output::Split);
+    let (t_text, s_text, c_text, i_text) = solve(H2Output::Textbook);
+    assert!(
+        s_split == SolveStatus::Solved && s_text == SolveStatus::Solved,
+        "{label}: {s_split:?} / {s_text:?}"
+    );
+    let rel_diff = c_split / c_text - 1.0;
+    assert!(
+        rel_diff.abs() < 1e-6,
+        "{label}: costs {c_split} vs {c_text}"
+    );
+    println!(
+        "h2-output    {label}: bound^2 split {c_split:.9e} ({i_split} iterations), textbook {c_text:.9e} ({i_text} iterations), relative difference {rel_diff:+.1e}; time ratio textbook/split = {:.1}",
+        t_text.as_secs_f64() / t_split.as_secs_f64()
+    );
+    vec![
+        (
+            format!("{label}, split output constraint (one SDP)"),
+            t_split,
+        ),
+        (
+            format!("{label}, textbook output constraint (one SDP)"),
+            t_text,
+        ),
+    ]
+}
+
+fn bench_h2_output() -> Vec<(String, Duration)> {
+    h2_output_ratio(
+        "problems/twip_paper.toml",
+        false,
+        "robust TWIP H2, 256 vertices",
+    )
+}
+
+fn bench_h2_output_large() -> Vec<(String, Duration)> {
+    h2_output_ratio(
+        "problems/compleib/DLR2.toml",
+        true,
+        "nominal DLR2 H2 (n = 40)",
+    )
+}
+
 /// `lmisyn batch` over 12 small COMPleib plants (2–5 states), nominal H2, on the default pool;
 /// run once per measurement (the median of 3).
 fn bench_batch() -> Vec<(String, Duration)> {
@@ -267,6 +340,16 @@ const BENCHES: &[Bench] = &[
     Bench {
         name: "design-all-vertices",
         run: bench_design_all_vertices,
+        explicit_only: true,
+    },
+    Bench {
+        name: "h2-output",
+        run: bench_h2_output,
+        explicit_only: false,
+    },
+    Bench {
+        name: "h2-output-large",
+        run: bench_h2_output_large,
         explicit_only: true,
     },
     Bench {

@@ -19,7 +19,10 @@
 //! two nonnegative terms, so no cancellation where X is huge (COMPleib FS: X up to 1e8 with a
 //! cross term `D12'C1 ≠ 0`), and only the second needs a Schur complement, of size `n + nu`
 //! instead of `n + nz` (COMPleib DLR2: 42 rows, not 82). Vertices that share `(C1, D12)` share
-//! one W and one bound row.
+//! one W and one output constraint — the same constraint written once (the robust TWIP boxes
+//! move only A and B: an H2 design with 26 active vertices had 26 identical output cones and took
+//! 4.3 s; with one it takes 0.3 s and ends "solved" rather than "almost solved").
+//!
 //! Always `X ⪰ max(x_min, ε) I`; optionally `X ⪯ x_max I`. A gain bound κ is imposed as
 //! `[[κ x_min I, Y'], [Y, κ x_min I]] ⪰ 0` (i.e. `‖Y‖₂ ≤ κ x_min`), which with `X ⪰ x_min I`
 //! gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ ‖Y‖₂ ‖X⁻¹‖₂ ≤ κ` — sufficient, hence somewhat conservative; it needs
@@ -72,7 +75,7 @@ impl H2Output {
     /// The form to try first: [`H2Output::Split`] when it removes at least `n/2` rows from the
     /// output cone (`2 (nz − nu) ≥ n`), else [`H2Output::Textbook`]. Both are equivalent; the
     /// split form pays off where its cone is much smaller (COMPleib DLR2: 42 rows instead of 82,
-    /// CSE2 62 instead of 92; robust TWIP H2 0.3 s instead of 4.3 s), while on COMPleib JE1
+    /// CSE2 62 instead of 92), while on COMPleib JE1
     /// (38 → 33 rows, cond X 7e8) its first solve is "solved" 1 % above the optimum, which the
     /// textbook path reaches.
     pub fn preferred(n: usize, nz: usize, nu: usize) -> Self {

@@ -194,26 +194,7 @@ pub fn synthesize_h2(
         ));
     }
     let mut run = Run::new(points, options, observer);
-    let mut outcome = h2_forms(&mut run)?;
-    // Balanced coordinates when every solve failed, and also when the certificate comes from a
-    // solve that ended "almost solved": on a badly scaled plant that certificate can be far
-    // from the optimum (COMPleib AC10, balancing gain 1.2e4: 52.7 against the LQR optimum
-    // 1.75). The better of the two certificates is kept.
-    let unsure = matches!(&outcome, Some(Ok(c)) if c.status != SolveStatus::Solved);
-    if (outcome.is_none() || unsure) && run.adopt_balanced_coordinates() {
-        let retry = h2_forms(&mut run)?;
-        outcome = match (outcome, retry) {
-            (None, retry) => {
-                run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
-                retry
-            }
-            (Some(Ok(first)), Some(Ok(second))) if second.cost < first.cost => {
-                run.notes.push(format!("the first certificate came from an {:?} solve; the solve in balanced coordinates (a diagonal state scaling) certified a smaller bound ({:.6e} against {:.6e})", first.status, second.cost.sqrt(), first.cost.sqrt()));
-                Some(Ok(second))
-            }
-            (first, _) => first,
-        };
-    }
+    let mut outcome = h2_search(&mut run)?;
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
     // normalised stabilisability SDP can still decide infeasibility.
@@ -292,33 +273,52 @@ pub fn synthesize_h2(
     Ok(r)
 }
 
+/// The H2 solves, remedies in order: the preferred output form ([`H2Output::preferred`]) in the
+/// plant's own coordinates; the same form in balanced coordinates when every solve failed or
+/// the certificate came from an "almost solved" solve — on a badly scaled plant that
+/// certificate can be far from the optimum (COMPleib AC10, balancing gain 1.2e4: 198 against
+/// the LQR optimum 1.75) — keeping the better certificate; then, if nothing is certified, the
+/// other form (COMPleib FS needs the textbook one). Balanced coordinates come before the other
+/// form because their solves are the cheaper ones where both work (COMPleib DLR2: the split
+/// form fails at once in the plant's coordinates, the textbook one after 30 s per solve).
+fn h2_search(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
+    let plant = &run.points.uncertain_plant().nominal;
+    let first = H2Output::preferred(plant.n_states(), plant.n_outputs(), plant.n_inputs());
+    let mut outcome = h2_attempts(run, first)?;
+    let unsure = matches!(&outcome, Some(Ok(c)) if c.status != SolveStatus::Solved);
+    if (outcome.is_none() || unsure) && run.adopt_balanced_coordinates() {
+        let retry = h2_attempts(run, first)?;
+        outcome = match (outcome, retry) {
+            (None, retry) => {
+                run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
+                retry
+            }
+            (Some(Ok(a)), Some(Ok(b))) if b.cost < a.cost => {
+                run.notes.push(format!("the first certificate came from an {:?} solve; the solve in balanced coordinates (a diagonal state scaling) certified a smaller bound ({:.6e} against {:.6e})", a.status, b.cost.sqrt(), a.cost.sqrt()));
+                Some(Ok(b))
+            }
+            (a, _) => a,
+        };
+    }
+    if outcome.is_none() {
+        run.coords = run.base_coords.clone();
+        outcome = h2_attempts(run, first.other())?;
+        if outcome.is_some() {
+            run.notes.push(format!(
+                "every H2 solve with the {first:?} output constraint failed; the {:?} form solved",
+                first.other()
+            ));
+        }
+    }
+    Ok(outcome)
+}
+
 /// The H2 solves with their remedies for solver trouble: a larger strictness margin, and a retry
 /// in coordinates centred at a solution that just missed the check. The margin is absolute in
 /// the current coordinates, so where X is huge (COMPleib FS: eigenvalues 9 … 1e8, the Lyapunov
 /// LMI missed by 1.4e-3, i.e. 1e-11 relative) it is lost in the solver's tolerance; in
 /// coordinates where that X is the identity it is relative to X again. `None`: every attempt
 /// failed; `Some(Err(certified))`: an infeasibility verdict.
-/// [`h2_attempts`] with the preferred output constraint ([`H2Output::preferred`]), then, if
-/// every one failed, with the other form from the run's starting coordinates.
-fn h2_forms(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
-    let plant = &run.points.uncertain_plant().nominal;
-    let first = H2Output::preferred(plant.n_states(), plant.n_outputs(), plant.n_inputs());
-    let start = run.coords.clone();
-    let outcome = h2_attempts(run, first)?;
-    if outcome.is_some() {
-        return Ok(outcome);
-    }
-    run.coords = start;
-    let outcome = h2_attempts(run, first.other())?;
-    if outcome.is_some() {
-        run.notes.push(format!(
-            "every H2 solve with the {first:?} output constraint failed; the {:?} form solved",
-            first.other()
-        ));
-    }
-    Ok(outcome)
-}
-
 fn h2_attempts(
     run: &mut Run,
     output: H2Output,
