@@ -69,6 +69,12 @@ pub enum H2Output {
     /// split form fails (COMPleib FS: recentred at an X with eigenvalues 9 … 1e8, every split
     /// solve ended "almost infeasible" while the textbook one solves).
     Textbook,
+    /// The split without the shift: `⟨C1'C1, X⟩ + 2⟨D12'C1, Y⟩ + trace W` with
+    /// `[[W, R Y], [Y' R, X]] ≻ 0` (the same identity, with the cross term kept linear). The
+    /// last resort: on COMPleib AC14 (`|D12'C1|` up to 3.5e3) both other forms fail and this
+    /// one solves; on FS it is the other way round. It is always posed with the epigraph
+    /// variable `t ≥ f` as the objective (with f itself the objective, AC14 fails here too).
+    CrossTerm,
 }
 
 impl H2Output {
@@ -86,10 +92,10 @@ impl H2Output {
         }
     }
 
-    /// The other form.
+    /// The other of [`H2Output::Split`] and [`H2Output::Textbook`].
     pub fn other(self) -> Self {
         match self {
-            H2Output::Split => H2Output::Textbook,
+            H2Output::Split | H2Output::CrossTerm => H2Output::Textbook,
             H2Output::Textbook => H2Output::Split,
         }
     }
@@ -598,8 +604,8 @@ impl H2Lmis {
     /// Adds the Lyapunov LMI of one more vertex and, if its `(C1, D12)` is new, its output
     /// constraint ([`H2Output`]) with its cost f (`⟨C⊥'C⊥, X⟩ + trace W` or `trace W`). The
     /// objective is `f` itself while all vertices share one `(C1, D12)` (nominal designs, and
-    /// boxes that do not move C1 and D12); from a second group on it is an epigraph variable
-    /// `t ≥ f_j` for every group j.
+    /// boxes that do not move C1 and D12); from a second group on (and always for
+    /// [`H2Output::CrossTerm`]) it is an epigraph variable `t ≥ f_j` for every group j.
     pub fn add_vertex(&mut self, plant: &Plant) -> Result<LmiId, FormulationError> {
         let vertex = self.lyapunov_lmis.len();
         self.dims.check(vertex, plant)?;
@@ -620,6 +626,7 @@ impl H2Lmis {
         }
         let cost = match self.options.h2_output {
             H2Output::Split => self.add_split_output(plant, &x, &y)?,
+            H2Output::CrossTerm => self.add_cross_term_output(plant, &x, &y)?,
             H2Output::Textbook => {
                 let w = self.problem.symmetric(self.dims.nz);
                 let we = w.expr();
@@ -637,7 +644,9 @@ impl H2Lmis {
             cost: cost.clone(),
         });
         match (self.outputs.len(), self.epigraph) {
-            (1, _) => self.problem.minimize(cost)?,
+            (1, _) if self.options.h2_output != H2Output::CrossTerm => {
+                self.problem.minimize(cost)?
+            }
             (_, Some(t)) => self.add_epigraph_row(t, &cost)?,
             (_, None) => {
                 let t = self.problem.scalar();
@@ -668,6 +677,37 @@ impl H2Lmis {
             let rvt = rv.transpose();
             let block =
                 AffineMatrix::blocks(&[vec![Some(&we), Some(&rv)], vec![Some(&rvt), Some(x)]])?;
+            self.problem.add_positive(block, self.options.margin)?;
+            cost = cost.plus(&AffineForm::combination(
+                (0..self.dims.nu).map(|i| (1.0, we.entry(i, i))),
+            ));
+        }
+        Ok(cost)
+    }
+
+    /// The [`H2Output::CrossTerm`] constraint of one output group; returns its cost `f`.
+    fn add_cross_term_output(
+        &mut self,
+        plant: &Plant,
+        x: &AffineMatrix,
+        y: &AffineMatrix,
+    ) -> Result<AffineForm, LmiError> {
+        let split = OutputSplit::of(plant);
+        let q = plant.c1.transpose() * &plant.c1;
+        let cross = plant.d12.transpose() * &plant.c1;
+        let xs = (0..q.nrows()).flat_map(|i| (0..q.ncols()).map(move |j| (i, j)));
+        let ys = (0..cross.nrows()).flat_map(|i| (0..cross.ncols()).map(move |j| (i, j)));
+        let mut cost = AffineForm::combination(
+            xs.map(|(i, j)| (q[(i, j)], x.entry(i, j)))
+                .chain(ys.map(|(i, j)| (2.0 * cross[(i, j)], y.entry(i, j)))),
+        );
+        if split.root.amax() > 0.0 {
+            let w = self.problem.symmetric(self.dims.nu);
+            let we = w.expr();
+            let ry = y.left_mul(&split.root)?;
+            let ryt = ry.transpose();
+            let block =
+                AffineMatrix::blocks(&[vec![Some(&we), Some(&ry)], vec![Some(&ryt), Some(x)]])?;
             self.problem.add_positive(block, self.options.margin)?;
             cost = cost.plus(&AffineForm::combination(
                 (0..self.dims.nu).map(|i| (1.0, we.entry(i, i))),

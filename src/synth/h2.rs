@@ -278,7 +278,7 @@ pub fn synthesize_h2(
 /// the certificate came from an "almost solved" solve — on a badly scaled plant that
 /// certificate can be far from the optimum (COMPleib AC10, balancing gain 1.2e4: 198 against
 /// the LQR optimum 1.75) — keeping the better certificate; then, if nothing is certified, the
-/// other form (COMPleib FS needs the textbook one). Balanced coordinates come before the other
+/// other form (COMPleib FS needs the textbook one), then [`H2Output::CrossTerm`] (AC14 needs it). Balanced coordinates come before the other
 /// form because their solves are the cheaper ones where both work (COMPleib DLR2: the split
 /// form fails at once in the plant's coordinates, the textbook one after 30 s per solve).
 fn h2_search(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
@@ -300,13 +300,15 @@ fn h2_search(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, Synth
             (a, _) => a,
         };
     }
-    if outcome.is_none() {
+    for form in [first.other(), H2Output::CrossTerm] {
+        if outcome.is_some() {
+            break;
+        }
         run.coords = run.base_coords.clone();
-        outcome = h2_attempts(run, first.other())?;
+        outcome = h2_attempts(run, form)?;
         if outcome.is_some() {
             run.notes.push(format!(
-                "every H2 solve with the {first:?} output constraint failed; the {:?} form solved",
-                first.other()
+                "every H2 solve with the {first:?} output constraint failed; the {form:?} form solved"
             ));
         }
     }
