@@ -228,7 +228,8 @@ fn bench_design_all_vertices() -> Vec<(String, Duration)> {
 /// (`H2Output`), same plants, same solver settings, both must reach the same optimal cost: the
 /// robust TWIP (±5 %, all 256 vertices in one SDP; n = 6, nz = 8, nu = 2, one shared output
 /// cone of 8 or 14 rows next to 256 Lyapunov cones, so no gain is expected) and, with
-/// `h2-output-large`, COMPleib DLR2 (n = 40: an output cone of 42 rows against 82).
+/// `h2-output-large`, COMPleib AC13 (n = 28, nz = 28, nu = 3: an output cone of 31 rows
+/// against 56; DLR2, 42 against 82, fails in both forms in its own coordinates).
 fn h2_output_ratio(rel: &str, nominal: bool, label: &str) -> Vec<(String, Duration)> {
     use lmisyn::lmi::{SolveStatus, SolverSettings};
     use lmisyn::synth::formulation::{h2_lmis, H2Output, SynthesisOptions};
@@ -291,9 +292,9 @@ fn bench_h2_output() -> Vec<(String, Duration)> {
 
 fn bench_h2_output_large() -> Vec<(String, Duration)> {
     h2_output_ratio(
-        "problems/compleib/DLR2.toml",
+        "problems/compleib/AC13.toml",
         true,
-        "nominal DLR2 H2 (n = 40)",
+        "nominal AC13 H2 (n = 28)",
     )
 }
 
