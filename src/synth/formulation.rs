@@ -625,17 +625,11 @@ impl H2Lmis {
             return Ok(id);
         }
         let cost = match self.options.h2_output {
-            H2Output::Split => self.add_split_output(plant, &x, &y)?,
-            H2Output::CrossTerm => self.add_cross_term_output(plant, &x, &y)?,
+            H2Output::Split => self.add_split_output(plant, &x, &y, false)?,
+            H2Output::CrossTerm => self.add_split_output(plant, &x, &y, true)?,
             H2Output::Textbook => {
-                let w = self.problem.symmetric(self.dims.nz);
-                let we = w.expr();
                 let z = performance_output(plant, &x, &y)?;
-                let zt = z.transpose();
-                let block =
-                    AffineMatrix::blocks(&[vec![Some(&we), Some(&z)], vec![Some(&zt), Some(&x)]])?;
-                self.problem.add_positive(block, self.options.margin)?;
-                AffineForm::combination((0..self.dims.nz).map(|i| (1.0, we.entry(i, i))))
+                self.add_trace_bound(&z, &x)?
             }
         };
         self.outputs.push(OutputGroup {
@@ -661,59 +655,53 @@ impl H2Lmis {
         Ok(id)
     }
 
-    /// The [`H2Output::Split`] constraint of one output group; returns its cost `f`.
+    /// The [`H2Output::Split`] or [`H2Output::CrossTerm`] constraint of one output group;
+    /// returns its cost `f`.
     fn add_split_output(
         &mut self,
         plant: &Plant,
         x: &AffineMatrix,
         y: &AffineMatrix,
+        keep_cross_term: bool,
     ) -> Result<AffineForm, LmiError> {
         let split = OutputSplit::of(plant);
-        let mut cost = split.affine_cost(x);
+        let mut cost = if keep_cross_term {
+            let q = plant.c1.transpose() * &plant.c1;
+            let cross = plant.d12.transpose() * &plant.c1;
+            let xs = (0..q.nrows()).flat_map(|i| (0..q.ncols()).map(move |j| (i, j)));
+            let ys = (0..cross.nrows()).flat_map(|i| (0..cross.ncols()).map(move |j| (i, j)));
+            AffineForm::combination(
+                xs.map(|(i, j)| (q[(i, j)], x.entry(i, j)))
+                    .chain(ys.map(|(i, j)| (2.0 * cross[(i, j)], y.entry(i, j)))),
+            )
+        } else {
+            split.affine_cost(x)
+        };
         if split.root.amax() > 0.0 {
-            let w = self.problem.symmetric(self.dims.nu);
-            let we = w.expr();
-            let rv = split.reachable(x, y)?;
-            let rvt = rv.transpose();
-            let block =
-                AffineMatrix::blocks(&[vec![Some(&we), Some(&rv)], vec![Some(&rvt), Some(x)]])?;
-            self.problem.add_positive(block, self.options.margin)?;
-            cost = cost.plus(&AffineForm::combination(
-                (0..self.dims.nu).map(|i| (1.0, we.entry(i, i))),
-            ));
+            let reachable = if keep_cross_term {
+                y.left_mul(&split.root)?
+            } else {
+                split.reachable(x, y)?
+            };
+            cost = cost.plus(&self.add_trace_bound(&reachable, x)?);
         }
         Ok(cost)
     }
 
-    /// The [`H2Output::CrossTerm`] constraint of one output group; returns its cost `f`.
-    fn add_cross_term_output(
+    /// A new symmetric W with `[[W, M], [M', X]] ≻ 0` (so `W ⪰ M X⁻¹ M'`); returns `trace W`.
+    fn add_trace_bound(
         &mut self,
-        plant: &Plant,
+        m: &AffineMatrix,
         x: &AffineMatrix,
-        y: &AffineMatrix,
     ) -> Result<AffineForm, LmiError> {
-        let split = OutputSplit::of(plant);
-        let q = plant.c1.transpose() * &plant.c1;
-        let cross = plant.d12.transpose() * &plant.c1;
-        let xs = (0..q.nrows()).flat_map(|i| (0..q.ncols()).map(move |j| (i, j)));
-        let ys = (0..cross.nrows()).flat_map(|i| (0..cross.ncols()).map(move |j| (i, j)));
-        let mut cost = AffineForm::combination(
-            xs.map(|(i, j)| (q[(i, j)], x.entry(i, j)))
-                .chain(ys.map(|(i, j)| (2.0 * cross[(i, j)], y.entry(i, j)))),
-        );
-        if split.root.amax() > 0.0 {
-            let w = self.problem.symmetric(self.dims.nu);
-            let we = w.expr();
-            let ry = y.left_mul(&split.root)?;
-            let ryt = ry.transpose();
-            let block =
-                AffineMatrix::blocks(&[vec![Some(&we), Some(&ry)], vec![Some(&ryt), Some(x)]])?;
-            self.problem.add_positive(block, self.options.margin)?;
-            cost = cost.plus(&AffineForm::combination(
-                (0..self.dims.nu).map(|i| (1.0, we.entry(i, i))),
-            ));
-        }
-        Ok(cost)
+        let k = m.nrows();
+        let w = self.problem.symmetric(k).expr();
+        let mt = m.transpose();
+        let block = AffineMatrix::blocks(&[vec![Some(&w), Some(m)], vec![Some(&mt), Some(x)]])?;
+        self.problem.add_positive(block, self.options.margin)?;
+        Ok(AffineForm::combination(
+            (0..k).map(|i| (1.0, w.entry(i, i))),
+        ))
     }
 
     /// `t − f ≥ 0`.
