@@ -69,6 +69,22 @@ impl AffineMatrix {
         &self.entries[i + j * self.rows]
     }
 
+    /// The Frobenius inner product `⟨C, E⟩ = Σ_ij C_ij E_ij = trace(Cᵀ E)` with a constant C of
+    /// the same shape.
+    pub fn inner(&self, c: &DMatrix<f64>) -> Result<AffineForm, LmiError> {
+        if c.shape() != (self.rows, self.cols) {
+            return Err(mismatch("inner product", self, c.shape()));
+        }
+        Ok(AffineForm::combination(
+            c.iter().copied().zip(self.entries.iter()),
+        ))
+    }
+
+    /// `trace E = Σ_i E_ii` (of the leading square part).
+    pub fn trace(&self) -> AffineForm {
+        AffineForm::combination((0..self.rows.min(self.cols)).map(|i| (1.0, self.entry(i, i))))
+    }
+
     /// `E'`.
     pub fn transpose(&self) -> Self {
         let forms = (0..self.rows * self.cols)
@@ -268,6 +284,25 @@ mod tests {
 
     fn random(r: usize, c: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
         DMatrix::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0))
+    }
+
+    /// `⟨C, E⟩` and `trace E` evaluated symbolically equal `trace(Cᵀ E)` and `trace E` computed
+    /// with nalgebra at a random point; a shape mismatch is an error.
+    #[test]
+    fn inner_product_and_trace_match_nalgebra() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut p = Problem::new();
+        let y = p.matrix(3, 4);
+        let x = p.symmetric(4);
+        let point: Vec<f64> = (0..p.unknowns())
+            .map(|_| rng.gen_range(-1.0..1.0))
+            .collect();
+        let c = random(3, 4, &mut rng);
+        let (yv, xv) = (y.value(&point), x.value(&point));
+        let inner = y.expr().inner(&c).unwrap().evaluate(&point);
+        assert!((inner - (c.transpose() * &yv).trace()).abs() < 1e-12);
+        assert!((x.expr().trace().evaluate(&point) - xv.trace()).abs() < 1e-12);
+        assert!(y.expr().inner(&random(4, 3, &mut rng)).is_err());
     }
 
     /// `A X + X A' + B Y + Y' B'` built symbolically equals the same formula evaluated with

@@ -449,18 +449,13 @@ impl OutputSplit {
 
     /// `⟨C⊥'C⊥, X⟩ = trace(C⊥ X C⊥')`, the part of `trace(Z X⁻¹ Z')` that is affine in X
     /// (entries of `C⊥'C⊥` at rounding level of `‖C1‖²` dropped).
-    pub fn affine_cost(&self, x: &AffineMatrix) -> AffineForm {
+    pub fn affine_cost(&self, x: &AffineMatrix) -> Result<AffineForm, LmiError> {
         let mut q = self.c_perp.transpose() * &self.c_perp;
         let floor = f64::EPSILON * q.amax().max(self.scale);
         q.iter_mut()
             .filter(|v| v.abs() <= floor)
             .for_each(|v| *v = 0.0);
-        let n = q.nrows();
-        AffineForm::combination(
-            (0..n)
-                .flat_map(|i| (0..n).map(move |j| (i, j)))
-                .map(|(i, j)| (q[(i, j)], x.entry(i, j))),
-        )
+        x.inner(&q)
     }
 
     /// `R V = R (Y + D12⁺ C1 X)`.
@@ -668,14 +663,9 @@ impl H2Lmis {
         let mut cost = if keep_cross_term {
             let q = plant.c1.transpose() * &plant.c1;
             let cross = plant.d12.transpose() * &plant.c1;
-            let xs = (0..q.nrows()).flat_map(|i| (0..q.ncols()).map(move |j| (i, j)));
-            let ys = (0..cross.nrows()).flat_map(|i| (0..cross.ncols()).map(move |j| (i, j)));
-            AffineForm::combination(
-                xs.map(|(i, j)| (q[(i, j)], x.entry(i, j)))
-                    .chain(ys.map(|(i, j)| (2.0 * cross[(i, j)], y.entry(i, j)))),
-            )
+            x.inner(&q)?.plus(&y.inner(&cross)?.scaled(2.0))
         } else {
-            split.affine_cost(x)
+            split.affine_cost(x)?
         };
         if split.root.amax() > 0.0 {
             let reachable = if keep_cross_term {
@@ -699,9 +689,7 @@ impl H2Lmis {
         let mt = m.transpose();
         let block = AffineMatrix::blocks(&[vec![Some(&w), Some(m)], vec![Some(&mt), Some(x)]])?;
         self.problem.add_positive(block, self.options.margin)?;
-        Ok(AffineForm::combination(
-            (0..k).map(|i| (1.0, w.entry(i, i))),
-        ))
+        Ok(w.trace())
     }
 
     /// `t − f ≥ 0`.
@@ -913,7 +901,7 @@ mod tests {
                 (split.c_perp.transpose() * &d12).amax() < 1e-12 * (1.0 + c1.norm() * d12.norm())
             );
             let c = AffineMatrix::constant;
-            let linear = split.affine_cost(&c(&x)).constant_part();
+            let linear = split.affine_cost(&c(&x)).unwrap().constant_part();
             let rv = split.reachable(&c(&x), &c(&y)).unwrap().constant_part();
             let quadratic = (&rv * x.clone().cholesky().unwrap().solve(&rv.transpose())).trace();
             let direct = h2_output_cost(&plant, &x, &y).unwrap();

@@ -449,7 +449,12 @@ struct CertifiedGain {
 /// until the Lyapunov LMI holds in floating point (checked; else `None`): a strict certificate
 /// whose bound exceeds the H2 norm by about 1e-9 relative (a plain `√eps` margin inflated
 /// AC10's bound from 1.75 to 77, its closed loop being slow).
-fn best_dual_gain(run: &Run, duals: &[DMatrix<f64>], primal_norm: f64) -> Option<CertifiedGain> {
+/// Returns the gain with its closed-loop H2 norm.
+fn best_dual_gain(
+    run: &Run,
+    duals: &[DMatrix<f64>],
+    primal_norm: f64,
+) -> Option<(CertifiedGain, f64)> {
     let plant = &run.points.uncertain_plant().nominal;
     let (norm, k) = duals
         .iter()
@@ -475,12 +480,13 @@ fn best_dual_gain(run: &Run, duals: &[DMatrix<f64>], primal_norm: f64) -> Option
         let residual = h2_residuals(&run.points, &x, &y, run.options.decay_rate)[0].1;
         if residual < 0.0 {
             let cost = h2_output_cost(plant, &x, &y)?;
-            return Some(CertifiedGain {
+            let gain = CertifiedGain {
                 k: k.clone(),
                 x,
                 cost,
                 worst_residual: residual,
-            });
+            };
+            return Some((gain, norm));
         }
         epsilon *= 10.0;
     }
@@ -509,8 +515,8 @@ fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthRe
     if run.points.is_nominal() && options.decay_rate == 0.0 {
         let plant = &run.points.uncertain_plant().nominal;
         if let Some(primal) = h2_norm(&plant.closed_loop(&chosen.k)).value() {
-            if let Some(dual) = best_dual_gain(run, duals, primal) {
-                r.notes.push(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) from the SDP's dual P (closed-loop H2 norm {:.15e}, the primal -Y X^-1's {primal:.15e}); X is its closed-loop Gramian plus a margin", h2_norm(&plant.closed_loop(&dual.k)).value().unwrap_or(f64::NAN)));
+            if let Some((dual, norm)) = best_dual_gain(run, duals, primal) {
+                r.notes.push(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) from the SDP's dual P (closed-loop H2 norm {norm:.15e}, the primal -Y X^-1's {primal:.15e}); X is its closed-loop Gramian plus a margin"));
                 chosen = dual;
             }
         }

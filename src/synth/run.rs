@@ -510,8 +510,7 @@ impl<'a, 'o> Run<'a, 'o> {
                     closed_loop_lyapunov(plant, &xe, &ye, self.options.decay_rate).map_err(fe)?;
                 p.add_negative(l, 1e-6 * scale).map_err(fe)?;
             }
-            let trace = AffineForm::combination((0..n).map(|i| (1.0, xe.entry(i, i))));
-            p.minimize(trace).map_err(fe)?;
+            p.minimize(xe.trace()).map_err(fe)?;
             let sol = self.solve("quadratic stabilisability", &p)?;
             if sol.status.is_infeasible() {
                 return Ok(LevelOutcome::Infeasible {
