@@ -9,8 +9,11 @@
 //!   Riccati bisection tolerance, and the returned gain's closed-loop ‖T‖∞, recomputed here with
 //!   the analysis code, ≤ γ with a stable closed loop;
 //! * H2: the reported bound within 1e-4 relative of the LQR optimum √trace(B1ᵀPB1), and the
-//!   gain's closed-loop H2 norm, recomputed here, ≤ the bound; the gain itself within 1e-3
-//!   (Frobenius, relative) of the LQR gain, which is unique.
+//!   gain's closed-loop H2 norm, recomputed here, ≤ the bound; a reported certified lower
+//!   bound (`gamma_lower`, from the LQR LMI) at or below that optimum. The gain, by the default
+//!   route (the LQR LMI first), within 1e-4 (Frobenius, relative) of the LQR gain in every
+//!   entry; by the (X, Y) SDP alone (`lqr_lmi: false`, the route of robust designs) within 1e-4
+//!   on the states the disturbance excites (see [`weighted_gain_gap`]).
 
 use lmisyn::analysis::{h2_norm, hinf_norm, Spectrum};
 use lmisyn::linalg::lyapunov::solve_lyapunov;
@@ -67,18 +70,21 @@ fn weighted_gain_gap(p: &Plant, k: &DMatrix<f64>, k_lqr: &DMatrix<f64>) -> Resul
     Ok(((k - k_lqr) * &half).norm() / (k_lqr * &half).norm().max(f64::MIN_POSITIVE))
 }
 
-/// One plant and method: `Ok(line)` or `Err(failure)`.
-fn check(name: &str, method: Method) -> Result<String, String> {
+/// One plant and method (`lqr_lmi`: H2 by the default route, else by the (X, Y) SDP alone):
+/// `Ok(line)` or `Err(failure)`.
+fn check(name: &str, method: Method, lqr_lmi: bool) -> Result<String, String> {
     let problem = plant(name);
     let nominal = &problem.plant.nominal;
-    let label = match method {
-        Method::Hinf => "hinf",
-        Method::H2 => "h2",
+    let (label, route) = match (method, lqr_lmi) {
+        (Method::Hinf, _) => ("hinf", ""),
+        (Method::H2, true) => ("h2", ""),
+        (Method::H2, false) => ("h2", " (X, Y) SDP only"),
     };
     let open = OPEN.contains(&(name, label));
     let options = SynthOptions {
         method,
         nominal: true,
+        lqr_lmi,
         ..SynthOptions::default()
     };
     let r =
@@ -88,18 +94,21 @@ fn check(name: &str, method: Method) -> Result<String, String> {
         // Only an open case may end without a gain, and then with a message.
         return if open && !r.message.is_empty() {
             Ok(format!(
-                "open {name} {label}: {:?}: {}",
+                "open {name} {label}{route}: {:?}: {}",
                 r.status, r.message
             ))
         } else {
-            Err(format!("{name} {label}: {:?}: {}", r.status, r.message))
+            Err(format!(
+                "{name} {label}{route}: {:?}: {}",
+                r.status, r.message
+            ))
         };
     }
     let gamma = r.gamma.ok_or(format!("{name}: no gamma"))?;
     let k = r.k.as_ref().ok_or(format!("{name}: no gain"))?;
     let (stable, hinf, h2) = closed_loop_checks(nominal, k);
     if !stable {
-        return Err(format!("{name} {label}: closed loop not stable"));
+        return Err(format!("{name} {label}{route}: closed loop not stable"));
     }
     let baseline = BaselineOptions::default();
     let mut gain_gap = None;
@@ -112,19 +121,33 @@ fn check(name: &str, method: Method) -> Result<String, String> {
         Method::H2 => {
             let ric = riccati_baseline(nominal, Objective::H2, &baseline)
                 .map_err(|e| format!("{name}: lqr: {e}"))?;
-            gain_gap = Some(weighted_gain_gap(nominal, k, &ric.k)?);
+            gain_gap = Some(if lqr_lmi {
+                (k - &ric.k).norm() / ric.k.norm().max(f64::MIN_POSITIVE)
+            } else {
+                weighted_gain_gap(nominal, k, &ric.k)?
+            });
             (ric.h2_optimum.unwrap(), 1e-4, h2)
         }
     };
-    let norm = norm.ok_or(format!("{name} {label}: closed-loop norm not finite"))?;
+    // A certified lower bound must not exceed the optimum (to the Riccati solution's accuracy).
+    if let Some(lower) = r.gamma_lower.filter(|_| method == Method::H2) {
+        if lower > reference * (1.0 + 1e-9) && !open {
+            return Err(format!(
+                "{name} {label}{route}: gamma_lower {lower:.12e} above the LQR optimum {reference:.12e}"
+            ));
+        }
+    }
+    let norm = norm.ok_or(format!(
+        "{name} {label}{route}: closed-loop norm not finite"
+    ))?;
     // The analysis code's norm is an upper bound to its own tolerance (1e-8 relative).
     if norm > gamma * (1.0 + 1e-8) {
         return Err(format!(
-            "{name} {label}: verified norm {norm:e} > gamma {gamma:e}"
+            "{name} {label}{route}: verified norm {norm:e} > gamma {gamma:e}"
         ));
     }
     let rel = (gamma - reference) / reference;
-    let line = format!("{name} {label}: gamma {gamma:.9e} vs reference {reference:.9e} (rel {rel:+.2e}), norm {norm:.6e}, gain gap {gain_gap:?}");
+    let line = format!("{name} {label}{route}: gamma {gamma:.9e} (lower {:?}) vs reference {reference:.9e} (rel {rel:+.2e}), norm {norm:.6e}, gain gap {gain_gap:?}", r.gamma_lower);
     if open {
         return Ok(format!("open {line}"));
     }
@@ -147,9 +170,13 @@ fn nominal_lmi_gamma_agrees_with_riccati_and_every_gain_verifies() {
     let outcomes: Vec<Result<String, String>> = rows
         .par_iter()
         .flat_map(|(name, _)| {
-            [Method::Hinf, Method::H2]
-                .into_par_iter()
-                .map(move |m| check(name, m))
+            [
+                (Method::Hinf, true),
+                (Method::H2, true),
+                (Method::H2, false),
+            ]
+            .into_par_iter()
+            .map(move |(m, lqr_lmi)| check(name, m, lqr_lmi))
         })
         .collect();
     let mut failures = Vec::new();

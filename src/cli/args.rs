@@ -98,6 +98,10 @@ pub struct SynthArgs {
     /// Strictness margin of the LMIs (in the solver's recentred coordinates).
     #[arg(long, default_value_t = 1e-7)]
     pub margin: f64,
+    /// Nominal H2: skip the LQR LMI in P (whose gain, when it verifies within 1e-6 of the LMI's
+    /// certified lower bound, is reported without the (X, Y) SDP) and solve only the (X, Y) SDP.
+    #[arg(long)]
+    pub no_lqr_lmi: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -207,6 +211,9 @@ pub struct BatchArgs {
     /// Design for the nominal plants only (default: robust over every vertex of each box).
     #[arg(long)]
     pub nominal: bool,
+    /// Nominal H2: solve only the (X, Y) SDP, not the LQR LMI in P first (as synth --no-lqr-lmi).
+    #[arg(long)]
+    pub no_lqr_lmi: bool,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,

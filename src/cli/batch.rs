@@ -94,6 +94,7 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
             MethodArg::Hinf => Method::Hinf,
         },
         nominal: args.nominal,
+        lqr_lmi: !args.no_lqr_lmi,
         ..SynthOptions::default()
     };
     let s = args.timeout_per_problem;

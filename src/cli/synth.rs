@@ -36,6 +36,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         backoff: args.backoff,
         decay_rate: args.alpha,
         margin: args.margin,
+        lqr_lmi: !args.no_lqr_lmi,
         deadline,
         ..SynthOptions::default()
     };

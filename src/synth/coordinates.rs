@@ -81,6 +81,22 @@ impl Coordinates {
         })
     }
 
+    /// `T = P^{1/2}` so that the quadratic form `xᵀ P x` becomes `x̃ᵀ x̃` (`P̃ = T⁻ᵀ P T⁻¹ = I`);
+    /// `None` if P is not positive definite.
+    pub fn whitening(p: &DMatrix<f64>) -> Option<Self> {
+        let (sqrt, inv_sqrt) = spd_sqrt_and_inverse(p)?;
+        Some(Coordinates {
+            t: sqrt,
+            t_inv: inv_sqrt,
+        })
+    }
+
+    /// A quadratic form `P̃` in these coordinates mapped back: `P = Tᵀ P̃ T`.
+    pub fn form_to_original(&self, p_t: &DMatrix<f64>) -> DMatrix<f64> {
+        let p = self.t.transpose() * p_t * &self.t;
+        (&p + p.transpose()) * 0.5
+    }
+
     /// The plant in these coordinates.
     pub fn plant(&self, p: &Plant) -> Plant {
         p.in_coordinates(&self.t, &self.t_inv)
@@ -102,6 +118,23 @@ impl Coordinates {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn whitening_makes_the_form_the_identity() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let n = 5;
+        let r = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+        let p0 = &r * r.transpose() + DMatrix::identity(n, n) * 0.1;
+        let c = Coordinates::whitening(&p0).unwrap();
+        let p_t = c.t_inv.transpose() * &p0 * &c.t_inv;
+        let tol = 1e2 * n as f64 * f64::EPSILON * p0.norm();
+        assert!((&p_t - DMatrix::identity(n, n)).norm() < tol);
+        assert!((c.form_to_original(&p_t) - &p0).norm() < tol * p0.norm());
+        // x'Px = x~'x~ for x~ = T x.
+        let x = DMatrix::from_fn(n, 1, |_, _| rng.gen_range(-1.0..1.0));
+        let xt = &c.t * &x;
+        assert!(((x.transpose() * &p0 * &x)[0] - xt.norm_squared()).abs() < tol * x.norm_squared());
+    }
 
     #[test]
     fn recentred_gain_maps_back_exactly() {

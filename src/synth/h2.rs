@@ -8,7 +8,11 @@
 
 use super::certificate::h2_residuals;
 use super::error::SynthError;
-use super::formulation::{gain_from_xy, h2_lmis, h2_output_cost, H2Output, SynthesisOptions};
+use super::formulation::{gain_from_xy, h2_lmis, H2Output, SynthesisOptions};
+use super::h2_nominal::{
+    best_riccati_gain, from_dual, lqr_lmi_gains, riccati_gain, settle_lower_bound, CertifiedGain,
+    LqrLmiOutcome, RiccatiGain,
+};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
 use super::prechecks::stabilisable_everywhere;
@@ -18,7 +22,6 @@ use super::verification::verify_gain;
 use super::vertex_set::{ActiveSet, DesignPoints};
 use super::{empty_result, infeasible_result};
 use crate::analysis::h2_norm;
-use crate::linalg::lyapunov::solve_lyapunov;
 use crate::lmi::SolveStatus;
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -60,7 +63,7 @@ struct H2Certificate {
     y: DMatrix<f64>,
     /// The certified squared bound `max_i trace(Z_i X⁻¹ Z_iᵀ)`.
     cost: f64,
-    /// Nominal designs: the gain read from the solve's dual (see [`dual_gain`]).
+    /// Nominal designs: the gain read from the solve's dual (see [`riccati_gain`]).
     dual_gain: Option<DMatrix<f64>>,
     /// The output constraint it was solved with (the polishing solves keep it).
     output: H2Output,
@@ -135,7 +138,7 @@ fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, S
                 .fold(f64::NEG_INFINITY, f64::max);
             let dual_gain = if run.points.is_nominal() {
                 sol.dual(lmis.lyapunov_lmis[0])
-                    .and_then(|p| dual_gain(&plants[0], &p, &run.coords.t))
+                    .and_then(|p| riccati_gain(&plants[0], &p, &run.coords.t))
             } else {
                 None
             };
@@ -159,24 +162,6 @@ fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, S
     }
 }
 
-/// The gain `K = (D12ᵀD12)⁻¹ (B2ᵀ P + D12ᵀ C1)` from the dual `P ⪰ 0` of the Lyapunov LMI of a
-/// nominal H2 solve, mapped back to the original coordinates (`K = K̃ T`); `None` when D12 has
-/// not full column rank.
-///
-/// The KKT conditions of `min t` (see [`super::formulation`]) make P the LQR Riccati solution:
-/// stationarity in W, Y and X gives `S₁₁ = I`, `R S₁₂ = B2ᵀP + D12ᵀC1` and
-/// `AᵀP + PA + C1ᵀC1 = S₂₂` for the dual `S` of `[[W, RY], [YᵀR, X]]`, and complementary slackness
-/// `S₁₂ = −R Y X⁻¹ = R K`. So both `−Y X⁻¹` and this K are the optimal gain, but near an
-/// optimum where X is nearly singular (B1 barely excites some states; COMPleib TF1) `Y X⁻¹` is
-/// poorly determined while P, the closed loop's observability Gramian, is not: on TF1 the
-/// primal gain is 7e-3 from the LQR gain, this one 4e-5.
-fn dual_gain(plant: &Plant, p: &DMatrix<f64>, t: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let r = plant.d12.transpose() * &plant.d12;
-    let rhs = plant.b2.transpose() * p + plant.d12.transpose() * &plant.c1;
-    let k = r.cholesky()?.solve(&rhs) * t;
-    k.iter().all(|v| v.is_finite()).then_some(k)
-}
-
 pub fn synthesize_h2(
     points: DesignPoints,
     options: &SynthOptions,
@@ -194,6 +179,14 @@ pub fn synthesize_h2(
         ));
     }
     let mut run = Run::new(points, options, observer);
+    let lqr = if options.lqr_lmi {
+        lqr_lmi_gains(&mut run)?
+    } else {
+        LqrLmiOutcome::default()
+    };
+    if let Some(r) = lqr_lmi_result(&mut run, &lqr) {
+        return Ok(with_run_facts(r, run, started));
+    }
     let mut outcome = h2_search(&mut run)?;
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
@@ -221,7 +214,7 @@ pub fn synthesize_h2(
             outcome = Some(Err(certified));
         }
     }
-    let mut r = match outcome {
+    let r = match outcome {
         None => empty_result(
             options,
             &run.points,
@@ -241,9 +234,15 @@ pub fn synthesize_h2(
             infeasible_result(options, &run.points, reason, Default::default(), started)
         }
         Some(Ok(cert)) => {
-            let mut duals: Vec<DMatrix<f64>> = cert.dual_gain.iter().cloned().collect();
+            let mut duals: Vec<RiccatiGain> = cert.dual_gain.iter().map(from_dual).collect();
             let polished = refine(&mut run, cert.clone(), &mut duals)?;
-            let finish = |run: &mut Run, cert| finish(run, cert, &duals);
+            // The LQR LMI's gains first: where norms tie to rounding they are the accurate ones.
+            let candidates: Vec<RiccatiGain> = lqr.gains.iter().cloned().chain(duals).collect();
+            let finish = |run: &mut Run, cert| {
+                let mut r = finish(run, cert, &candidates);
+                settle_lower_bound(&mut r, lqr.lower_bound);
+                r
+            };
             if polished == cert {
                 finish(&mut run, cert)
             } else {
@@ -265,12 +264,48 @@ pub fn synthesize_h2(
             }
         }
     };
+    Ok(with_run_facts(r, run, started))
+}
+
+/// The run's solver statistics, active set, timing and notes, moved into its result.
+fn with_run_facts(mut r: SynthResult, mut run: Run, started: Instant) -> SynthResult {
     r.stats = std::mem::take(&mut run.stats);
     r.stats.active_vertices = run.active.indices().to_vec();
     r.stats.design_points = run.points.len();
     r.stats.total_seconds = started.elapsed().as_secs_f64();
     r.notes.extend(run.notes);
-    Ok(r)
+    r
+}
+
+/// Largest relative gap `(‖T‖₂ − lower) / ‖T‖₂` between an LQR-LMI gain's verified H2 norm and
+/// the LQR LMI's certified lower bound at which that gain is reported without solving the
+/// (X, Y) SDP: it is then provably within this of the optimum (COMPleib: 1e-10 to 1e-8 on most
+/// plants; CSE2, 60 states, 1.4e-9 in seconds where the SDP route needs six minutes).
+pub const LQR_OPTIMALITY_GAP: f64 = 1e-6;
+
+/// Nominal designs: the LQR LMI's best gain as the result, if it verifies and its norm is within
+/// [`LQR_OPTIMALITY_GAP`] of the certified lower bound; else `None`, and the (X, Y) SDP runs
+/// (with these gains among its candidates).
+fn lqr_lmi_result(run: &mut Run, lqr: &LqrLmiOutcome) -> Option<SynthResult> {
+    let lower = lqr.lower_bound?;
+    let (gain, norm, from) = best_riccati_gain(run, &lqr.gains, f64::INFINITY)?;
+    let gap = (norm - lower) / norm;
+    if !(gap <= LQR_OPTIMALITY_GAP) {
+        run.notes.push(format!("the LQR LMI's gain is {gap:.1e} (relative) above its certified lower bound, more than {LQR_OPTIMALITY_GAP:e}: the (X, Y) SDP runs as well"));
+        return None;
+    }
+    let source = from.source;
+    let mut r = report(run, gain, SolveStatus::Solved);
+    if r.status != SynthStatus::Optimal {
+        run.notes.push(format!(
+            "the LQR LMI's gain failed verification ({}); the (X, Y) SDP runs instead",
+            r.message
+        ));
+        return None;
+    }
+    r.notes.insert(0, format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {source} (closed-loop H2 norm {norm:.15e}); X is its closed-loop Gramian plus a margin; the (X, Y) SDP was not needed (--no-lqr-lmi solves it)"));
+    settle_lower_bound(&mut r, lqr.lower_bound);
+    Some(r)
 }
 
 /// The H2 solves, remedies in order: the preferred output form ([`H2Output::preferred`]) in the
@@ -386,7 +421,7 @@ fn h2_attempts(
 fn refine(
     run: &mut Run,
     mut best: H2Certificate,
-    duals: &mut Vec<DMatrix<f64>>,
+    duals: &mut Vec<RiccatiGain>,
 ) -> Result<H2Certificate, SynthError> {
     if !run.options.recenter {
         return Ok(best);
@@ -409,7 +444,7 @@ fn refine(
         );
         let polished = polished?;
         if let H2Attempt::Certified(c) = &polished {
-            duals.extend(c.dual_gain.iter().cloned());
+            duals.extend(c.dual_gain.iter().map(from_dual));
         }
         match polished {
             H2Attempt::Certified(mut next) if next.cost < best.cost * (1.0 - 1e-10) => {
@@ -430,80 +465,15 @@ fn refine(
     Ok(best)
 }
 
-/// A gain with the Lyapunov certificate X that [`finish`] reports.
-struct CertifiedGain {
-    k: DMatrix<f64>,
-    x: DMatrix<f64>,
-    /// Squared H2 bound X certifies.
-    cost: f64,
-    /// `λ_max` of the Lyapunov LMI at X.
-    worst_residual: f64,
-}
-
-/// Nominal designs: the dual gain with the smallest closed-loop H2 norm, if that norm is no
-/// larger than the primal gain's `primal_norm` (the H2 cost exceeds its optimum by
-/// `trace(ΔKᵀ R ΔK G)` for a gain error ΔK, G the closed loop's Gramian, so the smaller norm is
-/// the gain nearer the optimum where it matters). Its certificate `X = G + εU` solves
-/// `A_cl X + X A_clᵀ + B1 B1ᵀ + εI = 0` (G, U: the closed loop's Gramians of `B1 B1ᵀ` and of I),
-/// with `ε = min(√eps_mach ‖B1 B1ᵀ‖_F, 1e-9 trace(C G Cᵀ) / trace(C U Cᵀ))`, raised tenfold
-/// until the Lyapunov LMI holds in floating point (checked; else `None`): a strict certificate
-/// whose bound exceeds the H2 norm by about 1e-9 relative (a plain `√eps` margin inflated
-/// AC10's bound from 1.75 to 77, its closed loop being slow).
-/// Returns the gain with its closed-loop H2 norm.
-fn best_dual_gain(
-    run: &Run,
-    duals: &[DMatrix<f64>],
-    primal_norm: f64,
-) -> Option<(CertifiedGain, f64)> {
-    let plant = &run.points.uncertain_plant().nominal;
-    let (norm, k) = duals
-        .iter()
-        .filter_map(|k| Some((h2_norm(&plant.closed_loop(k)).value()?, k)))
-        .min_by(|a, b| a.0.total_cmp(&b.0))?;
-    if !(norm <= primal_norm * (1.0 + 1e-12)) {
-        return None;
-    }
-    let cl = plant.closed_loop(k);
-    let n = plant.n_states();
-    let bbt = &cl.b * cl.b.transpose();
-    let gramian = solve_lyapunov(&cl.a, &bbt).ok()?;
-    let unit = solve_lyapunov(&cl.a, &DMatrix::identity(n, n)).ok()?;
-    let trace_c = |m: &DMatrix<f64>| (&cl.c * m * cl.c.transpose()).trace();
-    let mut epsilon = (f64::EPSILON.sqrt() * bbt.norm())
-        .min(1e-9 * trace_c(&gramian) / trace_c(&unit).max(f64::MIN_POSITIVE))
-        .max(f64::MIN_POSITIVE);
-    // Raised tenfold while rounding in A_cl X + X A_clᵀ still hides the margin.
-    for _ in 0..12 {
-        let x = &gramian + &unit * epsilon;
-        let x = (&x + x.transpose()) * 0.5;
-        let y = -k * &x;
-        let residual = h2_residuals(&run.points, &x, &y, run.options.decay_rate)[0].1;
-        if residual < 0.0 {
-            let cost = h2_output_cost(plant, &x, &y)?;
-            let gain = CertifiedGain {
-                k: k.clone(),
-                x,
-                cost,
-                worst_residual: residual,
-            };
-            return Some((gain, norm));
-        }
-        epsilon *= 10.0;
-    }
-    None
-}
-
-fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthResult {
-    let options = run.options;
-    let mut r = empty_result(
-        options,
-        &run.points,
-        SynthStatus::NumericalFailure,
-        String::new(),
-    );
-    r.alpha = options.decay_rate;
+fn finish(run: &mut Run, cert: H2Certificate, candidates: &[RiccatiGain]) -> SynthResult {
     let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
-        r.message = "the certificate's X is not positive definite".into();
+        let mut r = empty_result(
+            run.options,
+            &run.points,
+            SynthStatus::NumericalFailure,
+            "the certificate's X is not positive definite".into(),
+        );
+        r.alpha = run.options.decay_rate;
         return r;
     };
     let mut chosen = CertifiedGain {
@@ -512,15 +482,34 @@ fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthRe
         cost: cert.cost,
         worst_residual: cert.worst_residual,
     };
-    if run.points.is_nominal() && options.decay_rate == 0.0 {
+    let mut note = None;
+    if run.points.is_nominal() && run.options.decay_rate == 0.0 {
         let plant = &run.points.uncertain_plant().nominal;
         if let Some(primal) = h2_norm(&plant.closed_loop(&chosen.k)).value() {
-            if let Some((dual, norm)) = best_dual_gain(run, duals, primal) {
-                r.notes.push(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) from the SDP's dual P (closed-loop H2 norm {norm:.15e}, the primal -Y X^-1's {primal:.15e}); X is its closed-loop Gramian plus a margin"));
-                chosen = dual;
+            if let Some((gain, norm, from)) = best_riccati_gain(run, candidates, primal) {
+                note = Some(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {} (closed-loop H2 norm {norm:.15e}, the primal -Y X^-1's {primal:.15e}); X is its closed-loop Gramian plus a margin", from.source));
+                chosen = gain;
             }
         }
     }
+    let mut r = report(run, chosen, cert.status);
+    if let Some(note) = note {
+        r.notes.insert(0, note);
+    }
+    r
+}
+
+/// Verifies a gain with its certificate and makes it the result; `status`: the solve the
+/// certificate came from (an "almost solved" one makes the result `feasible`).
+fn report(run: &Run, chosen: CertifiedGain, status: SolveStatus) -> SynthResult {
+    let options = run.options;
+    let mut r = empty_result(
+        options,
+        &run.points,
+        SynthStatus::NumericalFailure,
+        String::new(),
+    );
+    r.alpha = options.decay_rate;
     let CertifiedGain {
         k,
         x,
@@ -562,15 +551,14 @@ fn finish(run: &mut Run, cert: H2Certificate, duals: &[DMatrix<f64>]) -> SynthRe
     } else {
         bound
     };
-    r.status = if cert.status == SolveStatus::Solved {
+    r.status = if status == SolveStatus::Solved {
         SynthStatus::Optimal
     } else {
         SynthStatus::Feasible
     };
-    if cert.status != SolveStatus::Solved {
+    if status != SolveStatus::Solved {
         r.notes.push(format!(
-            "the SDP ended {:?}; the certificate was verified anyway",
-            cert.status
+            "the SDP ended {status:?}; the certificate was verified anyway"
         ));
     }
     r.gamma = Some(gamma);

@@ -63,6 +63,12 @@ pub struct SynthOptions {
     /// solves use `solver`'s): the H2 cost is flat at the optimum, so the gain is accurate to
     /// about the square root of the tolerance the SDP was solved to.
     pub polish_tolerance: f64,
+    /// Nominal H2 designs (D12 of full column rank, no decay rate): solve the LQR LMI in P
+    /// first ([`super::lqr_lmi`]; default true). Its gain is reported when it verifies within
+    /// [`super::h2::LQR_OPTIMALITY_GAP`] of the LMI's certified lower bound; otherwise the
+    /// (X, Y) SDP runs with the LQR LMI's gains among its candidates. False: the (X, Y) SDP
+    /// alone, as for robust designs.
+    pub lqr_lmi: bool,
     /// Wall-clock deadline of the whole synthesis (default `None`: no limit). Checked before
     /// every SDP; each solve gets the time left as Clarabel's `time_limit` (the smaller of that
     /// and `solver.time_limit`). Once it has passed no further SDP is run and the drivers wind
@@ -108,6 +114,7 @@ impl Default for SynthOptions {
             active_batch: 4,
             recenter: true,
             polish_tolerance: 1e-11,
+            lqr_lmi: true,
             deadline: None,
             solver: SolverSettings::default(),
         }
