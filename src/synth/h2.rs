@@ -184,8 +184,18 @@ pub fn synthesize_h2(
     } else {
         LqrLmiOutcome::default()
     };
-    if let Some(r) = lqr_lmi_result(&mut run, &lqr) {
-        return Ok(with_run_facts(r, run, started));
+    let lqr_verified = lqr_lmi_result(&mut run, &lqr);
+    match &lqr_verified {
+        Some((r, Some(gap))) if *gap <= LQR_OPTIMALITY_GAP => {
+            let mut r = r.clone();
+            r.notes.push("the (X, Y) SDP was not needed (--no-lqr-lmi solves it)".into());
+            return Ok(with_run_facts(r, run, started));
+        }
+        Some((_, gap)) => run.notes.push(match gap {
+            Some(gap) => format!("the LQR LMI's verified gain is proven within {gap:.1e} (relative) of the optimum only, not {LQR_OPTIMALITY_GAP:e}: the (X, Y) SDP runs as well"),
+            None => "the LQR LMI gave a verified gain but no certified lower bound: the (X, Y) SDP runs as well".into(),
+        }),
+        None => {}
     }
     let mut outcome = h2_search(&mut run)?;
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
@@ -264,6 +274,20 @@ pub fn synthesize_h2(
             }
         }
     };
+    // The SDP route ended without a gain (failed, out of time, or an unproven infeasibility
+    // verdict that a verified stabilising gain refutes): the LQR LMI's verified gain stands,
+    // as `feasible` — its optimality was not proven to LQR_OPTIMALITY_GAP.
+    let r = match lqr_verified {
+        Some((mut lqr, _)) if r.k.is_none() => {
+            lqr.status = SynthStatus::Feasible;
+            lqr.notes.push(format!(
+                "the (X, Y) SDP route ended {:?} ({}); the result is the LQR LMI's verified gain",
+                r.status, r.message
+            ));
+            lqr
+        }
+        _ => r,
+    };
     Ok(with_run_facts(r, run, started))
 }
 
@@ -283,17 +307,11 @@ fn with_run_facts(mut r: SynthResult, mut run: Run, started: Instant) -> SynthRe
 /// plants; CSE2, 60 states, 1.4e-9 in seconds where the SDP route needs six minutes).
 pub const LQR_OPTIMALITY_GAP: f64 = 1e-6;
 
-/// Nominal designs: the LQR LMI's best gain as the result, if it verifies and its norm is within
-/// [`LQR_OPTIMALITY_GAP`] of the certified lower bound; else `None`, and the (X, Y) SDP runs
-/// (with these gains among its candidates).
-fn lqr_lmi_result(run: &mut Run, lqr: &LqrLmiOutcome) -> Option<SynthResult> {
-    let lower = lqr.lower_bound?;
+/// Nominal designs: the LQR LMI's best gain, verified, as a result, with its proven relative
+/// gap `(‖T‖₂ − lower) / ‖T‖₂` to the LQR LMI's certified lower bound (`None` without one).
+/// `None` when there is no gain or it fails verification.
+fn lqr_lmi_result(run: &mut Run, lqr: &LqrLmiOutcome) -> Option<(SynthResult, Option<f64>)> {
     let (gain, norm, from) = best_riccati_gain(run, &lqr.gains, f64::INFINITY)?;
-    let gap = (norm - lower) / norm;
-    if !(gap <= LQR_OPTIMALITY_GAP) {
-        run.notes.push(format!("the LQR LMI's gain is {gap:.1e} (relative) above its certified lower bound, more than {LQR_OPTIMALITY_GAP:e}: the (X, Y) SDP runs as well"));
-        return None;
-    }
     let source = from.source;
     let mut r = report(run, gain, SolveStatus::Solved);
     if r.status != SynthStatus::Optimal {
@@ -303,9 +321,10 @@ fn lqr_lmi_result(run: &mut Run, lqr: &LqrLmiOutcome) -> Option<SynthResult> {
         ));
         return None;
     }
-    r.notes.insert(0, format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {source} (closed-loop H2 norm {norm:.15e}); X is its closed-loop Gramian plus a margin; the (X, Y) SDP was not needed (--no-lqr-lmi solves it)"));
+    r.notes.insert(0, format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {source} (closed-loop H2 norm {norm:.15e}); X is its closed-loop Gramian plus a margin"));
     settle_lower_bound(&mut r, lqr.lower_bound);
-    Some(r)
+    let gap = r.gamma_lower.map(|l| (norm - l) / norm);
+    Some((r, gap))
 }
 
 /// The H2 solves, remedies in order: the preferred output form ([`H2Output::preferred`]) in the
