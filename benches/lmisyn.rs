@@ -298,6 +298,49 @@ fn bench_h2_output_large() -> Vec<(String, Duration)> {
     )
 }
 
+/// A whole nominal H2 synthesis by the default route (the LQR LMI in P first) against the
+/// (X, Y) SDP alone (`lqr_lmi: false`), same plant: both must verify the same H2 norm (to 1e-6)
+/// — COMPleib CSE1 (n = 20), and with `h2-nominal-route-large` DLR2 (n = 40, minutes).
+fn h2_nominal_route_ratio(name: &str, runs: usize) -> Vec<(String, Duration)> {
+    use lmisyn::synth::{synthesize, Method, Silent, SynthOptions, SynthStatus};
+    let p = problem(&format!("problems/compleib/{name}.toml"));
+    let design = |lqr_lmi: bool| {
+        let options = SynthOptions {
+            method: Method::H2,
+            nominal: true,
+            lqr_lmi,
+            ..SynthOptions::default()
+        };
+        let mut last = None;
+        let t = measure(runs, runs, Duration::ZERO, || {
+            last = Some(synthesize(&p.plant, &options, &mut Silent).expect("synthesis"));
+        });
+        let r = last.expect("one run");
+        assert_eq!(r.status, SynthStatus::Optimal, "{name}: {}", r.message);
+        (t, r.gamma.expect("gamma"), r.stats.sdp_solves)
+    };
+    let (t_lqr, g_lqr, n_lqr) = design(true);
+    let (t_sdp, g_sdp, n_sdp) = design(false);
+    let rel = g_lqr / g_sdp - 1.0;
+    assert!(rel.abs() < 1e-6, "{name}: {g_lqr} vs {g_sdp}");
+    println!(
+        "h2-nominal   {name}: H2 norm via the LQR LMI {g_lqr:.10e} ({n_lqr} SDPs), via the (X, Y) SDP {g_sdp:.10e} ({n_sdp} SDPs), relative difference {rel:+.1e}; time ratio SDP/LQR LMI = {:.1}",
+        t_sdp.as_secs_f64() / t_lqr.as_secs_f64()
+    );
+    vec![
+        (format!("nominal {name} H2, LQR LMI first (default)"), t_lqr),
+        (format!("nominal {name} H2, (X, Y) SDP alone"), t_sdp),
+    ]
+}
+
+fn bench_h2_nominal_route() -> Vec<(String, Duration)> {
+    h2_nominal_route_ratio("CSE1", 3)
+}
+
+fn bench_h2_nominal_route_large() -> Vec<(String, Duration)> {
+    h2_nominal_route_ratio("DLR2", 1)
+}
+
 /// `lmisyn batch` over 12 small COMPleib plants (2–5 states), nominal H2, on the default pool;
 /// run once per measurement (the median of 3).
 fn bench_batch() -> Vec<(String, Duration)> {
@@ -351,6 +394,16 @@ const BENCHES: &[Bench] = &[
     Bench {
         name: "h2-output-large",
         run: bench_h2_output_large,
+        explicit_only: true,
+    },
+    Bench {
+        name: "h2-nominal-route",
+        run: bench_h2_nominal_route,
+        explicit_only: false,
+    },
+    Bench {
+        name: "h2-nominal-route-large",
+        run: bench_h2_nominal_route_large,
         explicit_only: true,
     },
     Bench {

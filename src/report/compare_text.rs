@@ -59,13 +59,13 @@ pub fn write_comparison(w: &mut dyn Write, problem: &str, c: &Comparison) -> io:
             cell(c.lmi.as_ref().and_then(|r| r.gamma_best), 8),
             cell(ric.and_then(|r| r.gamma_star), 8),
         )?;
-        row(
-            w,
-            "certified lower bound",
-            cell(c.lmi.as_ref().and_then(|r| r.gamma_lower), 8),
-            cell(ric.and_then(|r| r.gamma_lower), 8),
-        )?;
     }
+    row(
+        w,
+        "certified lower bound",
+        cell(c.lmi.as_ref().and_then(|r| r.gamma_lower), 8),
+        cell(ric.and_then(|r| r.gamma_lower), 8),
+    )?;
     let lv = lmi.and_then(|r| r.verified.as_ref());
     row(
         w,
