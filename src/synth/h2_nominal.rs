@@ -297,3 +297,34 @@ pub(super) fn best_riccati_gain<'c>(
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::examples::scalar_plant;
+
+    /// `ẋ = x + u + w`, `z = (x, u)`: P₊ = 1 + √2 and the optimal H2 cost² is `B1² P₊ = P₊`. A P
+    /// just above P₊ misses `M(P) ⪰ 0`; lowered into it, it must still bound the optimum from
+    /// below (closed form), and tightly when it missed by little.
+    #[test]
+    fn lowered_p_bounds_the_closed_form_optimum_from_below() {
+        let plant = scalar_plant(1.0, 1.0);
+        let optimum = 1.0 + 2f64.sqrt();
+        let at = |p: f64| lqr_lower_bound(&plant, &DMatrix::from_element(1, 1, p));
+        // Feasible as it stands: the bound is √P itself.
+        let below = at(optimum * (1.0 - 1e-3)).unwrap();
+        assert!((below * below - optimum * (1.0 - 1e-3)).abs() < 1e-12);
+        for excess in [1e-12, 1e-9, 1e-6] {
+            let b = at(optimum * (1.0 + excess)).expect("lowered into the LMI");
+            assert!(
+                b * b <= optimum * (1.0 + 1e-15),
+                "{excess}: {} > {optimum}",
+                b * b
+            );
+            assert!(
+                b * b >= optimum * (1.0 - 1e3 * excess.max(1e-12)),
+                "{excess}: {b}"
+            );
+        }
+    }
+}
