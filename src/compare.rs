@@ -3,8 +3,9 @@
 //! * H2: the LQR gain `K = R⁻¹(B2ᵀP + D12ᵀC1)` is the optimal state feedback, and the LMI route
 //!   reads it from the LQR LMI's maximal P (the stabilising CARE solution, unique), so the LMI
 //!   and Riccati gains must coincide in every entry, with H2 norms equal to `√trace(B1ᵀPB1)`
-//!   and the LMI's certified lower bound below it. (By the (X, Y) SDP alone the gain is only
-//!   fixed on the states the disturbance excites: the H2 norm does not see the others.)
+//!   and the LMI's certified lower bound below it. Where that LMI fails and the gain comes from
+//!   the (X, Y) SDP, it is only fixed on the states the disturbance excites: the H2 norm does not
+//!   see the others.
 //! * H∞: sub-optimal gains are not unique — any gain with `‖T‖∞ < γ` is as good — so the gains'
 //!   entries need not agree; compare γ and the verified closed-loop norms instead.
 
@@ -42,7 +43,7 @@ pub struct Comparison {
     pub explanation: &'static str,
 }
 
-const H2_NOTE: &str = "H2: the optimal gain is the LQR gain R^-1 (B2'P + D12'C1), P the stabilising CARE solution; the LMI route reads it from the LQR LMI max trace(P) s.t. [[A'P + PA + C1'C1, PB2 + C1'D12], [B2'P + D12'C1, D12'D12]] >= 0, whose maximiser is that P, so the LMI and Riccati gains must coincide in every entry and their H2 norms equal sqrt(trace(B1'PB1)); gamma_lower is the LMI's certified lower bound. (The (X, Y) SDP alone, --no-lqr-lmi in synth, fixes the gain only on the states the disturbance excites.)";
+const H2_NOTE: &str = "H2: the optimal gain is the LQR gain R^-1 (B2'P + D12'C1), P the stabilising CARE solution; the LMI route reads it from the LQR LMI max trace(P) s.t. [[A'P + PA + C1'C1, PB2 + C1'D12], [B2'P + D12'C1, D12'D12]] >= 0, whose maximiser is that P, so where the LMI's notes say its gain came from that LMI the two gains must coincide in every entry, with H2 norms equal to sqrt(trace(B1'PB1)); gamma_lower is the LMI's certified lower bound. Where the LQR LMI fails (no strictly feasible P, e.g. lightly damped modes C1 does not see) the gain comes from the (X, Y) SDP, which fixes it only on the states the disturbance excites: columns of the others may differ without changing the H2 norm.";
 const HINF_NOTE: &str = "H-infinity: sub-optimal gains are not unique - every gain with ||T||inf < gamma is equally valid - so compare gamma and the verified closed-loop norms, not the gains' entries. The LMI gain sits at a back-off above its best gamma to keep it well conditioned; the Riccati central gain at its own back-off above gamma*.";
 
 /// Runs both designs for `method` on the nominal plant of `plant`.

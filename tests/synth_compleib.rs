@@ -11,8 +11,8 @@
 //! * H2: the reported bound within 1e-4 relative of the LQR optimum √trace(B1ᵀPB1), and the
 //!   gain's closed-loop H2 norm, recomputed here, ≤ the bound; a reported certified lower
 //!   bound (`gamma_lower`, from the LQR LMI) at or below that optimum. The gain, by the default
-//!   route (the LQR LMI first), within 1e-4 (Frobenius, relative) of the LQR gain in every
-//!   entry; by the (X, Y) SDP alone (`lqr_lmi: false`, the route of robust designs) within 1e-4
+//!   route (the LQR LMI first), within 1e-4 (Frobenius over all entries, relative) of the LQR
+//!   gain; by the (X, Y) SDP alone (`lqr_lmi: false`, the route of robust designs) within 1e-4
 //!   on the states the disturbance excites (see [`weighted_gain_gap`]).
 
 use lmisyn::analysis::{h2_norm, hinf_norm, Spectrum};
@@ -191,6 +191,72 @@ fn nominal_lmi_gamma_agrees_with_riccati_and_every_gain_verifies() {
         "{} failures:\n{}",
         failures.len(),
         failures.join("\n")
+    );
+}
+
+/// The LQR LMI's certified lower bound: present on nearly every small plant, never above the
+/// LQR optimum of the tool's Riccati baseline (a second method), and the result `optimal`
+/// without the (X, Y) SDP exactly when it proves the gain within `LQR_OPTIMALITY_GAP`.
+#[test]
+fn nominal_h2_lower_bound_is_certified_and_proves_optimality_on_most_plants() {
+    use lmisyn::synth::h2::LQR_OPTIMALITY_GAP;
+    let rows: Vec<(String, usize)> = reference()
+        .into_iter()
+        .filter(|(name, _)| !OPEN.iter().any(|(n, _)| n == name))
+        .collect();
+    let outcomes: Vec<Result<(String, f64), String>> = rows
+        .par_iter()
+        .map(|(name, _)| {
+            let problem = plant(name);
+            let nominal = &problem.plant.nominal;
+            let options = SynthOptions {
+                method: Method::H2,
+                nominal: true,
+                ..SynthOptions::default()
+            };
+            let r = synthesize(&problem.plant, &options, &mut Silent).map_err(|e| e.to_string())?;
+            let optimum = riccati_baseline(nominal, Objective::H2, &BaselineOptions::default())
+                .map_err(|e| e.to_string())?
+                .h2_optimum
+                .ok_or("no LQR optimum")?;
+            let (Some(gamma), Some(lower)) = (r.gamma, r.gamma_lower) else {
+                return Ok((name.clone(), f64::NAN));
+            };
+            if lower > optimum * (1.0 + 1e-9) || lower > gamma {
+                return Err(format!(
+                    "{name}: lower {lower:e}, optimum {optimum:e}, gamma {gamma:e}"
+                ));
+            }
+            let gap = (gamma - lower) / gamma;
+            let skipped_sdp = r
+                .notes
+                .iter()
+                .any(|n| n.contains("(X, Y) SDP was not needed"));
+            if skipped_sdp != (gap <= LQR_OPTIMALITY_GAP)
+                || (skipped_sdp && r.status != SynthStatus::Optimal)
+            {
+                return Err(format!(
+                    "{name}: gap {gap:e}, SDP skipped {skipped_sdp}, status {:?}",
+                    r.status
+                ));
+            }
+            Ok((name.clone(), gap))
+        })
+        .collect();
+    let mut proven = 0;
+    for o in &outcomes {
+        match o {
+            Ok((name, gap)) => {
+                eprintln!("{name}: proven gap {gap:e}");
+                proven += usize::from(*gap <= LQR_OPTIMALITY_GAP);
+            }
+            Err(e) => panic!("{e}"),
+        }
+    }
+    assert!(
+        proven + 5 >= rows.len(),
+        "only {proven} of {} proven within {LQR_OPTIMALITY_GAP:e}",
+        rows.len()
     );
 }
 

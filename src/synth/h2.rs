@@ -284,6 +284,7 @@ pub fn synthesize_h2(
                 "the (X, Y) SDP route ended {:?} ({}); the result is the LQR LMI's verified gain",
                 r.status, r.message
             ));
+            lqr.notes.extend(r.notes);
             lqr
         }
         _ => r,
@@ -303,8 +304,8 @@ fn with_run_facts(mut r: SynthResult, mut run: Run, started: Instant) -> SynthRe
 
 /// Largest relative gap `(‖T‖₂ − lower) / ‖T‖₂` between an LQR-LMI gain's verified H2 norm and
 /// the LQR LMI's certified lower bound at which that gain is reported without solving the
-/// (X, Y) SDP: it is then provably within this of the optimum (COMPleib: 1e-10 to 1e-8 on most
-/// plants; CSE2, 60 states, 1.4e-9 in seconds where the SDP route needs six minutes).
+/// (X, Y) SDP: it is then provably within this of the optimum (COMPleib: 1e-11 to 1e-7 on most
+/// plants; CSE2, 60 states, 4e-11 in seconds where the SDP route needs six minutes).
 pub const LQR_OPTIMALITY_GAP: f64 = 1e-6;
 
 /// Nominal designs: the LQR LMI's best gain, verified, as a result, with its proven relative
@@ -504,11 +505,14 @@ fn finish(run: &mut Run, cert: H2Certificate, candidates: &[RiccatiGain]) -> Syn
     let mut note = None;
     if run.points.is_nominal() && run.options.decay_rate == 0.0 {
         let plant = &run.points.uncertain_plant().nominal;
-        if let Some(primal) = h2_norm(&plant.closed_loop(&chosen.k)).value() {
-            if let Some((gain, norm, from)) = best_riccati_gain(run, candidates, primal) {
-                note = Some(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {} (closed-loop H2 norm {norm:.15e}, the primal -Y X^-1's {primal:.15e}); X is its closed-loop Gramian plus a margin", from.source));
-                chosen = gain;
-            }
+        // An unstable primal gain (no finite norm) leaves every candidate in the running.
+        let primal = h2_norm(&plant.closed_loop(&chosen.k)).value();
+        if let Some((gain, norm, from)) =
+            best_riccati_gain(run, candidates, primal.unwrap_or(f64::INFINITY))
+        {
+            let primal = primal.map_or("not finite".into(), |v| format!("{v:.15e}"));
+            note = Some(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {} (closed-loop H2 norm {norm:.15e}, the primal -Y X^-1's {primal}); X is its closed-loop Gramian plus a margin", from.source));
+            chosen = gain;
         }
     }
     let mut r = report(run, chosen, cert.status);

@@ -18,7 +18,7 @@ use crate::analysis::h2_norm;
 use crate::linalg::lyapunov::solve_lyapunov;
 use crate::lmi::AffineMatrix;
 use crate::plant::Plant;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// A nominal gain `K = R⁻¹ (B2ᵀP + D12ᵀC1)` read from an approximation P of the stabilising CARE
 /// solution, with where P came from (for the note).
@@ -81,8 +81,8 @@ pub(super) fn lqr_lmi_gains(run: &mut Run) -> Result<LqrLmiOutcome, SynthError> 
     if !run.points.is_nominal() || run.options.decay_rate != 0.0 || r.cholesky().is_none() {
         return Ok(out);
     }
-    // The first solve in the run's base coordinates, else in balanced ones (COMPleib AC10,
-    // CM2, EB5: Clarabel fails at once in the plant's own), then once more where its P is I.
+    // The first solve in the run's base coordinates, else in balanced ones (COMPleib AC10 and
+    // JE1: Clarabel fails in the plant's own), then once more where its P is I.
     let mut starts = vec![run.base_coords.clone()];
     starts.extend(run.balanced.clone().filter(|b| *b != run.base_coords));
     let mut first = None;
@@ -152,34 +152,79 @@ fn lqr_lmi_stage(
     Ok(Some(p))
 }
 
-/// `√trace(B1ᵀ P' B1)` for a P' with `M(P') ⪰ 0` in floating point (see [`lqr_lmi_gains`]):
-/// P itself, or, since an interior-point P sits on the boundary where `M(P)` may miss by
-/// rounding, P lowered into the LMI. With K the gain of P, `A_K = A − B2 K`, `G = B2 R⁻¹ B2ᵀ`
-/// and `E ⪰ 0`, the solution `U ⪰ 0` of `A_Kᵀ U + U A_K + E = 0` gives
-/// `Ric(P − sU) = Ric(P) + sE − s² U G U` (exactly), at a loss of `s·trace(B1ᵀ U B1)` in the
-/// bound. E is the negative part of `Ric(P)` (the Schur complement of R in `M(P)`) plus `η I`,
-/// so the lift acts where `Ric(P)` misses rather than on every state: on a slow closed loop
-/// `trace(B1ᵀ U B1)` for `E = I` is large (COMPleib AC7: 2.7e3, a 6 % loss). Which η works
-/// best depends on the plant's scaling (too small and rounding in `M` hides the lift; too
-/// large and it costs bound), so four are tried — 16 ε‖M‖_F, 1e-12 ‖M‖_F, 1e-6 and 1e-3 of
-/// `|λ_min(Ric)|`, none below the first — each with s = 2, 8, 32, … until the check passes, and
-/// the largest bound is kept.
+/// Whether `M(P) ⪰ 0` holds for the exact plant data and this (floating-point) P, by a
+/// backward-error argument: with `D = diag(M_ii)^{-1/2}`, `λ_min(D M D)` computed must exceed
+/// `τ = ‖D F D‖_F + 4 (n + m) ε ‖D M D‖_F`, where F bounds entrywise the rounding in forming M
+/// (`γ_k (|A|ᵀ|P| + |P||A|) + γ_k |C1|ᵀ|C1|` and so on, `γ_k = k ε / (1 − k ε)`) and the second
+/// term the symmetric eigensolver's error (Weyl). A plain `λ_min ≥ 0` is not enough: on a badly
+/// scaled plant rounding in M is far above the solver's distance to the boundary, and a P above
+/// P₊ (hence an invalid bound) passes it.
+fn certifies_lqr_lmi(plant: &Plant, p: &DMatrix<f64>) -> bool {
+    let Ok(m) = lqr_matrix(plant, &AffineMatrix::constant(p)) else {
+        return false;
+    };
+    let m = m.constant_part();
+    let m = (&m + m.transpose()) * 0.5;
+    let (n, nu) = (p.nrows(), plant.n_inputs());
+    let gamma = |k: usize| {
+        let ke = (k + 3) as f64 * f64::EPSILON;
+        ke / (1.0 - ke)
+    };
+    let (a, pa, b, c, d) = (
+        plant.a.abs(),
+        p.abs(),
+        plant.b2.abs(),
+        plant.c1.abs(),
+        plant.d12.abs(),
+    );
+    let (gn, gz) = (gamma(n), gamma(plant.n_outputs()));
+    let f11 = (a.transpose() * &pa + &pa * &a) * gn + c.transpose() * &c * gz;
+    let f12 = &pa * &b * gn + c.transpose() * &d * gz;
+    let f22 = d.transpose() * &d * gz;
+    let f = nalgebra::stack![f11, f12; f12.transpose(), f22];
+    let mut scale = DVector::from_element(n + nu, 1.0);
+    for k in 0..n + nu {
+        let diagonal = m[(k, k)];
+        if diagonal < 0.0 || !diagonal.is_finite() {
+            return false;
+        }
+        if diagonal > 0.0 {
+            scale[k] = 1.0 / diagonal.sqrt();
+        }
+    }
+    let scaled = |x: &DMatrix<f64>| {
+        DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| scale[i] * x[(i, j)] * scale[j])
+    };
+    let (md, fd) = (scaled(&m), scaled(&f));
+    let tau = fd.norm() + 4.0 * (n + nu) as f64 * f64::EPSILON * md.norm();
+    md.symmetric_eigen().eigenvalues.min() >= tau
+}
+
+/// `√trace(B1ᵀ P' B1)` for a P' with `M(P') ⪰ 0` ([`certifies_lqr_lmi`]; see
+/// [`lqr_lmi_gains`]): P itself, or, since an interior-point P sits on the boundary where `M(P)`
+/// may miss by more than the check allows, P lowered into the LMI. With K the gain of P,
+/// `A_K = A − B2 K`, `G = B2 R⁻¹ B2ᵀ` and `E ⪰ 0`, the solution `U ⪰ 0` of
+/// `A_Kᵀ U + U A_K + E = 0` gives `Ric(P − sU) = Ric(P) + sE − s² U G U` (exactly), at a loss of
+/// `s·trace(B1ᵀ U B1)` in the bound. E is the negative part of `Ric(P)` (the Schur complement of
+/// R in `M(P)`) plus `η I`, so the lift acts where `Ric(P)` misses rather than on every state:
+/// on a slow closed loop `trace(B1ᵀ U B1)` for `E = I` is large (COMPleib AC7: 2.7e3, a 6 %
+/// loss). Which η works best depends on the plant's scaling (too small and the check's margin
+/// is not reached; too large and it costs bound), so η runs over 1e-12 … 1e-3 of `‖M‖_F` and
+/// 1e-6 … 1 of `|λ_min(Ric)|`, each with s = 2, 8, 32, … until the check passes, and the
+/// largest bound is kept.
 fn lqr_lower_bound(plant: &Plant, p: &DMatrix<f64>) -> Option<f64> {
     let n = p.nrows();
-    let lmi_matrix = |p: &DMatrix<f64>| -> Option<DMatrix<f64>> {
-        let m = lqr_matrix(plant, &AffineMatrix::constant(p))
-            .ok()?
-            .constant_part();
-        Some((&m + m.transpose()) * 0.5)
-    };
     let bound = |p: &DMatrix<f64>| {
         let cost = (plant.b1.transpose() * p * &plant.b1).trace();
         (cost >= 0.0 && cost.is_finite()).then(|| cost.sqrt())
     };
-    let m = lmi_matrix(p)?;
-    if m.clone().symmetric_eigen().eigenvalues.min() >= 0.0 {
+    if certifies_lqr_lmi(plant, p) {
         return bound(p);
     }
+    let m = lqr_matrix(plant, &AffineMatrix::constant(p))
+        .ok()?
+        .constant_part();
+    let m = (&m + m.transpose()) * 0.5;
     let (m11, m12) = (m.view((0, 0), (n, n)), m.view((0, n), (n, m.ncols() - n)));
     let r = m
         .view((n, n), (m.ncols() - n, m.ncols() - n))
@@ -189,11 +234,15 @@ fn lqr_lower_bound(plant: &Plant, p: &DMatrix<f64>) -> Option<f64> {
     let eig = ((&ric + ric.transpose()) * 0.5).symmetric_eigen();
     let k = riccati_gain(plant, p, &DMatrix::identity(n, n))?;
     let a_k = (&plant.a - &plant.b2 * &k).transpose();
-    let rounding = 16.0 * f64::EPSILON * m.norm();
-    let missed = eig.eigenvalues.min().abs();
+    let missed = eig.eigenvalues.min().min(0.0).abs();
+    let etas = [1e-12, 1e-9, 1e-6, 1e-3]
+        .map(|f| f * m.norm())
+        .into_iter()
+        .chain([1e-6, 1e-3, 1.0].map(|f| f * missed))
+        .filter(|eta| *eta > 0.0);
     let mut best: Option<f64> = None;
-    for eta in [rounding, 1e-12 * m.norm(), 1e-6 * missed, 1e-3 * missed] {
-        let part = eig.eigenvalues.map(|l| (-l).max(0.0) + eta.max(rounding));
+    for eta in etas {
+        let part = eig.eigenvalues.map(|l| (-l).max(0.0) + eta);
         let e = &eig.eigenvectors * DMatrix::from_diagonal(&part) * eig.eigenvectors.transpose();
         let Ok(u) = solve_lyapunov(&a_k, &e) else {
             continue;
@@ -202,7 +251,7 @@ fn lqr_lower_bound(plant: &Plant, p: &DMatrix<f64>) -> Option<f64> {
         let mut s = 2.0;
         for _ in 0..6 {
             let lowered = p - &u * s;
-            if lmi_matrix(&lowered)?.symmetric_eigen().eigenvalues.min() >= 0.0 {
+            if certifies_lqr_lmi(plant, &lowered) {
                 if let Some(b) = bound(&lowered) {
                     best = Some(best.map_or(b, |v: f64| v.max(b)));
                 }
@@ -214,15 +263,14 @@ fn lqr_lower_bound(plant: &Plant, p: &DMatrix<f64>) -> Option<f64> {
     best
 }
 
-/// Reports the LQR LMI's lower bound as `gamma_lower` of a verified nominal H2 result (capped at
-/// γ: the two can cross by rounding when they agree to 1e-15), unless it exceeds γ by more than
-/// rounding (then something is inconsistent, and a note says so).
+/// Reports the LQR LMI's lower bound as `gamma_lower` of a verified nominal H2 result, unless it
+/// exceeds γ (then something is inconsistent — the check of `M(P) ⪰ 0` leaves room for
+/// rounding, so a valid bound stays below every verified norm — and a note says so).
 pub(super) fn settle_lower_bound(r: &mut SynthResult, lower: Option<f64>) {
     let (Some(lower), Some(gamma)) = (lower, r.gamma) else {
         return;
     };
-    if lower <= gamma * (1.0 + 1e-12) {
-        let lower = lower.min(gamma);
+    if lower <= gamma {
         r.gamma_lower = Some(lower);
         r.notes.push(format!("certified lower bound sqrt(trace(B1'PB1)) = {lower:.10e} from a P with M(P) >= 0 (LQR LMI): the gain is within {:.1e} (relative) of the optimal H2 norm", (gamma - lower) / gamma.max(f64::MIN_POSITIVE)));
     } else {
@@ -245,7 +293,8 @@ pub(super) struct CertifiedGain {
 /// `primal_norm` (the H2 cost exceeds its optimum by `trace(ΔKᵀ R ΔK G)` for a gain error ΔK, G
 /// the closed loop's Gramian, so the smaller norm is the gain nearer the optimum where it
 /// matters; among gains with equal norms the order decides, and the LQR LMI's come first: they
-/// are accurate on every state, not only on the ones B1 excites). Its certificate `X = G + εU` solves
+/// are accurate on every state, not only on the ones B1 excites); when a gain gets no
+/// certificate, the next one in that order is tried. Its certificate `X = G + εU` solves
 /// `A_cl X + X A_clᵀ + B1 B1ᵀ + εI = 0` (G, U: the closed loop's Gramians of `B1 B1ᵀ` and of I),
 /// with `ε = min(√eps_mach ‖B1 B1ᵀ‖_F, 1e-9 trace(C G Cᵀ) / trace(C U Cᵀ))`, raised tenfold
 /// until the Lyapunov LMI holds in floating point (checked; else `None`): a strict certificate
@@ -258,16 +307,30 @@ pub(super) fn best_riccati_gain<'c>(
     primal_norm: f64,
 ) -> Option<(CertifiedGain, f64, &'c RiccatiGain)> {
     let plant = &run.points.uncertain_plant().nominal;
-    let norms: Vec<(f64, &RiccatiGain)> = candidates
+    let mut norms: Vec<(f64, &RiccatiGain)> = candidates
         .iter()
         .filter_map(|c| Some((h2_norm(&plant.closed_loop(&c.k)).value()?, c)))
+        .filter(|(norm, _)| *norm <= primal_norm * (1.0 + 1e-12))
         .collect();
     let least = norms.iter().map(|n| n.0).fold(f64::INFINITY, f64::min);
-    let &(norm, chosen) = norms.iter().find(|n| n.0 <= least * (1.0 + 1e-12))?;
-    if !(norm <= primal_norm * (1.0 + 1e-12)) {
-        return None;
-    }
-    let k = &chosen.k;
+    // Ties (to 1e-12) in the given order, then the rest by norm; the first with a certificate.
+    norms.sort_by(|a, b| {
+        let tied = |n: f64| n <= least * (1.0 + 1e-12);
+        tied(b.0).cmp(&tied(a.0)).then(if tied(a.0) {
+            std::cmp::Ordering::Equal
+        } else {
+            a.0.total_cmp(&b.0)
+        })
+    });
+    norms
+        .into_iter()
+        .find_map(|(norm, chosen)| Some((gramian_certificate(run, &chosen.k)?, norm, chosen)))
+}
+
+/// The certificate `X = G + εU` of a nominal gain described at [`best_riccati_gain`]; `None`
+/// if no ε up to 1e12 times the first makes the Lyapunov LMI hold in floating point.
+fn gramian_certificate(run: &Run, k: &DMatrix<f64>) -> Option<CertifiedGain> {
+    let plant = &run.points.uncertain_plant().nominal;
     let cl = plant.closed_loop(k);
     let n = plant.n_states();
     let bbt = &cl.b * cl.b.transpose();
@@ -285,13 +348,12 @@ pub(super) fn best_riccati_gain<'c>(
         let residual = h2_residuals(&run.points, &x, &y, run.options.decay_rate)[0].1;
         if residual < 0.0 {
             let cost = h2_output_cost(plant, &x, &y)?;
-            let gain = CertifiedGain {
+            return Some(CertifiedGain {
                 k: k.clone(),
                 x,
                 cost,
                 worst_residual: residual,
-            };
-            return Some((gain, norm, chosen));
+            });
         }
         epsilon *= 10.0;
     }
@@ -302,6 +364,83 @@ pub(super) fn best_riccati_gain<'c>(
 mod tests {
     use super::*;
     use crate::plant::examples::scalar_plant;
+
+    /// Two decoupled scalar LQR problems, `ẋᵢ = aᵢ xᵢ + uᵢ`, `z = (c₁ξ₁, c₂ξ₂, u)`, rotated by θ
+    /// (`x = R ξ`), w exciting the first: `P₊ = R diag(pᵢ) Rᵀ` with `pᵢ = aᵢ + √(aᵢ² + cᵢ²)`
+    /// and the optimal cost² `p₁`, in closed form. `c₂` large makes M badly scaled.
+    fn rotated_pair(c2: f64) -> (Plant, DMatrix<f64>, f64) {
+        rotated_pair_with(c2, 0.0)
+    }
+
+    /// [`rotated_pair`] with P's first eigenvalue raised: `p₁ (1 + excess)`.
+    fn rotated_pair_with(c2: f64, excess: f64) -> (Plant, DMatrix<f64>, f64) {
+        let (a1, a2, c1, theta) = (1.0f64, -1.0f64, 1.0f64, 0.3f64);
+        let rot =
+            DMatrix::from_row_slice(2, 2, &[theta.cos(), -theta.sin(), theta.sin(), theta.cos()]);
+        let p1 = a1 + (a1 * a1 + c1 * c1).sqrt();
+        let p2 = a2 + (a2 * a2 + c2 * c2).sqrt();
+        let a = &rot * DMatrix::from_diagonal(&DVector::from_vec(vec![a1, a2])) * rot.transpose();
+        let c = DMatrix::from_diagonal(&DVector::from_vec(vec![c1, c2])) * rot.transpose();
+        let c1m = nalgebra::stack![c; DMatrix::zeros(2, 2)];
+        let d12 = nalgebra::stack![DMatrix::zeros(2, 2); DMatrix::identity(2, 2)];
+        let b1 = &rot * DMatrix::from_column_slice(2, 1, &[1.0, 0.0]);
+        let plant = Plant::new(a, b1, rot.clone(), c1m, None, d12).unwrap();
+        let raised = p1 * (1.0 + excess);
+        let p =
+            &rot * DMatrix::from_diagonal(&DVector::from_vec(vec![raised, p2])) * rot.transpose();
+        (plant, p, p1)
+    }
+
+    /// A P just above P₊ on a badly scaled plant is not a certificate: whatever the check
+    /// accepts (P itself or P lowered) must bound the closed-form optimum from below. (A plain
+    /// `λ_min(M) ≥ 0` test accepted P₊ with an entry raised by 7e-7 as it stood.)
+    #[test]
+    fn no_bound_above_the_optimum_on_a_badly_scaled_plant() {
+        for c2 in [1e3, 1e5, 1e7] {
+            let (plant, p_opt, optimum) = rotated_pair(c2);
+            for excess in [0.0, 1e-12, 1e-9, 1e-7, 7e-7, 1e-5] {
+                // Raised along the state w excites (the cost rises by `excess`), or one entry.
+                let mut entry = p_opt.clone();
+                entry[(0, 0)] *= 1.0 + excess;
+                for p in [rotated_pair_with(c2, excess).1, entry] {
+                    let Some(b) = lqr_lower_bound(&plant, &p) else {
+                        continue;
+                    };
+                    {
+                        assert!(
+                            b * b <= optimum * (1.0 + 1e-14),
+                            "c2 {c2:e}, excess {excess:e}: {} > {optimum}",
+                            b * b
+                        );
+                    }
+                }
+            }
+            // Below P₊ by a margin: a bound, tight where the scaling is moderate (the check's
+            // rounding allowance grows with the spread of M's entries, the rotation mixing
+            // them).
+            let b = lqr_lower_bound(&plant, &(&p_opt * (1.0 - 1e-6)));
+            if c2 <= 1e3 {
+                let b = b.expect("feasible P");
+                assert!(b * b >= optimum * (1.0 - 2e-6), "c2 {c2:e}: {b}");
+            }
+        }
+    }
+
+    /// K from P read in coordinates `x̃ = T x` and mapped back (`K = K̃ T`) is the K of P read
+    /// in the original ones.
+    #[test]
+    fn riccati_gain_maps_back_from_other_coordinates() {
+        let (plant, p, _) = rotated_pair(10.0);
+        let direct = riccati_gain(&plant, &p, &DMatrix::identity(2, 2)).unwrap();
+        let coords = Coordinates::whitening(&(&p + DMatrix::identity(2, 2))).unwrap();
+        let p_local = coords.t_inv.transpose() * &p * &coords.t_inv;
+        let mapped = riccati_gain(&coords.plant(&plant), &p_local, &coords.t).unwrap();
+        assert!(
+            (&mapped - &direct).norm() < 1e-12 * direct.norm(),
+            "{mapped} vs {direct}"
+        );
+        assert!((coords.form_to_original(&p_local) - &p).norm() < 1e-12 * p.norm());
+    }
 
     /// `ẋ = x + u + w`, `z = (x, u)`: P₊ = 1 + √2 and the optimal H2 cost² is `B1² P₊ = P₊`. A P
     /// just above P₊ misses `M(P) ⪰ 0`; lowered into it, it must still bound the optimum from

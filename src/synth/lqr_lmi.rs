@@ -14,7 +14,7 @@
 //! `K = R⁻¹ (B2ᵀP₊ + Sᵀ)`. With `W = B1 B1ᵀ` this is the Lagrange dual of the H2 synthesis SDP
 //! in (X, Y) — but that weight only fixes P on the states B1 excites. A weight `W ≻ 0` fixes it
 //! everywhere, and to first order in the solver's gap: a feasible P has `P₊ − P ⪰ 0` with
-//! `⟨W, P₊ − P⟩` = the gap, so `‖W^{1/2} (P₊ − P) W^{1/2}‖₂ ≤` gap, where the primal H2 gain
+//! `⟨W, P₊ − P⟩` at most the gap, so `‖W^{1/2} (P₊ − P) W^{1/2}‖₂ ≤` gap, where the primal H2 gain
 //! `−Y X⁻¹` is only accurate to about √gap (the H2 cost is quadratic in the gain error).
 
 use super::formulation::FormulationError;
