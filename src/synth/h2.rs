@@ -305,7 +305,7 @@ fn with_run_facts(mut r: SynthResult, mut run: Run, started: Instant) -> SynthRe
 /// Largest relative gap `(‖T‖₂ − lower) / ‖T‖₂` between an LQR-LMI gain's verified H2 norm and
 /// the LQR LMI's certified lower bound at which that gain is reported without solving the
 /// (X, Y) SDP: it is then provably within this of the optimum (COMPleib: 1e-11 to 1e-7 on most
-/// plants; CSE2, 60 states, 4e-11 in seconds where the SDP route needs six minutes).
+/// plants; CSE2, 60 states, 7.6e-10 in seconds where the SDP route needs six minutes).
 pub const LQR_OPTIMALITY_GAP: f64 = 1e-6;
 
 /// Nominal designs: the LQR LMI's best gain, verified, as a result, with its proven relative
