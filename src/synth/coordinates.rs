@@ -119,12 +119,17 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// `R Rᵀ + 0.1 I` with R uniform in [−1, 1]: symmetric positive definite.
+    fn random_spd(rng: &mut impl Rng, n: usize) -> DMatrix<f64> {
+        let r = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+        &r * r.transpose() + DMatrix::identity(n, n) * 0.1
+    }
+
     #[test]
     fn whitening_makes_the_form_the_identity() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let n = 5;
-        let r = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
-        let p0 = &r * r.transpose() + DMatrix::identity(n, n) * 0.1;
+        let p0 = random_spd(&mut rng, n);
         let c = Coordinates::whitening(&p0).unwrap();
         let p_t = c.t_inv.transpose() * &p0 * &c.t_inv;
         let tol = 1e2 * n as f64 * f64::EPSILON * p0.norm();
@@ -140,8 +145,7 @@ mod tests {
     fn recentred_gain_maps_back_exactly() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         let n = 4;
-        let r = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
-        let x0 = &r * r.transpose() + DMatrix::identity(n, n) * 0.1;
+        let x0 = random_spd(&mut rng, n);
         let c = Coordinates::centred_at(&x0).unwrap();
         // X0 becomes the identity.
         let x_t = &c.t * &x0 * c.t.transpose();

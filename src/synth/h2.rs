@@ -184,13 +184,15 @@ pub fn synthesize_h2(
     } else {
         LqrLmiOutcome::default()
     };
-    let lqr_verified = lqr_lmi_result(&mut run, &lqr);
-    match &lqr_verified {
-        Some((r, Some(gap))) if *gap <= LQR_OPTIMALITY_GAP => {
-            let mut r = r.clone();
-            r.notes.push("the (X, Y) SDP was not needed (--no-lqr-lmi solves it)".into());
+    let lqr_verified = match lqr_lmi_result(&mut run, &lqr) {
+        Some((mut r, Some(gap))) if gap <= LQR_OPTIMALITY_GAP => {
+            r.notes
+                .push("the (X, Y) SDP was not needed (--no-lqr-lmi solves it)".into());
             return Ok(with_run_facts(r, run, started));
         }
+        other => other,
+    };
+    match &lqr_verified {
         Some((_, gap)) => run.notes.push(match gap {
             Some(gap) => format!("the LQR LMI's verified gain is proven within {gap:.1e} (relative) of the optimum only, not {LQR_OPTIMALITY_GAP:e}: the (X, Y) SDP runs as well"),
             None => "the LQR LMI gave a verified gain but no certified lower bound: the (X, Y) SDP runs as well".into(),

@@ -160,11 +160,19 @@ fn lqr_lmi_stage(
 /// scaled plant rounding in M is far above the solver's distance to the boundary, and a P above
 /// P₊ (hence an invalid bound) passes it.
 fn certifies_lqr_lmi(plant: &Plant, p: &DMatrix<f64>) -> bool {
-    let Ok(m) = lqr_matrix(plant, &AffineMatrix::constant(p)) else {
-        return false;
-    };
-    let m = m.constant_part();
-    let m = (&m + m.transpose()) * 0.5;
+    lqr_matrix_at(plant, p).is_some_and(|m| certifies_at(plant, p, &m))
+}
+
+/// `M(P)` evaluated (symmetrised) by the same builder the SDP used.
+fn lqr_matrix_at(plant: &Plant, p: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let m = lqr_matrix(plant, &AffineMatrix::constant(p))
+        .ok()?
+        .constant_part();
+    Some((&m + m.transpose()) * 0.5)
+}
+
+/// [`certifies_lqr_lmi`] with `M(P)` already evaluated.
+fn certifies_at(plant: &Plant, p: &DMatrix<f64>, m: &DMatrix<f64>) -> bool {
     let (n, nu) = (p.nrows(), plant.n_inputs());
     let gamma = |k: usize| {
         let ke = (k + 3) as f64 * f64::EPSILON;
@@ -195,7 +203,7 @@ fn certifies_lqr_lmi(plant: &Plant, p: &DMatrix<f64>) -> bool {
     let scaled = |x: &DMatrix<f64>| {
         DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| scale[i] * x[(i, j)] * scale[j])
     };
-    let (md, fd) = (scaled(&m), scaled(&f));
+    let (md, fd) = (scaled(m), scaled(&f));
     let tau = fd.norm() + 4.0 * (n + nu) as f64 * f64::EPSILON * md.norm();
     md.symmetric_eigen().eigenvalues.min() >= tau
 }
@@ -218,13 +226,10 @@ fn lqr_lower_bound(plant: &Plant, p: &DMatrix<f64>) -> Option<f64> {
         let cost = (plant.b1.transpose() * p * &plant.b1).trace();
         (cost >= 0.0 && cost.is_finite()).then(|| cost.sqrt())
     };
-    if certifies_lqr_lmi(plant, p) {
+    let m = lqr_matrix_at(plant, p)?;
+    if certifies_at(plant, p, &m) {
         return bound(p);
     }
-    let m = lqr_matrix(plant, &AffineMatrix::constant(p))
-        .ok()?
-        .constant_part();
-    let m = (&m + m.transpose()) * 0.5;
     let (m11, m12) = (m.view((0, 0), (n, n)), m.view((0, n), (n, m.ncols() - n)));
     let r = m
         .view((n, n), (m.ncols() - n, m.ncols() - n))
