@@ -61,6 +61,7 @@ pub enum MethodArg {
 pub enum SearchArg {
     Bisect,
     Direct,
+    Dual,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -79,7 +80,9 @@ pub struct SynthArgs {
     /// Design for the nominal plant only (default: robust over every vertex of the box).
     #[arg(long)]
     pub nominal: bool,
-    /// H-infinity: bisection on gamma (feasibility SDPs) or one direct min-gamma SDP.
+    /// H-infinity: bisection on gamma (feasibility SDPs), one direct min-gamma SDP, or `dual`
+    /// (experimental): margin SDPs that each decide, a certified lower bound from their repaired
+    /// duals, the gain under a bound on ||K||_2.
     #[arg(long, value_enum, default_value = "bisect")]
     pub search: SearchArg,
     /// Relative tolerance of the gamma bisection.
@@ -89,9 +92,13 @@ pub struct SynthArgs {
     #[arg(long, value_enum, default_value = "active")]
     pub vertices: VerticesArg,
     /// Relative back-off of the returned H-infinity gain above the best gamma (trades gamma for a
-    /// smaller, better-conditioned gain).
-    #[arg(long, default_value_t = 5e-4)]
+    /// smaller, better-conditioned gain; 0 = the best level's own gain).
+    #[arg(long, default_value_t = lmisyn::synth::DEFAULT_BACKOFF)]
     pub backoff: f64,
+    /// H-infinity with --search dual: bound ||K||_2 <= G by an LMI (sufficient); the result notes
+    /// the gamma it costs.
+    #[arg(long, value_name = "G")]
+    pub max_gain: Option<f64>,
     /// Decay-rate margin: every closed-loop pole left of -ALPHA at every vertex.
     #[arg(long, default_value_t = 0.0)]
     pub alpha: f64,

@@ -25,6 +25,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         },
         nominal: args.nominal,
         search: match args.search {
+            SearchArg::Dual => GammaSearch::Dual,
             SearchArg::Bisect => GammaSearch::Bisect,
             SearchArg::Direct => GammaSearch::Direct,
         },
@@ -34,6 +35,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
             VerticesArg::All => VertexStrategy::All,
         },
         backoff: args.backoff,
+        max_gain: args.max_gain,
         decay_rate: args.alpha,
         margin: args.margin,
         lqr_lmi: !args.no_lqr_lmi,

@@ -45,8 +45,25 @@ pub fn write_synth(
                         opt(r.gamma_certificate, 8)
                     )?;
                 }
-                writeln!(w, "gamma_best (bisection)   {}", opt(r.gamma_best, 8))?;
+                writeln!(w, "gamma_best (verified)    {}", opt(r.gamma_best, 8))?;
                 writeln!(w, "gamma_lower (certified)  {}", opt(r.gamma_lower, 8))?;
+                if let Some(gap) = r.certified_gap {
+                    writeln!(
+                        w,
+                        "certified gap            {} ({} search{})",
+                        real(gap, 3),
+                        serde_json::to_value(r.search)
+                            .ok()
+                            .and_then(|v| v.as_str().map(str::to_string))
+                            .unwrap_or_default(),
+                        r.gamma_lower_gain_limit
+                            .map(|g| format!(
+                                "; the bound holds for every ||K||_2 <= {}",
+                                real(g, 2)
+                            ))
+                            .unwrap_or_default()
+                    )?;
+                }
                 if let Some(b) = r.backoff {
                     writeln!(w, "back-off                 {}", real(b, 3))?;
                 }
@@ -85,8 +102,10 @@ pub fn write_synth(
         )?;
         writeln!(
             w,
-            "  ||K||_2 = {}, cond(X) = {}, worst LMI eigenvalue {}",
+            "  ||K||_2 = {}, fastest pole |lambda| = {} at {}, cond(X) = {}, worst LMI eigenvalue {}",
             real(v.gain_norm, 4),
+            real(v.fastest_pole, 4),
+            v.fastest_pole_at,
             real(v.x_condition, 3),
             real(v.certificate_residual, 3)
         )?;

@@ -49,8 +49,14 @@ pub fn worst(residuals: &[(u64, f64)]) -> (u64, f64) {
 }
 
 /// The smallest γ (to relative 1e-10) at which the fixed `(X, Y)` satisfy the H∞ LMI at every
-/// design point, searched below `gamma_hi` (at which it must hold). The LMI matrix is
-/// `M(γ) = M₀ − γ·diag(0, I, I)`, whose largest eigenvalue decreases in γ, so bisection is exact.
+/// design point, searched below `gamma_hi` (at which it must hold).
+///
+/// Per point, with `L = A X + X Aᵀ + 2αX + B2 Y + Yᵀ B2ᵀ ≺ 0` and `Z = C1 X + D12 Y`, the Schur
+/// complement of L gives the exact level
+/// `γ_i = λ_max([[0, D11ᵀ], [D11, 0]] + [B1ᵀ; Z] (−L)⁻¹ [B1, Zᵀ])` (the LMI is
+/// `M₀ − γ·diag(0, I, I) ≺ 0`); the largest over the points, raised by 1e-10 relative, is then
+/// confirmed by the eigenvalue test at every point. Where rounding spoils that confirmation, the
+/// level is found by bisection on the eigenvalue test (whose largest eigenvalue decreases in γ).
 pub fn certified_gamma(
     points: &DesignPoints,
     x: &DMatrix<f64>,
@@ -65,6 +71,16 @@ pub fn certified_gamma(
     };
     if !holds(gamma_hi) {
         return None;
+    }
+    let exact = (0..points.len())
+        .into_par_iter()
+        .map(|i| schur_level(&points.plant(i), x, y, decay_rate))
+        .try_reduce(|| 0.0, |a, b| Some(a.max(b)));
+    if let Some(level) = exact {
+        let candidate = (level * (1.0 + 1e-10)).max(f64::MIN_POSITIVE);
+        if candidate <= gamma_hi && holds(candidate) {
+            return Some(candidate);
+        }
     }
     let mut hi = gamma_hi;
     let mut lo = gamma_hi * 0.5;
@@ -84,6 +100,37 @@ pub fn certified_gamma(
         }
     }
     Some(hi)
+}
+
+/// The exact H∞ level of `(X, Y)` at one plant (see [`certified_gamma`]); `None` when the
+/// Lyapunov block is not negative definite.
+fn schur_level(
+    plant: &crate::plant::Plant,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    decay_rate: f64,
+) -> Option<f64> {
+    let ax = &plant.a * x;
+    let by = &plant.b2 * y;
+    let l = &ax + ax.transpose() + &by + by.transpose() + x * (2.0 * decay_rate);
+    let neg = ((&l + l.transpose()) * -0.5).cholesky()?;
+    let z = &plant.c1 * x + &plant.d12 * y;
+    let (nw, nz) = (plant.n_disturbances(), plant.n_outputs());
+    let mut b = DMatrix::zeros(x.nrows(), nw + nz);
+    b.columns_mut(0, nw).copy_from(&plant.b1);
+    b.columns_mut(nw, nz).copy_from(&z.transpose());
+    let mut m = b.transpose() * neg.solve(&b);
+    for r in 0..nz {
+        for c in 0..nw {
+            m[(nw + r, c)] += plant.d11[(r, c)];
+            m[(c, nw + r)] += plant.d11[(r, c)];
+        }
+    }
+    let top = ((&m + m.transpose()) * 0.5)
+        .symmetric_eigen()
+        .eigenvalues
+        .max();
+    top.is_finite().then_some(top.max(0.0))
 }
 
 /// The H2 certificate's residuals at every point: `λ_max(A X + X Aᵀ + 2αX + B2 Y + Yᵀ B2ᵀ + B1 B1ᵀ)`

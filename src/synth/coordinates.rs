@@ -27,6 +27,12 @@ use nalgebra::{DMatrix, DVector};
 /// rescues have gains of 25 (CM2) to 12,000 (AC10).
 pub const MIN_BALANCING_GAIN: f64 = 20.0;
 
+/// Least balancing gain at which the H∞ SDPs run in balanced coordinates: the margin SDPs are
+/// posed there from the start (the TWIP, gain 12–16: in its own coordinates B2 ≈ 650 against
+/// D12 = I, and the repaired dual bound loses ~1 % to that imbalance; balanced, the solves end
+/// "solved" and the bound is tight).
+pub const HINF_MIN_BALANCING_GAIN: f64 = 2.0;
+
 /// A state transformation `x̃ = T x` with its inverse.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Coordinates {
@@ -48,6 +54,12 @@ impl Coordinates {
     /// `None` unless it shrinks `‖[A B; C 0]‖_F` of those magnitudes by at least
     /// [`MIN_BALANCING_GAIN`].
     pub fn balanced(plant: &UncertainPlant) -> Option<Self> {
+        Self::balanced_with(plant, MIN_BALANCING_GAIN)
+    }
+
+    /// [`Coordinates::balanced`] with another threshold on the balancing gain (`None` unless
+    /// balancing shrinks the data's norm by at least `min_gain`).
+    pub fn balanced_with(plant: &UncertainPlant, min_gain: f64) -> Option<Self> {
         let mut pattern = ScalingPattern::of(&plant.nominal);
         for p in &plant.parameters {
             let d = &p.direction;
@@ -63,7 +75,7 @@ impl Coordinates {
         }
         let t = balancing_scaling(&pattern);
         let ones = DVector::from_element(t.len(), 1.0);
-        if pattern.scaled_norm(&ones) < MIN_BALANCING_GAIN * pattern.scaled_norm(&t) {
+        if pattern.scaled_norm(&ones) < min_gain * pattern.scaled_norm(&t) {
             return None;
         }
         Some(Coordinates {

@@ -51,6 +51,9 @@ pub fn synthesize_hinf(
     options: &SynthOptions,
     observer: &mut dyn SynthObserver,
 ) -> Result<SynthResult, SynthError> {
+    if options.search == GammaSearch::Dual {
+        return super::hinf_dual::synthesize_hinf_dual(points, options, observer);
+    }
     let started = Instant::now();
     if let Some(reason) = stabilisable_everywhere(&points)? {
         return Ok(infeasible_result(
@@ -64,7 +67,7 @@ pub fn synthesize_hinf(
     let mut run = Run::new(points, options, observer);
     let mut result = match options.search {
         GammaSearch::Direct => direct(&mut run)?,
-        GammaSearch::Bisect => bisect(&mut run)?,
+        GammaSearch::Bisect | GammaSearch::Dual => bisect(&mut run)?,
     };
     result.stats = std::mem::take(&mut run.stats);
     result.stats.active_vertices = run.active.indices().to_vec();

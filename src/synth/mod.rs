@@ -15,12 +15,15 @@
 pub mod certificate;
 pub mod coordinates;
 pub mod deadline;
+pub mod dual_bound;
 pub mod error;
 pub mod formulation;
 pub mod h2;
 mod h2_nominal;
 pub mod hinf;
+mod hinf_dual;
 pub mod lqr_lmi;
+pub mod margin;
 pub mod observer;
 pub mod options;
 pub mod prechecks;
@@ -31,7 +34,9 @@ pub mod vertex_set;
 
 pub use error::SynthError;
 pub use observer::{Silent, SynthObserver};
-pub use options::{deadline_after, GammaSearch, Method, SynthOptions, VertexStrategy};
+pub use options::{
+    deadline_after, GammaSearch, Method, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
+};
 pub use result::{Infeasibility, SolverStats, SynthResult, SynthStatus, Verification};
 pub use vertex_set::DesignPoints;
 
@@ -76,6 +81,8 @@ pub(crate) fn empty_result(
         vertex_strategy: options.vertices,
         gamma: None,
         gamma_lower: None,
+        gamma_lower_gain_limit: None,
+        certified_gap: None,
         gamma_best: None,
         gamma_certificate: None,
         backoff: None,

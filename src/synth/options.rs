@@ -13,7 +13,7 @@ pub enum Method {
     Hinf,
 }
 
-/// How the smallest γ is found (H∞ only).
+/// How the smallest γ is found (H∞ only; see [`super::hinf`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GammaSearch {
@@ -21,6 +21,11 @@ pub enum GammaSearch {
     Bisect,
     /// One SDP minimising γ directly (ill-conditioned at the optimum; for comparison).
     Direct,
+    /// Margin SDPs in balanced coordinates, every one of which decides, the bracket closed by
+    /// secant steps on their optima, a certified lower bound from their repaired duals, and the
+    /// gain at the back-off under a bound on ‖K‖₂ (see `super::hinf_dual`; experimental: it is
+    /// to become the default once it covers the robust designs).
+    Dual,
 }
 
 /// Which vertices enter the SDPs.
@@ -44,10 +49,15 @@ pub struct SynthOptions {
     /// Relative tolerance of the γ bisection: stop when `γ_hi / γ_lo − 1 ≤ rtol` (default 1e-4).
     pub rtol: f64,
     pub vertices: VertexStrategy,
-    /// Relative back-off of the returned gain above the best verified γ (default 5e-4): the final
-    /// solve at `γ_b = (1 + backoff) γ_best` maximises λ_min(X), then minimises ‖Y‖ with X kept
-    /// away from singular, so the gain stays moderate. Larger values trade γ for smaller gains.
+    /// Relative back-off of the returned gain above the best verified γ (default
+    /// [`DEFAULT_BACKOFF`], 5e-4): at `γ_b = (1 + backoff) γ_best` the final solves maximise
+    /// λ_min(X), then minimise a bound on ‖K‖₂ with X kept away from singular, so the gain stays
+    /// moderate; larger values trade γ for smaller gains. 0: the best level's own certificate.
     pub backoff: f64,
+    /// A bound on ‖K‖₂ imposed by an LMI (H∞ with [`GammaSearch::Dual`]; default none): the gain is then the one of
+    /// smallest γ under `X ⪰ x₀I`, `‖Y‖₂ ≤ κ x₀` (sufficient for ‖K‖₂ ≤ κ), and the result
+    /// notes the γ this costs.
+    pub max_gain: Option<f64>,
     /// Decay-rate margin α ≥ 0: every closed-loop pole left of −α at every vertex (default 0).
     pub decay_rate: f64,
     /// Strictness margin ε of the LMIs in the solver's (recentred) coordinates (default 1e-7).
@@ -99,6 +109,9 @@ pub fn deadline_after(seconds: f64) -> Result<Instant, SynthError> {
         .ok_or(bad)
 }
 
+/// The default relative back-off of the delivered H∞ gain above the best verified γ.
+pub const DEFAULT_BACKOFF: f64 = 5e-4;
+
 impl Default for SynthOptions {
     fn default() -> Self {
         SynthOptions {
@@ -107,7 +120,8 @@ impl Default for SynthOptions {
             search: GammaSearch::Bisect,
             rtol: 1e-4,
             vertices: VertexStrategy::Active,
-            backoff: 5e-4,
+            backoff: DEFAULT_BACKOFF,
+            max_gain: None,
             decay_rate: 0.0,
             margin: 1e-7,
             gamma_max: 1e8,
@@ -153,6 +167,16 @@ impl SynthOptions {
             "in [0, 1)",
         )?;
         check("alpha", self.decay_rate, self.decay_rate >= 0.0, ">= 0")?;
+        if let Some(g) = self.max_gain {
+            check("max_gain", g, g > 0.0, "> 0")?;
+            if self.search != GammaSearch::Dual {
+                return Err(SynthError::InvalidOption {
+                    field: "max_gain",
+                    value: g,
+                    expected: "--search dual (the bisection does not impose it)",
+                });
+            }
+        }
         check(
             "margin",
             self.margin,

@@ -47,6 +47,10 @@ pub struct Verification {
     pub gain_norm: f64,
     /// Condition number of the Lyapunov certificate X.
     pub x_condition: f64,
+    /// The largest closed-loop pole modulus `max |λ|` over the points (rad/s): how fast an
+    /// actuator must be to follow the loop.
+    pub fastest_pole: f64,
+    pub fastest_pole_at: String,
 }
 
 /// Work done by the solver.
@@ -103,9 +107,15 @@ pub struct SynthResult {
     /// H∞: the verified bound on ‖T_zw‖∞ achieved by the returned gain over the whole box;
     /// H2: the verified bound on ‖T_zw‖₂. `null` without a gain.
     pub gamma: Option<f64>,
-    /// A certified lower bound: the largest γ at which Clarabel returned a primal infeasibility
-    /// certificate for the LMIs without strictness margins (H∞); `null` when none was obtained.
+    /// A certified lower bound on the optimum over the LMIs (without strictness margins): H∞,
+    /// the repaired dual of an SDP ([`super::dual_bound`]), valid for every gain with
+    /// `‖K‖₂ ≤ gamma_lower_gain_limit`; nominal H2, the LQR LMI's. `null` when none was certified.
     pub gamma_lower: Option<f64>,
+    /// H∞: the largest ‖K‖₂ for which `gamma_lower` is proven (the rounding left in the repaired
+    /// dual; typically 1e8 or more).
+    pub gamma_lower_gain_limit: Option<f64>,
+    /// `gamma_best / gamma_lower − 1`: the certified relative gap of the optimum's bracket.
+    pub certified_gap: Option<f64>,
     /// H∞: the γ that the returned Lyapunov certificate `X` proves at every design point (LMI
     /// eigenvalue check). Robust designs report `gamma` = max(this, worst vertex norm); nominal
     /// designs report the closed loop's computed norm (with a relative cushion of

@@ -6,6 +6,7 @@ use super::certificate::{hinf_residuals, violations, worst};
 use super::coordinates::Coordinates;
 use super::error::SynthError;
 use super::formulation::{closed_loop_lyapunov, hinf_lmis, GammaSpec, SynthesisOptions};
+use super::margin::stabilisability_program;
 use super::observer::SynthObserver;
 use super::options::{SynthOptions, VertexStrategy};
 use super::result::SolverStats;
@@ -60,6 +61,24 @@ pub enum Objective {
     /// Minimise `μ` subject to `K X Kᵀ ⪯ μ I` (as `[[μI, Y], [Yᵀ, X]] ⪰ 0`) and `X ⪰ x_floor I`,
     /// so `‖K‖₂ ≤ √(μ / x_floor)`.
     MinYNorm { x_floor: f64 },
+}
+
+/// The verdict of a driver's check on one solution over the active points.
+pub enum Check<T> {
+    /// The answer stands (it holds at every point, or it decides the question on the subset).
+    Done(T),
+    /// These points (index, violation) fail: add them and solve again.
+    Violated(Vec<(u64, f64)>),
+}
+
+/// What [`Run::solve_active`] came to.
+pub enum Active<T> {
+    /// The check accepted the solution.
+    Done(T),
+    /// Clarabel's infeasibility verdict on the active points.
+    Infeasible { certified: bool },
+    /// No solution, or violations only at points that are active already (an inaccurate answer).
+    Failed(SolveStatus),
 }
 
 pub struct Run<'a, 'o> {
@@ -221,6 +240,40 @@ impl<'a, 'o> Run<'a, 'o> {
         }
         self.observer.vertices_added(&added, self.active.len());
         true
+    }
+
+    /// The exact active-vertex strategy, once for every SDP of the drivers: `build` poses the SDP
+    /// on the active plants (in [`Run::coords`]); after each solve with a solution, `check`
+    /// judges it at every design point — [`Check::Done`] ends the loop, [`Check::Violated`] adds
+    /// the worst violated points and solves again.
+    pub fn solve_active<B, T>(
+        &mut self,
+        label: &str,
+        mut build: impl FnMut(&[&Plant]) -> Result<(Problem, B), SynthError>,
+        mut check: impl FnMut(&mut Self, &B, &Solution, &[&Plant]) -> Check<T>,
+    ) -> Result<Active<T>, SynthError> {
+        loop {
+            let plants = self.active_plants();
+            let refs: Vec<&Plant> = plants.iter().collect();
+            let (problem, handles) = build(&refs)?;
+            let sol = self.solve(label, &problem)?;
+            if sol.status.is_infeasible() {
+                return Ok(Active::Infeasible {
+                    certified: sol.status == SolveStatus::PrimalInfeasible,
+                });
+            }
+            if !sol.status.has_solution() {
+                return Ok(Active::Failed(sol.status));
+            }
+            match check(self, &handles, &sol, &refs) {
+                Check::Done(t) => return Ok(Active::Done(t)),
+                Check::Violated(v) => {
+                    if !self.grow(&v) {
+                        return Ok(Active::Failed(sol.status));
+                    }
+                }
+            }
+        }
     }
 
     /// Switches every later SDP to the balanced coordinates ([`Coordinates::balanced`]); false
@@ -553,4 +606,83 @@ impl<'a, 'o> Run<'a, 'o> {
             }
         }
     }
+    /// Quadratic stabilisability of the design points as a margin SDP
+    /// ([`super::margin::stabilisability_program`]): `max t` with `L_i(X, Y) ⪯ −tI`, `X ⪰ tI`,
+    /// `tr X = 1`, in the run's coordinates. `Feasible` with a certificate checked at every
+    /// point when `t* > 0`; `Infeasible { certified: true }` when `t* < 0` beyond the solver's
+    /// tolerance on the active points (hence on all); `Failed` otherwise.
+    pub fn quadratic_stabilisability_margin(&mut self) -> Result<LevelOutcome, SynthError> {
+        let alpha = self.options.decay_rate;
+        let coords = self.coords.clone();
+        let scale = coords
+            .plant(&self.points.uncertain_plant().nominal)
+            .a
+            .norm()
+            .max(alpha)
+            .max(1.0);
+        let outcome = self.solve_active(
+            "quadratic stabilisability",
+            |plants| {
+                let p = stabilisability_program(plants, alpha)
+                    .map_err(|e| SynthError::Formulation(e.to_string()))?;
+                Ok((p.problem, (p.x, p.y, p.t)))
+            },
+            |run, (x, y, t), sol, _| {
+                let t = sol.scalar(t);
+                let tol = 1e-7 * scale;
+                if t < -tol {
+                    return Check::Done(LevelOutcome::Infeasible { certified: true });
+                }
+                if t <= tol {
+                    return Check::Done(LevelOutcome::Failed(SolveStatus::InsufficientProgress));
+                }
+                let (xv, yv) = coords.to_original(&sol.value(x), &sol.value(y));
+                let residuals = stabilisability_residuals(&run.points, alpha, &xv, &yv);
+                let violated = super::certificate::violations(&residuals);
+                if violated.is_empty() {
+                    Check::Done(LevelOutcome::Feasible(Certificate {
+                        worst_residual: super::certificate::worst(&residuals).1,
+                        x: xv,
+                        y: yv,
+                        gamma: f64::INFINITY,
+                        solver_status: sol.status,
+                    }))
+                } else {
+                    Check::Violated(violated)
+                }
+            },
+        )?;
+        Ok(match outcome {
+            Active::Done(o) => o,
+            Active::Infeasible { certified } => LevelOutcome::Infeasible { certified },
+            Active::Failed(s) => LevelOutcome::Failed(s),
+        })
+    }
+}
+
+/// `λ_max(A_i X + X A_iᵀ + 2αX + B2_i Y + Yᵀ B2_iᵀ)` at every design point.
+fn stabilisability_residuals(
+    points: &DesignPoints,
+    alpha: f64,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+) -> Vec<(u64, f64)> {
+    use rayon::prelude::*;
+    let c = AffineMatrix::constant;
+    (0..points.len())
+        .into_par_iter()
+        .map(|i| {
+            let plant = points.plant(i);
+            let r = super::formulation::closed_loop_lyapunov(&plant, &c(x), &c(y), alpha)
+                .map(|m| {
+                    let m = m.constant_part();
+                    ((&m + m.transpose()) * 0.5)
+                        .symmetric_eigen()
+                        .eigenvalues
+                        .max()
+                })
+                .unwrap_or(f64::INFINITY);
+            (i, if r.is_nan() { f64::INFINITY } else { r })
+        })
+        .collect()
 }

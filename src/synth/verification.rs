@@ -58,6 +58,22 @@ pub fn verify_gain(
         nominal.hinf.norm,
     );
     let (h2_norm, h2_norm_at) = pick(w.h2_norm.value, w.h2_norm.vertex, nominal.h2);
+    let modulus = |p: &crate::analysis::PointAnalysis| {
+        p.spectrum
+            .eigenvalues
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max)
+    };
+    let (mut fastest_pole, mut fastest_pole_at) =
+        (modulus(&analysed.nominal), "the nominal plant".to_string());
+    for (i, p) in analysed.closed_loop.iter().enumerate() {
+        let m = modulus(p);
+        if m > fastest_pole {
+            fastest_pole = m;
+            fastest_pole_at = at(points, p.vertex.unwrap_or(i as u64), robust);
+        }
+    }
     let sv = k.clone().singular_values();
     let ev = ((x + x.transpose()) * 0.5).symmetric_eigen().eigenvalues;
     Ok(Verification {
@@ -77,5 +93,7 @@ pub fn verify_gain(
         } else {
             f64::INFINITY
         },
+        fastest_pole,
+        fastest_pole_at,
     })
 }

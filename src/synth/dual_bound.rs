@@ -1,0 +1,464 @@
+//! A certified lower bound on the H∞ LMI optimum from the dual of a bounded-real SDP.
+//!
+//! With `F_i(X, Y, γ)` the bounded-real matrix of vertex i (see [`super::formulation`]) and any
+//! `Z_i ⪰ 0`, not all zero, every LMI solution (`X ≻ 0`, `F_i ≺ 0` at every vertex) has
+//! `Σ_i ⟨Z_i, F_i⟩ < 0`. Partitioning `Z_i` like `F_i` (blocks of n, nw, nz rows),
+//!
+//! ```text
+//!   Σ_i ⟨Z_i, F_i⟩ = ⟨G, X⟩ + 2⟨E, Y⟩ + c₀ − γ c_J,
+//!   G   = Σ_i Z11 A + Aᵀ Z11 + 2α Z11 + Z31ᵀ C1 + C1ᵀ Z31       (n × n, symmetric)
+//!   E   = Σ_i B2ᵀ Z11 + D12ᵀ Z31                                (nu × n)
+//!   c₀  = Σ_i 2⟨Z21, B1ᵀ⟩ + 2⟨Z32, D11⟩,     c_J = Σ_i tr Z22 + tr Z33.
+//! ```
+//!
+//! If `G ⪰ g I` with `g > 0` and `E = 0`, then `c₀ − γ c_J < 0`, i.e. **γ > c₀ / c_J for every
+//! LMI solution** — the Lagrange dual bound, for the LMIs without strictness margins. Clarabel's
+//! dual of the min-γ SDP satisfies these conditions only to its tolerances (and `G ≈ 0` at the
+//! optimum: the dual of `X ⪰ εI` vanishes there), so it is **repaired** first, at one vertex j
+//! (the one carrying the most dual weight), in this order:
+//!
+//! 1. `Z11, Z22 += η I` at every vertex, so that the leading `(n + nw)` block is positive definite
+//!    with room for rounding;
+//! 2. `Z31_j −= D12 (D12ᵀD12)⁻¹ E`: the Y-residual vanishes (needs D12 of full column rank);
+//! 3. `Z31_j += N W` with `N` a basis of `ker D12ᵀ` and `W = (C1ᵀN)⁺ (d/2)`: `G` gains `d I`
+//!    without touching `E` (needs `C1ᵀN` of rank n, i.e. the outputs that u cannot reach see
+//!    every state);
+//! 4. `Z33 += μ I` at every vertex, μ from the Schur complement, so that every `Z_i` is positive
+//!    definite by more than the eigensolver's error (this only lowers the bound, through c_J).
+//!
+//! The remaining residual `E` is rounding; it is accounted for by a **gain limit**: with `Y = F X`
+//! (`F = −K`), `|2⟨E, Y⟩| ≤ 2‖E‖_* ‖F‖₂ tr X` while `⟨G, X⟩ ≥ g tr X`, so the bound holds for every
+//! gain with `‖K‖₂ ≤ g / (2‖E‖_*)`, reported as [`DualBound::gain_limit`]. Every quantity is
+//! evaluated with an a-priori bound on its floating-point error, and those bounds are subtracted
+//! (or added) in the direction that keeps the statement true.
+
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+
+/// Unit roundoff of f64.
+const U: f64 = f64::EPSILON * 0.5;
+
+/// A certified lower bound on γ over the bounded-real LMIs (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DualBound {
+    /// No gain with `‖K‖₂ ≤ gain_limit` has a common-Lyapunov certificate (X, Y) at any γ below
+    /// this value (≥ 0).
+    pub gamma: f64,
+    /// The largest `‖K‖₂` the bound is proven for (rounding in the repaired dual).
+    pub gain_limit: f64,
+}
+
+/// Why no bound was certified.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DualBoundError {
+    #[error("no dual matrices")]
+    Empty,
+    #[error("dual matrix {vertex} is {found}x{found}, expected {expected}x{expected}")]
+    Shape {
+        vertex: usize,
+        expected: usize,
+        found: usize,
+    },
+    #[error("the dual matrices are zero or not finite")]
+    Degenerate,
+    #[error("D12 does not have full column rank at the repaired vertex: the Y-residual cannot be removed")]
+    D12RankDeficient,
+    #[error("the outputs that u cannot reach do not see every state (C1' N has rank below n): G cannot be made positive definite")]
+    NoPositiveDirection,
+    #[error("the repaired dual is not positive definite beyond rounding ({what})")]
+    NotPositive { what: &'static str },
+}
+
+fn sym(m: &DMatrix<f64>) -> DMatrix<f64> {
+    (m + m.transpose()) * 0.5
+}
+
+/// A bound on the rounding error of a product `a b` computed in floating point, entrywise in
+/// Frobenius norm: `|fl(ab) − ab| ≤ k u |a||b|` with k the inner dimension (Higham, Thm 3.5).
+fn product_error(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    let k = a.ncols() as f64;
+    1.01 * k * U * a.abs().norm() * b.abs().norm()
+}
+
+/// Rounding error of a symmetric eigenvalue computed by nalgebra's QR iteration: a backward
+/// error of a modest multiple of `n u ‖M‖_F`, hence (Weyl) the same bound on each eigenvalue.
+fn eigen_error(m: &DMatrix<f64>) -> f64 {
+    16.0 * m.nrows() as f64 * U * m.norm()
+}
+
+fn block(z: &DMatrix<f64>, r: std::ops::Range<usize>, c: std::ops::Range<usize>) -> DMatrix<f64> {
+    z.view((r.start, c.start), (r.len(), c.len())).into_owned()
+}
+
+/// The repaired dual bound from the dual matrices `duals[i]` of the full bounded-real LMIs
+/// `F_i ≺ 0` of `plants[i]` (same coordinates as the SDP that produced them), decay rate α.
+pub fn hinf_dual_bound(
+    plants: &[&Plant],
+    duals: &[DMatrix<f64>],
+    decay_rate: f64,
+) -> Result<DualBound, DualBoundError> {
+    let first = plants.first().ok_or(DualBoundError::Empty)?;
+    let (n, nw, nu, nz) = (
+        first.n_states(),
+        first.n_disturbances(),
+        first.n_inputs(),
+        first.n_outputs(),
+    );
+    let size = n + nw + nz;
+    if duals.len() != plants.len() {
+        return Err(DualBoundError::Empty);
+    }
+    for (vertex, z) in duals.iter().enumerate() {
+        if z.nrows() != size || z.ncols() != size {
+            return Err(DualBoundError::Shape {
+                vertex,
+                expected: size,
+                found: z.nrows(),
+            });
+        }
+    }
+    // Normalise so that c_J = 1 (the bound is a ratio; this only keeps magnitudes near 1).
+    let cj: f64 = duals.iter().map(|z| gamma_weight(z, n)).sum();
+    if !(cj.is_finite() && cj > 0.0) {
+        return Err(DualBoundError::Degenerate);
+    }
+    let mut z: Vec<DMatrix<f64>> = duals.iter().map(|d| sym(d) / cj).collect();
+    let (x_r, w_r, z_r) = (0..n, n..n + nw, n + nw..size);
+
+    // The vertex that carries the most dual weight takes the repairs.
+    let j = (0..z.len())
+        .max_by(|&a, &b| gamma_weight(&z[a], n).total_cmp(&gamma_weight(&z[b], n)))
+        .unwrap_or(0);
+    let pj = plants[j];
+    let r = pj.d12.transpose() * &pj.d12;
+    let Some(r_chol) = r.clone().cholesky() else {
+        return Err(DualBoundError::D12RankDeficient);
+    };
+    let svd_r = r.singular_values();
+    if svd_r.min() <= 1e-12 * svd_r.max().max(f64::MIN_POSITIVE) {
+        return Err(DualBoundError::D12RankDeficient);
+    }
+    // 1. Leading block positive definite with room, without touching E: add η M Mᵀ with
+    //    M = [I; 0; −D12 R⁻¹ B2ᵀ] (so E(M Mᵀ) = B2ᵀ − D12ᵀD12 R⁻¹ B2ᵀ = 0) and η I to Z22.
+    //    The room η is of the order of the Y-residual's correction ‖D‖ (which then costs
+    //    about ‖D‖²/η in Z33 below).
+    let d_estimate = (&pj.d12 * r_chol.solve(&y_residual(plants, &z, n, nw))).norm();
+    let lift = -(&pj.d12 * r_chol.solve(&pj.b2.transpose())); // nz × n
+    for (i, zi) in z.iter_mut().enumerate() {
+        let lead = block(zi, 0..n + nw, 0..n + nw);
+        let eig = lead.clone().symmetric_eigen().eigenvalues.min();
+        let eta = (1e-9 * zi.norm())
+            .max(2.0 * d_estimate)
+            .max(64.0 * eigen_error(&lead))
+            + (-eig).max(0.0);
+        let lift_i = if i == j {
+            lift.clone()
+        } else {
+            let p = plants[i];
+            match (p.d12.transpose() * &p.d12).cholesky() {
+                Some(c) => -(&p.d12 * c.solve(&p.b2.transpose())),
+                None => return Err(DualBoundError::D12RankDeficient),
+            }
+        };
+        for k in 0..n + nw {
+            zi[(k, k)] += eta;
+        }
+        add_z31(zi, &(&lift_i * eta), n, nw);
+        let z33 = &lift_i * lift_i.transpose() * eta;
+        for r in 0..nz {
+            for c in 0..nz {
+                zi[(n + nw + r, n + nw + c)] += z33[(r, c)];
+            }
+        }
+    }
+
+    // 2. Y-residual: Z31_j −= D12 (D12ᵀD12)⁻¹ E.
+    let e = y_residual(plants, &z, n, nw);
+    let correction = -(&pj.d12 * r_chol.solve(&e));
+    add_z31(&mut z[j], &correction, n, nw);
+
+    // 3. G ⪰ g I through the unreachable outputs: Z31_j += N W.
+    let g = x_coefficient(plants, &z, n, nw, decay_rate);
+    // The scale of G's terms: the target is far above their rounding (~1e-16 of it), far below
+    // what it costs in the bound (through μ below, ~1e-7 relative).
+    let g_scale: f64 = plants
+        .iter()
+        .zip(&z)
+        .map(|(p, zi)| {
+            let (z11, z31) = parts(zi, n, nw);
+            z11.norm() * (p.a.norm() + decay_rate) + z31.norm() * p.c1.norm()
+        })
+        .sum();
+    let g_target = 1e-10 * g_scale;
+    let lambda = g.clone().symmetric_eigen().eigenvalues.min();
+    let deficit = g_target - lambda;
+    if deficit > 0.0 {
+        let null = left_null_basis(&pj.d12);
+        if null.ncols() == 0 {
+            return Err(DualBoundError::NoPositiveDirection);
+        }
+        let m = pj.c1.transpose() * &null; // n × (nz − rank)
+        let svd = m.clone().svd(true, true);
+        let smax = svd.singular_values.max();
+        if svd
+            .singular_values
+            .iter()
+            .filter(|s| **s > 1e-10 * smax)
+            .count()
+            < n
+        {
+            return Err(DualBoundError::NoPositiveDirection);
+        }
+        let m_pinv = svd
+            .pseudo_inverse(1e-10 * smax)
+            .map_err(|_| DualBoundError::NoPositiveDirection)?;
+        let w = m_pinv * DMatrix::<f64>::identity(n, n) * (0.5 * deficit * 1.5);
+        let add = &null * w; // nz × n
+        add_z31(&mut z[j], &add, n, nw);
+    }
+
+    // 4. Every Z_i positive definite beyond rounding: Z33 += μ I by the Schur complement.
+    for zi in z.iter_mut() {
+        let lead = block(zi, 0..n + nw, 0..n + nw);
+        let Some(chol) = lead.clone().cholesky() else {
+            return Err(DualBoundError::NotPositive {
+                what: "leading block",
+            });
+        };
+        let b = block(zi, 0..n + nw, z_r.clone());
+        let schur = block(zi, z_r.clone(), z_r.clone()) - b.transpose() * chol.solve(&b);
+        let need = (-schur.symmetric_eigen().eigenvalues.min()).max(0.0);
+        // Room above the Schur complement's edge: the leading block's own shift.
+        let room = block(zi, 0..n + nw, 0..n + nw)
+            .symmetric_eigen()
+            .eigenvalues
+            .min();
+        let mu = need * (1.0 + 1e-6) + room.max(0.0) + 64.0 * eigen_error(zi);
+        for k in z_r.clone() {
+            zi[(k, k)] += mu;
+        }
+        // Rigorous check of the float matrix that the bound below uses.
+        let lmin = zi.clone().symmetric_eigen().eigenvalues.min();
+        if lmin <= 2.0 * eigen_error(zi) {
+            return Err(DualBoundError::NotPositive { what: "Z" });
+        }
+    }
+
+    // Certified quantities with their rounding.
+    let g = x_coefficient(plants, &z, n, nw, decay_rate);
+    let g_err = x_coefficient_error(plants, &z, n, nw, decay_rate) + eigen_error(&g);
+    let g_cert = g.clone().symmetric_eigen().eigenvalues.min() - g_err;
+    if g_cert <= 0.0 {
+        return Err(DualBoundError::NotPositive { what: "G" });
+    }
+    let e = y_residual(plants, &z, n, nw);
+    let e_err = y_residual_error(plants, &z, n, nw);
+    // ‖E‖_* ≤ √rank ‖E‖_F.
+    let e_nuclear = (nu.min(n) as f64).sqrt() * (e.norm() + e_err);
+    let gain_limit = if e_nuclear > 0.0 {
+        g_cert / (2.0 * e_nuclear)
+    } else {
+        f64::INFINITY
+    };
+    let mut c0 = 0.0;
+    let mut c0_err = 0.0;
+    let mut c_j = 0.0;
+    for (p, zi) in plants.iter().zip(&z) {
+        let z21 = block(zi, w_r.clone(), x_r.clone());
+        let z32 = block(zi, z_r.clone(), w_r.clone());
+        let b1t = p.b1.transpose();
+        c0 += 2.0 * z21.dot(&b1t) + 2.0 * z32.dot(&p.d11);
+        c0_err += 2.0
+            * (n * nw + nz * nw + 2) as f64
+            * U
+            * (z21.abs().dot(&b1t.abs()) + z32.abs().dot(&p.d11.abs()));
+        c_j += gamma_weight(zi, n);
+    }
+    let cj_err = 2.0 * size as f64 * U * c_j * z.len() as f64;
+    let lower = (c0 - c0_err) / (c_j + cj_err);
+    Ok(DualBound {
+        gamma: lower.max(0.0),
+        gain_limit,
+    })
+}
+
+/// `c_J = tr Z22 + tr Z33` of one dual matrix.
+fn gamma_weight(z: &DMatrix<f64>, n: usize) -> f64 {
+    (n..z.nrows()).map(|k| z[(k, k)]).sum::<f64>().max(0.0)
+}
+
+fn add_z31(z: &mut DMatrix<f64>, d: &DMatrix<f64>, n: usize, nw: usize) {
+    let nz = d.nrows();
+    for r in 0..nz {
+        for c in 0..n {
+            z[(n + nw + r, c)] += d[(r, c)];
+            z[(c, n + nw + r)] += d[(r, c)];
+        }
+    }
+}
+
+fn parts(z: &DMatrix<f64>, n: usize, nw: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    let size = z.nrows();
+    (block(z, 0..n, 0..n), block(z, n + nw..size, 0..n))
+}
+
+/// `E = Σ_i B2ᵀ Z11 + D12ᵀ Z31`.
+fn y_residual(plants: &[&Plant], z: &[DMatrix<f64>], n: usize, nw: usize) -> DMatrix<f64> {
+    let mut e = DMatrix::zeros(plants[0].n_inputs(), n);
+    for (p, zi) in plants.iter().zip(z) {
+        let (z11, z31) = parts(zi, n, nw);
+        e += p.b2.transpose() * z11 + p.d12.transpose() * z31;
+    }
+    e
+}
+
+fn y_residual_error(plants: &[&Plant], z: &[DMatrix<f64>], n: usize, nw: usize) -> f64 {
+    let mut err = 0.0;
+    for (p, zi) in plants.iter().zip(z) {
+        let (z11, z31) = parts(zi, n, nw);
+        err += product_error(&p.b2.transpose(), &z11) + product_error(&p.d12.transpose(), &z31);
+        // The sum of the two products and over vertices.
+        err += 2.0 * U * ((p.b2.transpose() * &z11).norm() + (p.d12.transpose() * &z31).norm());
+    }
+    err * (1.0 + plants.len() as f64 * U)
+}
+
+/// `G = Σ_i Z11 A + Aᵀ Z11 + 2α Z11 + Z31ᵀ C1 + C1ᵀ Z31`.
+fn x_coefficient(
+    plants: &[&Plant],
+    z: &[DMatrix<f64>],
+    n: usize,
+    nw: usize,
+    decay_rate: f64,
+) -> DMatrix<f64> {
+    let mut g = DMatrix::zeros(n, n);
+    for (p, zi) in plants.iter().zip(z) {
+        let (z11, z31) = parts(zi, n, nw);
+        let za = &z11 * &p.a;
+        let zc = z31.transpose() * &p.c1;
+        g += &za + za.transpose() + &z11 * (2.0 * decay_rate) + &zc + zc.transpose();
+    }
+    sym(&g)
+}
+
+fn x_coefficient_error(
+    plants: &[&Plant],
+    z: &[DMatrix<f64>],
+    n: usize,
+    nw: usize,
+    decay_rate: f64,
+) -> f64 {
+    let mut err = 0.0;
+    for (p, zi) in plants.iter().zip(z) {
+        let (z11, z31) = parts(zi, n, nw);
+        err += 2.0 * product_error(&z11, &p.a) + 2.0 * product_error(&z31.transpose(), &p.c1);
+        let terms = 2.0 * (&z11 * &p.a).norm()
+            + 2.0 * (z31.transpose() * &p.c1).norm()
+            + 2.0 * decay_rate * z11.norm();
+        err += 6.0 * U * terms;
+    }
+    err * (1.0 + plants.len() as f64 * U)
+}
+
+/// An orthonormal basis of `ker D12ᵀ` (the output directions u cannot reach), nz × (nz − rank).
+fn left_null_basis(d12: &DMatrix<f64>) -> DMatrix<f64> {
+    let (nz, nu) = d12.shape();
+    if nu == 0 {
+        return DMatrix::identity(nz, nz);
+    }
+    // Full SVD of D12 through the eigenvectors of D12 D12ᵀ (nz × nz, small).
+    let dd = d12 * d12.transpose();
+    let eig = sym(&dd).symmetric_eigen();
+    let top = eig.eigenvalues.max().max(f64::MIN_POSITIVE);
+    let cols: Vec<usize> = (0..nz)
+        .filter(|&k| eig.eigenvalues[k] <= 1e-12 * top)
+        .collect();
+    let mut basis = DMatrix::zeros(nz, cols.len());
+    for (c, &k) in cols.iter().enumerate() {
+        basis.set_column(c, &eig.eigenvectors.column(k));
+    }
+    basis
+}
+
+#[cfg(test)]
+mod tests {
+    //! Closed form: the scalar plant `x' = a x + w + b u`, `z = [x; u]` has
+    //! `γ* = 1/√(a² + b²)` for a < 0 (see the formulation tests).
+    use super::*;
+    use crate::lmi::{SolveStatus, SolverSettings};
+    use crate::plant::examples::scalar_plant;
+    use crate::synth::formulation::{hinf_lmis, GammaSpec, SynthesisOptions};
+
+    fn direct_duals(plants: &[&Plant]) -> (f64, Vec<DMatrix<f64>>) {
+        let opts = SynthesisOptions {
+            eliminate_disturbance: false,
+            ..SynthesisOptions::default()
+        };
+        let lmis = hinf_lmis(plants, GammaSpec::Minimise, &opts).unwrap();
+        let sol = lmis.problem.solve(&SolverSettings::default()).unwrap();
+        assert_eq!(sol.status, SolveStatus::Solved);
+        let duals = lmis
+            .vertex_lmis
+            .iter()
+            .map(|id| sol.dual(*id).unwrap())
+            .collect();
+        (lmis.gamma.value(&sol), duals)
+    }
+
+    #[test]
+    fn repaired_dual_bound_brackets_the_scalar_closed_form() {
+        for (a, b) in [(-1.0f64, 1.0f64), (-2.0, 0.5), (-0.3, 3.0)] {
+            let gamma_star = 1.0 / (a * a + b * b).sqrt();
+            let plant = scalar_plant(a, b);
+            let (gamma_direct, duals) = direct_duals(&[&plant]);
+            let bound = hinf_dual_bound(&[&plant], &duals, 0.0).unwrap();
+            assert!(
+                bound.gamma <= gamma_star,
+                "a={a} b={b}: {} > γ* {gamma_star}",
+                bound.gamma
+            );
+            assert!(
+                bound.gamma >= gamma_star * (1.0 - 1e-6),
+                "a={a} b={b}: bound {} far below γ* {gamma_star}",
+                bound.gamma
+            );
+            assert!(gamma_direct >= bound.gamma);
+            // The rounding left after the repair is tiny: the bound covers every sane gain.
+            assert!(bound.gain_limit >= 1e6, "gain limit {}", bound.gain_limit);
+        }
+    }
+
+    /// Two vertices with the minimax closed form γ* = √5/3 (formulation tests).
+    #[test]
+    fn robust_dual_bound_is_below_the_two_vertex_closed_form() {
+        let (v1, v2) = (scalar_plant(-1.0, 1.0), scalar_plant(1.0, 2.0));
+        let gamma_star = 5f64.sqrt() / 3.0;
+        let (_, duals) = direct_duals(&[&v1, &v2]);
+        let bound = hinf_dual_bound(&[&v1, &v2], &duals, 0.0).unwrap();
+        assert!(
+            bound.gamma <= gamma_star && bound.gamma >= gamma_star * (1.0 - 1e-6),
+            "{}",
+            bound.gamma
+        );
+    }
+
+    /// Without the repair, Clarabel's own dual fails the certificate's conditions: its Y-residual
+    /// makes the gain limit meaningless and G is not positive definite.
+    #[test]
+    fn the_unrepaired_dual_is_no_certificate() {
+        let plant = scalar_plant(-1.0, 1.0);
+        let (_, duals) = direct_duals(&[&plant]);
+        let z: Vec<DMatrix<f64>> = duals.iter().map(|d| sym(d)).collect();
+        let cj: f64 = z.iter().map(|zi| gamma_weight(zi, 1)).sum();
+        let z: Vec<DMatrix<f64>> = z.iter().map(|zi| zi / cj).collect();
+        let g = x_coefficient(&[&plant], &z, 1, 1, 0.0);
+        let e = y_residual(&[&plant], &z, 1, 1);
+        let g_cert = g.symmetric_eigen().eigenvalues.min();
+        // Either G is not positive or the residual limits the gains to a useless range.
+        assert!(
+            g_cert <= 0.0 || g_cert / (2.0 * e.norm()) < 1e6,
+            "g {g_cert}, e {}",
+            e.norm()
+        );
+    }
+}

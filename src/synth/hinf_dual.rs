@@ -1,0 +1,658 @@
+//! H∞ synthesis by margin SDPs (`--search dual`, experimental): every SDP decides, the bracket
+//! on the LMI optimum is closed by steps on the margin optima, and the lower end is certified by
+//! repaired duals ([`super::dual_bound`]).
+//!
+//! 1. The SDPs run in balanced state coordinates (from a balancing gain of
+//!    [`super::coordinates::HINF_MIN_BALANCING_GAIN`]); no coordinates change afterwards.
+//! 2. Start level: the nominal plant's Riccati γ* (a lower bound on every design's γ, used only
+//!    as a starting point), else 1 or twice σ_max(D11).
+//! 3. At each level γ the margin SDP `max t` s.t. `F_i(X, Y, γ) ⪯ −t diag(w I, I, I)`
+//!    ([`super::margin`]) has an optimum: `t* > 0` with a solution that passes the eigenvalue
+//!    check at every vertex is a certificate (active-vertex loop); `t* < 0` decides the level
+//!    infeasible; its repaired dual, on either side, is a certified lower bound. t*(γ) is
+//!    concave, so the next level is the secant root between the decided ends (aimed a quarter
+//!    of rtol above it), safeguarded by the geometric midpoint; ×4 while no level is feasible.
+//! 4. Stop when the decided bracket `[largest infeasible level, best verified level]` (or the
+//!    certified one) is within rtol: `optimal`; after four undecided levels (`t*` within the
+//!    solver's tolerance of 0 and no certificate that passes): `feasible` with a note.
+//! 5. The gain: a margin SDP at `γ_b = (1 + backoff) γ_best` gives a well-conditioned X; then
+//!    `min μ` with `X ⪰ ½ λ_min(X̃_b) I` and `K X Kᵀ ⪯ μI` (`‖K‖₂ ≤ √(μ/x₀)`), or with
+//!    `max_gain` κ, `min γ` under `‖Y‖₂ ≤ κ x₀` (`‖K‖₂ ≤ κ`) and a note on the γ it costs.
+//!
+//! The returned `gamma` is the smallest γ at which the final (X, Y) satisfy the LMIs at every
+//! vertex, raised to the worst closed-loop norm the analysis code finds if that were larger.
+
+use super::certificate::{certified_gamma, hinf_residuals, violations, worst};
+use super::dual_bound::{hinf_dual_bound, DualBound};
+use super::error::SynthError;
+use super::formulation::gain_from_xy;
+use super::margin::{hinf_program, HinfGoal, HinfProgram};
+use super::observer::SynthObserver;
+use super::options::SynthOptions;
+use super::prechecks::{feedthrough_floor, stabilisable_everywhere, unproven_infeasibility};
+use super::result::{Infeasibility, SynthResult, SynthStatus};
+use super::run::{Active, Certificate, Check, LevelOutcome, Run};
+use super::verification::verify_gain;
+use super::vertex_set::DesignPoints;
+use super::{empty_result, infeasible_result, NOMINAL_NORM_CUSHION};
+use crate::lmi::{Solution, SolveStatus};
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+use std::time::Instant;
+
+/// Largest number of γ levels tried in one bisection.
+const MAX_LEVELS: usize = 60;
+
+pub fn synthesize_hinf_dual(
+    points: DesignPoints,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
+    let started = Instant::now();
+    if let Some(reason) = stabilisable_everywhere(&points)? {
+        return Ok(infeasible_result(
+            options,
+            &points,
+            reason,
+            Default::default(),
+            started,
+        ));
+    }
+    let mut run = Run::new(points, options, observer);
+    // Scale once, up front: balanced coordinates where they change the data appreciably.
+    run.balanced = super::coordinates::Coordinates::balanced_with(
+        run.points.uncertain_plant(),
+        super::coordinates::HINF_MIN_BALANCING_GAIN,
+    );
+    if run.adopt_balanced_coordinates() {
+        run.notes.push("the SDPs ran in balanced state coordinates (a diagonal power-of-two scaling of the plant data)".into());
+    }
+    let mut result = dual(&mut run)?;
+    result.stats = std::mem::take(&mut run.stats);
+    result.stats.active_vertices = run.active.indices().to_vec();
+    result.stats.design_points = run.points.len();
+    result.stats.total_seconds = started.elapsed().as_secs_f64();
+    result.notes.extend(run.notes);
+    Ok(result)
+}
+
+/// Maps a solution to the original coordinates and checks it at every point at level `gamma`.
+fn checked(run: &Run, sol: &Solution, prog: &HinfProgram, gamma: f64) -> Check<Certificate> {
+    let (x, y) = run
+        .coords
+        .to_original(&sol.value(&prog.x), &sol.value(&prog.y));
+    if x.clone().cholesky().is_none() {
+        return Check::Violated(Vec::new());
+    }
+    let residuals = hinf_residuals(&run.points, &x, &y, gamma, run.options.decay_rate);
+    let violated = violations(&residuals);
+    if !violated.is_empty() {
+        return Check::Violated(violated);
+    }
+    Check::Done(Certificate {
+        x,
+        y,
+        gamma,
+        worst_residual: worst(&residuals).1,
+        solver_status: sol.status,
+    })
+}
+
+fn duals(sol: &Solution, prog: &HinfProgram) -> Option<Vec<DMatrix<f64>>> {
+    prog.vertex_lmis.iter().map(|id| sol.dual(*id)).collect()
+}
+
+fn pose(
+    plants: &[&Plant],
+    goal: HinfGoal,
+    run_margin: f64,
+    alpha: f64,
+) -> Result<(crate::lmi::Problem, HinfProgram), SynthError> {
+    let mut p = hinf_program(plants, goal, run_margin, alpha)
+        .map_err(|e| SynthError::Formulation(e.to_string()))?;
+    Ok((std::mem::take(&mut p.problem), p))
+}
+
+/// One margin SDP at a fixed γ: its optimum t*, the certificate when `t* > 0` (checked at
+/// every point), and the repaired dual bound of the same solve (valid on either side of γ*).
+struct MarginSolve {
+    t: f64,
+    certificate: Option<Certificate>,
+    bound: Result<DualBound, String>,
+}
+
+/// The margin SDP at `gamma` (see [`super::margin`]); `None` when Clarabel gave no usable answer.
+///
+/// Clarabel's chordal decomposition is off for these solves: the dual it returns for a
+/// decomposed cone is a completion that need not be positive semidefinite (the TWIP: λ_min(Z)
+/// = −1e-4 and a Y-residual of 4e-3 after a "solved" margin SDP, against ≥ 0 and 1e-5 without
+/// it), and the dual is what certifies.
+fn margin_solve(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, SynthError> {
+    run.with_solver(
+        |s| s.chordal_decomposition = false,
+        |run| margin_solve_inner(run, gamma),
+    )
+}
+
+fn margin_solve_inner(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, SynthError> {
+    let (margin, alpha) = (run.options.margin, run.options.decay_rate);
+    let out = run.solve_active(
+        &format!("margin: gamma = {gamma:.8e}"),
+        |plants| pose(plants, HinfGoal::Margin { gamma }, margin, alpha),
+        |run, prog, sol, plants| {
+            let t = prog.scalar_value(sol).unwrap_or(f64::NAN);
+            let bound = match duals(sol, prog) {
+                Some(z) => hinf_dual_bound(plants, &z, alpha).map_err(|e| e.to_string()),
+                None => Err("no dual matrices".into()),
+            };
+            if t > 0.0 {
+                return match checked(run, sol, prog, gamma) {
+                    Check::Done(c) => Check::Done(MarginSolve {
+                        t,
+                        certificate: Some(c),
+                        bound,
+                    }),
+                    Check::Violated(v) => Check::Violated(v),
+                };
+            }
+            Check::Done(MarginSolve {
+                t,
+                certificate: None,
+                bound,
+            })
+        },
+    )?;
+    Ok(match out {
+        Active::Done(m) => Some(m),
+        Active::Infeasible { .. } | Active::Failed(_) => None,
+    })
+}
+
+/// The smallest γ at which a certificate's (X, Y) hold at every point (≤ its own level).
+fn tightened(run: &Run, mut c: Certificate) -> Certificate {
+    if let Some(g) = certified_gamma(&run.points, &c.x, &c.y, c.gamma, run.options.decay_rate) {
+        c.gamma = g;
+    }
+    c
+}
+
+/// The feedthrough floor raised to a dual bound (both certified lower bounds on γ).
+fn lower_bound(run: &Run, bound: Option<DualBound>) -> Option<DualBound> {
+    let floor = feedthrough_floor(&run.points);
+    match bound {
+        Some(b) if b.gamma >= floor => Some(b),
+        _ if floor > 0.0 => Some(DualBound {
+            gamma: floor,
+            gain_limit: f64::INFINITY,
+        }),
+        other => other,
+    }
+}
+
+fn bracket_status(run: &Run, best: f64, lower: Option<f64>, solve: SolveStatus) -> SynthStatus {
+    let closed = lower.is_some_and(|l| l > 0.0 && best / l - 1.0 <= run.options.rtol);
+    if closed && solve == SolveStatus::Solved {
+        SynthStatus::Optimal
+    } else {
+        SynthStatus::Feasible
+    }
+}
+
+/// A starting level for the search: the nominal plant's Riccati γ* (the γ-iteration of
+/// [`crate::riccati::hinf_state_feedback`]), a lower bound on every design's γ — the LMIs at
+/// every vertex imply them at the nominal point; `None` where the Riccati route does not apply.
+/// Only a starting point: every claim comes from the LMIs.
+fn riccati_start(run: &Run) -> Option<f64> {
+    let plant = &run.points.uncertain_plant().nominal;
+    let options = crate::riccati::HinfOptions {
+        rel_tol: 1e-7,
+        ..Default::default()
+    };
+    crate::riccati::hinf_state_feedback(plant, &options)
+        .ok()
+        .map(|r| r.gamma_star)
+        .filter(|g| g.is_finite() && *g > 0.0)
+}
+
+fn better_bound(a: Option<DualBound>, b: Option<DualBound>) -> Option<DualBound> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(if y.gamma > x.gamma { y } else { x }),
+        (x, y) => x.or(y),
+    }
+}
+
+/// The bracket of the default search: the best verified level, the largest level that a margin
+/// SDP decided infeasible (t* < 0), and the best certified lower bound (a repaired dual).
+#[derive(Default)]
+struct Bracket {
+    best: Option<Certificate>,
+    /// (γ, t*) of the largest level with t* < 0.
+    infeasible: Option<(f64, f64)>,
+    /// (γ, t*) of the feasible level with the smallest γ (for the secant step).
+    feasible: Option<(f64, f64)>,
+    certified: Option<DualBound>,
+    /// Levels whose margin SDP gave no usable answer.
+    undecided: usize,
+}
+
+impl Bracket {
+    fn lo(&self) -> f64 {
+        let decided = self.infeasible.map_or(0.0, |l| l.0);
+        decided.max(self.certified.map_or(0.0, |b| b.gamma))
+    }
+    fn hi(&self) -> f64 {
+        self.best.as_ref().map_or(f64::INFINITY, |c| c.gamma)
+    }
+    fn closed(&self, rtol: f64) -> bool {
+        let lo = self.lo();
+        lo > 0.0 && self.hi() / lo - 1.0 <= rtol
+    }
+
+    /// Records one margin solve at `gamma`.
+    fn record(&mut self, run: &Run, gamma: f64, m: Option<MarginSolve>) {
+        let Some(m) = m else {
+            self.undecided += 1;
+            return;
+        };
+        if let Ok(b) = m.bound {
+            self.certified = better_bound(self.certified, Some(b));
+        }
+        match m.certificate {
+            Some(c) => {
+                let c = tightened(run, c);
+                if self.feasible.is_none_or(|f| gamma < f.0) {
+                    self.feasible = Some((gamma, m.t));
+                }
+                if self.best.as_ref().is_none_or(|b| c.gamma < b.gamma) {
+                    self.best = Some(c);
+                }
+            }
+            None if m.t < 0.0 => {
+                if self.infeasible.is_none_or(|l| gamma > l.0) {
+                    self.infeasible = Some((gamma, m.t));
+                }
+            }
+            None => self.undecided += 1,
+        }
+    }
+
+    /// The next level: the secant root of t*(γ) between the two decided ends when it falls well
+    /// inside the bracket (t* is concave, so this converges fast), else the geometric midpoint;
+    /// up by ×4 while no level is feasible, down by ×4 while none is infeasible.
+    fn next(&self, rtol: f64) -> f64 {
+        let (lo, hi) = (self.lo(), self.hi());
+        match (self.infeasible, self.feasible) {
+            (Some((g0, t0)), Some((g1, t1))) if hi.is_finite() => {
+                let mid = (lo * hi).sqrt();
+                let secant = g0 + (g1 - g0) * (-t0) / (t1 - t0);
+                // Aim a little above the root, so the level is likely to close the bracket.
+                let aim = secant * (1.0 + 0.25 * rtol);
+                let inside = |g: f64| g > lo * (1.0 + 0.1 * rtol) && g < hi * (1.0 - 0.1 * rtol);
+                if aim.is_finite() && inside(aim) {
+                    aim
+                } else {
+                    mid
+                }
+            }
+            _ if hi.is_finite() && lo > 0.0 => (lo * hi).sqrt(),
+            _ if hi.is_finite() => 0.25 * hi,
+            _ => 4.0 * lo.max(f64::MIN_POSITIVE),
+        }
+    }
+}
+
+/// The default search (see the module docs): margin SDPs from a start level, the bracket
+/// closed by secant and geometric steps on their optima t*(γ), the certified lower bound from
+/// their repaired duals.
+fn dual(run: &mut Run) -> Result<SynthResult, SynthError> {
+    let rtol = run.options.rtol;
+    let floor = feedthrough_floor(&run.points);
+    let mut bracket = Bracket {
+        certified: lower_bound(run, None),
+        ..Bracket::default()
+    };
+    if floor > 0.0 {
+        bracket.infeasible = Some((floor, -1.0));
+    }
+    let mut gamma = riccati_start(run)
+        .map(|g| g.max(floor) * (1.0 + 0.5 * rtol))
+        .unwrap_or(if floor > 0.0 { 2.0 * floor } else { 1.0 });
+    for _ in 0..MAX_LEVELS {
+        let m = margin_solve(run, gamma)?;
+        bracket.record(run, gamma, m);
+        run.observer.bracket(
+            Some(bracket.lo()).filter(|l| *l > 0.0),
+            bracket.best.as_ref().map(|c| c.gamma),
+        );
+        if bracket.closed(rtol) || bracket.undecided >= 4 {
+            break;
+        }
+        let next = bracket.next(rtol);
+        if next > run.options.gamma_max {
+            return explain_infeasible(run);
+        }
+        if bracket.best.is_none() && bracket.infeasible.is_none() {
+            // Neither side decided at the start level: try above it.
+            gamma *= 4.0;
+        } else if (next / gamma - 1.0).abs() <= 1e-3 * rtol {
+            // The same level again (it was undecided): halfway to the verified end instead.
+            let hi = bracket.hi();
+            gamma = if hi.is_finite() {
+                (gamma * hi).sqrt()
+            } else {
+                4.0 * gamma
+            };
+        } else {
+            gamma = next;
+        }
+        if gamma > run.options.gamma_max {
+            return explain_infeasible(run);
+        }
+    }
+    if bracket.undecided > 0 {
+        run.notes.push(format!(
+            "{} margin SDP(s) gave no usable answer (they did not move the bracket)",
+            bracket.undecided
+        ));
+    }
+    let Some(best) = bracket.best.take() else {
+        return explain_infeasible(run);
+    };
+    let decided = bracket.infeasible.map(|l| l.0);
+    let closed = decided.is_some_and(|l| best.gamma / l - 1.0 <= rtol)
+        || bracket
+            .certified
+            .is_some_and(|b| b.gamma > 0.0 && best.gamma / b.gamma - 1.0 <= rtol);
+    if !closed {
+        run.notes.push(format!(
+            "the bracket did not close to rtol = {rtol:e}: the largest level decided infeasible is {}",
+            decided.map_or("none".into(), |l| format!("{l:.6e}"))
+        ));
+    }
+    conclude(run, best, bracket.certified, closed)
+}
+
+/// The back-off gain and the result, from the best certificate and the certified lower bound.
+fn conclude(
+    run: &mut Run,
+    best: Certificate,
+    lower: Option<DualBound>,
+    decided: bool,
+) -> Result<SynthResult, SynthError> {
+    let gamma_best = best.gamma;
+    let status = if decided
+        || bracket_status(run, gamma_best, lower.map(|b| b.gamma), SolveStatus::Solved)
+            == SynthStatus::Optimal
+    {
+        SynthStatus::Optimal
+    } else {
+        SynthStatus::Feasible
+    };
+    match lower {
+        Some(b) if b.gamma > 0.0 && gamma_best / b.gamma - 1.0 > run.options.rtol => {
+            run.notes.push(format!(
+                "the certified bracket [{:.6e}, {gamma_best:.6e}] (repaired dual) is wider than rtol = {:e}",
+                b.gamma, run.options.rtol
+            ))
+        }
+        None => run
+            .notes
+            .push("no certified lower bound: the duals gave none that survives the repair".into()),
+        _ => {}
+    }
+    let (cert, backoff) = usable_gain(run, best)?;
+    finish(run, cert, gamma_best, lower, status, backoff)
+}
+
+/// The usable gain at the back-off (see the module docs): a margin SDP at `γ_b` gives
+/// `X ⪰ t_b I`; the gain solve keeps `X ⪰ (t_b/2) I` (so it is strictly feasible) and minimises
+/// the bound on ‖K‖₂. The best certificate itself when the solves do not succeed (with a note).
+fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), SynthError> {
+    let backoff = run.options.backoff;
+    let max_gain = run.options.max_gain;
+    if backoff == 0.0 && max_gain.is_none() {
+        return Ok((best, 0.0));
+    }
+    let (margin, alpha) = (run.options.margin, run.options.decay_rate);
+    let gb = best.gamma * (1.0 + backoff);
+    // The margin SDP at γ_b: X ⪰ t_b I with t_b as large as the LMIs allow there.
+    let (x_floor, fallback) = match margin_solve(run, gb)? {
+        Some(MarginSolve {
+            certificate: Some(c),
+            ..
+        }) => {
+            // λ_min of X in the solver's coordinates: X̃ = T X Tᵀ.
+            let t = &run.coords.t;
+            let xt = t * &c.x * t.transpose();
+            (0.5 * xt.symmetric_eigen().eigenvalues.min(), Some(c))
+        }
+        _ => {
+            run.notes.push(format!("the margin SDP at the back-off {backoff:e} gave no certificate; the gain is the best level's own (it may be large)"));
+            return Ok((best, 0.0));
+        }
+    };
+    if !(x_floor > 0.0) {
+        return Ok(fallback.map_or((best, 0.0), |c| (c, backoff)));
+    }
+    let fallback = fallback.unwrap_or_else(|| best.clone());
+    let fallback_backoff = fallback.gamma / best.gamma - 1.0;
+    // The gain: bounded by κ (`max_gain`), or as small as the bound √(μ/x₀) allows.
+    if let Some(kappa) = max_gain {
+        // ‖K‖₂ = ‖K̃ T‖₂ ≤ ‖K̃‖₂ ‖T‖₂: the bound in the solver's coordinates is κ / ‖T‖₂.
+        let t_norm = run
+            .coords
+            .t
+            .clone()
+            .singular_values()
+            .max()
+            .max(f64::MIN_POSITIVE);
+        let out = run.solve_active(
+            "max gain: min gamma",
+            |plants| {
+                pose(
+                    plants,
+                    HinfGoal::GainBounded {
+                        x_floor,
+                        max_gain: kappa / t_norm,
+                    },
+                    margin,
+                    alpha,
+                )
+            },
+            |run, prog, sol, _| {
+                let g = prog.gamma(sol);
+                checked(run, sol, prog, g)
+            },
+        )?;
+        return match out {
+            Active::Done(c) => {
+                let c = tightened(run, c);
+                run.notes.push(format!(
+                    "the gain bound ||K||_2 <= {kappa} (an LMI with X >= {x_floor:.3e} I in the solver's coordinates) costs gamma {:.6e} against the best {:.6e} (+{:.2} %)",
+                    c.gamma,
+                    best.gamma,
+                    100.0 * (c.gamma / best.gamma - 1.0)
+                ));
+                let b = c.gamma / best.gamma - 1.0;
+                Ok((c, b))
+            }
+            _ => {
+                run.notes.push(format!("no gain met the sufficient LMI bound ||K||_2 <= {kappa} (with X >= {x_floor:.3e} I); the gain is the back-off one without it"));
+                Ok((fallback, fallback_backoff))
+            }
+        };
+    }
+    let out = run.solve_active(
+        "back-off: min ||K X K'||",
+        |plants| {
+            pose(
+                plants,
+                HinfGoal::MinGain { gamma: gb, x_floor },
+                margin,
+                alpha,
+            )
+        },
+        |run, prog, sol, _| checked(run, sol, prog, gb),
+    )?;
+    Ok(match out {
+        Active::Done(c2) => (c2, backoff),
+        _ => {
+            run.notes.push(format!("the min-||K X K'|| solve at back-off {backoff:e} failed; the gain is the margin SDP's certificate at the back-off"));
+            (fallback, fallback_backoff)
+        }
+    })
+}
+
+fn failure(run: &Run, message: String) -> SynthResult {
+    let mut r = empty_result(
+        run.options,
+        &run.points,
+        SynthStatus::NumericalFailure,
+        message,
+    );
+    r.alpha = run.options.decay_rate;
+    r
+}
+
+/// Gain, certified γ and closed-loop verification of a certificate.
+fn finish(
+    run: &mut Run,
+    cert: Certificate,
+    gamma_best: f64,
+    lower: Option<DualBound>,
+    status: SynthStatus,
+    backoff: f64,
+) -> Result<SynthResult, SynthError> {
+    let alpha = run.options.decay_rate;
+    let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
+        return Ok(failure(
+            run,
+            "the certificate's X is not positive definite".into(),
+        ));
+    };
+    let Some(gamma_cert) = certified_gamma(&run.points, &cert.x, &cert.y, cert.gamma, alpha) else {
+        return Ok(failure(
+            run,
+            "the certificate does not hold at every vertex on re-check".into(),
+        ));
+    };
+    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+        Ok(v) => v,
+        Err(e) => return Ok(failure(run, format!("verification failed: {e}"))),
+    };
+    let mut r = empty_result(run.options, &run.points, status, String::new());
+    r.alpha = alpha;
+    if !verified.all_stable || verified.hinf_norm.is_none() {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "the certificate claims stability but the analysis finds max Re(eig) = {:e} at {}: not reported",
+            verified.max_real_eig, verified.max_real_eig_at
+        );
+        r.verified = Some(verified);
+        return Ok(r);
+    }
+    if alpha > 0.0 && verified.max_real_eig > -alpha * (1.0 - 1e-6) {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "the decay rate {alpha} is violated: max Re(eig) = {:e}",
+            verified.max_real_eig
+        );
+        r.verified = Some(verified);
+        return Ok(r);
+    }
+    let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
+    let tight = worst_norm * (1.0 + NOMINAL_NORM_CUSHION);
+    let gamma = if worst_norm > gamma_cert {
+        r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
+        worst_norm
+    } else if run.points.is_nominal() && tight < gamma_cert {
+        // One plant: the closed loop's norm is computed exactly (Hamiltonian test, relative
+        // 2e-10), so it is the sharper verified statement.
+        tight
+    } else {
+        gamma_cert
+    };
+    r.gamma = Some(gamma);
+    r.gamma_certificate = Some(gamma_cert);
+    r.gamma_best = Some(gamma_best.min(gamma));
+    r.backoff = Some(backoff);
+    // A lower bound above a verified norm would contradict it: then something is wrong with
+    // the bound (a gain beyond its gain limit, or a bug), and it is not reported.
+    r.gamma_lower = match lower {
+        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) && !run.points.is_nominal() => {
+            r.notes.push(format!("the dual bound {:e} exceeds the verified worst vertex norm {worst_norm:e}; no lower bound is reported", b.gamma));
+            None
+        }
+        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) => {
+            r.notes.push(format!("the dual bound {:e} exceeds the verified closed-loop norm {worst_norm:e}; no lower bound is reported", b.gamma));
+            None
+        }
+        Some(b) => {
+            r.gamma_lower_gain_limit = Some(b.gain_limit);
+            Some(b.gamma)
+        }
+        None => None,
+    };
+    r.certified_gap = r
+        .gamma_lower
+        .filter(|l| *l > 0.0)
+        .map(|l| r.gamma_best.unwrap_or(gamma) / l - 1.0);
+    r.message = format!(
+        "H-infinity {}: gamma = {gamma:.6} verified at {} point(s) (best {:.6}{}); worst closed-loop norm {worst_norm:.6} at {}",
+        if run.points.is_nominal() { "nominal" } else { "robust" },
+        verified.points_checked,
+        r.gamma_best.unwrap_or(gamma),
+        r.gamma_lower.map(|l| format!(", certified lower bound {l:.6}")).unwrap_or_default(),
+        verified.hinf_norm_at
+    );
+    r.k = Some(k);
+    r.x = Some(cert.x);
+    r.verified = Some(verified);
+    Ok(r)
+}
+
+/// No γ worked: say whether the box is quadratically stabilisable at all.
+fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
+    let started = Instant::now();
+    let outcome = run.quadratic_stabilisability_margin()?;
+    if let Some(why) = unproven_infeasibility(&run.points, &outcome, "quadratic-stabilisability") {
+        let mut r = failure(
+            run,
+            format!("no gamma level was verified, and {why}: nothing is claimed about feasibility"),
+        );
+        r.stats = run.stats.clone();
+        return Ok(r);
+    }
+    let reason = match outcome {
+        LevelOutcome::Infeasible { .. } => format!(
+            "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
+            run.points.len(),
+            if run.options.decay_rate > 0.0 { format!(" with decay rate {}", run.options.decay_rate) } else { String::new() }
+        ),
+        LevelOutcome::Feasible(_) => {
+            let mut r = failure(run, format!(
+                "the box is quadratically stabilisable, but no gamma up to {:e} was verified: nothing is claimed about feasibility",
+                run.options.gamma_max
+            ));
+            r.stats = run.stats.clone();
+            return Ok(r);
+        }
+        LevelOutcome::Failed(status) => {
+            let mut r = failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP did not decide ({status:?})"));
+            r.stats = run.stats.clone();
+            return Ok(r);
+        }
+    };
+    let stats = run.stats.clone();
+    Ok(infeasible_result(
+        run.options,
+        &run.points,
+        Infeasibility {
+            reason,
+            vertex: None,
+            delta: None,
+        },
+        stats,
+        started,
+    ))
+}
