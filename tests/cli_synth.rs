@@ -217,3 +217,117 @@ fn time_limit_without_a_verified_gain_exits_3_with_status_time_limit() {
     assert_eq!(free["K"], bounded["K"]);
     assert_eq!(bounded["stats"]["deadline_hits"], 0);
 }
+
+/// `--search dual` on COMPleib plants with a high-precision γ* (`tests/data/compleib_reference.csv`,
+/// SciPy's Riccati γ-iteration): the best verified level is within 1e-3 of γ*, and the certified
+/// lower bound (the repaired dual, `src/synth/dual_bound.rs`) never exceeds it.
+#[test]
+fn dual_search_brackets_the_riccati_optimum() {
+    for (plant, gamma_star) in [("AC15", 1.485561622307e+01), ("HE4", 8.129682886880e+00)] {
+        let path = format!("problems/compleib/{plant}.toml");
+        let (code, out, err) = lmisyn(&[
+            "synth",
+            &path,
+            "--method",
+            "hinf",
+            "--nominal",
+            "--search",
+            "dual",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{plant}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let best = v["gamma_best"].as_f64().unwrap();
+        assert!(
+            best >= gamma_star * (1.0 - 1e-9) && best <= gamma_star * (1.0 + 1e-3),
+            "{plant}: gamma_best {best} against gamma* {gamma_star}"
+        );
+        let lower = v["gamma_lower"].as_f64().expect("a certified lower bound");
+        assert!(
+            lower <= gamma_star,
+            "{plant}: gamma_lower {lower} above gamma* {gamma_star}"
+        );
+        assert!(
+            lower >= 0.9 * gamma_star,
+            "{plant}: gamma_lower {lower} uninformative"
+        );
+        assert!(v["gamma_lower_gain_limit"].as_f64().unwrap() > 1e3);
+        let gap = v["certified_gap"].as_f64().unwrap();
+        assert!((gap - (best / lower - 1.0)).abs() <= 1e-12 * (1.0 + gap));
+        assert!(v["stats"]["statuses"]["solved"].as_u64().unwrap() >= 1);
+    }
+}
+
+/// The fastest pole in the report is the largest closed-loop eigenvalue modulus that
+/// `lmisyn analyze --gain` finds for the returned gain.
+#[test]
+fn fastest_pole_matches_the_analysis_of_the_gain() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-fastest-{}", std::process::id()));
+    let (code, out, err) = lmisyn(&[
+        "synth",
+        "problems/compleib/AC15.toml",
+        "--method",
+        "hinf",
+        "--nominal",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let fastest = v["verified"]["fastest_pole"].as_f64().unwrap();
+    let k = dir.join("K.csv");
+    let (code, out, err) = lmisyn(&[
+        "analyze",
+        "problems/compleib/AC15.toml",
+        "--gain",
+        k.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let a: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let text = a.to_string();
+    assert!(text.contains("eigenvalues"), "{text}");
+    let mut largest = 0.0f64;
+    fn walk(v: &serde_json::Value, largest: &mut f64) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (key, val) in m {
+                    if key.contains("eigenvalues") && !key.starts_with("open_loop") {
+                        for pair in val.as_array().into_iter().flatten() {
+                            if let (Some(re), Some(im)) = (pair[0].as_f64(), pair[1].as_f64()) {
+                                *largest = largest.max(re.hypot(im));
+                            }
+                        }
+                    } else {
+                        walk(val, largest);
+                    }
+                }
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|x| walk(x, largest)),
+            _ => {}
+        }
+    }
+    walk(&a, &mut largest);
+    assert!(largest > 0.0);
+    assert!(
+        (fastest - largest).abs() <= 1e-9 * largest,
+        "{fastest} vs {largest}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn max_gain_needs_the_dual_search() {
+    let (code, out, err) = lmisyn(&[
+        "synth",
+        "problems/compleib/AC15.toml",
+        "--method",
+        "hinf",
+        "--nominal",
+        "--max-gain",
+        "10",
+    ]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("max_gain"), "{err}");
+}
