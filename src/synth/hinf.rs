@@ -92,7 +92,7 @@ fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {
     }
 }
 
-fn failure(run: &Run, message: String) -> SynthResult {
+pub(super) fn failure(run: &Run, message: String) -> SynthResult {
     let mut r = empty_result(
         run.options,
         &run.points,
@@ -597,58 +597,16 @@ fn finish(
     gamma_lower: Option<f64>,
     status: SynthStatus,
 ) -> Result<SynthResult, SynthError> {
-    let alpha = run.options.decay_rate;
-    let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
-        return Ok(failure(
-            run,
-            "the certificate's X is not positive definite".into(),
-        ));
-    };
-    let Some(gamma_cert) = certified_gamma(&run.points, &cert.x, &cert.y, cert.gamma, alpha) else {
-        return Ok(failure(
-            run,
-            "the certificate does not hold at every vertex on re-check".into(),
-        ));
-    };
-    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+    let (mut r, k, worst_norm, _) = match verified_level(run, &cert, status) {
         Ok(v) => v,
-        Err(e) => return Ok(failure(run, format!("verification failed: {e}"))),
+        Err(r) => return Ok(*r),
     };
-    let mut r = empty_result(run.options, &run.points, status, String::new());
-    r.alpha = alpha;
-    if !verified.all_stable || verified.hinf_norm.is_none() {
-        r.status = SynthStatus::NumericalFailure;
-        r.message = format!(
-            "the certificate claims stability but the analysis finds max Re(eig) = {:e} at {}: not reported",
-            verified.max_real_eig, verified.max_real_eig_at
-        );
-        r.verified = Some(verified);
-        return Ok(r);
-    }
-    if alpha > 0.0 && verified.max_real_eig > -alpha * (1.0 - 1e-6) {
-        r.status = SynthStatus::NumericalFailure;
-        r.message = format!(
-            "the decay rate {alpha} is violated: max Re(eig) = {:e}",
-            verified.max_real_eig
-        );
-        r.verified = Some(verified);
-        return Ok(r);
-    }
-    let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
-    let tight = worst_norm * (1.0 + NOMINAL_NORM_CUSHION);
-    let gamma = if worst_norm > gamma_cert {
-        r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
-        worst_norm
-    } else if run.points.is_nominal() && tight < gamma_cert {
-        // One plant: the closed loop's norm is computed exactly (Hamiltonian test, relative
-        // 2e-10), so it is the sharper verified statement; the certificate's γ stays in
-        // `gamma_certificate`.
-        tight
-    } else {
-        gamma_cert
-    };
-    r.gamma = Some(gamma);
-    r.gamma_certificate = Some(gamma_cert);
+    let gamma = r.gamma.expect("verified_level sets gamma");
+    let (points_checked, hinf_norm_at) = r
+        .verified
+        .as_ref()
+        .map(|v| (v.points_checked, v.hinf_norm_at.clone()))
+        .expect("verified_level sets verified");
     r.gamma_best = gamma_best;
     // An infeasibility certificate is Clarabel's, to its tolerances; a verified gain with a
     // smaller norm refutes it (COMPleib UWV, whose γ* is 0: a "certificate" at 4.9e-8 beside a
@@ -663,12 +621,11 @@ fn finish(
     r.message = format!(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },
-        verified.points_checked,
-        verified.hinf_norm_at
+        points_checked,
+        hinf_norm_at
     );
     r.k = Some(k);
     r.x = Some(cert.x);
-    r.verified = Some(verified);
     Ok(r)
 }
 
@@ -720,4 +677,73 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
         stats,
         started,
     ))
+}
+
+/// The checks every H∞ certificate passes before its gain is reported (shared with
+/// `super::hinf_dual`): X positive definite, the LMIs re-checked at every vertex (the smallest γ
+/// at which they hold, `gamma_certificate`), the closed loop analysed at every point (stable,
+/// decay rate, finite norm). `Ok((result with gamma, gamma_certificate, alpha and notes set,
+/// K, worst vertex norm, certified γ))`, or the failure result. The reported γ is the worst
+/// norm if that is above the certificate's, else for a nominal design the closed loop's norm
+/// with [`NOMINAL_NORM_CUSHION`] when that is below it, else the certificate's.
+#[allow(clippy::type_complexity)]
+pub(super) fn verified_level(
+    run: &Run,
+    cert: &Certificate,
+    status: SynthStatus,
+) -> Result<(SynthResult, nalgebra::DMatrix<f64>, f64, f64), Box<SynthResult>> {
+    let alpha = run.options.decay_rate;
+    let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
+        return Err(Box::new(failure(
+            run,
+            "the certificate's X is not positive definite".into(),
+        )));
+    };
+    let Some(gamma_cert) = certified_gamma(&run.points, &cert.x, &cert.y, cert.gamma, alpha) else {
+        return Err(Box::new(failure(
+            run,
+            "the certificate does not hold at every vertex on re-check".into(),
+        )));
+    };
+    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+        Ok(v) => v,
+        Err(e) => return Err(Box::new(failure(run, format!("verification failed: {e}")))),
+    };
+    let mut r = empty_result(run.options, &run.points, status, String::new());
+    r.alpha = alpha;
+    if !verified.all_stable || verified.hinf_norm.is_none() {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "the certificate claims stability but the analysis finds max Re(eig) = {:e} at {}: not reported",
+            verified.max_real_eig, verified.max_real_eig_at
+        );
+        r.verified = Some(verified);
+        return Err(Box::new(r));
+    }
+    if alpha > 0.0 && verified.max_real_eig > -alpha * (1.0 - 1e-6) {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "the decay rate {alpha} is violated: max Re(eig) = {:e}",
+            verified.max_real_eig
+        );
+        r.verified = Some(verified);
+        return Err(Box::new(r));
+    }
+    let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
+    let tight = worst_norm * (1.0 + NOMINAL_NORM_CUSHION);
+    let gamma = if worst_norm > gamma_cert {
+        r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
+        worst_norm
+    } else if run.points.is_nominal() && tight < gamma_cert {
+        // One plant: the closed loop's norm is computed exactly (Hamiltonian test, relative
+        // 2e-10), so it is the sharper verified statement; the certificate's γ stays in
+        // `gamma_certificate`.
+        tight
+    } else {
+        gamma_cert
+    };
+    r.gamma = Some(gamma);
+    r.gamma_certificate = Some(gamma_cert);
+    r.verified = Some(verified);
+    Ok((r, k, worst_norm, gamma_cert))
 }

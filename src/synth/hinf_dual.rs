@@ -25,16 +25,15 @@
 use super::certificate::{certified_gamma, hinf_residuals, violations, worst};
 use super::dual_bound::{hinf_dual_bound, DualBound};
 use super::error::SynthError;
-use super::formulation::gain_from_xy;
+use super::hinf::failure;
+use super::infeasible_result;
 use super::margin::{hinf_program, HinfGoal, HinfProgram};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
 use super::prechecks::{feedthrough_floor, stabilisable_everywhere, unproven_infeasibility};
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{Active, Certificate, Check, LevelOutcome, Run};
-use super::verification::verify_gain;
 use super::vertex_set::DesignPoints;
-use super::{empty_result, infeasible_result, NOMINAL_NORM_CUSHION};
 use crate::lmi::{Solution, SolveStatus};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -503,17 +502,6 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
     })
 }
 
-fn failure(run: &Run, message: String) -> SynthResult {
-    let mut r = empty_result(
-        run.options,
-        &run.points,
-        SynthStatus::NumericalFailure,
-        message,
-    );
-    r.alpha = run.options.decay_rate;
-    r
-}
-
 /// Gain, certified γ and closed-loop verification of a certificate.
 fn finish(
     run: &mut Run,
@@ -523,57 +511,16 @@ fn finish(
     status: SynthStatus,
     backoff: f64,
 ) -> Result<SynthResult, SynthError> {
-    let alpha = run.options.decay_rate;
-    let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
-        return Ok(failure(
-            run,
-            "the certificate's X is not positive definite".into(),
-        ));
-    };
-    let Some(gamma_cert) = certified_gamma(&run.points, &cert.x, &cert.y, cert.gamma, alpha) else {
-        return Ok(failure(
-            run,
-            "the certificate does not hold at every vertex on re-check".into(),
-        ));
-    };
-    let verified = match verify_gain(&run.points, &k, cert.worst_residual, &cert.x) {
+    let (mut r, k, worst_norm, _) = match super::hinf::verified_level(run, &cert, status) {
         Ok(v) => v,
-        Err(e) => return Ok(failure(run, format!("verification failed: {e}"))),
+        Err(r) => return Ok(*r),
     };
-    let mut r = empty_result(run.options, &run.points, status, String::new());
-    r.alpha = alpha;
-    if !verified.all_stable || verified.hinf_norm.is_none() {
-        r.status = SynthStatus::NumericalFailure;
-        r.message = format!(
-            "the certificate claims stability but the analysis finds max Re(eig) = {:e} at {}: not reported",
-            verified.max_real_eig, verified.max_real_eig_at
-        );
-        r.verified = Some(verified);
-        return Ok(r);
-    }
-    if alpha > 0.0 && verified.max_real_eig > -alpha * (1.0 - 1e-6) {
-        r.status = SynthStatus::NumericalFailure;
-        r.message = format!(
-            "the decay rate {alpha} is violated: max Re(eig) = {:e}",
-            verified.max_real_eig
-        );
-        r.verified = Some(verified);
-        return Ok(r);
-    }
-    let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
-    let tight = worst_norm * (1.0 + NOMINAL_NORM_CUSHION);
-    let gamma = if worst_norm > gamma_cert {
-        r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
-        worst_norm
-    } else if run.points.is_nominal() && tight < gamma_cert {
-        // One plant: the closed loop's norm is computed exactly (Hamiltonian test, relative
-        // 2e-10), so it is the sharper verified statement.
-        tight
-    } else {
-        gamma_cert
-    };
-    r.gamma = Some(gamma);
-    r.gamma_certificate = Some(gamma_cert);
+    let gamma = r.gamma.expect("verified_level sets gamma");
+    let (points_checked, hinf_norm_at) = r
+        .verified
+        .as_ref()
+        .map(|v| (v.points_checked, v.hinf_norm_at.clone()))
+        .expect("verified_level sets verified");
     r.gamma_best = Some(gamma_best.min(gamma));
     r.backoff = Some(backoff);
     // A lower bound above a verified norm would contradict it: then something is wrong with
@@ -600,14 +547,13 @@ fn finish(
     r.message = format!(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s) (best {:.6}{}); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },
-        verified.points_checked,
+        points_checked,
         r.gamma_best.unwrap_or(gamma),
         r.gamma_lower.map(|l| format!(", certified lower bound {l:.6}")).unwrap_or_default(),
-        verified.hinf_norm_at
+        hinf_norm_at
     );
     r.k = Some(k);
     r.x = Some(cert.x);
-    r.verified = Some(verified);
     Ok(r)
 }
 

@@ -44,11 +44,6 @@ pub const TRACE_BOUND: f64 = 1e4;
 /// resolved above the solver's tolerance (the TWIP: slope 3e-3, γ* resolved to 5e-4 only).
 pub const MARGIN_STATE_WEIGHT: f64 = 1e-2;
 
-/// The cap `t ≤ MARGIN_CAP · γ` of the margin SDP (see [`hinf_program`]): near the root t* is
-/// far below it (the TWIP, 1 % above γ*: t* = 2e-3 γ), so the decision and the secant steps are
-/// unchanged.
-pub const MARGIN_CAP: f64 = 1e-2;
-
 /// Which H∞ SDP to pose (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HinfGoal {
@@ -171,13 +166,8 @@ pub fn hinf_program(
     let bound = AffineForm::constant(TRACE_BOUND * n as f64).plus(&xe.trace().scaled(-1.0));
     problem.add_positive(one_by_one(bound), 0.0)?;
     match goal {
-        HinfGoal::Margin { gamma } => {
-            let t = scalar.expect("objective scalar");
-            // t ≤ MARGIN_CAP·γ: far above the root the optimal face is then a plateau whose
-            // analytic centre the solver converges to, instead of X driven to the trace bound.
-            let cap = AffineForm::constant(MARGIN_CAP * gamma).plus(&t.form().scaled(-1.0));
-            problem.add_positive(one_by_one(cap), 0.0)?;
-            problem.minimize(t.form().scaled(-1.0))?
+        HinfGoal::Margin { .. } => {
+            problem.minimize(scalar.expect("objective scalar").form().scaled(-1.0))?
         }
         HinfGoal::MinGain { .. } => {
             let mu = problem.scalar();
