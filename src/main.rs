@@ -7,6 +7,28 @@ use clap::Parser;
 use cli::args::{Cli, Command};
 use cli::ExitCode;
 
+/// With `--json` anywhere on the command line, a failing exit still prints one JSON object on
+/// stdout (`{"status": "bad_input" | "numerical_failure", "error": {"code", "message"}}`); the
+/// message goes to stderr as well.
+fn print_json_error(code: ExitCode, message: &str) {
+    if !std::env::args().any(|a| a == "--json")
+        || cli::output::JSON_PRINTED.load(std::sync::atomic::Ordering::SeqCst)
+    {
+        return;
+    }
+    let status = match code {
+        ExitCode::BadInput => "bad_input",
+        ExitCode::NumericalFailure => "numerical_failure",
+        ExitCode::Infeasible => "infeasible",
+        ExitCode::Success => "ok",
+    };
+    let v = serde_json::json!({
+        "status": status,
+        "error": { "code": code as i32, "message": message },
+    });
+    println!("{v}");
+}
+
 fn main() {
     let args = match Cli::try_parse() {
         Ok(a) => a,
@@ -17,6 +39,9 @@ fn main() {
             } else {
                 0
             };
+            if e.use_stderr() {
+                print_json_error(ExitCode::BadInput, e.to_string().trim());
+            }
             let _ = e.print();
             std::process::exit(code);
         }
@@ -36,6 +61,7 @@ fn main() {
         Ok(code) => code,
         Err(e) => {
             eprintln!("lmisyn: error: {e}");
+            print_json_error(e.code, &e.to_string());
             e.code
         }
     };

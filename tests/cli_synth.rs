@@ -331,3 +331,95 @@ fn max_gain_needs_the_dual_search() {
     assert_eq!(code, 2, "{out}{err}");
     assert!(err.contains("max_gain"), "{err}");
 }
+
+/// Every failing exit under `--json` still prints one JSON object (issue 18, D7): a bad flag
+/// value, a missing file, a malformed problem.
+#[test]
+fn json_on_every_failing_exit() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-json-err-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[plant]\nA = [[1.0, 2.0]]\n").unwrap();
+    let cases: Vec<Vec<&str>> = vec![
+        vec![
+            "synth",
+            "problems/compleib/AC15.toml",
+            "--method",
+            "hinf",
+            "--rtol",
+            "-1",
+            "--json",
+        ],
+        vec!["synth", "no/such/file.toml", "--method", "hinf", "--json"],
+        vec!["synth", bad.to_str().unwrap(), "--method", "h2", "--json"],
+        vec!["analyze", bad.to_str().unwrap(), "--json"],
+        vec![
+            "synth",
+            "problems/compleib/AC15.toml",
+            "--method",
+            "nope",
+            "--json",
+        ],
+    ];
+    for args in cases {
+        let (code, out, err) = lmisyn(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim())
+            .unwrap_or_else(|e| panic!("{args:?}: stdout is not one JSON object ({e}): {out:?}"));
+        assert_eq!(v["status"], "bad_input", "{args:?}");
+        assert_eq!(v["error"]["code"], 2);
+        let message = v["error"]["message"].as_str().unwrap();
+        assert!(
+            !message.is_empty() && err.contains(message.lines().next().unwrap()),
+            "{args:?}: {message} / {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A later run into the same `--out` directory that ends without a gain leaves no `K.csv` or
+/// `X.csv` of the earlier one beside its `result.json` (issue 18, D8).
+#[test]
+fn no_file_of_an_earlier_run_survives_in_the_out_directory() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-stale-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let (code, _, err) = lmisyn(&[
+        "synth",
+        "problems/compleib/AC15.toml",
+        "--method",
+        "hinf",
+        "--nominal",
+        "--out",
+        d,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(dir.join("K.csv").exists() && dir.join("X.csv").exists());
+    // The ±10 % TWIP box admits no common-Lyapunov feedback: exit 1, no gain.
+    let (code, _, err) = lmisyn(&[
+        "synth",
+        "problems/twip_paper_10pct.toml",
+        "--method",
+        "hinf",
+        "--out",
+        d,
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
+    assert!(v["K"].is_null());
+    assert!(!dir.join("K.csv").exists(), "stale K.csv survived");
+    assert!(!dir.join("X.csv").exists(), "stale X.csv survived");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A problem "file" that never ends is refused at the size cap instead of read without limit
+/// (issue 18, D9).
+#[cfg(unix)]
+#[test]
+fn an_endless_problem_file_is_refused_at_the_size_cap() {
+    let started = std::time::Instant::now();
+    let (code, out, err) = lmisyn(&["synth", "/dev/zero", "--method", "hinf", "--json"]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("/dev/zero") && err.contains("MiB"), "{err}");
+    assert!(started.elapsed() < std::time::Duration::from_secs(30));
+}

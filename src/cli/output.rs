@@ -52,7 +52,11 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), CliE
 }
 
 /// Prints one JSON object on stdout.
+/// Set once a JSON object has been printed on stdout (so `main` prints no second one).
+pub static JSON_PRINTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+    JSON_PRINTED.store(true, std::sync::atomic::Ordering::SeqCst);
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();
     let r = serde_json::to_writer_pretty(&mut lock, value)

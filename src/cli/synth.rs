@@ -89,13 +89,25 @@ pub fn run(args: SynthArgs) -> CliResult {
     Ok(exit_code(&result))
 }
 
-/// `K.csv`, `X.csv` and `result.json`, each written atomically.
+/// `K.csv`, `X.csv` and `result.json`, each written atomically. A result without a gain (or
+/// without X) removes the `K.csv` (`X.csv`) of an earlier run in the same directory: no file of
+/// an earlier run survives beside a new `result.json`.
 pub fn write_outputs(dir: &std::path::Path, result: &SynthResult) -> Result<(), CliError> {
-    if let Some(k) = &result.k {
-        output::write_atomic(&dir.join("K.csv"), |w| write_gain(w, k))?;
-    }
-    if let Some(x) = &result.x {
-        output::write_atomic(&dir.join("X.csv"), |w| write_gain(w, x))?;
+    for (name, m) in [("K.csv", &result.k), ("X.csv", &result.x)] {
+        let path = dir.join(name);
+        match m {
+            Some(m) => output::write_atomic(&path, |w| write_gain(w, m))?,
+            None => match std::fs::remove_file(&path) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(CliError::bad_input(anyhow::anyhow!(
+                        "{}: cannot remove the file of an earlier run: {e}",
+                        path.display()
+                    )))
+                }
+            },
+        }
     }
     output::write_json(&dir.join("result.json"), result)
 }

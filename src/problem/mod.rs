@@ -49,10 +49,7 @@ pub const TOP_LEVEL_KEYS: &[&str] = &[
 impl Problem {
     /// Reads and validates a problem file.
     pub fn from_file(path: &Path) -> Result<Problem, ProblemError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ProblemError::Io {
-            file: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = read_capped(path, MAX_PROBLEM_FILE_BYTES)?;
         let mut problem = Problem::from_toml_str(&text, &path.display().to_string())?;
         if problem.name.is_empty() {
             problem.name = path
@@ -65,6 +62,8 @@ impl Problem {
     }
 
     /// Parses and validates problem text; `file` is used in messages only.
+    ///
+    /// (See [`MAX_PROBLEM_FILE_BYTES`] for the size cap of [`Problem::from_file`].)
     pub fn from_toml_str(text: &str, file: &str) -> Result<Problem, ProblemError> {
         let table: toml::Table = text
             .parse()
@@ -82,4 +81,34 @@ impl Problem {
             })?;
         generic::parse(&table, file)
     }
+}
+
+/// Largest problem file read (64 MiB): the largest COMPleib plant's file is under 1 MiB, and a
+/// device such as `/dev/zero` must not be read without end.
+pub const MAX_PROBLEM_FILE_BYTES: u64 = 64 << 20;
+
+/// The text of `path`, at most `cap` bytes (a larger file is an error naming its size limit).
+fn read_capped(path: &Path, cap: u64) -> Result<String, ProblemError> {
+    use std::io::Read;
+    let file = path.display().to_string();
+    let io = |e: std::io::Error| ProblemError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(cap + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > cap {
+        return Err(ProblemError::Io {
+            file: file.clone(),
+            message: format!("larger than the {} MiB a problem file may have", cap >> 20),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| ProblemError::Io {
+        file,
+        message: format!("not UTF-8 text: {e}"),
+    })
 }
