@@ -194,3 +194,21 @@ fn specs_section_is_validated() {
     let m = message(&format!("{TWIP}\n[specs]\nhorizn = 8.0\n"));
     assert!(m.contains("horizn"), "{m}");
 }
+
+/// Specs whose simulation would not fit in bounded time and memory are bad input, refused at
+/// load time (issue 18, D4: `output_step = 1e-9` aborted allocating 80 GB, `horizon = 1e9`
+/// went to 16 GB, a 1e-9 RK4 step hung).
+#[test]
+fn specs_that_would_need_unbounded_work_are_refused() {
+    for (spec, field) in [
+        ("output_step = 1e-9", "output_step"),
+        ("horizon = 1e9", "output_step"),
+        ("horizon = 1e6", "output_step"),
+        ("integrator = { method = \"rk4\", step = 1e-9 }", "integrator.step"),
+    ] {
+        let started = std::time::Instant::now();
+        let m = message(&format!("{TWIP}\n[specs]\n{spec}\n"));
+        assert!(m.contains("[specs]") && m.contains(field) && m.contains("at most"), "{spec}: {m}");
+        assert!(started.elapsed() < std::time::Duration::from_secs(5));
+    }
+}

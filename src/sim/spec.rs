@@ -71,6 +71,13 @@ pub enum SpecError {
         expected: &'static str,
         value: f64,
     },
+    #[error("sim spec `{field}`: the simulation would need {needed:.3e} {what}, at most {max} are allowed")]
+    TooLong {
+        field: &'static str,
+        what: &'static str,
+        needed: f64,
+        max: u64,
+    },
     #[error("sim spec `x0` must have {expected} entries, found {found}")]
     InitialStateLength { expected: usize, found: usize },
     #[error("sim spec `{field}` names state {index}, but the system has {n_states} states")]
@@ -98,6 +105,13 @@ pub enum SpecViolation {
     #[error("input {input} demanded |u| = {peak:.4}, limit {limit}")]
     TorqueExceeded { input: usize, peak: f64, limit: f64 },
 }
+
+/// Most output samples one simulation may store (`horizon / output_step`): 1e6 samples of a
+/// 6-state TWIP are 48 MB per run.
+pub const MAX_OUTPUT_SAMPLES: u64 = 1_000_000;
+
+/// Most fixed RK4 steps one simulation may take (`horizon / step`).
+pub const MAX_FIXED_STEPS: u64 = 100_000_000;
 
 fn positive(field: &'static str, value: f64) -> Result<(), SpecError> {
     if value.is_finite() && value > 0.0 {
@@ -146,6 +160,27 @@ impl SimSpec {
                 expected: "at most the horizon",
                 value: self.output_step,
             });
+        }
+        // Time and memory bounded by the spec: the output grid is stored, and RK4 takes fixed steps.
+        let samples = self.horizon / self.output_step;
+        if samples > MAX_OUTPUT_SAMPLES as f64 {
+            return Err(SpecError::TooLong {
+                field: "output_step",
+                what: "output samples",
+                needed: samples,
+                max: MAX_OUTPUT_SAMPLES,
+            });
+        }
+        if let super::integrator::IntegratorConfig::Rk4 { step } = self.integrator {
+            let steps = self.horizon / step;
+            if steps > MAX_FIXED_STEPS as f64 {
+                return Err(SpecError::TooLong {
+                    field: "integrator.step",
+                    what: "RK4 steps",
+                    needed: steps,
+                    max: MAX_FIXED_STEPS,
+                });
+            }
         }
         let indices = self.channels.iter().map(|&i| ("channels", i));
         for (field, index) in indices.chain([("pitch_state", self.pitch_state)]) {
