@@ -423,3 +423,46 @@ fn an_endless_problem_file_is_refused_at_the_size_cap() {
     assert!(err.contains("/dev/zero") && err.contains("MiB"), "{err}");
     assert!(started.elapsed() < std::time::Duration::from_secs(30));
 }
+
+/// A box of 25 parameters (2^25 vertices) is refused at once as bad input by the commands that
+/// enumerate vertices, instead of running without bound (issue 18, D1).
+#[test]
+fn a_box_too_large_to_enumerate_is_bad_input() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-big-box-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut text = String::from(
+        "[plant]\nA = [[0.0, 1.0], [2.0, -1.0]]\nB1 = [[0.0], [1.0]]\nB2 = [[0.0], [1.0]]\nC1 = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n",
+    );
+    for i in 0..25 {
+        text.push_str(&format!(
+            "[[uncertainty]]\nname = \"p{i}\"\nrange = [-0.01, 0.01]\nA = [[0.0, 0.0], [1.0, 0.0]]\n"
+        ));
+    }
+    let file = dir.join("big.toml");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let k = dir.join("K.csv");
+    std::fs::write(&k, "3.0,2.0\n").unwrap();
+    for args in [
+        vec!["synth", f, "--method", "hinf"],
+        vec!["synth", f, "--method", "h2", "--json"],
+        vec!["analyze", f],
+        vec!["analyze", f, "--gain", k.to_str().unwrap()],
+    ] {
+        let started = std::time::Instant::now();
+        let (code, out, err) = lmisyn(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(
+            err.contains("25 parameters") && err.contains("at most 20"),
+            "{args:?}: {err}"
+        );
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(10),
+            "{args:?}"
+        );
+    }
+    // The nominal design does not enumerate the box.
+    let (code, _, err) = lmisyn(&["synth", f, "--method", "hinf", "--nominal"]);
+    assert_eq!(code, 0, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

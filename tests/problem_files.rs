@@ -204,11 +204,17 @@ fn specs_that_would_need_unbounded_work_are_refused() {
         ("output_step = 1e-9", "output_step"),
         ("horizon = 1e9", "output_step"),
         ("horizon = 1e6", "output_step"),
-        ("integrator = { method = \"rk4\", step = 1e-9 }", "integrator.step"),
+        (
+            "integrator = { method = \"rk4\", step = 1e-9 }",
+            "integrator.step",
+        ),
     ] {
         let started = std::time::Instant::now();
         let m = message(&format!("{TWIP}\n[specs]\n{spec}\n"));
-        assert!(m.contains("[specs]") && m.contains(field) && m.contains("at most"), "{spec}: {m}");
+        assert!(
+            m.contains("[specs]") && m.contains(field) && m.contains("at most"),
+            "{spec}: {m}"
+        );
         assert!(started.elapsed() < std::time::Duration::from_secs(5));
     }
 }

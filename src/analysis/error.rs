@@ -6,6 +6,8 @@ use crate::linalg::LinalgError;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnalysisError {
+    #[error("the box has {parameters} parameters (2^{parameters} vertices); the analysis enumerates every vertex and allows at most {max}")]
+    TooManyVertices { parameters: usize, max: usize },
     #[error("gain K must be {}x{} (inputs x states), found {}x{}", expected.0, expected.1, found.0, found.1)]
     WrongGainShape {
         expected: (usize, usize),

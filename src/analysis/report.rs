@@ -92,6 +92,7 @@ pub fn analyze_gain(
     plant: &UncertainPlant,
     k: &DMatrix<f64>,
 ) -> Result<GainAnalysis, AnalysisError> {
+    check_enumerable(plant)?;
     let nominal = &plant.nominal;
     let expected = (nominal.n_inputs(), nominal.n_states());
     if (k.nrows(), k.ncols()) != expected {
@@ -120,6 +121,7 @@ pub fn analyze_gain(
 
 /// Open-loop eigenvalues of the nominal A and PBH stabilizability of (A, B2).
 pub fn analyze_open_loop(plant: &UncertainPlant) -> Result<OpenLoopAnalysis, AnalysisError> {
+    check_enumerable(plant)?;
     let nominal = &plant.nominal;
     if !nominal.is_finite() {
         return Err(AnalysisError::NonFinitePlant);
@@ -653,4 +655,14 @@ mod tests {
         eprintln!("analyze_gain on 256 TWIP vertices: {elapsed:?}");
         assert!(elapsed.as_secs_f64() < 1.0, "took {elapsed:?}");
     }
+}
+
+/// At most [`crate::plant::MAX_ENUMERATED_PARAMETERS`] parameters (the analysis visits every vertex).
+fn check_enumerable(plant: &UncertainPlant) -> Result<(), AnalysisError> {
+    let parameters = plant.n_parameters();
+    let max = crate::plant::MAX_ENUMERATED_PARAMETERS;
+    if parameters > max {
+        return Err(AnalysisError::TooManyVertices { parameters, max });
+    }
+    Ok(())
 }

@@ -27,10 +27,18 @@ struct AnalyzeJson<'a> {
     closed: Option<&'a GainAnalysis>,
 }
 
+/// A box too large to enumerate is bad input (exit 2); any other analysis error is numerical.
+fn analysis_error(e: lmisyn::analysis::AnalysisError) -> CliError {
+    match e {
+        lmisyn::analysis::AnalysisError::TooManyVertices { .. } => CliError::bad_input(e),
+        e => CliError::numerical(e),
+    }
+}
+
 pub fn run(args: AnalyzeArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let plant = &problem.plant;
-    let open_loop = analyze_open_loop(plant).map_err(CliError::numerical)?;
+    let open_loop = analyze_open_loop(plant).map_err(analysis_error)?;
     let gain = args
         .gain
         .as_deref()
@@ -40,7 +48,7 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
         .as_ref()
         .map(|k| analyze_gain(plant, k))
         .transpose()
-        .map_err(CliError::numerical)?;
+        .map_err(analysis_error)?;
     if args.json {
         output::print_json(&AnalyzeJson {
             problem: &problem.name,

@@ -12,7 +12,7 @@ mod uncertain;
 
 pub use uncertain::{
     BoxPoint, PlantDirection, SampleIter, UncertainParameter, UncertainPlant, VertexIter,
-    MAX_PARAMETERS,
+    MAX_ENUMERATED_PARAMETERS, MAX_PARAMETERS,
 };
 
 use nalgebra::DMatrix;

@@ -8,6 +8,11 @@ use rand_chacha::ChaCha8Rng;
 /// Vertices are indexed by a `u64` bit mask, so at most 63 parameters.
 pub const MAX_PARAMETERS: usize = 63;
 
+/// Most parameters of a box whose vertices a command enumerates (analysis, robust synthesis,
+/// verification): 2^20 = 1,048,576 vertices. Above it every stage that visits all vertices would
+/// take unbounded time and memory, so those commands refuse the box as bad input.
+pub const MAX_ENUMERATED_PARAMETERS: usize = 20;
+
 /// The direction matrices of one parameter: `plant(δ) = nominal + δ · direction`.
 /// A missing matrix is a zero direction.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -13,6 +13,8 @@ pub enum SynthError {
     H2NeedsZeroD11 { point: String, max_abs: f64 },
     #[error("the plant contains NaN or infinite entries at {point}")]
     NonFinitePlant { point: String },
+    #[error("the box has {parameters} parameters (2^{parameters} vertices); robust synthesis checks every vertex and allows at most {max} (design for --nominal, or merge parameters)")]
+    TooManyVertices { parameters: usize, max: usize },
     #[error("solver settings: {0}")]
     Solver(String),
     #[error("building the SDP failed: {0}")]

@@ -57,6 +57,11 @@ pub fn synthesize(
     observer: &mut dyn SynthObserver,
 ) -> Result<SynthResult, SynthError> {
     options.validate()?;
+    let parameters = plant.n_parameters();
+    let max = crate::plant::MAX_ENUMERATED_PARAMETERS;
+    if !options.nominal && parameters > max {
+        return Err(SynthError::TooManyVertices { parameters, max });
+    }
     let points = DesignPoints::new(plant, options.nominal);
     let mut r = match options.method {
         Method::Hinf => hinf::synthesize_hinf(points, options, observer),

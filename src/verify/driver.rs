@@ -23,7 +23,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 /// Largest number of uncertain parameters verify enumerates the vertices of (2^20 runs).
-pub const MAX_VERTEX_PARAMETERS: usize = 20;
+pub const MAX_VERTEX_PARAMETERS: usize = crate::plant::MAX_ENUMERATED_PARAMETERS;
 
 /// Which plant model is simulated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
