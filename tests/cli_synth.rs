@@ -466,3 +466,41 @@ fn a_box_too_large_to_enumerate_is_bad_input() {
     assert_eq!(code, 0, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With `C1 = D12 = 0` the transfer w → z is zero for every gain: γ = 0 at once, H∞ and H2,
+/// with a stabilising gain whose verified norms are 0 (issue 18, D3: the search hung).
+#[test]
+fn a_zero_transfer_gives_gamma_zero_at_once() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-zero-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("zero.toml");
+    std::fs::write(
+        &file,
+        "[plant]\nA = [[0.0, 1.0], [2.0, -1.0]]\nB1 = [[0.0], [1.0]]\nB2 = [[0.0], [1.0]]\nC1 = [[0.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [0.0]]\n[[uncertainty]]\nname = \"a21\"\nrange = [-0.2, 0.2]\nA = [[0.0, 0.0], [2.0, 0.0]]\n",
+    )
+    .unwrap();
+    for method in ["hinf", "h2"] {
+        for nominal in [true, false] {
+            let mut args = vec![
+                "synth",
+                file.to_str().unwrap(),
+                "--method",
+                method,
+                "--json",
+            ];
+            if nominal {
+                args.push("--nominal");
+            }
+            let started = std::time::Instant::now();
+            let (code, out, err) = lmisyn(&args);
+            assert_eq!(code, 0, "{args:?}: {err}");
+            assert!(started.elapsed() < std::time::Duration::from_secs(10));
+            let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+            assert_eq!(v["status"], "optimal", "{args:?}");
+            assert_eq!(v["gamma"].as_f64(), Some(0.0));
+            assert!(v["verified"]["max_real_eig"].as_f64().unwrap() < 0.0);
+            assert_eq!(v["verified"]["hinf_norm"].as_f64(), Some(0.0), "{args:?}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

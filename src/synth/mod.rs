@@ -31,6 +31,7 @@ pub mod result;
 pub mod run;
 pub mod verification;
 pub mod vertex_set;
+pub mod zero_transfer;
 
 pub use error::SynthError;
 pub use observer::{Silent, SynthObserver};
@@ -63,6 +64,26 @@ pub fn synthesize(
         return Err(SynthError::TooManyVertices { parameters, max });
     }
     let points = DesignPoints::new(plant, options.nominal);
+    let zero = if points.is_nominal() {
+        zero_transfer::transfer_is_zero(&UncertainPlant::certain(plant.nominal.clone()))
+    } else {
+        zero_transfer::transfer_is_zero(plant)
+    };
+    if zero {
+        let started = std::time::Instant::now();
+        if let Some(reason) = prechecks::stabilisable_everywhere(&points)? {
+            return Ok(infeasible_result(
+                options,
+                &points,
+                reason,
+                Default::default(),
+                started,
+            ));
+        }
+        let mut r = zero_transfer::design(points, options, observer)?;
+        deadline::settle(&mut r);
+        return Ok(r);
+    }
     let mut r = match options.method {
         Method::Hinf => hinf::synthesize_hinf(points, options, observer),
         Method::H2 => h2::synthesize_h2(points, options, observer),
