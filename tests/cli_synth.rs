@@ -504,3 +504,43 @@ fn a_zero_transfer_gives_gamma_zero_at_once() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An output path that is an existing file is refused before any work (issue 18, minor:
+/// `paper --out FILE` ran the whole study first, `--dump-sdp FILE` exited 0 without a dump).
+#[test]
+fn an_output_path_that_is_a_file_is_refused_up_front() {
+    let file = std::env::temp_dir().join(format!("lmisyn-a-file-{}", std::process::id()));
+    std::fs::write(&file, "not a directory").unwrap();
+    let f = file.to_str().unwrap();
+    for args in [
+        vec![
+            "synth",
+            "problems/compleib/AC15.toml",
+            "--method",
+            "hinf",
+            "--nominal",
+            "--dump-sdp",
+            f,
+        ],
+        vec![
+            "synth",
+            "problems/compleib/AC15.toml",
+            "--method",
+            "hinf",
+            "--nominal",
+            "--out",
+            f,
+        ],
+        vec!["paper", "--out", f],
+    ] {
+        let started = std::time::Instant::now();
+        let (code, out, err) = lmisyn(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains("not a directory"), "{args:?}: {err}");
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(5),
+            "{args:?}"
+        );
+    }
+    let _ = std::fs::remove_file(&file);
+}

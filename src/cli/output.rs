@@ -79,3 +79,20 @@ pub fn stdout_result(r: std::io::Result<()>) -> Result<(), CliError> {
         Ok(()) => Ok(()),
     }
 }
+
+/// Checks, before any work, that the directory `dir` given to `flag` can take the outputs: it is
+/// a directory or can be created as one (then it is). An existing file is bad input.
+pub fn prepare_output_dir(flag: &str, dir: &std::path::Path) -> Result<(), CliError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(CliError::bad_input(anyhow::anyhow!(
+            "{flag} {}: exists and is not a directory",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError::bad_input(anyhow::anyhow!(
+            "{flag} {}: cannot create the directory: {e}",
+            dir.display()
+        ))
+    })
+}

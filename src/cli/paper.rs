@@ -62,6 +62,7 @@ pub fn run(args: PaperArgs) -> CliResult {
             started.elapsed().as_secs_f64()
         );
     };
+    output::prepare_output_dir("--out", &args.out)?;
     let study = run_study(&models, &paper, &options, &progress).map_err(|e| {
         if e.is_bad_input() {
             CliError::bad_input(e)

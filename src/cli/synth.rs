@@ -60,6 +60,12 @@ pub fn exit_code(r: &SynthResult) -> ExitCode {
 pub fn run(args: SynthArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let options = options(&args)?;
+    if let Some(dir) = &args.out {
+        output::prepare_output_dir("--out", dir)?;
+    }
+    if let Some(dir) = &args.dump_sdp {
+        output::prepare_output_dir("--dump-sdp", dir)?;
+    }
     let mut progress = SynthProgress::new(args.quiet || args.json, args.dump_sdp.clone());
     progress.trace = args.trace;
     let result = synthesize(&problem.plant, &options, &mut progress);
