@@ -13,12 +13,14 @@
 //!
 //! If `G ⪰ g I` with `g > 0` and `E = 0`, then `c₀ − γ c_J < 0`, i.e. **γ > c₀ / c_J for every
 //! LMI solution** — the Lagrange dual bound, for the LMIs without strictness margins. Clarabel's
-//! dual of the min-γ SDP satisfies these conditions only to its tolerances (and `G ≈ 0` at the
-//! optimum: the dual of `X ⪰ εI` vanishes there), so it is **repaired** first, at one vertex j
-//! (the one carrying the most dual weight), in this order:
+//! dual of a margin SDP ([`super::margin`]) satisfies these conditions only to its tolerances
+//! (and `G ≈ 0`: the dual of `X ⪰ εI` vanishes when that floor is inactive), so it is
+//! **repaired** first, at one vertex j (the one carrying the most dual weight), in this order:
 //!
-//! 1. `Z11, Z22 += η I` at every vertex, so that the leading `(n + nw)` block is positive definite
-//!    with room for rounding;
+//! 1. `Z_i += η M Mᵀ` with `M = [I; 0; −D12 R⁻¹ B2ᵀ]` (`R = D12ᵀD12`), and `Z22 += η I`, at every
+//!    vertex: the leading `(n + nw)` block becomes positive definite with room for rounding, and
+//!    E does not change (`E(M Mᵀ) = B2ᵀ − D12ᵀ D12 R⁻¹ B2ᵀ = 0`); η is of the order of the
+//!    correction ‖D‖ of step 2, which then costs about ‖D‖²/η in step 4;
 //! 2. `Z31_j −= D12 (D12ᵀD12)⁻¹ E`: the Y-residual vanishes (needs D12 of full column rank);
 //! 3. `Z31_j += N W` with `N` a basis of `ker D12ᵀ` and `W = (C1ᵀN)⁺ (d/2)`: `G` gains `d I`
 //!    without touching `E` (needs `C1ᵀN` of rank n, i.e. the outputs that u cannot reach see
