@@ -9,6 +9,12 @@
 //! `ε_rank · σ_1` ([`RANK_TOLERANCE`]). ε_rank is √ε-sized because eigenvalues of defective
 //! (Jordan) modes, such as a double integrator, are only accurate to about √ε.
 //! Only one eigenvalue of each conjugate pair (Im λ ≥ 0) is tested: the ranks agree.
+//!
+//! The test is made scale-aware by scaling B up to the size of A, `B̂ = B · max(1, ‖A‖_F/‖B‖_F)`:
+//! the rank of `[A − λI, B]` does not change under column scaling of B, but its relative
+//! σ_min does. Without it a controllable plant whose A dwarfs B reads as uncontrollable: with
+//! `A = [[1e5, 1], [2, −1]]`, `B = [0; 1]` the rows of `[A − λI, B]` at λ ≈ 1e5 are parallel to
+//! 1e-10 relative, although the mode is reached through `A₁₂ = 1`; with B̂ they are not.
 
 use super::eigen::{Spectrum, Stability};
 use super::error::AnalysisError;
@@ -73,6 +79,12 @@ pub fn pbh_stabilizability_with(
         source,
     })?;
     let m = b.ncols();
+    let (norm_a, norm_b) = (a.norm(), b.norm());
+    let b_scale = if norm_b > 0.0 && norm_a > norm_b {
+        norm_a / norm_b
+    } else {
+        1.0
+    };
     let mut modes = Vec::new();
     let mut worst = 1.0f64;
     for &lambda in spectrum.eigenvalues.iter() {
@@ -88,7 +100,7 @@ pub fn pbh_stabilizability_with(
                 };
                 Complex64::from(a[(i, j)]) - shift
             } else {
-                Complex64::from(b[(i, j - n)])
+                Complex64::from(b[(i, j - n)] * b_scale)
             }
         });
         let svd = nalgebra::SVD::try_new(pencil, false, false, f64::EPSILON, 1000).ok_or(
@@ -124,6 +136,25 @@ pub fn pbh_stabilizability_with(
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    /// Scale: a controllable pair whose A dwarfs B stays stabilizable (controllability matrix
+    /// `[B, AB] = [[0, 1], [1, −1]]` has full rank for every a₀₀), and an exactly uncontrollable
+    /// unstable mode is still found at that scale (issue 18, D5: at a₀₀ = 1e4 and 1e5 the plain
+    /// test said "not stabilizable"). Beyond about 1e7 the mode's coupling is below the rank
+    /// tolerance relative to its size, and the test reports it uncontrollable.
+    #[test]
+    fn the_test_is_scale_aware() {
+        for a00 in [1e3, 1e4, 1e5, 1e6] {
+            let a = DMatrix::from_row_slice(2, 2, &[a00, 1.0, 2.0, -1.0]);
+            let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+            let s = pbh_stabilizability(&a, &b).unwrap();
+            assert!(s.stabilizable, "a00 = {a00}: {s:?}");
+            // Decoupled: the mode at a00 has no input and no coupling.
+            let a = DMatrix::from_row_slice(2, 2, &[a00, 0.0, 2.0, -1.0]);
+            let s = pbh_stabilizability(&a, &b).unwrap();
+            assert!(!s.stabilizable, "a00 = {a00}: uncontrollable mode missed");
+        }
+    }
 
     /// A = T diag(…) T⁻¹, B = T B̂: a mode is uncontrollable exactly when its row of B̂ is zero.
     fn hidden_modes(diag: &[f64], b_hat: &DMatrix<f64>, seed: u64) -> (DMatrix<f64>, DMatrix<f64>) {
