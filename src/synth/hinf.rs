@@ -28,7 +28,9 @@ use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{Certificate, LevelOutcome, Objective, Run};
 use super::verification::verify_gain;
 use super::vertex_set::DesignPoints;
-use super::{empty_result, infeasible_result, NOMINAL_NORM_CUSHION};
+use super::{
+    empty_result, infeasible_result, not_quadratically_stabilisable, NOMINAL_NORM_CUSHION,
+};
 use crate::lmi::SolveStatus;
 use std::time::Instant;
 
@@ -597,16 +599,16 @@ fn finish(
     gamma_lower: Option<f64>,
     status: SynthStatus,
 ) -> Result<SynthResult, SynthError> {
-    let (mut r, k, worst_norm, _) = match verified_level(run, &cert, status) {
+    let VerifiedLevel {
+        result: mut r,
+        gamma,
+        worst_norm,
+        points_checked,
+        worst_norm_at,
+    } = match verified_level(run, cert, status) {
         Ok(v) => v,
         Err(r) => return Ok(*r),
     };
-    let gamma = r.gamma.expect("verified_level sets gamma");
-    let (points_checked, hinf_norm_at) = r
-        .verified
-        .as_ref()
-        .map(|v| (v.points_checked, v.hinf_norm_at.clone()))
-        .expect("verified_level sets verified");
     r.gamma_best = gamma_best;
     // An infeasibility certificate is Clarabel's, to its tolerances; a verified gain with a
     // smaller norm refutes it (COMPleib UWV, whose γ* is 0: a "certificate" at 4.9e-8 beside a
@@ -622,10 +624,8 @@ fn finish(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },
         points_checked,
-        hinf_norm_at
+        worst_norm_at
     );
-    r.k = Some(k);
-    r.x = Some(cert.x);
     Ok(r)
 }
 
@@ -650,11 +650,14 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
         return Ok(r);
     }
     let reason = match outcome {
-        LevelOutcome::Infeasible { .. } => format!(
-            "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
-            run.points.len(),
-            if run.options.decay_rate > 0.0 { format!(" with decay rate {}", run.options.decay_rate) } else { String::new() }
-        ),
+        LevelOutcome::Infeasible { .. } => {
+            return Ok(not_quadratically_stabilisable(
+                run.options,
+                &run.points,
+                run.stats.clone(),
+                started,
+            ))
+        }
         LevelOutcome::Feasible(_) => format!(
             "the box is quadratically stabilisable, but no gamma up to {:e} satisfies the H-infinity LMIs",
             run.options.gamma_max
@@ -679,19 +682,29 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
     ))
 }
 
+/// A certificate that passed [`verified_level`]: the result with `gamma`, `gamma_certificate`,
+/// `alpha`, `K`, `X`, `verified` and notes set, and the facts its callers word the rest with.
+pub(super) struct VerifiedLevel {
+    pub result: SynthResult,
+    /// The reported γ.
+    pub gamma: f64,
+    /// The worst closed-loop H∞ norm over the points.
+    pub worst_norm: f64,
+    pub points_checked: u64,
+    pub worst_norm_at: String,
+}
+
 /// The checks every H∞ certificate passes before its gain is reported (shared with
 /// `super::hinf_dual`): X positive definite, the LMIs re-checked at every vertex (the smallest γ
 /// at which they hold, `gamma_certificate`), the closed loop analysed at every point (stable,
-/// decay rate, finite norm). `Ok((result with gamma, gamma_certificate, alpha and notes set,
-/// K, worst vertex norm, certified γ))`, or the failure result. The reported γ is the worst
-/// norm if that is above the certificate's, else for a nominal design the closed loop's norm
-/// with [`NOMINAL_NORM_CUSHION`] when that is below it, else the certificate's.
-#[allow(clippy::type_complexity)]
+/// decay rate, finite norm); the failure result otherwise. The reported γ is the worst norm if
+/// that is above the certificate's, else for a nominal design the closed loop's norm with
+/// [`NOMINAL_NORM_CUSHION`] when that is below it, else the certificate's.
 pub(super) fn verified_level(
     run: &Run,
-    cert: &Certificate,
+    cert: Certificate,
     status: SynthStatus,
-) -> Result<(SynthResult, nalgebra::DMatrix<f64>, f64, f64), Box<SynthResult>> {
+) -> Result<VerifiedLevel, Box<SynthResult>> {
     let alpha = run.options.decay_rate;
     let Ok(k) = gain_from_xy(&cert.x, &cert.y) else {
         return Err(Box::new(failure(
@@ -744,6 +757,15 @@ pub(super) fn verified_level(
     };
     r.gamma = Some(gamma);
     r.gamma_certificate = Some(gamma_cert);
+    let (points_checked, worst_norm_at) = (verified.points_checked, verified.hinf_norm_at.clone());
     r.verified = Some(verified);
-    Ok((r, k, worst_norm, gamma_cert))
+    r.k = Some(k);
+    r.x = Some(cert.x);
+    Ok(VerifiedLevel {
+        result: r,
+        gamma,
+        worst_norm,
+        points_checked,
+        worst_norm_at,
+    })
 }

@@ -26,14 +26,14 @@ use super::certificate::{certified_gamma, hinf_residuals, violations, worst};
 use super::dual_bound::{hinf_dual_bound, DualBound};
 use super::error::SynthError;
 use super::hinf::failure;
-use super::infeasible_result;
 use super::margin::{hinf_program, HinfGoal, HinfProgram};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
 use super::prechecks::{feedthrough_floor, stabilisable_everywhere, unproven_infeasibility};
-use super::result::{Infeasibility, SynthResult, SynthStatus};
+use super::result::{SynthResult, SynthStatus};
 use super::run::{Active, Certificate, Check, LevelOutcome, Run};
 use super::vertex_set::DesignPoints;
+use super::{infeasible_result, not_quadratically_stabilisable};
 use crate::lmi::{Solution, SolveStatus};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -140,23 +140,22 @@ fn margin_solve_inner(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, 
         |plants| pose(plants, HinfGoal::Margin { gamma }, margin, alpha),
         |run, prog, sol, plants| {
             let t = prog.scalar_value(sol).unwrap_or(f64::NAN);
+            let certificate = if t > 0.0 {
+                match checked(run, sol, prog, gamma) {
+                    Check::Done(c) => Some(c),
+                    // The repaired dual is worked out only for a solve that stands.
+                    Check::Violated(v) => return Check::Violated(v),
+                }
+            } else {
+                None
+            };
             let bound = match duals(sol, prog) {
                 Some(z) => hinf_dual_bound(plants, &z, alpha).map_err(|e| e.to_string()),
                 None => Err("no dual matrices".into()),
             };
-            if t > 0.0 {
-                return match checked(run, sol, prog, gamma) {
-                    Check::Done(c) => Check::Done(MarginSolve {
-                        t,
-                        certificate: Some(c),
-                        bound,
-                    }),
-                    Check::Violated(v) => Check::Violated(v),
-                };
-            }
             Check::Done(MarginSolve {
                 t,
-                certificate: None,
+                certificate,
                 bound,
             })
         },
@@ -511,16 +510,16 @@ fn finish(
     status: SynthStatus,
     backoff: f64,
 ) -> Result<SynthResult, SynthError> {
-    let (mut r, k, worst_norm, _) = match super::hinf::verified_level(run, &cert, status) {
+    let super::hinf::VerifiedLevel {
+        result: mut r,
+        gamma,
+        worst_norm,
+        points_checked,
+        worst_norm_at,
+    } = match super::hinf::verified_level(run, cert, status) {
         Ok(v) => v,
         Err(r) => return Ok(*r),
     };
-    let gamma = r.gamma.expect("verified_level sets gamma");
-    let (points_checked, hinf_norm_at) = r
-        .verified
-        .as_ref()
-        .map(|v| (v.points_checked, v.hinf_norm_at.clone()))
-        .expect("verified_level sets verified");
     r.gamma_best = Some(gamma_best.min(gamma));
     r.backoff = Some(backoff);
     // A lower bound above a verified norm would contradict it: then something is wrong with
@@ -550,10 +549,8 @@ fn finish(
         points_checked,
         r.gamma_best.unwrap_or(gamma),
         r.gamma_lower.map(|l| format!(", certified lower bound {l:.6}")).unwrap_or_default(),
-        hinf_norm_at
+        worst_norm_at
     );
-    r.k = Some(k);
-    r.x = Some(cert.x);
     Ok(r)
 }
 
@@ -569,36 +566,25 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
         r.stats = run.stats.clone();
         return Ok(r);
     }
-    let reason = match outcome {
-        LevelOutcome::Infeasible { .. } => format!(
-            "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
-            run.points.len(),
-            if run.options.decay_rate > 0.0 { format!(" with decay rate {}", run.options.decay_rate) } else { String::new() }
-        ),
+    match outcome {
+        LevelOutcome::Infeasible { .. } => Ok(not_quadratically_stabilisable(
+            run.options,
+            &run.points,
+            run.stats.clone(),
+            started,
+        )),
         LevelOutcome::Feasible(_) => {
             let mut r = failure(run, format!(
                 "the box is quadratically stabilisable, but no gamma up to {:e} was verified: nothing is claimed about feasibility",
                 run.options.gamma_max
             ));
             r.stats = run.stats.clone();
-            return Ok(r);
+            Ok(r)
         }
         LevelOutcome::Failed(status) => {
             let mut r = failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP did not decide ({status:?})"));
             r.stats = run.stats.clone();
-            return Ok(r);
+            Ok(r)
         }
-    };
-    let stats = run.stats.clone();
-    Ok(infeasible_result(
-        run.options,
-        &run.points,
-        Infeasibility {
-            reason,
-            vertex: None,
-            delta: None,
-        },
-        stats,
-        started,
-    ))
+    }
 }

@@ -142,3 +142,33 @@ pub(crate) fn infeasible_result(
     r.stats.total_seconds = started.elapsed().as_secs_f64();
     r
 }
+
+/// The `infeasible` result of a box that the stabilisability SDP proved not quadratically
+/// stabilisable (with the decay rate, if any): no common-Lyapunov state feedback exists.
+pub(crate) fn not_quadratically_stabilisable(
+    options: &SynthOptions,
+    points: &DesignPoints,
+    stats: SolverStats,
+    started: Instant,
+) -> SynthResult {
+    let reason = format!(
+        "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
+        points.len(),
+        if options.decay_rate > 0.0 {
+            format!(" with decay rate {}", options.decay_rate)
+        } else {
+            String::new()
+        }
+    );
+    infeasible_result(
+        options,
+        points,
+        Infeasibility {
+            reason,
+            vertex: None,
+            delta: None,
+        },
+        stats,
+        started,
+    )
+}

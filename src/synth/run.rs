@@ -574,22 +574,8 @@ impl<'a, 'o> Run<'a, 'o> {
                 return Ok(LevelOutcome::Failed(sol.status));
             }
             let (xv, yv) = coords.to_original(&sol.value(&x), &sol.value(&y));
-            let residuals: Vec<(u64, f64)> = (0..self.points.len())
-                .map(|i| {
-                    let plant = self.points.plant(i);
-                    let c = AffineMatrix::constant;
-                    let r = closed_loop_lyapunov(&plant, &c(&xv), &c(&yv), self.options.decay_rate)
-                        .map(|m| {
-                            let m = m.constant_part();
-                            ((&m + m.transpose()) * 0.5)
-                                .symmetric_eigen()
-                                .eigenvalues
-                                .max()
-                        })
-                        .unwrap_or(f64::INFINITY);
-                    (i, r)
-                })
-                .collect();
+            let residuals =
+                stabilisability_residuals(&self.points, self.options.decay_rate, &xv, &yv);
             let violated = violations(&residuals);
             if violated.is_empty() {
                 let worst_residual = worst(&residuals).1;

@@ -10,11 +10,11 @@ use super::error::SynthError;
 use super::formulation::gain_from_xy;
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
-use super::result::{Infeasibility, SynthResult, SynthStatus};
+use super::result::{SynthResult, SynthStatus};
 use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
 use super::vertex_set::DesignPoints;
-use super::{empty_result, infeasible_result};
+use super::{empty_result, not_quadratically_stabilisable};
 use crate::plant::UncertainPlant;
 use nalgebra::DMatrix;
 use std::time::Instant;
@@ -52,9 +52,11 @@ pub fn design(
         LevelOutcome::Feasible(cert) => {
             let mut r = empty_result(options, &run.points, SynthStatus::Optimal, String::new());
             r.alpha = options.decay_rate;
-            let verified = gain_from_xy(&cert.x, &cert.y)
-                .ok()
-                .and_then(|k| verify_gain(&run.points, &k, cert.worst_residual, &cert.x).ok().map(|v| (k, v)));
+            let verified = gain_from_xy(&cert.x, &cert.y).ok().and_then(|k| {
+                verify_gain(&run.points, &k, cert.worst_residual, &cert.x)
+                    .ok()
+                    .map(|v| (k, v))
+            });
             match verified {
                 Some((k, v))
                     if v.all_stable
@@ -82,20 +84,9 @@ pub fn design(
             }
             r
         }
-        LevelOutcome::Infeasible { .. } if run.points.len() > 1 => infeasible_result(
-            options,
-            &run.points,
-            Infeasibility {
-                reason: format!(
-                    "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable",
-                    run.points.len()
-                ),
-                vertex: None,
-                delta: None,
-            },
-            Default::default(),
-            started,
-        ),
+        LevelOutcome::Infeasible { .. } if run.points.len() > 1 => {
+            not_quadratically_stabilisable(options, &run.points, Default::default(), started)
+        }
         other => {
             let mut r = empty_result(
                 options,
