@@ -15,7 +15,6 @@ use super::h2_nominal::{
 };
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
-use super::prechecks::stabilisable_everywhere;
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
@@ -27,8 +26,9 @@ use crate::plant::Plant;
 use nalgebra::DMatrix;
 use std::time::Instant;
 
-/// H2 needs D11 = 0 on the whole box: at the nominal point and in every direction.
-fn check_d11(points: &DesignPoints) -> Result<(), SynthError> {
+/// H2 needs D11 = 0 on the whole box: at the nominal point and in every direction (checked by
+/// [`super::synthesize`] before anything else).
+pub(super) fn check_d11(points: &DesignPoints) -> Result<(), SynthError> {
     let plant = points.uncertain_plant();
     let nominal = plant.nominal.d11.amax();
     if nominal != 0.0 {
@@ -168,16 +168,6 @@ pub fn synthesize_h2(
     observer: &mut dyn SynthObserver,
 ) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
-    check_d11(&points)?;
-    if let Some(reason) = stabilisable_everywhere(&points)? {
-        return Ok(infeasible_result(
-            options,
-            &points,
-            reason,
-            Default::default(),
-            started,
-        ));
-    }
     let mut run = Run::new(points, options, observer);
     let lqr = if options.lqr_lmi {
         lqr_lmi_gains(&mut run)?

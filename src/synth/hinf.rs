@@ -23,7 +23,7 @@ use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
 use super::observer::SynthObserver;
 use super::options::{GammaSearch, SynthOptions};
-use super::prechecks::{feedthrough_floor, stabilisable_everywhere, unproven_infeasibility};
+use super::prechecks::{feedthrough_floor, unproven_infeasibility};
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{Certificate, LevelOutcome, Objective, Run};
 use super::verification::verify_gain;
@@ -57,15 +57,6 @@ pub fn synthesize_hinf(
         return super::hinf_dual::synthesize_hinf_dual(points, options, observer);
     }
     let started = Instant::now();
-    if let Some(reason) = stabilisable_everywhere(&points)? {
-        return Ok(infeasible_result(
-            options,
-            &points,
-            reason,
-            Default::default(),
-            started,
-        ));
-    }
     let mut run = Run::new(points, options, observer);
     let mut result = match options.search {
         GammaSearch::Direct => direct(&mut run)?,

@@ -27,13 +27,13 @@ use super::dual_bound::{hinf_dual_bound, DualBound};
 use super::error::SynthError;
 use super::hinf::failure;
 use super::margin::{hinf_program, HinfGoal, HinfProgram};
+use super::not_quadratically_stabilisable;
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
-use super::prechecks::{feedthrough_floor, stabilisable_everywhere, unproven_infeasibility};
+use super::prechecks::{feedthrough_floor, unproven_infeasibility};
 use super::result::{SynthResult, SynthStatus};
 use super::run::{Active, Certificate, Check, LevelOutcome, Run};
 use super::vertex_set::DesignPoints;
-use super::{infeasible_result, not_quadratically_stabilisable};
 use crate::lmi::{Solution, SolveStatus};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -48,15 +48,6 @@ pub fn synthesize_hinf_dual(
     observer: &mut dyn SynthObserver,
 ) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
-    if let Some(reason) = stabilisable_everywhere(&points)? {
-        return Ok(infeasible_result(
-            options,
-            &points,
-            reason,
-            Default::default(),
-            started,
-        ));
-    }
     let mut run = Run::new(points, options, observer);
     // Scale once, up front: balanced coordinates where they change the data appreciably.
     run.balanced = super::coordinates::Coordinates::balanced_with(

@@ -64,6 +64,20 @@ pub fn synthesize(
         return Err(SynthError::TooManyVertices { parameters, max });
     }
     let points = DesignPoints::new(plant, options.nominal);
+    if options.method == Method::H2 {
+        h2::check_d11(&points)?;
+    }
+    // Before any SDP, for every driver: finite data, and PBH stabilisability at every point.
+    let started = std::time::Instant::now();
+    if let Some(reason) = prechecks::stabilisable_everywhere(&points)? {
+        return Ok(infeasible_result(
+            options,
+            &points,
+            reason,
+            Default::default(),
+            started,
+        ));
+    }
     let zero = if points.is_nominal() {
         zero_transfer::transfer_is_zero(&UncertainPlant::certain(plant.nominal.clone()))
     } else {
