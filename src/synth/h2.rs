@@ -178,7 +178,7 @@ pub fn synthesize_h2(
         Some((mut r, Some(gap))) if gap <= LQR_OPTIMALITY_GAP => {
             r.notes
                 .push("the (X, Y) SDP was not needed (--no-lqr-lmi solves it)".into());
-            return Ok(with_run_facts(r, run, started));
+            return Ok(super::run::with_run_facts(r, run, started));
         }
         other => other,
     };
@@ -281,17 +281,7 @@ pub fn synthesize_h2(
         }
         _ => r,
     };
-    Ok(with_run_facts(r, run, started))
-}
-
-/// The run's solver statistics, active set, timing and notes, moved into its result.
-fn with_run_facts(mut r: SynthResult, mut run: Run, started: Instant) -> SynthResult {
-    r.stats = std::mem::take(&mut run.stats);
-    r.stats.active_vertices = run.active.indices().to_vec();
-    r.stats.design_points = run.points.len();
-    r.stats.total_seconds = started.elapsed().as_secs_f64();
-    r.notes.extend(run.notes);
-    r
+    Ok(super::run::with_run_facts(r, run, started))
 }
 
 /// Largest relative gap `(‖T‖₂ − lower) / ‖T‖₂` between an LQR-LMI gain's verified H2 norm and

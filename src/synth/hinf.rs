@@ -58,16 +58,11 @@ pub fn synthesize_hinf(
     }
     let started = Instant::now();
     let mut run = Run::new(points, options, observer);
-    let mut result = match options.search {
+    let result = match options.search {
         GammaSearch::Direct => direct(&mut run)?,
         GammaSearch::Bisect | GammaSearch::Dual => bisect(&mut run)?,
     };
-    result.stats = std::mem::take(&mut run.stats);
-    result.stats.active_vertices = run.active.indices().to_vec();
-    result.stats.design_points = run.points.len();
-    result.stats.total_seconds = started.elapsed().as_secs_f64();
-    result.notes.extend(run.notes);
-    Ok(result)
+    Ok(super::run::with_run_facts(result, run, started))
 }
 
 fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {

@@ -57,13 +57,8 @@ pub fn synthesize_hinf_dual(
     if run.adopt_balanced_coordinates() {
         run.notes.push("the SDPs ran in balanced state coordinates (a diagonal power-of-two scaling of the plant data)".into());
     }
-    let mut result = dual(&mut run)?;
-    result.stats = std::mem::take(&mut run.stats);
-    result.stats.active_vertices = run.active.indices().to_vec();
-    result.stats.design_points = run.points.len();
-    result.stats.total_seconds = started.elapsed().as_secs_f64();
-    result.notes.extend(run.notes);
-    Ok(result)
+    let result = dual(&mut run)?;
+    Ok(super::run::with_run_facts(result, run, started))
 }
 
 /// Maps a solution to the original coordinates and checks it at every point at level `gamma`.

@@ -672,3 +672,18 @@ fn stabilisability_residuals(
         })
         .collect()
 }
+
+/// The run's solver statistics, active set, timing and notes, moved into its result (every
+/// driver ends with this).
+pub fn with_run_facts(
+    mut r: super::result::SynthResult,
+    mut run: Run,
+    started: std::time::Instant,
+) -> super::result::SynthResult {
+    r.stats = std::mem::take(&mut run.stats);
+    r.stats.active_vertices = run.active.indices().to_vec();
+    r.stats.design_points = run.points.len();
+    r.stats.total_seconds = started.elapsed().as_secs_f64();
+    r.notes.extend(run.notes);
+    r
+}

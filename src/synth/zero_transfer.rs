@@ -48,7 +48,7 @@ pub fn design(
     let started = Instant::now();
     let mut run = Run::new(points, options, observer);
     let outcome = run.quadratic_stabilisability_margin()?;
-    let mut r = match outcome {
+    let r = match outcome {
         LevelOutcome::Feasible(cert) => {
             let mut r = empty_result(options, &run.points, SynthStatus::Optimal, String::new());
             r.alpha = options.decay_rate;
@@ -98,10 +98,5 @@ pub fn design(
             r
         }
     };
-    r.stats = std::mem::take(&mut run.stats);
-    r.stats.active_vertices = run.active.indices().to_vec();
-    r.stats.design_points = run.points.len();
-    r.stats.total_seconds = started.elapsed().as_secs_f64();
-    r.notes.extend(run.notes);
-    Ok(r)
+    Ok(super::run::with_run_facts(r, run, started))
 }
