@@ -220,7 +220,7 @@ fn shards_partition_the_unsharded_run() {
 #[test]
 fn infeasible_problem_exits_1_and_time_limit_3() {
     let dir = scratch("codes");
-    // Robust H2 on the ±10 % TWIP box has no common-Lyapunov feedback (GUIDE §4); NN2 succeeds.
+    // Robust H2 on the ±10 % TWIP box has no common-Lyapunov feedback (docs/twip_model.md); NN2 succeeds.
     let out = dir.join("inf");
     let (code, _, err) = lmisyn(&[
         "batch",

@@ -24,7 +24,7 @@ fn toml_matrix(t: &toml::Value, key: &str) -> DMatrix<f64> {
 /// γ* of `problems/twip_paper.toml`. Independent measurement: SciPy 1.17
 /// (`solve_continuous_are` with B = [B2 B1], R = diag(I, −γ² I), the admissibility test of
 /// `tools/compleib_reference.py`, bisection to 1e-10) on this file's matrices gives 1.5184729.
-/// (GUIDE §4 quotes 1.51831 for the model "recovered from the paper"; with the file's
+/// (docs/twip_model.md quotes 1.51831 for the model "recovered from the paper"; with the file's
 /// rounded coefficients both SciPy and lmisyn give 1.518473, 1.1e-4 above it.)
 const TWIP_GAMMA_STAR_SCIPY: f64 = 1.518_472_929_5;
 

@@ -1,5 +1,5 @@
 //! `lmisyn verify` end to end, against independent answers: closed-loop eigenvalues from
-//! `analysis` (vertex divergence), GUIDE §5's paper figures (nominal settling and pitch minima),
+//! `analysis` (vertex divergence), the paper figures of docs/twip_model.md (nominal settling and pitch minima),
 //! and the CLI contract (exit codes, JSON keys, CSV rows, streamed files).
 
 use lmisyn::analysis::analyze_gain;
@@ -52,7 +52,7 @@ fn run(
 
 #[test]
 fn vertex_runs_diverge_exactly_where_the_closed_loop_is_unstable() {
-    // GUIDE §4: the paper's H2 gain is unstable at some ±10 % vertex. Truth: eigenvalues of
+    // docs/twip_model.md: the paper's H2 gain is unstable at some ±10 % vertex. Truth: eigenvalues of
     // A(δ) − B2(δ) K at every vertex, from `analysis` (LAPACK), not from simulation.
     let p = problem("twip_paper_10pct.toml");
     let k = gain("K_h2.csv");
@@ -87,7 +87,7 @@ fn vertex_runs_diverge_exactly_where_the_closed_loop_is_unstable() {
             assert!(!r.pass);
         }
     }
-    assert!(unstable > 0, "GUIDE §4: some ±10 % vertex is unstable");
+    assert!(unstable > 0, "docs/twip_model.md: some ±10 % vertex is unstable");
     assert_eq!(report.aggregates.diverged, unstable);
     assert!(!report.aggregates.all_pass());
     assert!(report.nominal.stable);
@@ -95,7 +95,7 @@ fn vertex_runs_diverge_exactly_where_the_closed_loop_is_unstable() {
 
 #[test]
 fn paper_gains_nominal_settling_and_pitch_minima() {
-    // GUIDE §5 (linear model, paper x0): position settles (2 %) in 3.4 s (H2) / 5.2 s (H∞), yaw in
+    // docs/twip_model.md (linear model, paper x0): position settles (2 %) in 3.4 s (H2) / 5.2 s (H∞), yaw in
     // 3.9 s / 4.0 s; pitch minimum −0.920° / −0.469° (paper −0.92° / −0.47°).
     let mut p = problem("twip_paper.toml");
     p.plant.parameters.clear(); // nominal only: one "vertex" with δ = ()

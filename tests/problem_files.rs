@@ -30,7 +30,7 @@ fn message(text: &str) -> String {
 }
 
 #[test]
-fn the_guide_example_loads() {
+fn the_contract_example_loads() {
     let p = load(GOOD).unwrap();
     assert_eq!(p.name, "example");
     assert_eq!(p.plant.nominal.n_states(), 2);

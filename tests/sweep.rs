@@ -139,7 +139,7 @@ fn sweep_bad_input_exits_2() {
 }
 
 /// Robust H2 on the TWIP paper model, scales 0.2, 0.6, 1.0, 1.4 of its ±5 % box: γ grows with the
-/// scale, the limit lies between 1.0 and 1.4 (GUIDE §4: quadratic stabilisability up to about
+/// scale, the limit lies between 1.0 and 1.4 (docs/twip_model.md: quadratic stabilisability up to about
 /// ±6 %), and `synth` agrees on both sides of it. About 35 s in a release build.
 #[test]
 #[cfg_attr(

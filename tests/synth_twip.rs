@@ -61,7 +61,7 @@ fn robust_hinf_paper_model_five_percent() {
     let p = problem("twip_paper.toml");
     let r = design(&p, Method::Hinf);
     assert_verified_over_box(&p, &r, Method::Hinf);
-    // The robust bound can only be worse than the nominal optimum (Riccati: 1.51831, GUIDE §4).
+    // The robust bound can only be worse than the nominal optimum (Riccati: 1.51831, docs/twip_model.md).
     assert!(r.gamma.unwrap() > 1.51831);
     assert!(
         r.stats.active_vertices.len() < 64,
@@ -110,7 +110,7 @@ fn ten_percent_box_is_reported_infeasible() {
 #[test]
 fn nominal_designs_against_riccati() {
     // Independent answers for the nominal TWIP paper model: the LQR optimum (riccati module,
-    // Hamiltonian Schur method) and γ* = 1.51831 (GUIDE §4, measured with a Riccati γ-iteration).
+    // Hamiltonian Schur method) and γ* = 1.51831 (docs/twip_model.md, measured with a Riccati γ-iteration).
     let p = problem("twip_paper.toml");
     let nominal = SynthOptions {
         nominal: true,
@@ -156,7 +156,7 @@ fn nominal_designs_against_riccati() {
     .unwrap();
     let best = hinf.gamma_best.unwrap();
     assert!(
-        best >= 1.51831 * (1.0 - 1e-5) && best <= 1.51831 * (1.0 + 1e-3),
+        (1.51831 * (1.0 - 1e-5)..=1.51831 * (1.0 + 1e-3)).contains(&best),
         "gamma_best {best}"
     );
     assert!(hinf.gamma.unwrap() >= best);

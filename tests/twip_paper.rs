@@ -78,7 +78,7 @@ fn paper_closed_loop_eigenvalues_within_one_percent() {
 
 #[test]
 fn open_loop_poles_of_both_models() {
-    // Paper: {0, 0, 0, 0, ±10.9719}; Table 2.1 with eqs. (8)–(10) as printed: ±12.17 (GUIDE §5).
+    // Paper: {0, 0, 0, 0, ±10.9719}; Table 2.1 with eqs. (8)–(10) as printed: ±12.17 (docs/twip_model.md).
     for (file, pole) in [("twip_paper.toml", 10.9719), ("twip_table21.toml", 12.17)] {
         let p = problem(file);
         assert_eq!(p.plant.vertex_count(), 256);
@@ -105,7 +105,7 @@ fn open_loop_poles_of_both_models() {
 
 #[test]
 fn paper_gains_are_unstable_somewhere_in_the_ten_percent_box() {
-    // GUIDE §4: even the paper's printed gains go unstable at some ±10 % vertex.
+    // docs/twip_model.md: even the paper's printed gains go unstable at some ±10 % vertex.
     let p = problem("twip_paper_10pct.toml");
     for k in ["K_h2.csv", "K_hinf.csv"] {
         let a = analyze_gain(&p.plant, &gain(k)).unwrap();

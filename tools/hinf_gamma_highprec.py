@@ -61,7 +61,7 @@ small gammas down to --floor and reports bracket [0, floor].
 Usage
 -----
   python3 tools/hinf_gamma_highprec.py [--dps 50] [--rtol 1e-12] [--check] [--decimal]
-        [--csv tests/data/compleib_hinf_highprec.csv] /work/shared/compleib/NN6.toml ...
+        [--csv tests/data/compleib_hinf_highprec.csv] problems/compleib/NN6.toml ...
 The CSV (name,n,gamma_star,bracket_lo,bracket_hi,loses_first,digits) gets one row per plant,
 replacing an existing row of the same name (digits = floor(-log10((hi - lo)/hi))). A
 human-readable report goes to stdout (-v: every mp test).
