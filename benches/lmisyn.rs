@@ -123,8 +123,7 @@ fn bench_riccati() -> Vec<(String, Duration)> {
 /// `--vertices all` bisection (30-40 such SDPs) takes tens of minutes here, so the per-level
 /// ratio is what is measured; the full active design is timed end to end.
 fn bench_synthesis() -> Vec<(String, Duration)> {
-    use lmisyn::synth::formulation::GammaSpec;
-    use lmisyn::synth::run::{LevelOutcome, Objective, Run};
+    use lmisyn::synth::internals::{GammaSpec, LevelOutcome, Objective, Run};
     use lmisyn::synth::{synthesize, DesignPoints, Silent, SynthOptions, VertexStrategy};
     let p = problem("problems/twip_paper.toml");
     let options = SynthOptions::default();
@@ -232,7 +231,7 @@ fn bench_design_all_vertices() -> Vec<(String, Duration)> {
 /// against 56; DLR2, 42 against 82, fails in both forms in its own coordinates).
 fn h2_output_ratio(rel: &str, nominal: bool, label: &str) -> Vec<(String, Duration)> {
     use lmisyn::lmi::{SolveStatus, SolverSettings};
-    use lmisyn::synth::formulation::{h2_lmis, H2Output, SynthesisOptions};
+    use lmisyn::synth::internals::{h2_lmis, H2Output, SynthesisOptions};
     let p = problem(rel);
     let plants: Vec<lmisyn::plant::Plant> = if nominal {
         vec![p.plant.nominal.clone()]

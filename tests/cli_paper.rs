@@ -108,8 +108,8 @@ fn writes_every_file() {
 fn open_loop_poles_match_the_paper_within_one_percent() {
     let m = model(&run().json, "fitted");
     let eig = pairs(&m["open_loop"]["eigenvalues"]);
-    let (near_zero, other): (Vec<(f64, f64)>, Vec<(f64, f64)>) =
-        eig.iter().partition(|e| e.0.hypot(e.1) < 1e-6);
+    type Pairs = Vec<(f64, f64)>;
+    let (near_zero, other): (Pairs, Pairs) = eig.iter().partition(|e| e.0.hypot(e.1) < 1e-6);
     assert_eq!(near_zero.len(), 4, "{eig:?}");
     for e in other {
         assert!(

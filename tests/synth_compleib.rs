@@ -16,7 +16,7 @@
 //!   on the states the disturbance excites (see [`weighted_gain_gap`]).
 
 use lmisyn::analysis::{h2_norm, hinf_norm, Spectrum};
-use lmisyn::linalg::lyapunov::solve_lyapunov;
+use lmisyn::linalg::solve_lyapunov;
 use lmisyn::plant::Plant;
 use lmisyn::problem::Problem;
 use lmisyn::riccati::{riccati_baseline, BaselineOptions, Objective};
@@ -199,7 +199,7 @@ fn nominal_lmi_gamma_agrees_with_riccati_and_every_gain_verifies() {
 /// without the (X, Y) SDP exactly when it proves the gain within `LQR_OPTIMALITY_GAP`.
 #[test]
 fn nominal_h2_lower_bound_is_certified_and_proves_optimality_on_most_plants() {
-    use lmisyn::synth::h2::LQR_OPTIMALITY_GAP;
+    use lmisyn::synth::LQR_OPTIMALITY_GAP;
     let rows: Vec<(String, usize)> = reference()
         .into_iter()
         .filter(|(name, _)| !OPEN.iter().any(|(n, _)| n == name))

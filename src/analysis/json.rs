@@ -1,4 +1,4 @@
-//! JSON shapes shared by the analysis reports (GUIDE §2): a complex number is a `[re, im]` pair and
+//! JSON shapes shared by the analysis reports (docs/contracts.md#json-output): a complex number is a `[re, im]` pair and
 //! a float that is not finite (e.g. the spectral abscissa −∞ of a 0-state system) is `null`.
 //! Norms follow the number-or-null plus `<name>_reason` design of [`super::norm`].
 

@@ -3,15 +3,15 @@
 //! finite only when they are ([`h2_norm`], [`hinf_norm`], [`norm`]), and the per-vertex verdict
 //! over an uncertainty box ([`report`]).
 
-pub mod eigen;
-pub mod error;
-pub mod frequency_response;
-pub mod h2_norm;
-pub mod hinf_norm;
-pub mod json;
-pub mod norm;
-pub mod report;
-pub mod stabilizability;
+pub(crate) mod eigen;
+pub(crate) mod error;
+pub(crate) mod frequency_response;
+pub(crate) mod h2_norm;
+pub(crate) mod hinf_norm;
+pub(crate) mod json;
+pub(crate) mod norm;
+pub(crate) mod report;
+pub(crate) mod stabilizability;
 
 pub use eigen::{Spectrum, Stability};
 pub use error::AnalysisError;

@@ -2,7 +2,7 @@
 //!
 //! [`analyze_gain`] evaluates `A − B2 K`, `C1 − D12 K` at the nominal point and at every vertex of
 //! the box (in parallel): eigenvalues, spectral abscissa, stability, ‖T_zw‖₂ and ‖T_zw‖∞ with the
-//! peak frequency, and the worst vertex for each of the three. JSON (GUIDE §2):
+//! peak frequency, and the worst vertex for each of the three. JSON (docs/contracts.md#analyze):
 //!
 //! ```text
 //! { "nominal": point, "closed_loop": [point, …], "worst": {
@@ -295,6 +295,17 @@ impl Serialize for WorstCase {
     }
 }
 
+
+/// At most [`crate::plant::MAX_ENUMERATED_PARAMETERS`] parameters (the analysis visits every vertex).
+fn check_enumerable(plant: &UncertainPlant) -> Result<(), AnalysisError> {
+    let parameters = plant.n_parameters();
+    let max = crate::plant::MAX_ENUMERATED_PARAMETERS;
+    if parameters > max {
+        return Err(AnalysisError::TooManyVertices { parameters, max });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -471,7 +482,7 @@ mod tests {
         assert_eq!(open.open_loop_stability, Stability::Unstable);
     }
 
-    /// The TWIP model of GUIDE §5 (coefficients fitted to the paper), state [x, ẋ, ψ, ψ̇, φ, φ̇],
+    /// The TWIP model of docs/twip_model.md (coefficients fitted to the paper), state [x, ẋ, ψ, ψ̇, φ, φ̇],
     /// with the eight coefficients a1, a2, b1..b6 uncertain by ±`fraction`.
     fn twip(fraction: f64) -> UncertainPlant {
         let (a1, a2, b1, b3, b5) = (28.09, 120.11, 197.74, 464.02, 646.94);
@@ -618,7 +629,7 @@ mod tests {
     fn twip_box_of_256_vertices() {
         let plant = twip(0.05);
         let open = analyze_open_loop(&plant).unwrap();
-        // GUIDE §5: open-loop poles 0,0,0,0, ±√a2.
+        // docs/twip_model.md: open-loop poles 0,0,0,0, ±√a2.
         assert!((open.open_loop_max_real_eig - 120.11f64.sqrt()).abs() < 1e-9 * 11.0);
         assert!(
             open.stabilizability.stabilizable,
@@ -655,14 +666,4 @@ mod tests {
         eprintln!("analyze_gain on 256 TWIP vertices: {elapsed:?}");
         assert!(elapsed.as_secs_f64() < 1.0, "took {elapsed:?}");
     }
-}
-
-/// At most [`crate::plant::MAX_ENUMERATED_PARAMETERS`] parameters (the analysis visits every vertex).
-fn check_enumerable(plant: &UncertainPlant) -> Result<(), AnalysisError> {
-    let parameters = plant.n_parameters();
-    let max = crate::plant::MAX_ENUMERATED_PARAMETERS;
-    if parameters > max {
-        return Err(AnalysisError::TooManyVertices { parameters, max });
-    }
-    Ok(())
 }

@@ -8,13 +8,13 @@
 //!   design serves the smaller ones); [`sweep_output`] — the sweep's CSV and SVG (to any writer);
 //! - [`error`] — [`BatchError`].
 
-pub mod error;
-pub mod grid;
-pub mod jobs;
+pub(crate) mod error;
+pub(crate) mod grid;
+pub(crate) mod jobs;
 pub mod row;
-pub mod runner;
-pub mod sweep;
-pub mod sweep_bound;
+pub(crate) mod runner;
+pub(crate) mod sweep;
+pub(crate) mod sweep_bound;
 pub mod sweep_output;
 
 pub use error::BatchError;

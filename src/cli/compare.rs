@@ -6,7 +6,7 @@ use super::{load, output};
 use lmisyn::compare::{compare, Comparison};
 use lmisyn::problem::gain_file::write_gain;
 use lmisyn::report::compare_text::write_comparison;
-use lmisyn::riccati::baseline::BaselineOptions;
+use lmisyn::riccati::BaselineOptions;
 use lmisyn::synth::{Method, SynthOptions};
 use serde::Serialize;
 use std::io::Write;

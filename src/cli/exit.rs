@@ -1,4 +1,4 @@
-//! Exit codes (GUIDE §2) and the error type that carries one.
+//! Exit codes (docs/contracts.md#exit-codes) and the error type that carries one.
 
 use std::fmt;
 

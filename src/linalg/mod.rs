@@ -1,9 +1,11 @@
 //! Dense linear-algebra building blocks the rest of lmisyn shares: the real Schur form (LAPACK
 //! `dgees`) and the continuous Lyapunov / Sylvester solvers built on it (Bartels–Stewart).
 
-pub mod lyapunov;
-pub mod rows;
-pub mod schur;
+pub(crate) mod lyapunov;
+pub(crate) mod rows;
+pub(crate) mod schur;
+
+pub use lyapunov::solve_lyapunov;
 
 /// A LAPACK routine reported failure (`info ≠ 0`), or its input was not finite.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

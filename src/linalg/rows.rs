@@ -1,4 +1,4 @@
-//! Matrices as JSON arrays of rows (the contract of GUIDE §2 for `K`, `X`, ...).
+//! Matrices as JSON arrays of rows (the contract of docs/contracts.md#json-output for `K`, `X`, ...).
 
 use nalgebra::DMatrix;
 use serde::Serializer;
@@ -6,11 +6,6 @@ use serde::Serializer;
 /// The rows of a matrix as vectors.
 pub fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
-}
-
-/// `serialize_with` helper: a matrix as an array of rows.
-pub fn serialize_rows<S: Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S::Error> {
-    serde::Serialize::serialize(&to_rows(m), s)
 }
 
 /// `serialize_with` helper for an optional matrix (`null` when absent).

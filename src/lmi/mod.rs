@@ -15,17 +15,17 @@
 //!   let sol = p.solve(&SolverSettings::default())?;     // sol.scalar(&t) = λ_max(M)
 //! ```
 
-mod affine_form;
-mod affine_matrix;
-mod compile;
-mod error;
-mod problem;
-mod settings;
-mod solution;
-mod solve;
-mod status;
-pub mod svec;
-mod variable;
+pub(crate) mod affine_form;
+pub(crate) mod affine_matrix;
+pub(crate) mod compile;
+pub(crate) mod error;
+pub(crate) mod problem;
+pub(crate) mod settings;
+pub(crate) mod solution;
+pub(crate) mod solve;
+pub(crate) mod status;
+pub(crate) mod svec;
+pub(crate) mod variable;
 
 pub use affine_form::AffineForm;
 pub use affine_matrix::AffineMatrix;
@@ -38,4 +38,4 @@ pub use status::SolveStatus;
 pub use variable::{MatrixVar, ScalarVar, SymmetricVar, Variable};
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -49,6 +49,7 @@ pub fn svec_layout(n: usize) -> impl Iterator<Item = SvecSlot> {
 /// `svec(M)` for a square `M` (symmetrised as described in the module docs).
 ///
 /// Panics if `M` is not square (a programming error: callers build the matrices).
+#[cfg(test)]
 pub fn svec(m: &DMatrix<f64>) -> Vec<f64> {
     assert_eq!(m.nrows(), m.ncols(), "svec needs a square matrix");
     svec_layout(m.nrows())

@@ -6,9 +6,9 @@
 //! An [`UncertainPlant`] is `plant(δ) = nominal + Σ_i δ_i · direction_i` with each δ_i in a closed
 //! interval; the box's 2^k vertices are enumerated lazily by [`UncertainPlant::vertex`].
 
-pub mod balance;
+pub(crate) mod balance;
 pub mod examples;
-mod uncertain;
+pub(crate) mod uncertain;
 
 pub use uncertain::{
     BoxPoint, PlantDirection, SampleIter, UncertainParameter, UncertainPlant, VertexIter,

@@ -74,7 +74,7 @@ impl UncertainPlant {
         for p in &parameters {
             let d = &p.direction;
             let n = &nominal;
-            let pairs: [(&'static str, &Option<DMatrix<f64>>, &DMatrix<f64>); 6] = [
+            let pairs = [
                 ("A", &d.a, &n.a),
                 ("B1", &d.b1, &n.b1),
                 ("B2", &d.b2, &n.b2),

@@ -1,4 +1,4 @@
-//! The gain file contract (GUIDE §2): CSV, one row per input (nu rows × n columns), no header,
+//! The gain file contract (docs/contracts.md#gain-files): CSV, one row per input (nu rows × n columns), no header,
 //! `u = -K x`.
 
 use super::ProblemError;

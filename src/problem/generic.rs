@@ -1,4 +1,4 @@
-//! The generic `[plant]` + `[[uncertainty]]` format of GUIDE §2.
+//! The generic `[plant]` + `[[uncertainty]]` format of docs/contracts.md#generic-format.
 
 use super::error::closest_key;
 use super::{Problem, ProblemError, TOP_LEVEL_KEYS};

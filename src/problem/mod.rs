@@ -1,6 +1,6 @@
 //! Problem files: TOML → validated [`Problem`] (an [`UncertainPlant`] plus optional sections).
 //!
-//! The generic format is GUIDE §2: `[plant]` with `A, B1, B2, C1, D11 (optional), D12` as arrays of
+//! The generic format is docs/contracts.md#generic-format: `[plant]` with `A, B1, B2, C1, D11 (optional), D12` as arrays of
 //! rows, and zero or more `[[uncertainty]]` tables `{ name, range = [lo, hi], A?, B1?, B2?, C1?, D11?,
 //! D12? }` with `plant(δ) = nominal + Σ δ_i · direction_i`. Every validation failure is one
 //! [`ProblemError`] naming the file, the field and what was expected.
@@ -9,9 +9,9 @@
 //! section (see `docs/twip_dynamics.md`). An optional `[specs]` section holds the time-domain
 //! specifications used by `lmisyn verify` (see [`SimSpec`]).
 
-mod error;
+pub(crate) mod error;
 pub mod gain_file;
-mod generic;
+pub(crate) mod generic;
 
 pub use error::ProblemError;
 

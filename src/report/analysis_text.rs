@@ -112,8 +112,8 @@ pub fn write_gain_analysis(
     writeln!(w)?;
     writeln!(
         w,
-        "{:<14} {:>12}  {:<9} {:>14}  {}",
-        "point", "max Re(eig)", "stability", "H2 norm", "H-inf norm"
+        "{:<14} {:>12}  {:<9} {:>14}  H-inf norm",
+        "point", "max Re(eig)", "stability", "H2 norm"
     )?;
     point_row(w, "nominal", &ga.nominal)?;
     if plant.n_parameters() > 0 {

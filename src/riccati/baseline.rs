@@ -37,7 +37,7 @@ pub enum Objective {
     Hinf,
 }
 
-/// How a failure maps onto the exit-code contract (GUIDE §2).
+/// How a failure maps onto the exit-code contract (docs/contracts.md#exit-codes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FailureKind {
     /// The plant violates a structural assumption of the Riccati route (exit 2).
@@ -119,7 +119,7 @@ pub struct Verification {
     pub hinf_peak_frequency: Option<f64>,
 }
 
-/// A verified Riccati design (GUIDE §2 keys plus the Riccati specifics).
+/// A verified Riccati design (docs/contracts.md keys plus the Riccati specifics).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RiccatiResult {
     /// Always `"riccati"`.

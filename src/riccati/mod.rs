@@ -14,18 +14,18 @@
 //!
 //! Sign convention: `u = −K x`.
 
-pub mod balance;
-pub mod baseline;
-pub mod care;
-pub mod hamiltonian;
-pub mod hinf;
-pub mod lqr;
-pub mod refine;
+pub(crate) mod balance;
+pub(crate) mod baseline;
+pub(crate) mod care;
+pub(crate) mod hamiltonian;
+pub(crate) mod hinf;
+pub(crate) mod lqr;
+pub(crate) mod refine;
 
 #[cfg(test)]
-mod carex_tests;
+pub(crate) mod carex_tests;
 #[cfg(test)]
-mod exact_residual;
+pub(crate) mod exact_residual;
 
 pub use baseline::{
     riccati_baseline, BaselineError, BaselineOptions, FailureKind, Objective, RiccatiResult,

@@ -1,6 +1,6 @@
 //! End-to-end checks of the simulator against independent answers: the matrix exponential,
 //! closed-form settling / overshoot / saturation times, closed-loop eigenvalues, the stationary
-//! variance of held noise, and the TWIP figures recorded in GUIDE §5.
+//! variance of held noise, and the TWIP figures recorded in docs/twip_model.md.
 
 use super::*;
 use crate::plant::Plant;
@@ -80,7 +80,7 @@ fn plant_with_dominant_mode(alpha: f64, seed: u64) -> (Plant, DMatrix<f64>) {
     (plant, k)
 }
 
-/// The TWIP linearisation of GUIDE §5: state `[x, ẋ, ψ, ψ̇, φ, φ̇]`,
+/// The TWIP linearisation of docs/twip_model.md: state `[x, ẋ, ψ, ψ̇, φ, φ̇]`,
 /// `ẍ = −a1 φ + b1 T1 + b2 T2`, `ψ̈ = b3 T1 − b4 T2`, `φ̈ = a2 φ − b5 T1 − b6 T2`,
 /// disturbance on the ẋ and φ̇ rows. `c = [a1, a2, b1, b2, b3, b4, b5, b6]`.
 fn twip(c: [f64; 8]) -> Plant {
@@ -173,7 +173,7 @@ fn linear_runs_match_the_matrix_exponential() {
 }
 
 #[test]
-fn stiff_twip_loop_matches_the_matrix_exponential_and_the_guide() {
+fn stiff_twip_loop_matches_the_matrix_exponential_and_the_recorded_figures() {
     // The paper's H2 gain puts closed-loop poles at −1070 and −734 (stiff for explicit methods).
     let plant = twip(TWIP_PAPER);
     let (h2, _) = paper_gains();
@@ -184,7 +184,7 @@ fn stiff_twip_loop_matches_the_matrix_exponential_and_the_guide() {
         let traj = simulate(&LinearDynamics::new(&plant), &h2, &scenario, &config).unwrap();
         let err = worst_relative_error(&traj, &a_cl, &spec.x0, &[0.05, 0.5, 2.0, 5.0, 10.0]);
         assert!(err < 1e-6, "{config:?}: relative error {err:e}");
-        // GUIDE §5: pitch minimum −0.920° (paper −0.92°).
+        // docs/twip_model.md: pitch minimum −0.920° (paper −0.92°).
         let m = RunMetrics::from_trajectory(&traj, &scenario, &spec.metric_settings());
         let pitch_min = m.channel(4).unwrap().min.to_degrees();
         assert!((pitch_min + 0.920).abs() < 5e-4, "pitch min {pitch_min}");
@@ -334,7 +334,7 @@ fn divergence_matches_the_sign_of_the_spectral_abscissa() {
 
 #[test]
 fn twip_box_vertices_diverge_exactly_where_unstable() {
-    // GUIDE §4: the paper's gains are unstable at some ±10 % vertex of the eight coefficients.
+    // docs/twip_model.md: the paper's gains are unstable at some ±10 % vertex of the eight coefficients.
     let (h2, hinf) = paper_gains();
     let spec = SimSpec::default();
     let scenario = spec.scenario(2);
@@ -358,7 +358,7 @@ fn twip_box_vertices_diverge_exactly_where_unstable() {
             );
         }
     }
-    assert!(unstable > 0, "GUIDE §4 says some vertex is unstable");
+    assert!(unstable > 0, "docs/twip_model.md says some vertex is unstable");
 }
 
 #[test]
@@ -515,7 +515,7 @@ fn held_noise_gives_the_exact_stationary_variance() {
 
 #[test]
 fn twip_paper_gains_against_the_default_spec() {
-    // GUIDE §5: position settles (2 %) in 3.4 s (H2) and 5.2 s (H∞), yaw in 3.9 s and 4.0 s;
+    // docs/twip_model.md: position settles (2 %) in 3.4 s (H2) and 5.2 s (H∞), yaw in 3.9 s and 4.0 s;
     // pitch minima −0.920° and −0.469°.
     let plant = twip(TWIP_PAPER);
     let (h2, hinf) = paper_gains();
@@ -537,7 +537,7 @@ fn twip_paper_gains_against_the_default_spec() {
     ] {
         assert!(
             (got - paper).abs() <= 0.05,
-            "settling {got} vs GUIDE {paper}"
+            "settling {got} vs docs/twip_model.md {paper}"
         );
     }
     assert!((mi.channel(4).unwrap().min.to_degrees() + 0.469).abs() < 5e-4);

@@ -9,10 +9,10 @@
 //!   (all rendered to any writer);
 //! - [`error`] — [`StudyError`].
 
-pub mod error;
+pub(crate) mod error;
 pub mod figures;
-pub mod paper;
-pub mod reference;
+pub(crate) mod paper;
+pub(crate) mod reference;
 pub mod summary;
 pub mod tables;
 

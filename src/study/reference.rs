@@ -117,10 +117,10 @@ pub const TRACK_HINF: PaperRun = PaperRun {
 };
 
 /// The paper claims robustness to parameter changes (Fig. 12) without stating their size; the
-/// ±10 % box of GUIDE §4 (`problems/twip_paper_10pct.toml`) is the one compared against.
+/// ±10 % box of docs/twip_model.md (`problems/twip_paper_10pct.toml`) is the one compared against.
 pub const ROBUST_BOX: Quoted<f64> = Quoted {
     value: 0.10,
-    source: "not stated in the paper (Fig. 12 shows \"parameters changes\"); ±10 % per GUIDE §4",
+    source: "not stated in the paper (Fig. 12 shows \"parameters changes\"); ±10 % per docs/twip_model.md",
 };
 
 /// The paper gives no torque limit, only "within the allowed range of input torque".

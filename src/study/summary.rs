@@ -363,9 +363,9 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                 format!("differs by {}", pct(ol.relative_difference))
             },
             if m.from_physical {
-                "Table 2.1 mapped by eqs. (8)–(10) as printed does not give the paper's poles: the paper's simulations used other numbers than its table (GUIDE §5)."
+                "Table 2.1 mapped by eqs. (8)–(10) as printed does not give the paper's poles: the paper's simulations used other numbers than its table (docs/twip_model.md)."
             } else {
-                "This model's coefficients were recovered by fitting the paper's printed gains and closed-loop eigenvalues (GUIDE §5), rounded to 4–5 digits, so agreement to that level is expected, not a discovery."
+                "This model's coefficients were recovered by fitting the paper's printed gains and closed-loop eigenvalues (docs/twip_model.md), rounded to 4–5 digits, so agreement to that level is expected, not a discovery."
             }
         )?;
         for g in &m.paper_gains {
@@ -414,7 +414,7 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     )?;
     writeln!(
         w,
-        "- **Our designs are not the paper's**: the paper tuned Q_f, N_f, R_f \"by trial and error\" and does not print them; we use the weights `z = [diag(10, 1, 3.16, 1, 10, 1) x; u]` with the disturbance on the ẋ and φ̇ rows (GUIDE §4), and our robust designs hold over every vertex of the box with one Lyapunov matrix. Different weights give different poles, settling times and efforts; the comparison is of what each design achieves, not of equal designs."
+        "- **Our designs are not the paper's**: the paper tuned Q_f, N_f, R_f \"by trial and error\" and does not print them; we use the weights `z = [diag(10, 1, 3.16, 1, 10, 1) x; u]` with the disturbance on the ẋ and φ̇ rows (docs/twip_model.md), and our robust designs hold over every vertex of the box with one Lyapunov matrix. Different weights give different poles, settling times and efforts; the comparison is of what each design achieves, not of equal designs."
     )?;
     for m in &s.models {
         if let Some(d) = m.design(ROBUST_KEYS[1]) {
@@ -588,7 +588,7 @@ fn responses(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
 fn verification(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     writeln!(w, "## Verification across the box\n")?;
     if let Some(v) = s.models.first().and_then(|m| m.verification.first()) {
-        writeln!(w, "Each gain at the nominal point, every vertex and {} seeded samples (seed {}) of each model's shipped box, from the paper's x0, unsaturated. Spec (the paper's, GUIDE §5): x, ψ, φ settle into 2 % within {} s, \\|φ\\| ≤ {}°, demanded \\|T\\| ≤ {} (our assumption).\n", s.verify_samples, s.seed, v.spec.settle_time, v.spec.pitch_limit_deg, v.spec.torque_limit)?;
+        writeln!(w, "Each gain at the nominal point, every vertex and {} seeded samples (seed {}) of each model's shipped box, from the paper's x0, unsaturated. Spec (the paper's, docs/twip_model.md): x, ψ, φ settle into 2 % within {} s, \\|φ\\| ≤ {}°, demanded \\|T\\| ≤ {} (our assumption).\n", s.verify_samples, s.seed, v.spec.settle_time, v.spec.pitch_limit_deg, v.spec.torque_limit)?;
     }
     writeln!(w, "| model | gain | dynamics | runs | passed | failed | diverged | worst settling x / ψ / φ [s] | worst pitch [deg] | worst peak \\|T1\\|, \\|T2\\| | violations |")?;
     writeln!(

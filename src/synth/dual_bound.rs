@@ -450,7 +450,7 @@ mod tests {
     fn the_unrepaired_dual_is_no_certificate() {
         let plant = scalar_plant(-1.0, 1.0);
         let (_, duals) = direct_duals(&[&plant]);
-        let z: Vec<DMatrix<f64>> = duals.iter().map(|d| sym(d)).collect();
+        let z: Vec<DMatrix<f64>> = duals.iter().map(sym).collect();
         let cj: f64 = z.iter().map(|zi| gamma_weight(zi, 1)).sum();
         let z: Vec<DMatrix<f64>> = z.iter().map(|zi| zi / cj).collect();
         let g = x_coefficient(&[&plant], &z, 1, 1, 0.0);

@@ -1,5 +1,5 @@
 //! The synthesis SDPs for state feedback `u = F x = −K x` with a common `X ≻ 0` and `Y = F X`
-//! over a list of vertex plants (Boyd et al. 1994; GUIDE §3). Builders only — no bisection.
+//! over a list of vertex plants (Boyd et al. 1994; docs/formulations.md). Builders only — no bisection.
 //!
 //! With `L(X, Y) = A X + X A' + 2α X + B2 Y + Y' B2'` (α ≥ 0 a decay rate: closed-loop poles
 //! left of `−α`) and `Z(X, Y) = C1 X + D12 Y`:
@@ -33,7 +33,7 @@
 
 use crate::lmi::{
     AffineForm, AffineMatrix, LmiError, LmiId, MatrixVar, Problem, ScalarVar, Solution,
-    SolveStatus, SymmetricVar, Variable,
+    SymmetricVar, Variable,
 };
 use crate::plant::Plant;
 use nalgebra::DMatrix;
@@ -183,8 +183,6 @@ pub enum FormulationError {
 /// Why no gain could be read from a solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GainError {
-    #[error("the solver returned no solution (status {0:?})")]
-    NoSolution(SolveStatus),
     #[error("X is not numerically positive definite (smallest eigenvalue {min_eigenvalue:e})")]
     XNotPositiveDefinite { min_eigenvalue: f64 },
     #[error("the gain K = -Y X^-1 has NaN or infinite entries")]
@@ -562,7 +560,8 @@ impl HinfLmis {
         Ok(id)
     }
 
-    /// `K = −Y X⁻¹` from a solution.
+    /// `K = −Y X⁻¹` from a solution (tests; the drivers read X and Y themselves).
+    #[cfg(test)]
     pub fn gain(&self, solution: &Solution) -> Result<DMatrix<f64>, GainError> {
         gain_from_solution(solution, &self.x, &self.y)
     }
@@ -706,25 +705,26 @@ impl H2Lmis {
     }
 
     /// The bound `√cost` on the H2 norm that the solution claims (NaN if negative).
+    #[cfg(test)]
     pub fn bound(&self, solution: &Solution) -> f64 {
         self.cost(solution).sqrt()
     }
 
-    /// `K = −Y X⁻¹` from a solution.
+    /// `K = −Y X⁻¹` from a solution (tests; the drivers read X and Y themselves).
+    #[cfg(test)]
     pub fn gain(&self, solution: &Solution) -> Result<DMatrix<f64>, GainError> {
         gain_from_solution(solution, &self.x, &self.y)
     }
 }
 
-/// `K = −Y X⁻¹` from a solution with a solution status, X checked by Cholesky.
+/// `K = −Y X⁻¹` from a solution, X checked by Cholesky (a solution without a solution status
+/// is the caller's to reject first).
+#[cfg(test)]
 pub fn gain_from_solution(
     solution: &Solution,
     x: &SymmetricVar,
     y: &MatrixVar,
 ) -> Result<DMatrix<f64>, GainError> {
-    if !solution.status.has_solution() {
-        return Err(GainError::NoSolution(solution.status));
-    }
     gain_from_xy(&solution.value(x), &solution.value(y))
 }
 
@@ -793,6 +793,7 @@ pub fn lmi_residual(
 
 /// The H2 counterpart: `max(λ_max(L + B1B1'), trace(Z X⁻¹ Z') − t)`; `< 0` means the Lyapunov
 /// LMI holds and X certifies the bound √t (infinite if X is not positive definite).
+#[cfg(test)]
 pub fn h2_residual(
     vertex: &Plant,
     x: &DMatrix<f64>,
@@ -818,6 +819,7 @@ mod tests {
     //! infimum is `1/b` (k → ∞, not attained). H2: the LQR `P = (a + √(a²+b²))/b²`, `k = bP`,
     //! `‖T‖₂ = √P` (from `2aP − b²P² + 1 = 0`).
     use super::*;
+    use crate::lmi::SolveStatus;
     use crate::lmi::SolverSettings;
 
     use crate::plant::examples::scalar_plant;
@@ -1031,7 +1033,7 @@ mod tests {
             .unwrap();
             let sol = solve(&below.problem);
             assert!(sol.status.is_infeasible(), "a = {a}: {:?}", sol.status);
-            assert!(matches!(below.gain(&sol), Err(GainError::NoSolution(_))));
+            assert!(!sol.status.has_solution(), "a = {a}: {:?}", sol.status);
         }
     }
 

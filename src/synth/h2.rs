@@ -182,12 +182,11 @@ pub fn synthesize_h2(
         }
         other => other,
     };
-    match &lqr_verified {
-        Some((_, gap)) => run.notes.push(match gap {
+    if let Some((_, gap)) = &lqr_verified {
+        run.notes.push(match gap {
             Some(gap) => format!("the LQR LMI's verified gain is proven within {gap:.1e} (relative) of the optimum only, not {LQR_OPTIMALITY_GAP:e}: the (X, Y) SDP runs as well"),
             None => "the LQR LMI gave a verified gain but no certified lower bound: the (X, Y) SDP runs as well".into(),
-        }),
-        None => {}
+        });
     }
     let mut outcome = h2_search(&mut run)?;
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling

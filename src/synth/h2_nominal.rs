@@ -235,7 +235,7 @@ fn lqr_lower_bound(plant: &Plant, p: &DMatrix<f64>) -> Option<f64> {
         .view((n, n), (m.ncols() - n, m.ncols() - n))
         .clone_owned()
         .cholesky()?;
-    let ric = &m11 - m12 * r.solve(&m12.transpose());
+    let ric = m11 - m12 * r.solve(&m12.transpose());
     let eig = ((&ric + ric.transpose()) * 0.5).symmetric_eigen();
     let k = riccati_gain(plant, p, &DMatrix::identity(n, n))?;
     let a_k = (&plant.a - &plant.b2 * &k).transpose();

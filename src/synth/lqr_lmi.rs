@@ -18,7 +18,7 @@
 //! `−Y X⁻¹` is only accurate to about √gap (the H2 cost is quadratic in the gain error).
 
 use super::formulation::FormulationError;
-use crate::lmi::{AffineMatrix, LmiId, Problem, SymmetricVar, Variable};
+use crate::lmi::{AffineMatrix, Problem, SymmetricVar, Variable};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 
@@ -27,8 +27,6 @@ use nalgebra::DMatrix;
 pub struct LqrLmi {
     pub problem: Problem,
     pub p: SymmetricVar,
-    /// The LMI `M(P) ⪰ 0`.
-    pub lmi: LmiId,
 }
 
 /// `M(P)` of the module docs.
@@ -73,9 +71,9 @@ pub fn lqr_lmi(
     let mut problem = Problem::new();
     let p = problem.symmetric(n);
     let m = lqr_matrix(plant, &p.expr())?;
-    let lmi = problem.add_positive(m, margin)?;
+    problem.add_positive(m, margin)?;
     problem.minimize(p.expr().inner(weight)?.scaled(-1.0))?;
-    Ok(LqrLmi { problem, p, lmi })
+    Ok(LqrLmi { problem, p })
 }
 
 #[cfg(test)]

@@ -12,34 +12,44 @@
 //! Robust designs certify the whole box: the plant is affine in δ and the LMIs are affine in the
 //! plant, so LMIs holding at the vertices hold everywhere in between.
 
-pub mod certificate;
-pub mod coordinates;
-pub mod deadline;
-pub mod dual_bound;
-pub mod error;
-pub mod formulation;
-pub mod h2;
-mod h2_nominal;
-pub mod hinf;
-mod hinf_dual;
-pub mod lqr_lmi;
-pub mod margin;
-pub mod observer;
-pub mod options;
-pub mod prechecks;
-pub mod result;
-pub mod run;
-pub mod verification;
-pub mod vertex_set;
-pub mod zero_transfer;
+pub(crate) mod certificate;
+pub(crate) mod coordinates;
+pub(crate) mod deadline;
+pub(crate) mod dual_bound;
+pub(crate) mod error;
+pub(crate) mod formulation;
+pub(crate) mod h2;
+pub(crate) mod h2_nominal;
+pub(crate) mod hinf;
+pub(crate) mod hinf_dual;
+pub(crate) mod lqr_lmi;
+pub(crate) mod margin;
+pub(crate) mod observer;
+pub(crate) mod options;
+pub(crate) mod prechecks;
+pub(crate) mod result;
+pub(crate) mod run;
+pub(crate) mod verification;
+pub(crate) mod vertex_set;
+pub(crate) mod zero_transfer;
 
 pub use error::SynthError;
+pub use h2::LQR_OPTIMALITY_GAP;
 pub use observer::{Silent, SynthObserver};
 pub use options::{
     deadline_after, GammaSearch, Method, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
 };
 pub use result::{Infeasibility, SolverStats, SynthResult, SynthStatus, Verification};
 pub use vertex_set::DesignPoints;
+
+/// The driver and the SDP builders, for the benches (`benches/lmisyn.rs` enables the feature
+/// through its dev-dependency on this crate): not part of the stable API.
+#[cfg(feature = "internals")]
+#[doc(hidden)]
+pub mod internals {
+    pub use super::formulation::{h2_lmis, GammaSpec, H2Output, SynthesisOptions};
+    pub use super::run::{LevelOutcome, Objective, Run};
+}
 
 use crate::plant::UncertainPlant;
 use std::time::Instant;

@@ -1,4 +1,4 @@
-//! The result of a synthesis run (JSON keys per GUIDE §2: `status`, `gamma`, `gamma_lower`, `K`,
+//! The result of a synthesis run (JSON keys per docs/contracts.md#synth: `status`, `gamma`, `gamma_lower`, `K`,
 //! `verified` with `max_real_eig`, `hinf_norm` / `h2_norm`).
 
 use super::options::{GammaSearch, Method, VertexStrategy};

@@ -96,10 +96,6 @@ impl ActiveSet {
         self.indices.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.indices.is_empty()
-    }
-
     pub fn contains(&self, i: u64) -> bool {
         self.indices.contains(&i)
     }

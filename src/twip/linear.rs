@@ -40,7 +40,7 @@ pub struct TwipCoefficients {
 }
 
 impl TwipCoefficients {
-    /// The model the GUIDE (§5) recovered from the paper's printed gains and eigenvalues.
+    /// The model recovered from the paper's printed gains and eigenvalues (docs/twip_model.md).
     pub const PAPER_RECOVERED: TwipCoefficients = TwipCoefficients {
         a1: 28.09,
         a2: 120.11,
@@ -236,7 +236,7 @@ pub(crate) mod tests {
         let mut eig: Vec<Complex<f64>> =
             c.a_matrix().complex_eigenvalues().iter().copied().collect();
         eig.sort_by(|p, q| p.re.total_cmp(&q.re));
-        // √120.11 = 10.95947…, printed by the GUIDE as ±10.96.
+        // √120.11 = 10.95947…, printed by docs/twip_model.md as ±10.96.
         assert!(
             (eig[0].re + 10.96).abs() < 5e-3 && eig[0].im == 0.0,
             "{eig:?}"
@@ -265,7 +265,7 @@ pub(crate) mod tests {
 
     #[test]
     fn a_wrong_model_is_rejected_by_the_eigenvalue_check() {
-        // Table 2.1 as printed (GUIDE §5) must NOT reproduce the paper's closed loop: the check
+        // Table 2.1 as printed (docs/twip_model.md) must NOT reproduce the paper's closed loop: the check
         // above can fail.
         let table = TwipCoefficients {
             a1: 36.95,

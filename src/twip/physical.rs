@@ -178,8 +178,8 @@ mod tests {
     }
 
     #[test]
-    fn table_2_1_gives_the_guide_coefficients() {
-        // GUIDE §5, printed to two decimals.
+    fn table_2_1_gives_the_recorded_coefficients() {
+        // docs/twip_model.md, printed to two decimals.
         let c = TwipPhysical::TABLE_2_1.coefficients();
         for (value, printed) in [
             (c.a1, 36.95),
@@ -236,7 +236,7 @@ mod tests {
             "{}",
             c.unstable_pole()
         );
-        // And lands within 0.5 % of every coefficient the GUIDE recovered from the gains.
+        // And lands within 0.5 % of every coefficient recovered from the gains (docs/twip_model.md).
         let recovered = TwipCoefficients::PAPER_RECOVERED.to_array();
         for (v, r) in c.to_array().iter().zip(recovered) {
             assert!(rel(*v, r) < 5e-3, "{v} vs {r}");

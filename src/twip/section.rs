@@ -75,7 +75,7 @@ pub struct TwipWeights {
 }
 
 impl Default for TwipWeights {
-    /// GUIDE §4: `z = [diag(10, 1, 3.16, 1, 10, 1) x; u]`, disturbance on the ẋ and φ̇ rows.
+    /// docs/twip_model.md: `z = [diag(10, 1, 3.16, 1, 10, 1) x; u]`, disturbance on the ẋ and φ̇ rows.
     fn default() -> Self {
         TwipWeights {
             q: vec![10.0, 1.0, 3.16, 1.0, 10.0, 1.0],
@@ -335,7 +335,7 @@ mod tests {
     }
 
     #[test]
-    fn defaults_are_the_guide_weights() {
+    fn defaults_are_the_documented_weights() {
         let s = parse(include_str!("../../problems/twip_paper.toml"));
         let p = s.to_uncertain_plant().unwrap().nominal;
         assert_eq!(

@@ -11,16 +11,16 @@
 //! - [`csv`], [`text`], [`plots`] — renderings (to any writer; SVG through [`crate::report::plot`]);
 //! - [`error`] — [`VerifyError`].
 
-pub mod aggregate;
+pub(crate) mod aggregate;
 pub mod csv;
-pub mod driver;
-pub mod envelope;
-pub mod error;
-pub mod names;
+pub(crate) mod driver;
+pub(crate) mod envelope;
+pub(crate) mod error;
+pub(crate) mod names;
 pub mod plots;
-pub mod record;
+pub(crate) mod record;
 pub mod text;
-pub mod twip_dynamics;
+pub(crate) mod twip_dynamics;
 
 pub use aggregate::{Aggregates, Worst, WorstRuns};
 pub use driver::{resolve_spec, verify, Model, VerifyOptions, VerifyReport};
