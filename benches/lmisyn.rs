@@ -123,8 +123,8 @@ fn bench_riccati() -> Vec<(String, Duration)> {
 /// `--vertices all` bisection (30-40 such SDPs) takes tens of minutes here, so the per-level
 /// ratio is what is measured; the full active design is timed end to end.
 fn bench_synthesis() -> Vec<(String, Duration)> {
-    use lmisyn::synth::internals::{GammaSpec, LevelOutcome, Objective, Run};
-    use lmisyn::synth::{synthesize, DesignPoints, Silent, SynthOptions, VertexStrategy};
+    use lmisyn::synth::internals::{DesignPoints, GammaSpec, LevelOutcome, Objective, Run};
+    use lmisyn::synth::{synthesize, Silent, SynthOptions, VertexStrategy};
     let p = problem("problems/twip_paper.toml");
     let options = SynthOptions::default();
     let t = Instant::now();

@@ -19,14 +19,19 @@ use std::time::Instant;
 /// One method's side-by-side comparison.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
+    /// The objective both designs were run for (H2 or H∞).
     pub method: Method,
     /// The LMI design (nominal), or why there is none.
     pub lmi: Option<SynthResult>,
+    /// The message of the LMI synthesis error, `None` when it succeeded.
     pub lmi_error: Option<String>,
+    /// Wall-clock seconds spent in the LMI synthesis (`synthesize`, nominal only).
     pub lmi_seconds: f64,
     /// The Riccati design, or why there is none.
     pub riccati: Option<RiccatiResult>,
+    /// The message of the Riccati baseline error, `None` when it succeeded.
     pub riccati_error: Option<String>,
+    /// Wall-clock seconds spent in the Riccati baseline.
     pub riccati_seconds: f64,
     /// Closed-loop eigenvalues of the LMI gain at the nominal point (`[re, im]` pairs).
     #[serde(serialize_with = "crate::analysis::json::complex_pairs")]
@@ -40,6 +45,7 @@ pub struct Comparison {
     pub gamma_relative_difference: Option<f64>,
     /// H∞: `(γ_best − γ*) / γ*`, the LMI bisection's best level against the Riccati optimum.
     pub gamma_best_relative_difference: Option<f64>,
+    /// A fixed note, per method, on which quantities are expected to agree and why.
     pub explanation: &'static str,
 }
 

@@ -32,8 +32,12 @@ pub const NORM_TOLERANCE: f64 = 1e-14;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stability {
+    /// `Re λ < −τ(λ)`: strictly in the open left half plane (for a spectrum: every mode is).
     Stable,
+    /// `|Re λ| ≤ τ(λ)`: on the imaginary axis to working accuracy; NOT stable (for a spectrum: no
+    /// mode is unstable and at least one is marginal).
     Marginal,
+    /// `Re λ > τ(λ)`: in the open right half plane (for a spectrum: at least one mode is).
     Unstable,
 }
 
@@ -86,6 +90,7 @@ impl Spectrum {
         }
     }
 
+    /// True when every mode is strictly stable ([`Stability::Stable`]); a marginal spectrum is not.
     pub fn is_stable(&self) -> bool {
         self.stability == Stability::Stable
     }

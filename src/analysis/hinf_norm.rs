@@ -37,6 +37,8 @@ pub const MAX_ITERATIONS: usize = 100;
 /// The H∞ norm with where it is attained.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HinfNorm {
+    /// `‖G‖∞`: when finite, the attained lower bound `γ_lb` (see the module docs); +∞ for an
+    /// unstable or marginal A; [`Norm::Failed`] when the iteration could not be completed.
     pub norm: Norm,
     /// Frequency (rad/s) at which σ_max(G(jω)) equals the returned value; `f64::INFINITY` when the
     /// supremum is `σ_max(D)`, approached as ω → ∞; `None` when the norm is not finite.

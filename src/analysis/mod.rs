@@ -1,7 +1,7 @@
 //! Closed-loop analysis that tells the truth about any gain on any plant: eigenvalues and
-//! stability ([`eigen`]), PBH stabilizability ([`stabilizability`]), H2 and H∞ norms that are
-//! finite only when they are ([`h2_norm`], [`hinf_norm`], [`norm`]), and the per-vertex verdict
-//! over an uncertainty box ([`report`]).
+//! stability (`eigen`), PBH stabilizability (`stabilizability`), H2 and H∞ norms that are
+//! finite only when they are (`h2_norm`, `hinf_norm`, `norm`), and the per-vertex verdict
+//! over an uncertainty box (`report`).
 
 pub(crate) mod eigen;
 pub(crate) mod error;

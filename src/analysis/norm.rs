@@ -41,8 +41,11 @@ pub enum NumericalFailure {
 /// A norm value. Ordering for "worst case": every finite value < `Failed` < `Infinite`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Norm {
+    /// A finite value (≥ 0), written as a JSON number.
     Finite(f64),
+    /// The norm is +∞, for the given reason (JSON `null`).
     Infinite(InfiniteReason),
+    /// The norm could not be computed (JSON `null`, reason `"numerical_failure"`).
     Failed(NumericalFailure),
 }
 
@@ -55,6 +58,7 @@ impl Norm {
         }
     }
 
+    /// True for [`Norm::Finite`]; false for +∞ and for a failure.
     pub fn is_finite(&self) -> bool {
         matches!(self, Norm::Finite(_))
     }

@@ -35,18 +35,25 @@ use serde::{Serialize, Serializer};
 pub struct PointAnalysis {
     /// Vertex index (bit i ⇔ δ_i = hi_i); `None` for the nominal point.
     pub vertex: Option<u64>,
+    /// The parameter values δ at this point, in the order of the box's parameters (all 0 at the
+    /// nominal point).
     pub delta: Vec<f64>,
     /// Closed-loop eigenvalues of `A − B2 K` with abscissa and stability class.
     pub spectrum: Spectrum,
+    /// `‖T_zw‖₂` of the closed loop `(A − B2 K, B1, C1 − D12 K, D11)`.
     pub h2: Norm,
+    /// `‖T_zw‖∞` of the same closed loop, with the peak frequency and certified upper bound.
     pub hinf: HinfNorm,
 }
 
 /// The worst vertex for one criterion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Worst<T> {
+    /// Index of the worst vertex (bit i ⇔ δ_i = hi_i); the first such vertex on ties.
     pub vertex: u64,
+    /// The parameter values δ at that vertex.
     pub delta: Vec<f64>,
+    /// The criterion's value there.
     pub value: T,
 }
 
@@ -63,27 +70,38 @@ impl<T> Worst<T> {
 /// Worst vertices for the spectral abscissa, the H2 norm and the H∞ norm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorstCase {
+    /// The vertex with the largest closed-loop spectral abscissa `α(A − B2 K)`.
     pub max_real_eig: Worst<f64>,
+    /// The vertex with the worst H2 norm (finite values by size < numerical failure < +∞).
     pub h2_norm: Worst<Norm>,
+    /// The vertex with the worst H∞ norm (same ordering as `h2_norm`).
     pub hinf_norm: Worst<HinfNorm>,
 }
 
 /// The verdict on a gain: nominal point, every vertex, worst case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GainAnalysis {
+    /// The closed loop at the nominal point δ = 0 (`vertex` is `None`).
     pub nominal: PointAnalysis,
+    /// The closed loop at every vertex of the box, in vertex-index order (`2^p` entries for `p`
+    /// parameters).
     pub closed_loop: Vec<PointAnalysis>,
+    /// The worst vertex for each criterion (taken over `closed_loop`, not the nominal point).
     pub worst: WorstCase,
 }
 
 /// Open-loop facts at the nominal point: eigenvalues of A and PBH stabilizability of (A, B2).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OpenLoopAnalysis {
+    /// Eigenvalues of the nominal A, sorted for display (JSON: `[[re, im]…]`).
     #[serde(serialize_with = "complex_pairs")]
     pub open_loop_eigenvalues: Vec<Complex64>,
+    /// The spectral abscissa `α(A) = max Re λ` (−∞ for n = 0, written as `null`).
     #[serde(serialize_with = "finite_or_null")]
     pub open_loop_max_real_eig: f64,
+    /// Stability class of the nominal A.
     pub open_loop_stability: Stability,
+    /// The PBH stabilizability test of the nominal `(A, B2)`.
     pub stabilizability: Stabilizability,
 }
 

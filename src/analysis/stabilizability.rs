@@ -38,6 +38,8 @@ pub struct UncontrollableMode {
 /// Result of the PBH test.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stabilizability {
+    /// True when every tested (not strictly stable) eigenvalue passes the rank test, i.e. when
+    /// `uncontrollable_unstable_modes` is empty.
     pub stabilizable: bool,
     /// The non-stable eigenvalues that failed the rank test (empty iff stabilizable).
     pub uncontrollable_unstable_modes: Vec<UncontrollableMode>,

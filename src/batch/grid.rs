@@ -5,14 +5,21 @@
 use super::error::BatchError;
 use std::str::FromStr;
 
+/// The scales of a sweep: `steps` equally spaced scales from `start` to `stop` inclusive
+/// (`START:STOP:STEPS` on the command line); the factors multiply every uncertainty range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScaleGrid {
+    /// The first (smallest) scale; finite and ≥ 0.
     pub start: f64,
+    /// The last (largest) scale; finite, ≥ `start`, and equal to it when `steps` is 1.
     pub stop: f64,
+    /// Number of scales (≥ 1).
     pub steps: usize,
 }
 
 impl ScaleGrid {
+    /// Checks and builds the grid: [`BatchError::BadGrid`] unless `0 ≤ start ≤ stop` are finite,
+    /// `steps ≥ 1`, and `start = stop` when `steps` is 1.
     pub fn new(start: f64, stop: f64, steps: usize) -> Result<ScaleGrid, BatchError> {
         let ok = start.is_finite()
             && stop.is_finite()

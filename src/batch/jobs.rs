@@ -11,7 +11,9 @@ use std::str::FromStr;
 /// One of `count` disjoint slices of a job list; `index` is 1-based.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
+    /// Which slice, 1-based (`1 ≤ index ≤ count`).
     pub index: usize,
+    /// Number of slices `N` (≥ 1).
     pub count: usize,
 }
 
@@ -19,6 +21,7 @@ impl Shard {
     /// The whole list (`1/1`).
     pub const ALL: Shard = Shard { index: 1, count: 1 };
 
+    /// Shard `index/count`: [`BatchError::BadShard`] unless `1 ≤ index ≤ count`.
     pub fn new(index: usize, count: usize) -> Result<Shard, BatchError> {
         if count == 0 || index == 0 || index > count {
             return Err(BatchError::BadShard(format!("{index}/{count}")));

@@ -1,12 +1,12 @@
 //! Many designs at once: batch runs over problem files and sweeps over the uncertainty size.
 //!
-//! - [`jobs`] — the deterministic job list, `I/N` sharding, output names;
-//! - [`runner`] — the parallel runner (rayon pool, observer per finished problem);
+//! - `jobs` — the deterministic job list, `I/N` sharding, output names;
+//! - `runner` — the parallel runner (rayon pool, observer per finished problem);
 //! - [`row`] — one CSV row per problem, statuses and the batch exit-code rule;
-//! - [`grid`], [`sweep`] — scale grids, robust designs per scale, the feasibility limit, the
-//!   monotonicity check; [`sweep_bound`] — the best verified bound per scale (a larger box's
+//! - `grid`, `sweep` — scale grids, robust designs per scale, the feasibility limit, the
+//!   monotonicity check; `sweep_bound` — the best verified bound per scale (a larger box's
 //!   design serves the smaller ones); [`sweep_output`] — the sweep's CSV and SVG (to any writer);
-//! - [`error`] — [`BatchError`].
+//! - `error` — [`BatchError`].
 
 pub(crate) mod error;
 pub(crate) mod grid;

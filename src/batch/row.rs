@@ -17,15 +17,23 @@ use std::io::Write;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RowStatus {
+    /// A verified gain with γ found to the tolerance (exit code 0).
     Optimal,
+    /// A verified gain whose optimality is not established (exit code 0).
     Feasible,
+    /// No controller exists at the asked level (exit code 1).
     Infeasible,
+    /// The file could not be read or is invalid, or the driver rejected the request (exit code 2).
     BadInput,
+    /// The solver produced no certificate that survives verification, or the run panicked (exit
+    /// code 3).
     NumericalFailure,
+    /// The per-problem time budget ran out before a verified gain was found (exit code 3).
     TimeLimit,
 }
 
 impl RowStatus {
+    /// The `status` cell: the snake_case name, as serialised (`optimal`, `bad_input`, …).
     pub fn as_str(self) -> &'static str {
         match self {
             RowStatus::Optimal => "optimal",
@@ -73,20 +81,44 @@ pub fn batch_exit_code<'a>(rows: impl IntoIterator<Item = &'a BatchRow>) -> u8 {
 /// One problem's summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BatchRow {
+    /// `name`: the problem's name (from the file, else its stem); the output directory name when
+    /// the file could not be loaded or the run panicked.
     pub name: String,
+    /// `file`: the problem file's path, as given.
     pub file: String,
+    /// `states`: number of states n; `None` when the problem never reached the driver (not loaded,
+    /// or the run panicked).
     pub states: Option<usize>,
+    /// `inputs`: number of control inputs (columns of B2); `None` as for `states`.
     pub inputs: Option<usize>,
+    /// `vertices`: number of plants designed over (1 for a nominal design, else the box's vertex
+    /// count); `None` as for `states`.
     pub vertices: Option<u64>,
+    /// `method`: the synthesis method (`h2` or `hinf` in the CSV).
     pub method: Method,
+    /// `status`: the verdict.
     pub status: RowStatus,
+    /// `gamma`: the verified bound of the returned gain (H∞: on ‖T_zw‖∞, H2: on ‖T_zw‖₂); `None`
+    /// without a gain.
     pub gamma: Option<f64>,
+    /// `gamma_lower`: the certified lower bound on the optimum; `None` when none was certified.
     pub gamma_lower: Option<f64>,
+    /// `verified_norm`: worst closed-loop norm of the method over the verified points (analysis
+    /// code); `None` without a verification or when infinite somewhere.
     pub verified_norm: Option<f64>,
+    /// `solves`: number of SDPs solved; `None` when the driver did not return a result.
     pub solves: Option<usize>,
+    /// `seconds`: wall-clock time spent on the problem, s (loading, synthesis and verification by
+    /// simulation; written with three decimals).
     pub seconds: f64,
+    /// `verify_pass`: whether every run of the verification by simulation met the specs; `None`
+    /// when it was not run (no `[specs]`/`[twip]`, no gain, or it failed to start).
     pub verify_pass: Option<bool>,
+    /// `verify_failed`: number of simulation runs that missed a requirement; `None` as for
+    /// `verify_pass`.
     pub verify_failed: Option<usize>,
+    /// `message`: one-line summary (the driver's message, or the error for `bad_input`; a
+    /// verification that could not run is appended); line breaks become spaces in the CSV.
     pub message: String,
 }
 

@@ -21,12 +21,14 @@ use std::time::{Duration, Instant};
 /// Settings of a batch run.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct BatchOptions {
+    /// Synthesis settings for every problem (`deadline` replaced when `time_per_problem` is set).
     pub synth: SynthOptions,
     /// Worker threads (`None`: one per core).
     pub threads: Option<usize>,
     /// Seeded samples of the box in the verification, besides the nominal point and the vertices
     /// (default 0: cheap).
     pub verify_samples: usize,
+    /// Seed of the verification's random box samples (matters only when `verify_samples` > 0).
     pub verify_seed: u64,
     /// Wall-clock budget of each problem's synthesis (`None`: unbounded): each problem's
     /// [`SynthOptions::deadline`] is set to its start plus this, replacing `synth.deadline`.
@@ -40,9 +42,11 @@ pub struct BatchOptions {
 pub struct ProblemOutcome {
     /// Position in the job list.
     pub index: usize,
+    /// The problem file, as in the job list.
     pub file: PathBuf,
     /// The name of its output directory (see [`super::jobs::output_names`]).
     pub out_name: String,
+    /// The problem's `batch.csv` row.
     pub row: BatchRow,
     /// The synthesis result, when the driver ran.
     pub result: Option<SynthResult>,
@@ -50,6 +54,8 @@ pub struct ProblemOutcome {
 
 /// Watches a batch run; called from worker threads.
 pub trait BatchObserver: Sync {
+    /// Called once per problem as soon as it is finished (from its worker thread, in completion
+    /// order); does nothing by default.
     fn finished(&self, _outcome: &ProblemOutcome) {}
 }
 

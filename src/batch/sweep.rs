@@ -63,24 +63,31 @@ impl SweepOptions {
 /// The design at one scale.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
+    /// The scale factor of the uncertainty box (a grid scale or a bisection probe).
     pub scale: f64,
+    /// The synthesis verdict of this scale's own design.
     pub status: SynthStatus,
     /// The verified γ of this scale's own design.
     pub gamma: Option<f64>,
+    /// H∞: the smallest γ at which the design's bisection found a verified certificate (the gain
+    /// sits at the back-off above it); `None` for H2 or without one.
     pub gamma_best: Option<f64>,
     /// The design's certified lower bound, if any.
     pub gamma_lower: Option<f64>,
     /// Worst closed-loop norm of the method over the scaled box's vertices.
     pub verified_norm: Option<f64>,
     /// The best verified bound at this scale: the smallest `gamma` of the designs at this and
-    /// every larger grid scale (see [`super::sweep_bound`]); `None` when none of them has one.
+    /// every larger grid scale (see `src/batch/sweep_bound.rs`); `None` when none of them has one.
     pub gamma_bound: Option<f64>,
     /// The scale whose design gives `gamma_bound`.
     pub bound_from: Option<f64>,
     /// Worst closed-loop norm of that design's gain over this scale's box (analysis code).
     pub bound_norm: Option<f64>,
+    /// SDPs solved by this scale's design.
     pub solves: usize,
+    /// Wall-clock time of this scale's design, s.
     pub seconds: f64,
+    /// The synthesis driver's one-line summary.
     pub message: String,
     /// The design's gain (`u = −K x`), when verified.
     #[serde(skip)]
@@ -152,27 +159,36 @@ pub struct Probe {
 /// The largest scale at which robust synthesis is feasible.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FeasibilityLimit {
+    /// Whether the limit was bracketed and bisected, or lies above or below the grid.
     pub kind: LimitKind,
     /// The largest scale found feasible.
     pub largest_feasible: Option<f64>,
     /// The smallest scale found not feasible (infeasible, or a numerical failure — see the
     /// warnings).
     pub smallest_not_feasible: Option<f64>,
+    /// The bisection probes, in order (empty unless `kind` is `bisected`).
     pub probes: Vec<Probe>,
 }
 
 /// Everything a sweep returns.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepReport {
+    /// The synthesis method (H2 or H∞) of every design.
     pub method: Method,
+    /// One design per grid scale, in increasing scale (bisection probes are not included).
     pub points: Vec<SweepPoint>,
+    /// The feasibility limit.
     pub limit: FeasibilityLimit,
     /// The bound curve never decreases, no design was feasible above a scale without one, and
     /// no bound was contradicted (see the module documentation).
     pub monotone: bool,
+    /// The relative tolerance used for `notes` (`SweepOptions::monotone_rtol`, or the synthesis
+    /// `rtol + backoff`).
     pub monotone_rtol: f64,
+    /// Monotonicity and bound warnings, then one per grid point or probe that was undecided
+    /// (numerical failure or time limit, counted as not feasible).
     pub warnings: Vec<String>,
-    /// Where a larger scale's design improved on a point's own (see [`super::sweep_bound`]).
+    /// Where a larger scale's design improved on a point's own (see `src/batch/sweep_bound.rs`).
     pub notes: Vec<String>,
 }
 

@@ -4,7 +4,7 @@
 //! and `sweep.svg` (the best verified bound against the scale, the scales' own designs where
 //! they are worse as open circles; scales without a controller marked by red crosses on the lower
 //! edge; the feasibility limit as a circle on the lower edge). `gamma` is each scale's own
-//! design, `gamma_bound` the best verified bound there (see [`super::sweep_bound`]).
+//! design, `gamma_bound` the best verified bound there (see `src/batch/sweep_bound.rs`).
 
 use super::sweep::{LimitKind, SweepReport};
 use crate::report::plot::{Line, LinePlot, MarkerShape, Markers};

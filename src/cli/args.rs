@@ -86,7 +86,7 @@ pub struct SynthArgs {
     #[arg(long, value_enum, default_value = "bisect")]
     pub search: SearchArg,
     /// Relative tolerance of the gamma bisection.
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = lmisyn::synth::DEFAULT_RTOL)]
     pub rtol: f64,
     /// Active-vertex strategy (exact), or every vertex in one SDP.
     #[arg(long, value_enum, default_value = "active")]
@@ -103,7 +103,7 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 0.0)]
     pub alpha: f64,
     /// Strictness margin of the LMIs (in the solver's recentred coordinates).
-    #[arg(long, default_value_t = 1e-7)]
+    #[arg(long, default_value_t = lmisyn::synth::DEFAULT_MARGIN)]
     pub margin: f64,
     /// Nominal H2: skip the LQR LMI in P (whose gain, when it verifies within 1e-6 of the LMI's
     /// certified lower bound, is reported without the (X, Y) SDP) and solve only the (X, Y) SDP.
@@ -197,7 +197,7 @@ pub struct CompareArgs {
     #[arg(long, value_enum, default_value = "both")]
     pub method: CompareMethodArg,
     /// Relative back-off of both H-infinity gains above their best gamma.
-    #[arg(long, default_value_t = 5e-4)]
+    #[arg(long, default_value_t = lmisyn::synth::DEFAULT_BACKOFF)]
     pub backoff: f64,
     /// Print one JSON object instead of tables.
     #[arg(long)]

@@ -57,9 +57,11 @@ impl AffineMatrix {
         m
     }
 
+    /// Number of rows.
     pub fn nrows(&self) -> usize {
         self.rows
     }
+    /// Number of columns.
     pub fn ncols(&self) -> usize {
         self.cols
     }

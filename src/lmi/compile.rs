@@ -21,10 +21,17 @@ use std::ops::Range;
 /// Exactly the data handed to Clarabel, plus the bookkeeping to read duals back.
 #[derive(Debug, Clone)]
 pub struct ConicProgram {
+    /// Quadratic objective term `P`, `n × n` for `n` unknowns; always zero here.
     pub p: CscMatrix<f64>,
+    /// Linear objective coefficients `q`, one per unknown.
     pub q: Vec<f64>,
+    /// Constraint matrix `A`: the equality rows first, then the `svec` rows of each LMI in the
+    /// order they were added.
     pub a: CscMatrix<f64>,
+    /// Right-hand side `b`, one entry per row of `A` (strictness margins included).
     pub b: Vec<f64>,
+    /// The cones `K`, in row order: one zero cone for all equalities (omitted if there are none),
+    /// then one PSD triangle cone per non-empty LMI.
     pub cones: Vec<SupportedConeT<f64>>,
     /// Constant term of the objective (not seen by Clarabel; added back to its `q'x`).
     pub objective_constant: f64,

@@ -4,7 +4,7 @@
 //! vector `x` of scalar unknowns. Affine matrix expressions ([`AffineMatrix`]) are built from
 //! them with constant matrices; constraints `E ≻ 0` / `E ≺ 0` carry an explicit strictness
 //! margin ε (`E − εI ⪰ 0`, resp. `−E − εI ⪰ 0`). A [`Problem`] compiles to Clarabel's conic form
-//! `min q'x s.t. Ax + s = b, s ∈ K` with PSD triangle cones through the single [`svec`] pair, and
+//! `min q'x s.t. Ax + s = b, s ∈ K` with PSD triangle cones through the single `svec` pair, and
 //! a solve returns a [`Solution`] whose [`SolveStatus`] maps Clarabel's one-to-one.
 //!
 //! ```text

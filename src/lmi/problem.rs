@@ -29,8 +29,11 @@ pub enum Sense {
 /// One LMI: `sign · E(x) − ε I ⪰ 0` with `sign = +1` for `≻` and `−1` for `≺`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lmi {
+    /// The square, symmetric affine expression `E(x)`.
     pub expr: AffineMatrix,
+    /// Whether `E ≻ 0` or `E ≺ 0` is required.
     pub sense: Sense,
+    /// The strictness margin `ε ≥ 0` (`0`: semidefinite).
     pub margin: f64,
 }
 
@@ -42,6 +45,7 @@ impl Lmi {
             Sense::NegativeDefinite => -1.0,
         }
     }
+    /// The order `n` of the `n × n` matrix `E`.
     pub fn size(&self) -> usize {
         self.expr.nrows()
     }
@@ -61,6 +65,7 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// An empty problem: no unknowns, no constraints, objective 0.
     pub fn new() -> Self {
         Problem::default()
     }
@@ -168,12 +173,15 @@ impl Problem {
         Ok(())
     }
 
+    /// The LMIs, in the order they were added (an [`LmiId`] indexes this slice).
     pub fn lmis(&self) -> &[Lmi] {
         &self.lmis
     }
+    /// The equalities `g_k(x) = 0`, in the order they were added.
     pub fn equalities(&self) -> &[AffineForm] {
         &self.equalities
     }
+    /// The objective `f(x)` to minimise.
     pub fn objective(&self) -> &AffineForm {
         &self.objective
     }

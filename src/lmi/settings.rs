@@ -44,6 +44,7 @@ pub enum KktSolver {
 }
 
 impl KktSolver {
+    /// The name Clarabel's `direct_solve_method` setting expects: `"faer"` or `"qdldl"`.
     pub fn clarabel_name(self) -> &'static str {
         match self {
             KktSolver::Faer => "faer",

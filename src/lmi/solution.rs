@@ -16,6 +16,7 @@ use std::ops::Range;
 /// ray (`x`) when dual infeasible, the last iterate otherwise. Check `status` first.
 #[derive(Debug, Clone)]
 pub struct Solution {
+    /// Clarabel's termination status, mapped one-to-one.
     pub status: SolveStatus,
     /// Primal objective `f(x)` including its constant term.
     pub objective: f64,
@@ -27,10 +28,13 @@ pub struct Solution {
     pub z: Vec<f64>,
     /// Primal slacks `s = b − A x`.
     pub s: Vec<f64>,
+    /// Number of interior-point iterations Clarabel took.
     pub iterations: u32,
     /// Clarabel's solve time in seconds.
     pub solve_time: f64,
+    /// Clarabel's relative primal residual (`r_prim`) at the returned point.
     pub primal_residual: f64,
+    /// Clarabel's relative dual residual (`r_dual`) at the returned point.
     pub dual_residual: f64,
     pub(super) lmi_rows: Vec<Range<usize>>,
 }

@@ -62,9 +62,11 @@ impl Variable for ScalarVar {
 }
 
 impl MatrixVar {
+    /// Number of rows.
     pub fn rows(&self) -> usize {
         self.rows
     }
+    /// Number of columns.
     pub fn cols(&self) -> usize {
         self.cols
     }
@@ -90,6 +92,7 @@ impl Variable for MatrixVar {
 }
 
 impl SymmetricVar {
+    /// The order `n` of the `n × n` matrix.
     pub fn size(&self) -> usize {
         self.n
     }

@@ -20,36 +20,60 @@ use nalgebra::DMatrix;
 /// A continuous-time generalized plant in state-feedback form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plant {
+    /// State matrix `A`, `n × n`.
     pub a: DMatrix<f64>,
+    /// Disturbance input matrix `B1`, `n × nw`.
     pub b1: DMatrix<f64>,
+    /// Control input matrix `B2`, `n × nu`.
     pub b2: DMatrix<f64>,
+    /// Performance output matrix `C1`, `nz × n`.
     pub c1: DMatrix<f64>,
+    /// Feedthrough `D11` from disturbance `w` to performance output `z`, `nz × nw`.
     pub d11: DMatrix<f64>,
+    /// Feedthrough `D12` from control `u` to performance output `z`, `nz × nu`.
     pub d12: DMatrix<f64>,
 }
 
 /// A closed loop (or any) LTI system `x' = A x + B w`, `z = C x + D w`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
+    /// State matrix, `n × n` (for a closed loop `A − B2 K`).
     pub a: DMatrix<f64>,
+    /// Input matrix, `n × nw` (for a closed loop `B1`).
     pub b: DMatrix<f64>,
+    /// Output matrix, `nz × n` (for a closed loop `C1 − D12 K`).
     pub c: DMatrix<f64>,
+    /// Feedthrough, `nz × nw` (for a closed loop `D11`).
     pub d: DMatrix<f64>,
 }
 
 /// Inconsistent dimensions between the matrices of a plant or a gain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DimensionError {
+    /// A plant matrix, a gain or an uncertainty direction does not have the shape the state,
+    /// input and output counts fixed by `A`, `B1`, `B2` and `C1` imply.
     #[error("{matrix} must be {expected_rows}x{expected_cols}, found {found_rows}x{found_cols}")]
     WrongShape {
+        /// The matrix: `"B1"`, `"B2"`, `"C1"`, `"D11"`, `"D12"`, `"K"`, or for a direction also
+        /// `"A"`.
         matrix: &'static str,
+        /// The number of rows it must have.
         expected_rows: usize,
+        /// The number of columns it must have.
         expected_cols: usize,
+        /// The number of rows found.
         found_rows: usize,
+        /// The number of columns found.
         found_cols: usize,
     },
+    /// The state matrix `A` of a plant is not square.
     #[error("A must be square, found {rows}x{cols}")]
-    NotSquare { rows: usize, cols: usize },
+    NotSquare {
+        /// The number of rows found.
+        rows: usize,
+        /// The number of columns found.
+        cols: usize,
+    },
 }
 
 fn check_shape(
@@ -153,6 +177,7 @@ impl Plant {
 }
 
 impl StateSpace {
+    /// Number of states n (rows of `A`).
     pub fn n_states(&self) -> usize {
         self.a.nrows()
     }

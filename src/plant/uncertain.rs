@@ -17,20 +17,30 @@ pub const MAX_ENUMERATED_PARAMETERS: usize = 20;
 /// A missing matrix is a zero direction.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PlantDirection {
+    /// Direction of `A`, the shape of the nominal `A` (`n × n`).
     pub a: Option<DMatrix<f64>>,
+    /// Direction of `B1`, the shape of the nominal `B1` (`n × nw`).
     pub b1: Option<DMatrix<f64>>,
+    /// Direction of `B2`, the shape of the nominal `B2` (`n × nu`).
     pub b2: Option<DMatrix<f64>>,
+    /// Direction of `C1`, the shape of the nominal `C1` (`nz × n`).
     pub c1: Option<DMatrix<f64>>,
+    /// Direction of `D11`, the shape of the nominal `D11` (`nz × nw`).
     pub d11: Option<DMatrix<f64>>,
+    /// Direction of `D12`, the shape of the nominal `D12` (`nz × nu`).
     pub d12: Option<DMatrix<f64>>,
 }
 
 /// One uncertain real parameter δ in `[lo, hi]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UncertainParameter {
+    /// Name used in messages and reports (e.g. `a1` in `a1=+0.05`).
     pub name: String,
+    /// Lower end of the interval (the value of δ at vertices whose bit is clear).
     pub lo: f64,
+    /// Upper end of the interval (the value of δ at vertices whose bit is set).
     pub hi: f64,
+    /// How the plant moves with δ: `plant(δ) = nominal + δ · direction`.
     pub direction: PlantDirection,
 }
 
@@ -41,13 +51,17 @@ pub struct BoxPoint {
     pub vertex: Option<u64>,
     /// The parameter values δ, in the order of [`UncertainPlant::parameters`].
     pub delta: Vec<f64>,
+    /// The plant at `delta`.
     pub plant: Plant,
 }
 
 /// `plant(δ) = nominal + Σ δ_i · direction_i`, δ in a box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UncertainPlant {
+    /// The plant at δ = 0.
     pub nominal: Plant,
+    /// The uncertain parameters δ_i with their intervals and directions; parameter i is bit i
+    /// of a vertex index.
     pub parameters: Vec<UncertainParameter>,
 }
 

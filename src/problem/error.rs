@@ -4,38 +4,68 @@
 /// `FILE: FIELD: expected ..., found ...`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ProblemError {
+    /// The file could not be opened or read, is larger than [`super::MAX_PROBLEM_FILE_BYTES`], is
+    /// not UTF-8, or (gain files) a CSV record could not be read.
     #[error("{file}: cannot read: {message}")]
-    Io { file: String, message: String },
+    Io {
+        /// The file name, as given.
+        file: String,
+        /// The I/O, size, UTF-8 or CSV error message.
+        message: String,
+    },
+    /// The text is not valid TOML.
     #[error("{file}{}: malformed TOML: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     Toml {
+        /// The file name, as given.
         file: String,
+        /// The TOML parser's message, its lines joined with `"; "`.
         message: String,
+        /// The 1-based line where the error starts, when the parser reports a position.
         line: Option<usize>,
     },
+    /// A required key is absent.
     #[error("{file}: missing required field `{field}` ({expected})")]
     Missing {
+        /// The file name, as given.
         file: String,
+        /// The full path of the missing key, e.g. `plant.B2` or `uncertainty[1].name`.
         field: String,
+        /// What the key should hold, e.g. `"a matrix, as an array of rows"`.
         expected: String,
     },
+    /// A value has the wrong type, shape or range (also used for gain-file entries and shapes).
     #[error("{file}: {field}: expected {expected}, found {found}")]
     Invalid {
+        /// The file name, as given.
         file: String,
+        /// The offending field, e.g. `plant.A[2][3]`, `uncertainty "m".range` or `row 2 column 1`.
         field: String,
+        /// What was expected there.
         expected: String,
+        /// What was found there (a type name, a value or a shape).
         found: String,
     },
+    /// A `[twip]` or `[specs]` section failed its own deserialisation or validation.
     #[error("{file}: [{section}]: {message}")]
     Section {
+        /// The file name, as given.
         file: String,
+        /// The section name without brackets: `"twip"` or `"specs"`.
         section: String,
+        /// The section's own message (it names the field).
         message: String,
     },
+    /// A table has a key that is not allowed there.
     #[error("{file}: unknown key `{key}`{}", hint.as_ref().map(|h| format!(" (did you mean `{h}`?)")).unwrap_or_else(|| format!(" (allowed: {})", allowed.join(", "))))]
     UnknownKey {
+        /// The file name, as given.
         file: String,
+        /// The unknown key with its table prefix, e.g. `plant.B3`.
         key: String,
+        /// The allowed key closest by edit distance (with the same prefix), if it looks like a
+        /// typo; otherwise `allowed` is listed in the message.
         hint: Option<String>,
+        /// The keys allowed in that table, without the prefix.
         allowed: Vec<String>,
     },
 }

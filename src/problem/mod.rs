@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 pub struct Problem {
     /// `name` from the file, else the file stem.
     pub name: String,
+    /// The optional `description` string from the file.
     pub description: Option<String>,
     /// Where it was loaded from (for messages), if from a file.
     pub source: Option<PathBuf>,

@@ -17,6 +17,10 @@ fn norm_cell(n: &Norm) -> String {
     }
 }
 
+/// Writes the LMI-vs-Riccati table of `c` for the problem named `problem`: status, bound, certified
+/// lower bound, verified norms, spectral abscissa, ‖K‖₂ and time side by side, the relative
+/// differences, both gains and closed-loop eigenvalues when both exist, any error, and the
+/// comparison's explanation.
 pub fn write_comparison(w: &mut dyn Write, problem: &str, c: &Comparison) -> io::Result<()> {
     let name = match c.method {
         Method::H2 => "H2",

@@ -8,6 +8,9 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map(|x| real(x, digits)).unwrap_or_else(|| "-".into())
 }
 
+/// Writes the summary of `r` for the problem named `problem`: status and message, γ figures (H∞)
+/// or the H2 bound, the verification, the gain (`u = −K x`), the nominal closed-loop `eigenvalues`
+/// when given, solver statistics and notes.
 pub fn write_synth(
     w: &mut dyn Write,
     problem: &str,

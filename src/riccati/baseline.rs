@@ -33,7 +33,9 @@ pub const H2_AGREEMENT: f64 = 1e-6;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Objective {
+    /// The LQR / H2-optimal gain (JSON `"h2"`).
     H2,
+    /// The H∞ central gain at `(1 + backoff) γ*` (JSON `"hinf"`).
     Hinf,
 }
 
@@ -51,15 +53,23 @@ pub enum FailureKind {
 /// Why the baseline could not deliver a verified gain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BaselineError {
+    /// The H2 design: the LQR problem could not be solved.
     #[error("H2 Riccati route not applicable: {0}")]
     Lqr(LqrError),
+    /// The H∞ design: the γ-iteration failed.
     #[error("{0}")]
     Hinf(HinfError),
+    /// The H2 design: D11 ≠ 0, so `‖T_zw‖₂ = ∞` for every state feedback.
     #[error(
         "H2 Riccati route not applicable: D11 ≠ 0 (max |D11_ij| = {max_abs:e}) makes the H2 norm \
          infinite for every state feedback; use the H∞ LMI route (lmisyn synth)"
     )]
-    H2Feedthrough { max_abs: f64 },
+    H2Feedthrough {
+        /// `max |D11_ij|`.
+        max_abs: f64,
+    },
+    /// The gain was computed but the analysis code rejected it: closed loop not stable, norm not
+    /// finite, H2 norm off `√trace(B1ᵀ P B1)` by more than `H2_AGREEMENT`, or H∞ bound above γ.
     #[error("the Riccati gain failed verification by the analysis code: {0}")]
     Unverified(String),
 }
@@ -99,22 +109,32 @@ impl BaselineError {
 /// Settings: the Riccati solver's and the γ-iteration's (whose `backoff` is `--backoff`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BaselineOptions {
+    /// Riccati solver settings, used by both designs (for H∞ they replace `hinf.care`).
     pub care: CareOptions,
+    /// γ-iteration settings of the H∞ design (its `care` field is ignored: `care` above is used).
     pub hinf: HinfOptions,
 }
 
 /// The analysis code's verdict on the closed loop `(A − B2 K, B1, C1 − D12 K, D11)`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verification {
+    /// The spectral abscissa `max Re λ(A − B2 K)` (−∞ for n = 0, written as `null`).
     #[serde(serialize_with = "finite_or_null")]
     pub max_real_eig: f64,
+    /// Stability class of `A − B2 K` (with the analysis code's tolerance).
     pub stability: Stability,
+    /// `‖T_zw‖₂` of the closed loop (JSON: number or `null`).
     pub h2_norm: Norm,
+    /// [`Norm::reason`] of `h2_norm`: `None` when finite.
     pub h2_norm_reason: Option<&'static str>,
+    /// `‖T_zw‖∞` of the closed loop (the attained lower bound of the Hamiltonian iteration).
     pub hinf_norm: Norm,
+    /// [`Norm::reason`] of `hinf_norm`: `None` when finite.
     pub hinf_norm_reason: Option<&'static str>,
     /// Certified upper bound on ‖T‖∞ from the Hamiltonian test.
     pub hinf_upper_bound: Option<f64>,
+    /// Frequency (rad/s) of the H∞ peak; `f64::INFINITY` (JSON `"infinity"`) when the peak is
+    /// `σ_max(D11)` at ω → ∞; `None` when the norm is not finite.
     #[serde(serialize_with = "finite_or_null_opt")]
     pub hinf_peak_frequency: Option<f64>,
 }
@@ -124,6 +144,7 @@ pub struct Verification {
 pub struct RiccatiResult {
     /// Always `"riccati"`.
     pub method: &'static str,
+    /// Which design was run.
     pub objective: Objective,
     /// Always `"optimal"`: the Riccati solution is the optimum (H∞: at the back-off above γ*).
     pub status: &'static str,
@@ -140,16 +161,22 @@ pub struct RiccatiResult {
     pub backoff: Option<f64>,
     /// `√trace(B1ᵀ P B1)` (the LQR optimum for H2; for H∞ the H2 norm bound is not reported).
     pub h2_optimum: Option<f64>,
+    /// The gain K, nu × n, for `u = −K x` (JSON `"K"`, an array of rows).
     #[serde(rename = "K", serialize_with = "rows")]
     pub k: DMatrix<f64>,
+    /// The Riccati solution P = Pᵀ, n × n (H∞: the game-Riccati P at the back-off level `gamma`)
+    /// (JSON `"P"`, an array of rows).
     #[serde(rename = "P", serialize_with = "rows")]
     pub p: DMatrix<f64>,
     /// Relative residual of the (final) Riccati equation.
     pub residual: f64,
     /// Riccati solves (1 for H2).
     pub riccati_solves: usize,
+    /// Eigenvalues of `A − B2 K` from the Riccati solver, sorted as the analysis code displays
+    /// them (JSON `[[re, im]…]`).
     #[serde(serialize_with = "complex_pairs")]
     pub closed_loop_eigenvalues: Vec<Complex64>,
+    /// The analysis code's verdict on the closed loop under `K`.
     pub verified: Verification,
 }
 

@@ -17,39 +17,85 @@ use num_complex::Complex64;
 /// Why a Riccati equation has no (computable) stabilising solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CareError {
+    /// An input matrix has the wrong shape (A, Q n × n; B n × m; R m × m; S n × m; or F, G, Q
+    /// of the reduced equation n × n).
     #[error("{matrix} must be {expected_rows}x{expected_cols}, found {found_rows}x{found_cols}")]
     Dimension {
+        /// Which matrix: `"A"`, `"B"`, `"Q"`, `"R"`, `"S"`, `"F"` or `"G"`.
         matrix: &'static str,
+        /// The required number of rows.
         expected_rows: usize,
+        /// The required number of columns.
         expected_cols: usize,
+        /// The number of rows found.
         found_rows: usize,
+        /// The number of columns found.
         found_cols: usize,
     },
+    /// An input matrix has a NaN or infinite entry.
     #[error("{matrix} contains NaN or infinity")]
-    NotFinite { matrix: &'static str },
+    NotFinite {
+        /// Which matrix (as in `Dimension`).
+        matrix: &'static str,
+    },
+    /// Q, R or G is not symmetric to `1e-10` relative (`‖M − Mᵀ‖_F / ‖M‖_F`).
     #[error("{matrix} is not symmetric (relative asymmetry {asymmetry:e})")]
     NotSymmetric {
+        /// Which matrix: `"Q"`, `"R"` or `"G"`.
         matrix: &'static str,
+        /// The relative asymmetry `‖M − Mᵀ‖_F / ‖M‖_F`.
         asymmetry: f64,
     },
+    /// The Cholesky factorisation of (the symmetric part of) R failed: R is not positive
+    /// definite.
     #[error("R is not positive definite (Cholesky factorisation failed)")]
     RNotPositiveDefinite,
+    /// The ordered Schur form does not have exactly n stable eigenvalues, or the smallest
+    /// `|Re λ(H)| / ‖H‖_F` is at most [`CareOptions::imaginary_axis_tol`].
     #[error(
         "the Hamiltonian has eigenvalues on or too near the imaginary axis \
          (min |Re λ| / ‖H‖ = {min_distance:e}): no stabilising solution"
     )]
-    ImaginaryAxisEigenvalues { min_distance: f64 },
+    ImaginaryAxisEigenvalues {
+        /// `min |Re λ(H)| / ‖H‖_F` of the (balanced) Hamiltonian (NaN when it could not be
+        /// formed).
+        min_distance: f64,
+    },
+    /// [`solve_care`] only: the Schur method failed (imaginary-axis eigenvalues or an
+    /// ill-conditioned U11) and A has a mode with `Re λ ≥ 0` (to rounding) that B cannot move.
     #[error("(A, B) is not stabilisable: the mode {re} + {im}i is uncontrollable")]
-    NotStabilizable { re: f64, im: f64 },
+    NotStabilizable {
+        /// Real part of the uncontrollable eigenvalue λ of A.
+        re: f64,
+        /// Imaginary part of λ.
+        im: f64,
+    },
+    /// U11 is singular or its condition number exceeds [`CareOptions::max_u11_condition`].
     #[error(
         "the stable invariant subspace is (nearly) not a graph: cond(U11) = {cond:e}; \
          no stabilising solution, or it is too large to compute"
     )]
-    IllConditioned { cond: f64 },
+    IllConditioned {
+        /// The 2-norm condition number `σ_max / σ_min` of U11 (∞ when the solve with U11ᵀ failed).
+        cond: f64,
+    },
+    /// The computed closed loop (`F − G P`, equivalently `A − B K`) has an eigenvalue with
+    /// `Re λ ≥ 0`.
     #[error("the closed loop F − G P is not stable (max Re λ = {max_real_part:e})")]
-    ClosedLoopUnstable { max_real_part: f64 },
+    ClosedLoopUnstable {
+        /// The largest real part of the closed-loop eigenvalues (may be NaN).
+        max_real_part: f64,
+    },
+    /// The relative residual of the refined solution exceeds [`CareOptions::max_residual`].
     #[error("the computed solution is inaccurate: relative residual {residual:e} > {tolerance:e}")]
-    Inaccurate { residual: f64, tolerance: f64 },
+    Inaccurate {
+        /// The relative Frobenius residual reached.
+        residual: f64,
+        /// The largest accepted residual, `max_residual`.
+        tolerance: f64,
+    },
+    /// A linear-algebra routine failed: balancing, the ordered Schur form, or the closed-loop
+    /// eigenvalues.
     #[error(transparent)]
     Linalg(#[from] LinalgError),
 }
@@ -89,7 +135,7 @@ pub struct CareSolution {
     pub p: DMatrix<f64>,
     /// K = R⁻¹ (Bᵀ P + Sᵀ), for u = −K x.
     pub k: DMatrix<f64>,
-    /// Relative Frobenius residual of the equation as posed (see [`ReducedCare::posed_residual`]).
+    /// Relative Frobenius residual of the equation as posed (see `ReducedCare::posed_residual`).
     pub residual: f64,
     /// Eigenvalues of A − B K.
     pub closed_loop_eigenvalues: Vec<Complex64>,

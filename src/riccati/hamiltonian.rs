@@ -27,7 +27,7 @@ pub struct RiccatiSolution {
     pub closed_loop: DMatrix<f64>,
     /// Eigenvalues of `F − G P` (computed from it, after refinement).
     pub closed_loop_eigenvalues: Vec<Complex64>,
-    /// Relative Frobenius residual (see [`super::refine::riccati_residual`]).
+    /// Relative Frobenius residual (see `riccati_residual` in `src/riccati/refine.rs`).
     pub residual: f64,
     /// Condition number of U11.
     pub u11_condition: f64,

@@ -24,16 +24,35 @@ use num_complex::Complex64;
 /// A plant outside the Riccati route's assumptions.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HinfAssumption {
+    /// A plant matrix has a NaN or infinite entry.
     #[error("the plant contains NaN or infinity")]
     NotFinite,
+    /// D11 has a nonzero entry.
     #[error(
         "D11 ≠ 0 (max |D11_ij| = {max_abs:e}); the state-feedback Riccati equation assumes D11 = 0"
     )]
-    D11Nonzero { max_abs: f64 },
+    D11Nonzero {
+        /// `max |D11_ij|`.
+        max_abs: f64,
+    },
+    /// `R = D12ᵀ D12` would be singular (the same numerical-rank test as the LQR route).
     #[error("D12 is not of full column rank (σ_min = {sigma_min:e}, σ_max = {sigma_max:e})")]
-    D12RankDeficient { sigma_min: f64, sigma_max: f64 },
+    D12RankDeficient {
+        /// The smallest singular value of D12 (0 when it has fewer rows than columns).
+        sigma_min: f64,
+        /// The largest singular value of D12.
+        sigma_max: f64,
+    },
+    /// A has a mode with `Re λ ≥ 0` (to rounding) at which `[A − λI, B2]` loses rank.
     #[error("(A, B2) is not stabilisable: the mode {re} + {im}i is uncontrollable")]
-    NotStabilizable { re: f64, im: f64 },
+    NotStabilizable {
+        /// Real part of the uncontrollable eigenvalue λ of A.
+        re: f64,
+        /// Imaginary part of λ.
+        im: f64,
+    },
+    /// The LQR equation (`G = B2 R⁻¹ B2ᵀ`, the limit γ → ∞) could not be set up or solved, so no
+    /// γ can be achievable.
     #[error("the LQR Riccati equation (γ = ∞) has no stabilising solution: {0}")]
     NoLqrSolution(CareError),
 }
@@ -41,20 +60,39 @@ pub enum HinfAssumption {
 /// Why the γ-iteration could not deliver a gain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HinfError {
+    /// The plant is outside the Riccati route's assumptions (checked by [`HinfProblem::new`]).
     #[error("H∞ Riccati route not applicable: {0}; use the LMI route (lmisyn synth)")]
     Assumption(HinfAssumption),
+    /// An [`HinfOptions`] value is out of range; the message names the rule.
     #[error("invalid H∞ option: {0}")]
     InvalidOption(&'static str),
+    /// [`HinfProblem::test_gamma`] was given a γ that is not positive and finite.
     #[error("γ must be positive and finite, got {0}")]
     InvalidGamma(f64),
+    /// Doubling from γ = 1 reached `gamma_ceiling` without an achievable γ.
     #[error("no γ up to {gamma_max:e} admits a stabilising P ⪰ 0")]
-    NoUpperBound { gamma_max: f64 },
+    NoUpperBound {
+        /// The largest γ tested (not achievable).
+        gamma_max: f64,
+    },
+    /// A Riccati solve failed for a reason that says nothing about existence at γ (a
+    /// [`CareError`] other than those mapped to a [`GammaObstruction`]).
     #[error("numerical failure of the Riccati solver at γ = {gamma}: {source}")]
-    Numerical { gamma: f64, source: CareError },
+    Numerical {
+        /// The γ being tested.
+        gamma: f64,
+        /// The solver's error.
+        source: CareError,
+    },
+    /// γ* was bracketed, but the final solve at `(1 + backoff) γ*` found no admissible P, or its
+    /// gain did not give a stable `A − B2 K`.
     #[error("γ* ≤ {gamma_star} bracketed, but the solve at the back-off γ = {gamma} failed: {obstruction:?}")]
     BackoffFailed {
+        /// The smallest γ found achievable.
         gamma_star: f64,
+        /// The back-off level `(1 + backoff) · gamma_star`.
         gamma: f64,
+        /// Why that level failed.
         obstruction: GammaObstruction,
     },
 }
@@ -70,6 +108,8 @@ pub struct HinfOptions {
     pub psd_tol: f64,
     /// Bracketing stops at γ ∈ [gamma_floor, gamma_ceiling].
     pub gamma_floor: f64,
+    /// Upper end of the bracketing range: doubling from γ = 1 stops (with
+    /// [`HinfError::NoUpperBound`]) before exceeding it.
     pub gamma_ceiling: f64,
     /// Settings of each Riccati solve.
     pub care: CareOptions,
@@ -92,11 +132,20 @@ impl Default for HinfOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub enum GammaObstruction {
     /// The Hamiltonian has eigenvalues on (or numerically at) the imaginary axis.
-    ImaginaryAxisEigenvalues { min_distance: f64 },
+    ImaginaryAxisEigenvalues {
+        /// `min |Re λ(H)| / ‖H‖_F` of the (balanced) Hamiltonian.
+        min_distance: f64,
+    },
     /// U11 is singular to working precision: P is unbounded (γ at or just below γ*).
-    UnboundedSolution { u11_condition: f64 },
+    UnboundedSolution {
+        /// The condition number of U11 (above `care.max_u11_condition`, or ∞).
+        u11_condition: f64,
+    },
     /// The stabilising solution exists but is not ⪰ 0 (`λ_min(P) / ‖P‖₂`).
-    IndefiniteSolution { relative_min_eigenvalue: f64 },
+    IndefiniteSolution {
+        /// `λ_min(P) / ‖P‖₂`, below `−psd_tol`.
+        relative_min_eigenvalue: f64,
+    },
     /// The solver's answer failed verification (closed loop, residual, Schur reordering).
     Unreliable(CareError),
 }
@@ -104,7 +153,9 @@ pub enum GammaObstruction {
 /// The outcome of the existence test at one γ.
 #[derive(Debug, Clone)]
 pub enum GammaTest {
+    /// A stabilising P ⪰ 0 exists at γ: the solution of `Fᵀ P + P F − P G(γ) P + Q̂ = 0`.
     Achievable(Box<RiccatiSolution>),
+    /// No admissible P at γ (or none could be certified), and why.
     NotAchievable(GammaObstruction),
 }
 
@@ -129,6 +180,7 @@ pub struct HinfRiccati {
     pub lower_obstruction: Option<GammaObstruction>,
     /// The γ at which the gain was computed, `(1 + backoff) · gamma_star`.
     pub gamma: f64,
+    /// The stabilising game-Riccati solution P ⪰ 0 at `gamma`, n × n.
     pub p: DMatrix<f64>,
     /// Central gain K = R⁻¹ (B2ᵀ P + Sᵀ), u = −K x.
     pub k: DMatrix<f64>,

@@ -15,18 +15,27 @@ use num_complex::Complex64;
 /// Why the LQR problem of a plant cannot be solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LqrError {
+    /// A plant matrix has a NaN or infinite entry.
     #[error("the plant contains NaN or infinity")]
     NotFinite,
+    /// `R = D12ᵀ D12` would be singular: `σ_min(D12) ≤ max(rows, cols) · ε · σ_max(D12)` (or
+    /// D12 has fewer rows than columns, or is zero).
     #[error(
         "D12 ({rows}x{cols}) is not of full column rank (σ_min = {sigma_min:e}, σ_max = {sigma_max:e}): \
          the control is not penalised; use the LMI route (lmisyn synth)"
     )]
     D12RankDeficient {
+        /// Rows of D12 (the number of outputs z).
         rows: usize,
+        /// Columns of D12 (the number of inputs u).
         cols: usize,
+        /// The smallest singular value of D12 (0 when it has fewer rows than columns).
         sigma_min: f64,
+        /// The largest singular value of D12.
         sigma_max: f64,
     },
+    /// The CARE with `Q = C1ᵀ C1`, `S = C1ᵀ D12`, `R = D12ᵀ D12` has no computable stabilising
+    /// solution.
     #[error("LQR Riccati equation: {0}")]
     Care(#[from] CareError),
 }
@@ -34,6 +43,7 @@ pub enum LqrError {
 /// The H2-optimal state feedback.
 #[derive(Debug, Clone)]
 pub struct Lqr {
+    /// The stabilising solution P = Pᵀ of the LQR CARE, n × n.
     pub p: DMatrix<f64>,
     /// u = −K x.
     pub k: DMatrix<f64>,

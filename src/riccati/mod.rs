@@ -7,10 +7,10 @@
 //!   Fᵀ P + P F − P G P + Q = 0,      G = Gᵀ, Q = Qᵀ,   F − G P stable,
 //! ```
 //! solved by the Schur method on the Hamiltonian `H = [[F, −G], [−Q, −Fᵀ]]`
-//! ([`hamiltonian`]), with symplectic balancing ([`balance`]) and Newton refinement ([`refine`]).
-//! [`care`] maps the LQR form with cross term S onto it, [`lqr`] builds the H2 problem of a
-//! [`crate::plant::Plant`], and [`hinf`] the H∞ problem with `G = B2 R⁻¹ B2ᵀ − γ⁻² B1 B1ᵀ`.
-//! [`baseline`] runs either design on a nominal plant and verifies the gain with the analysis code.
+//! (`hamiltonian`), with symplectic balancing (`balance`) and Newton refinement (`refine`).
+//! `care` maps the LQR form with cross term S onto it, `lqr` builds the H2 problem of a
+//! [`crate::plant::Plant`], and `hinf` the H∞ problem with `G = B2 R⁻¹ B2ᵀ − γ⁻² B1 B1ᵀ`.
+//! `baseline` runs either design on a nominal plant and verifies the gain with the analysis code.
 //!
 //! Sign convention: `u = −K x`.
 

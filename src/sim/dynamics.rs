@@ -38,8 +38,11 @@ pub trait Dynamics {
 /// `x' = A x + B1 w + B2 u` of a [`Plant`] (the performance output is not simulated).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearDynamics {
+    /// State matrix `A`, `n × n`.
     pub a: DMatrix<f64>,
+    /// Disturbance input matrix `B1`, `n × nw`.
     pub b1: DMatrix<f64>,
+    /// Control input matrix `B2`, `n × nu`.
     pub b2: DMatrix<f64>,
 }
 

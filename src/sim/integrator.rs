@@ -25,7 +25,9 @@ pub trait OdeSystem {
 /// What an observer of output samples asks the integrator to do next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Observe {
+    /// Keep integrating.
     Continue,
+    /// Stop at this sample; the segment ends with [`SegmentEnd::Stopped`].
     Stop,
 }
 
@@ -42,20 +44,42 @@ pub enum SegmentEnd {
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum IntegratorError {
+    /// Dormand–Prince: the step size fell to rounding level, `0.1 h ≤ ε · max(|t|, segment
+    /// length)` with ε the machine epsilon.
     #[error("step size underflow at t = {t}: h = {h:e}")]
-    StepSizeUnderflow { t: f64, h: f64 },
+    StepSizeUnderflow {
+        /// Time reached, s.
+        t: f64,
+        /// The step size that underflowed, s.
+        h: f64,
+    },
+    /// A step produced a NaN or infinite state (either integrator). The simulator reports it
+    /// as a divergence, not as an integrator failure.
     #[error("non-finite state at t = {t}")]
-    NonFiniteState { t: f64 },
+    NonFiniteState {
+        /// End time of the step that produced it, s.
+        t: f64,
+    },
+    /// Dormand–Prince: accepted plus rejected steps reached the budget
+    /// [`Tolerances::max_steps`] before the segment end.
     #[error("more than {max_steps} steps before t = {t}")]
-    TooManySteps { t: f64, max_steps: usize },
+    TooManySteps {
+        /// Time reached when the budget ran out, s.
+        t: f64,
+        /// The step budget.
+        max_steps: usize,
+    },
 }
 
 /// An invalid integrator setting (user input).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("integrator setting `{name}` must be {expected}, found {value}")]
 pub struct InvalidSetting {
+    /// The setting, e.g. `"step"` (RK4) or `"rtol"`, `"max_steps"` (a [`Tolerances`] field).
     pub name: &'static str,
+    /// What it must be, e.g. `"positive and finite"`.
     pub expected: &'static str,
+    /// The rejected value (`0` for `max_steps = 0`).
     pub value: f64,
 }
 
@@ -65,7 +89,10 @@ pub struct InvalidSetting {
 pub enum IntegratorConfig {
     /// Classical fixed-step Runge–Kutta of order 4; the step is shortened so that every output
     /// time and segment end is hit exactly.
-    Rk4 { step: f64 },
+    Rk4 {
+        /// The largest step, s (positive and finite).
+        step: f64,
+    },
     /// Adaptive Dormand–Prince 5(4) with error control and dense output.
     DormandPrince(Tolerances),
 }
@@ -112,7 +139,9 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), InvalidSett
 /// A ready-to-run integrator with its workspace.
 #[derive(Debug, Clone)]
 pub enum Integrator {
+    /// Fixed-step RK4 (from [`IntegratorConfig::Rk4`]).
     Rk4(Rk4),
+    /// Adaptive Dormand–Prince 5(4) (from [`IntegratorConfig::DormandPrince`]), boxed.
     DormandPrince(Box<DormandPrince>),
 }
 

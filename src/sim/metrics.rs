@@ -37,13 +37,15 @@ impl Default for MetricSettings {
 /// Figures of one state channel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelMetrics {
+    /// Index `i` of the state.
     pub state: usize,
     /// The settling band half-width `b_i`.
     pub band: f64,
     /// Settling time from t = 0; `None` = never settled.
     pub settling_time: Option<f64>,
-    /// Smallest and largest sample of `x_i`.
+    /// Smallest sample of `x_i` (NaN samples are skipped).
     pub min: f64,
+    /// Largest sample of `x_i` (NaN samples are skipped).
     pub max: f64,
     /// Overshoot as a fraction of the scale; `None` when the channel had nothing to settle.
     pub overshoot: Option<f64>,
@@ -54,6 +56,7 @@ pub struct ChannelMetrics {
 /// Figures of one input.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InputMetrics {
+    /// Index `j` of the input.
     pub input: usize,
     /// Largest applied `|u_j|`.
     pub peak_abs: f64,
@@ -66,12 +69,15 @@ pub struct InputMetrics {
 /// Everything reported about one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunMetrics {
+    /// How the run ended (copied from the trajectory).
     pub status: RunStatus,
     /// True when the run completed without divergence.
     pub stable: bool,
     /// Time reached.
     pub end_time: f64,
+    /// One entry per state, in state order.
     pub channels: Vec<ChannelMetrics>,
+    /// One entry per control input, in input order.
     pub inputs: Vec<InputMetrics>,
 }
 

@@ -11,16 +11,28 @@ use serde::{Deserialize, Serialize};
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReferenceShape {
     /// `r(t) = value` for `t ≥ at`, else 0.
-    Step { at: f64, value: f64 },
+    Step {
+        /// Switching time, s (finite, ≥ 0).
+        at: f64,
+        /// Step height, in the units of the state.
+        value: f64,
+    },
     /// `r(t) = rate · (t − start)` for `t ≥ start`, else 0.
-    Ramp { start: f64, rate: f64 },
+    Ramp {
+        /// Start time, s (finite, ≥ 0).
+        start: f64,
+        /// Slope, state units per second.
+        rate: f64,
+    },
 }
 
 /// A reference added to `x_ref[state]`; several on one state add up.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Reference {
+    /// Index of the state the reference is added to.
     pub state: usize,
+    /// The reference signal.
     #[serde(flatten)]
     pub shape: ReferenceShape,
 }
@@ -49,15 +61,26 @@ impl Reference {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Disturbance {
     /// `w = w0 δ(t)`: the initial state jumps by the dynamics' impulse response (`B1 w0`).
-    Impulse { w0: Vec<f64> },
+    Impulse {
+        /// Impulse weights, one per disturbance input.
+        w0: Vec<f64>,
+    },
     /// `w(t) = w` for `t ≥ at`.
-    Step { at: f64, w: Vec<f64> },
+    Step {
+        /// Switching time, s (finite, ≥ 0).
+        at: f64,
+        /// Step value, one per disturbance input.
+        w: Vec<f64>,
+    },
     /// Zero-order-hold Gaussian noise: `w(t) = σ ∘ n_j` for `t ∈ [j·hold, (j+1)·hold)`, `n_j`
     /// independent standard normal vectors from a ChaCha8 stream seeded with `seed`
     /// (band-limited to roughly `1/(2 hold)` Hz).
     Noise {
+        /// Hold time of each sample, s (positive).
         hold: f64,
+        /// Standard deviation σ, one per disturbance input (≥ 0).
         std_dev: Vec<f64>,
+        /// Seed of the ChaCha8 stream.
         seed: u64,
     },
 }
@@ -97,8 +120,10 @@ pub struct Scenario {
     pub horizon: f64,
     /// Output grid step: samples at `0, dt, 2 dt, …, T` (the last one may be shorter).
     pub output_step: f64,
+    /// References making up `x_ref(t)` (default none: regulation to 0).
     #[serde(default)]
     pub references: Vec<Reference>,
+    /// Disturbances making up `w(t)`; simultaneous steps and noise add up (default none).
     #[serde(default)]
     pub disturbances: Vec<Disturbance>,
     /// Constant feedforward `u_ff` (one per input); `None` means zero.
@@ -107,6 +132,7 @@ pub struct Scenario {
     /// Symmetric actuator limits `|u_i| ≤ limit_i` (one per input); `None` means unsaturated.
     #[serde(default)]
     pub input_limits: Option<Vec<f64>>,
+    /// When the run is declared diverged (default [`DivergenceTest::default`]).
     #[serde(default)]
     pub divergence: DivergenceTest,
 }
@@ -114,22 +140,35 @@ pub struct Scenario {
 /// An inconsistent or out-of-range scenario (user input).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
+    /// A vector field (`x0`, `feedforward`, `input_limits` or a disturbance vector) does not
+    /// match the system's number of states, inputs or disturbances.
     #[error("scenario field `{field}` must have length {expected}, found {found}")]
     WrongLength {
+        /// The field, e.g. `"x0"` or `"disturbances.w0"`.
         field: &'static str,
+        /// The length it must have.
         expected: usize,
+        /// The length found.
         found: usize,
     },
+    /// A value is NaN, infinite or outside its allowed range.
     #[error("scenario field `{field}` must be {expected}, found {value}")]
     OutOfRange {
+        /// The field, e.g. `"horizon"` or `"divergence.norm_factor"`.
         field: &'static str,
+        /// What it must be, e.g. `"positive and finite"`.
         expected: &'static str,
+        /// The first offending value.
         value: f64,
     },
+    /// A reference names a state the system does not have.
     #[error("scenario field `{field}` names state {index}, but the system has {n_states} states")]
     StateIndex {
+        /// The field (`"references.state"`).
         field: &'static str,
+        /// The state index given.
         index: usize,
+        /// The number of states of the system.
         n_states: usize,
     },
 }

@@ -14,23 +14,38 @@ use serde::{Deserialize, Serialize};
 #[serde(tag = "cause", rename_all = "snake_case")]
 pub enum DivergenceCause {
     /// `‖x − x_ref‖∞` passed the limit of the scenario's [`super::DivergenceTest`].
-    NormLimit { norm: f64, limit: f64 },
+    NormLimit {
+        /// `‖x − x_ref‖∞` at the sample that passed the limit, state units.
+        norm: f64,
+        /// The limit `norm_factor · scale` it passed.
+        limit: f64,
+    },
     /// The state became NaN or infinite.
     NonFinite,
     /// Still growing at the end: the tail's estimated growth rate (1/s).
-    TailGrowth { rate: f64 },
+    TailGrowth {
+        /// The estimated growth rate, 1/s (above the scenario's `growth_rate_tolerance`).
+        rate: f64,
+    },
 }
 
 /// How a run ended. Failures are statuses, not errors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum RunStatus {
+    /// The run reached the horizon and passed the divergence test.
     Completed,
+    /// The run was declared diverged (and, unless by tail growth, stopped there).
     Diverged {
+        /// When: the sample or step time at which the state passed the limit or became
+        /// non-finite, or the end time for [`DivergenceCause::TailGrowth`], s.
         time: f64,
+        /// Why.
         divergence: DivergenceCause,
     },
+    /// The integrator failed (step-size underflow or step budget exhausted); the run stopped.
     IntegratorFailed {
+        /// The integrator's error.
         error: IntegratorError,
     },
 }
@@ -45,15 +60,22 @@ impl RunStatus {
 /// Bad input to [`simulate`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
+    /// The scenario does not fit the dynamics or has an out-of-range value.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// An invalid integrator setting.
     #[error(transparent)]
     Integrator(#[from] InvalidSetting),
+    /// The gain `K` (in `u = −K x`) is not `n_inputs × n_states`.
     #[error("gain must be {expected_rows}x{expected_cols}, found {rows}x{cols}")]
     GainShape {
+        /// The number of control inputs.
         expected_rows: usize,
+        /// The number of states.
         expected_cols: usize,
+        /// The number of rows found.
         rows: usize,
+        /// The number of columns found.
         cols: usize,
     },
 }
@@ -63,10 +85,15 @@ pub enum SimError {
 /// which is `x(0+)` (after any impulse).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trajectory {
+    /// Number of states n.
     pub n_states: usize,
+    /// Number of control inputs nu.
     pub n_inputs: usize,
+    /// Sample times, s, from 0 up to the horizon or the time the run stopped.
     pub times: Vec<f64>,
+    /// States `x(t_k)`, n per sample.
     pub states: Vec<f64>,
+    /// References `x_ref(t_k)`, n per sample.
     pub references: Vec<f64>,
     /// Applied inputs `u = sat(v)`.
     pub inputs: Vec<f64>,
@@ -74,6 +101,7 @@ pub struct Trajectory {
     pub demands: Vec<f64>,
     /// Per-input limits (∞ where unlimited).
     pub input_limits: Vec<f64>,
+    /// How the run ended.
     pub status: RunStatus,
     /// Accepted integrator steps.
     pub steps: usize,

@@ -65,27 +65,49 @@ impl Default for SimSpec {
 /// A field of a [`SimSpec`] out of range for the system it is applied to.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpecError {
+    /// A value is NaN, infinite or outside its allowed range (including an `output_step`
+    /// longer than the horizon).
     #[error("sim spec `{field}` must be {expected}, found {value}")]
     OutOfRange {
+        /// The field, e.g. `"horizon"` or `"settle_band"`.
         field: &'static str,
+        /// What it must be, e.g. `"positive and finite"`.
         expected: &'static str,
+        /// The offending value.
         value: f64,
     },
+    /// The run would store more than `MAX_OUTPUT_SAMPLES` (1e6) output samples or take more
+    /// than `MAX_FIXED_STEPS` (1e8) RK4 steps.
     #[error("sim spec `{field}`: the simulation would need {needed:.3e} {what}, at most {max} are allowed")]
     TooLong {
+        /// The field to enlarge: `"output_step"` or `"integrator.step"`.
         field: &'static str,
+        /// What is counted: `"output samples"` or `"RK4 steps"`.
         what: &'static str,
+        /// How many would be needed: `horizon / output_step` or `horizon / step`.
         needed: f64,
+        /// The allowed maximum.
         max: u64,
     },
+    /// `x0` does not have one entry per state.
     #[error("sim spec `x0` must have {expected} entries, found {found}")]
-    InitialStateLength { expected: usize, found: usize },
+    InitialStateLength {
+        /// The number of states of the system.
+        expected: usize,
+        /// The number of entries of `x0`.
+        found: usize,
+    },
+    /// `channels` or `pitch_state` names a state the system does not have.
     #[error("sim spec `{field}` names state {index}, but the system has {n_states} states")]
     StateIndex {
+        /// `"channels"` or `"pitch_state"`.
         field: &'static str,
+        /// The state index given.
         index: usize,
+        /// The number of states of the system.
         n_states: usize,
     },
+    /// An invalid integrator setting.
     #[error("sim spec `integrator`: {0}")]
     Integrator(#[from] super::integrator::InvalidSetting),
 }
@@ -94,16 +116,49 @@ pub enum SpecError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[serde(tag = "violation", rename_all = "snake_case")]
 pub enum SpecViolation {
+    /// The run diverged or the integrator failed.
     #[error("run did not complete stably: {status:?}")]
-    NotStable { status: super::simulate::RunStatus },
+    NotStable {
+        /// How the run ended.
+        status: super::simulate::RunStatus,
+    },
+    /// A checked channel was still outside its band at the last sample (or the run was not
+    /// stable).
     #[error("state {state} never settled into ±{band}")]
-    NeverSettled { state: usize, band: f64 },
+    NeverSettled {
+        /// Index of the state.
+        state: usize,
+        /// The settling band half-width, state units.
+        band: f64,
+    },
+    /// A checked channel settled, but after `settle_time`.
     #[error("state {state} settled at {time:.3} s, later than {limit} s")]
-    SettledLate { state: usize, time: f64, limit: f64 },
+    SettledLate {
+        /// Index of the state.
+        state: usize,
+        /// Its settling time, s from t = 0.
+        time: f64,
+        /// The spec's `settle_time`, s.
+        limit: f64,
+    },
+    /// The largest `|pitch|` sample exceeded `pitch_limit_deg`.
     #[error("|pitch| reached {peak_deg:.3}°, limit {limit_deg}°")]
-    PitchExceeded { peak_deg: f64, limit_deg: f64 },
+    PitchExceeded {
+        /// The largest `|pitch|` sample, degrees.
+        peak_deg: f64,
+        /// The spec's `pitch_limit_deg`, degrees.
+        limit_deg: f64,
+    },
+    /// An input's largest demanded `|v_j|` (before saturation) exceeded `torque_limit`.
     #[error("input {input} demanded |u| = {peak:.4}, limit {limit}")]
-    TorqueExceeded { input: usize, peak: f64, limit: f64 },
+    TorqueExceeded {
+        /// Index of the input.
+        input: usize,
+        /// The largest demanded `|v_j|`, model input units.
+        peak: f64,
+        /// The spec's `torque_limit`, model input units.
+        limit: f64,
+    },
 }
 
 /// Most output samples one simulation may store (`horizon / output_step`): 1e6 samples of a

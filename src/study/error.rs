@@ -9,6 +9,7 @@ use crate::synth::SynthError;
 use crate::twip::TwipError;
 use crate::verify::VerifyError;
 
+/// Why the paper study stopped; `model` fields hold the model's key (`fitted`, `table21`).
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
     /// A model is not a `[twip]` problem (the study needs the TWIP structure).
@@ -17,36 +18,75 @@ pub enum StudyError {
     /// A gain does not fit the TWIP (2 × 6).
     #[error("{name}: gain must be 2x6 (u = -K x), found {rows}x{cols}")]
     GainShape {
+        /// The gain's key.
         name: String,
+        /// Rows of the given gain.
         rows: usize,
+        /// Columns of the given gain.
         cols: usize,
     },
+    /// The analysis code failed on the open loop or on a paper gain.
     #[error("{model}, {stage}: {source}")]
     Analysis {
+        /// Key of the model.
         model: String,
+        /// The stage: `open loop` or `paper gains`.
         stage: &'static str,
+        /// The analysis error.
         source: AnalysisError,
     },
+    /// The driver rejected a robust design's request.
     #[error("{model}, {stage}: {source}")]
     Synth {
+        /// Key of the model.
         model: String,
+        /// The stage (`robust designs`).
         stage: &'static str,
+        /// The synthesis error.
         source: SynthError,
     },
+    /// The nominal LMI design of the LMI-vs-Riccati comparison returned an error.
     #[error("{model}, nominal LMI design: {message}")]
-    Compare { model: String, message: String },
+    Compare {
+        /// Key of the model.
+        model: String,
+        /// The design's error message.
+        message: String,
+    },
+    /// The largest-box sweep could not run.
     #[error("{model}, largest box: {source}")]
-    Sweep { model: String, source: BatchError },
+    Sweep {
+        /// Key of the model.
+        model: String,
+        /// The sweep's error.
+        source: BatchError,
+    },
+    /// The simulator rejected a response run.
     #[error("{model}, {stage}: {source}")]
     Sim {
+        /// Key of the model.
         model: String,
+        /// The stage (`responses`).
         stage: &'static str,
+        /// The simulation error.
         source: SimError,
     },
+    /// The nonlinear TWIP model at the nominal point could not be built (responses stage).
     #[error("{model}, nonlinear model: {source}")]
-    Twip { model: String, source: TwipError },
+    Twip {
+        /// Key of the model.
+        model: String,
+        /// The TWIP error.
+        source: TwipError,
+    },
+    /// The verification spec could not be resolved, or a verification across the box failed.
     #[error("{model}, verification across the box: {source}")]
-    Verify { model: String, source: VerifyError },
+    Verify {
+        /// Key of the model.
+        model: String,
+        /// The verification error.
+        source: VerifyError,
+    },
 }
 
 impl StudyError {

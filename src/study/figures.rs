@@ -38,6 +38,8 @@ pub fn color(gain: &str) -> &'static str {
     }
 }
 
+/// The file-name key of a response kind, `stabilise` or `track` (also the `run` column of
+/// `metrics.csv`).
 pub fn kind_key(kind: RunKind) -> &'static str {
     match kind {
         RunKind::Stabilise => "stabilise",
@@ -45,6 +47,8 @@ pub fn kind_key(kind: RunKind) -> &'static str {
     }
 }
 
+/// The file-name key of a model, `linear` or `nonlinear` (also the `dynamics` column of the
+/// tables).
 pub fn model_key(model: Model) -> &'static str {
     match model {
         Model::Linear => "linear",

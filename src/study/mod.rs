@@ -3,11 +3,11 @@
 //! robust design covers, responses from the paper's x0 and in position tracking (linear and
 //! nonlinear), and verification across the box.
 //!
-//! - [`reference`] — the paper's printed numbers, each with its source;
-//! - [`paper`] — the orchestration ([`run_study`]) and the result types;
+//! - `reference` — the paper's printed numbers, each with its source;
+//! - `paper` — the orchestration ([`run_study`]) and the result types;
 //! - [`summary`] — `summary.md`; [`tables`] — the CSV tables; [`figures`] — the SVG figures
 //!   (all rendered to any writer);
-//! - [`error`] — [`StudyError`].
+//! - `error` — [`StudyError`].
 
 pub(crate) mod error;
 pub mod figures;

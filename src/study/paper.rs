@@ -56,15 +56,21 @@ pub struct ModelInput {
     pub key: String,
     /// Human label for tables.
     pub label: String,
+    /// The loaded `[twip]` problem.
     pub problem: Problem,
 }
 
 /// A gain given to the study (the paper's printed ones).
 #[derive(Debug, Clone)]
 pub struct GainInput {
+    /// Short key for file names and table rows (`paper_h2`, `paper_hinf`).
     pub key: String,
+    /// Human label for tables and figure legends.
     pub label: String,
+    /// Which printed design the gain is: selects the paper's closed-loop eigenvalues it is compared
+    /// with.
     pub method: Method,
+    /// The gain, 2 × 6 (`u = −K x`).
     pub k: DMatrix<f64>,
 }
 
@@ -73,6 +79,7 @@ pub struct GainInput {
 pub struct StudyOptions {
     /// Seeded samples of the box in the verification, besides nominal and vertices (default 100).
     pub verify_samples: usize,
+    /// Seed of the verification's box samples (default 0).
     pub seed: u64,
     /// Grid of box scales of the largest-box search (default {1, 2}).
     pub limit_grid: ScaleGrid,
@@ -267,12 +274,17 @@ impl ModelStudy {
 /// The whole study.
 #[derive(Debug, Clone, Serialize)]
 pub struct PaperStudy {
+    /// One study per model, in the order given.
     pub models: Vec<ModelStudy>,
+    /// Position step of the tracking runs, m.
     pub tracking_step: f64,
+    /// Seeded box samples per verification.
     pub verify_samples: usize,
+    /// Seed of the verification's box samples.
     pub seed: u64,
     /// The torque limit of the verification spec (the paper gives none).
     pub torque_limit: f64,
+    /// Wall-clock time of the whole study, s.
     pub seconds: f64,
 }
 

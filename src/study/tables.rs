@@ -17,6 +17,8 @@ fn opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x}")).unwrap_or_default()
 }
 
+/// Writes `metrics.csv`: the header, then one row per simulated response of every model (columns
+/// in the module documentation).
 pub fn write_metrics_csv(w: &mut dyn Write, study: &PaperStudy) -> io::Result<()> {
     writeln!(w, "model,gain,run,dynamics,stable,settle_position_s,settle_yaw_s,settle_pitch_s,pitch_min_deg,pitch_max_deg,pitch_rebound_deg,peak_T1,peak_T2")?;
     for m in &study.models {
@@ -73,6 +75,8 @@ pub fn worst_pitch_deg(v: &BoxVerification) -> (Option<f64>, Option<f64>) {
     )
 }
 
+/// Writes `verification.csv`: the header, then one row per gain and dynamics verified across the
+/// box of every model (columns in the module documentation).
 pub fn write_verification_csv(w: &mut dyn Write, study: &PaperStudy) -> io::Result<()> {
     writeln!(w, "model,gain,dynamics,runs,passed,failed,diverged,worst_settle_position_s,worst_settle_yaw_s,worst_settle_pitch_s,worst_pitch_min_deg,worst_pitch_max_deg,worst_peak_T1,worst_peak_T2")?;
     for m in &study.models {

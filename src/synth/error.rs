@@ -1,22 +1,53 @@
 //! Errors of the synthesis drivers: bad requests. Numerical outcomes are statuses in
 //! [`super::SynthResult`], not errors.
 
+use super::formulation::FormulationError;
+use crate::lmi::LmiError;
+
+/// Why a synthesis request could not be carried out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SynthError {
+    /// An option of [`super::SynthOptions`] is out of its range.
     #[error("option {field} = {value}: expected {expected}")]
     InvalidOption {
+        /// The option's name.
         field: &'static str,
+        /// The value given.
         value: f64,
+        /// The accepted range, in words.
         expected: &'static str,
     },
+    /// H2 synthesis was asked for a plant with a direct feedthrough `D11 ≠ 0` somewhere.
     #[error("H2 synthesis needs D11 = 0 at every point of the box; {point} has max |D11| = {max_abs} (use --method hinf)")]
-    H2NeedsZeroD11 { point: String, max_abs: f64 },
+    H2NeedsZeroD11 {
+        /// The design point (`nominal` or `vertex i`).
+        point: String,
+        /// The largest `|D11|` entry there.
+        max_abs: f64,
+    },
+    /// A design point's matrices contain NaN or ±∞.
     #[error("the plant contains NaN or infinite entries at {point}")]
-    NonFinitePlant { point: String },
+    NonFinitePlant {
+        /// The design point (`nominal` or `vertex i`).
+        point: String,
+    },
+    /// A robust design over more vertices than are enumerated.
     #[error("the box has {parameters} parameters (2^{parameters} vertices); robust synthesis checks every vertex and allows at most {max} (design for --nominal, or merge parameters)")]
-    TooManyVertices { parameters: usize, max: usize },
-    #[error("solver settings: {0}")]
-    Solver(String),
-    #[error("building the SDP failed: {0}")]
-    Formulation(String),
+    TooManyVertices {
+        /// Number of uncertain parameters.
+        parameters: usize,
+        /// The largest number allowed ([`crate::plant::MAX_ENUMERATED_PARAMETERS`]).
+        max: usize,
+    },
+    /// The solver settings are invalid.
+    #[error("invalid solver settings")]
+    SolverSettings(#[source] LmiError),
+    /// An SDP could not be built (a programming error or malformed data the checks let through).
+    #[error("building the SDP failed")]
+    Formulation(#[from] FormulationError),
+    /// Clarabel refused an SDP that was built (a setup error, not a numerical outcome: those are
+    /// statuses).
+    #[error("handing the SDP to Clarabel failed")]
+    Solve(#[source] LmiError),
 }

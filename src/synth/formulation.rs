@@ -41,7 +41,8 @@ use nalgebra::DMatrix;
 /// Options shared by the H∞ and H2 builders.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthesisOptions {
-    /// Strictness margin ε of every strict LMI (`E ⪯ −εI`, `X ⪰ εI`). Default 1e-7.
+    /// Strictness margin ε of every strict LMI (`E ⪯ −εI`, `X ⪰ εI`). Default
+    /// [`super::options::DEFAULT_MARGIN`].
     pub margin: f64,
     /// Decay rate α ≥ 0 (`A X + X A'` becomes `A X + X A' + 2αX`). Default 0.
     pub decay_rate: f64,
@@ -104,7 +105,7 @@ impl H2Output {
 impl Default for SynthesisOptions {
     fn default() -> Self {
         SynthesisOptions {
-            margin: 1e-7,
+            margin: super::options::DEFAULT_MARGIN,
             decay_rate: 0.0,
             x_min: None,
             x_max: None,
@@ -149,33 +150,60 @@ impl GammaLevel {
 
 /// Malformed inputs to the builders and residuals.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum FormulationError {
+    /// The list of vertex plants is empty.
     #[error("no vertex plants given")]
     NoVertices,
+    /// A vertex's dimensions differ from the first vertex's.
     #[error("vertex {vertex}: dimensions (n, nw, nu, nz) = {found:?}, expected {expected:?}")]
     VertexDimensions {
+        /// Index of the vertex in the list.
         vertex: usize,
+        /// `(n, nw, nu, nz)` of the first vertex.
         expected: (usize, usize, usize, usize),
+        /// `(n, nw, nu, nz)` of this one.
         found: (usize, usize, usize, usize),
     },
+    /// A vertex's matrices contain NaN or ±∞.
     #[error("vertex {vertex}: plant contains NaN or infinite entries")]
-    NonFiniteVertex { vertex: usize },
+    NonFiniteVertex {
+        /// Index of the vertex in the list.
+        vertex: usize,
+    },
+    /// An H2 program was asked for a vertex with `D11 ≠ 0` (its H2 norm is infinite).
     #[error("vertex {vertex}: H2 synthesis needs D11 = 0, found max |D11| = {max_abs}")]
-    NonzeroD11 { vertex: usize, max_abs: f64 },
+    NonzeroD11 {
+        /// Index of the vertex in the list.
+        vertex: usize,
+        /// The largest `|D11|` entry.
+        max_abs: f64,
+    },
+    /// A builder option is out of range.
     #[error("option {field} = {value}: expected {expected}")]
     InvalidOption {
+        /// The option's name.
         field: &'static str,
+        /// The value given.
         value: f64,
+        /// The accepted range, in words.
         expected: &'static str,
     },
+    /// A matrix argument has the wrong shape.
     #[error("{what} must be {expected_rows}x{expected_cols}, found {found_rows}x{found_cols}")]
     Shape {
+        /// Which argument.
         what: &'static str,
+        /// Rows expected.
         expected_rows: usize,
+        /// Columns expected.
         expected_cols: usize,
+        /// Rows found.
         found_rows: usize,
+        /// Columns found.
         found_cols: usize,
     },
+    /// The LMI layer refused an expression (a shape or symmetry error).
     #[error(transparent)]
     Lmi(#[from] LmiError),
 }

@@ -98,7 +98,7 @@ fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, S
             h2_output: output,
             ..SynthesisOptions::default()
         };
-        let lmis = h2_lmis(&refs, &opts).map_err(|e| SynthError::Formulation(e.to_string()))?;
+        let lmis = h2_lmis(&refs, &opts)?;
         let n_states = plants[0].n_states();
         let sol = run.solve_with_retry("h2: min bound", &lmis.problem, n_states)?;
         if sol.status.is_infeasible() {

@@ -135,8 +135,7 @@ fn lqr_lmi_stage(
 ) -> Result<Option<DMatrix<f64>>, SynthError> {
     let n = plant.n_states();
     let local = coords.plant(plant);
-    let lmi = lqr_lmi(&local, &DMatrix::identity(n, n), 0.0)
-        .map_err(|e| SynthError::Formulation(e.to_string()))?;
+    let lmi = lqr_lmi(&local, &DMatrix::identity(n, n), 0.0)?;
     let sol = run.solve_with_retry(label, &lmi.problem, n)?;
     if !sol.status.has_solution() {
         return Ok(None);

@@ -93,8 +93,7 @@ fn pose(
     run_margin: f64,
     alpha: f64,
 ) -> Result<(crate::lmi::Problem, HinfProgram), SynthError> {
-    let mut p = hinf_program(plants, goal, run_margin, alpha)
-        .map_err(|e| SynthError::Formulation(e.to_string()))?;
+    let mut p = hinf_program(plants, goal, run_margin, alpha)?;
     Ok((std::mem::take(&mut p.problem), p))
 }
 

@@ -1,13 +1,13 @@
 //! State-feedback synthesis by LMIs, solved by Clarabel, with every answer verified.
 //!
-//! * [`formulation`] builds the SDPs (H∞ bounded-real lemma, H2) over a list of vertex plants with
+//! * `formulation` builds the SDPs (H∞ bounded-real lemma, H2) over a list of vertex plants with
 //!   a common Lyapunov matrix.
-//! * [`run`] is the basic step: solve on the active vertices, check every vertex by an
-//!   eigenvalue test ([`certificate`]), grow the active set, repeat (exact active-vertex strategy).
-//! * [`hinf`] bisects on γ (recentring the coordinates at each verified level, [`coordinates`]),
-//!   backs off for a usable gain and verifies; [`h2`] minimises the H2 bound and verifies.
-//! * [`verification`] re-analyses the returned gain with the analysis code at every vertex.
-//! * [`deadline`] settles a result whose time budget ran out.
+//! * `run` is the basic step: solve on the active vertices, check every vertex by an
+//!   eigenvalue test (`certificate`), grow the active set, repeat (exact active-vertex strategy).
+//! * `hinf` bisects on γ (recentring the coordinates at each verified level, `coordinates`),
+//!   backs off for a usable gain and verifies; `h2` minimises the H2 bound and verifies.
+//! * `verification` re-analyses the returned gain with the analysis code at every vertex.
+//! * `deadline` settles a result whose time budget ran out.
 //!
 //! Robust designs certify the whole box: the plant is affine in δ and the LMIs are affine in the
 //! plant, so LMIs holding at the vertices hold everywhere in between.
@@ -24,6 +24,7 @@ pub(crate) mod hinf;
 pub(crate) mod hinf_dual;
 pub(crate) mod lqr_lmi;
 pub(crate) mod margin;
+pub(crate) mod note;
 pub(crate) mod observer;
 pub(crate) mod options;
 pub(crate) mod prechecks;
@@ -34,13 +35,17 @@ pub(crate) mod vertex_set;
 pub(crate) mod zero_transfer;
 
 pub use error::SynthError;
+pub use formulation::H2Output;
+pub use formulation::FormulationError;
 pub use h2::LQR_OPTIMALITY_GAP;
+pub use note::{BackoffFallback, Balancing, GainSource, LowerBoundSource, Note};
 pub use observer::{Silent, SynthObserver};
 pub use options::{
     deadline_after, GammaSearch, Method, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
+    DEFAULT_MARGIN, DEFAULT_RTOL,
 };
 pub use result::{Infeasibility, SolverStats, SynthResult, SynthStatus, Verification};
-pub use vertex_set::DesignPoints;
+pub(crate) use vertex_set::DesignPoints;
 
 /// The driver and the SDP builders, for the benches (`benches/lmisyn.rs` enables the feature
 /// through its dev-dependency on this crate): not part of the stable API.
@@ -49,6 +54,7 @@ pub use vertex_set::DesignPoints;
 pub mod internals {
     pub use super::formulation::{h2_lmis, GammaSpec, H2Output, SynthesisOptions};
     pub use super::run::{LevelOutcome, Objective, Run};
+    pub use super::vertex_set::DesignPoints;
 }
 
 use crate::plant::UncertainPlant;
@@ -61,7 +67,7 @@ pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
 
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
 /// `options.nominal`), verified at every design point, within `options.deadline` if given
-/// (see [`deadline`] for what a result means when the budget ran out).
+/// (see `src/synth/deadline.rs` for what a result means when the budget ran out).
 pub fn synthesize(
     plant: &UncertainPlant,
     options: &SynthOptions,

@@ -9,11 +9,13 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
+    /// Minimise a bound on the H2 norm ‖T_zw‖₂.
     H2,
+    /// Minimise a bound γ on the H∞ norm ‖T_zw‖∞.
     Hinf,
 }
 
-/// How the smallest γ is found (H∞ only; see [`super::hinf`]).
+/// How the smallest γ is found (H∞ only; see `src/synth/hinf.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GammaSearch {
@@ -42,12 +44,16 @@ pub enum VertexStrategy {
 /// Settings of one synthesis run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthOptions {
+    /// The norm minimised (default H∞).
     pub method: Method,
     /// Design for the nominal plant only (default false: robust over every vertex).
     pub nominal: bool,
+    /// The γ search (H∞; default [`GammaSearch::Bisect`]).
     pub search: GammaSearch,
-    /// Relative tolerance of the γ bisection: stop when `γ_hi / γ_lo − 1 ≤ rtol` (default 1e-4).
+    /// Relative tolerance of the γ bisection: stop when `γ_hi / γ_lo − 1 ≤ rtol` (default
+    /// [`DEFAULT_RTOL`], 1e-4).
     pub rtol: f64,
+    /// Which vertices enter the SDPs (default [`VertexStrategy::Active`]).
     pub vertices: VertexStrategy,
     /// Relative back-off of the returned gain above the best verified γ (default
     /// [`DEFAULT_BACKOFF`], 5e-4): at `γ_b = (1 + backoff) γ_best` the final solves maximise
@@ -60,7 +66,8 @@ pub struct SynthOptions {
     pub max_gain: Option<f64>,
     /// Decay-rate margin α ≥ 0: every closed-loop pole left of −α at every vertex (default 0).
     pub decay_rate: f64,
-    /// Strictness margin ε of the LMIs in the solver's (recentred) coordinates (default 1e-7).
+    /// Strictness margin ε of the LMIs in the solver's (recentred) coordinates (default
+    /// [`DEFAULT_MARGIN`], 1e-7).
     pub margin: f64,
     /// Largest γ tried before declaring that no γ works (default 1e8).
     pub gamma_max: f64,
@@ -74,7 +81,7 @@ pub struct SynthOptions {
     /// about the square root of the tolerance the SDP was solved to.
     pub polish_tolerance: f64,
     /// Nominal H2 designs (D12 of full column rank, no decay rate): solve the LQR LMI in P
-    /// first ([`super::lqr_lmi`]; default true). Its gain is reported when it verifies within
+    /// first (`src/synth/lqr_lmi.rs`; default true). Its gain is reported when it verifies within
     /// [`super::h2::LQR_OPTIMALITY_GAP`] of the LMI's certified lower bound; otherwise the
     /// (X, Y) SDP runs with the LQR LMI's gains among its candidates. False: the (X, Y) SDP
     /// alone, as for robust designs.
@@ -84,11 +91,12 @@ pub struct SynthOptions {
     /// and `solver.time_limit`). Once it has passed no further SDP is run and the drivers wind
     /// down with what they have; [`super::synthesize`] then reports
     /// [`super::SynthStatus::TimeLimit`] if no verified gain exists, or the best verified gain
-    /// with a note (see [`super::deadline`]). A synthesis overruns the deadline by at most one
+    /// with a note (see `src/synth/deadline.rs`). A synthesis overruns the deadline by at most one
     /// Clarabel iteration plus the set-up and verification work around the last solve. Any
     /// instant is valid (one already past means that no SDP runs); build it from a number of
     /// seconds with [`deadline_after`], which validates that number.
     pub deadline: Option<Instant>,
+    /// Clarabel's settings for every SDP.
     pub solver: SolverSettings,
 }
 
@@ -112,18 +120,24 @@ pub fn deadline_after(seconds: f64) -> Result<Instant, SynthError> {
 /// The default relative back-off of the delivered H∞ gain above the best verified γ.
 pub const DEFAULT_BACKOFF: f64 = 5e-4;
 
+/// The default relative tolerance of the γ search.
+pub const DEFAULT_RTOL: f64 = 1e-4;
+
+/// The default strictness margin ε of the LMIs (`E ⪯ −εI`, `X ⪰ εI`).
+pub const DEFAULT_MARGIN: f64 = 1e-7;
+
 impl Default for SynthOptions {
     fn default() -> Self {
         SynthOptions {
             method: Method::Hinf,
             nominal: false,
             search: GammaSearch::Bisect,
-            rtol: 1e-4,
+            rtol: DEFAULT_RTOL,
             vertices: VertexStrategy::Active,
             backoff: DEFAULT_BACKOFF,
             max_gain: None,
             decay_rate: 0.0,
-            margin: 1e-7,
+            margin: DEFAULT_MARGIN,
             gamma_max: 1e8,
             active_batch: 4,
             recenter: true,
@@ -153,6 +167,7 @@ fn check(
 }
 
 impl SynthOptions {
+    /// Checks every option's range (and the solver settings).
     pub fn validate(&self) -> Result<(), SynthError> {
         check(
             "rtol",
@@ -196,9 +211,7 @@ impl SynthOptions {
             self.active_batch >= 1,
             ">= 1",
         )?;
-        self.solver
-            .validate()
-            .map_err(|e| SynthError::Solver(e.to_string()))?;
+        self.solver.validate().map_err(SynthError::SolverSettings)?;
         Ok(())
     }
 }

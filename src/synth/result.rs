@@ -31,15 +31,19 @@ pub enum SynthStatus {
 pub struct Verification {
     /// Points analysed: the nominal point plus every vertex for a robust design.
     pub points_checked: u64,
+    /// Every point's closed loop `A − B2 K` is Hurwitz.
     pub all_stable: bool,
     /// Largest closed-loop real part over the points.
     pub max_real_eig: f64,
+    /// The point where it occurs (`nominal` or `vertex i`).
     pub max_real_eig_at: String,
     /// Worst closed-loop H∞ norm over the points (`null` if infinite anywhere).
     pub hinf_norm: Option<f64>,
+    /// The point where it occurs.
     pub hinf_norm_at: String,
     /// Worst closed-loop H2 norm over the points (`null` if infinite anywhere, e.g. D11 ≠ 0).
     pub h2_norm: Option<f64>,
+    /// The point where it occurs.
     pub h2_norm_at: String,
     /// Worst eigenvalue of the certificate's LMIs over every vertex (negative: the LMIs hold).
     pub certificate_residual: f64,
@@ -50,21 +54,28 @@ pub struct Verification {
     /// The largest closed-loop pole modulus `max |λ|` over the points (rad/s): how fast an
     /// actuator must be to follow the loop.
     pub fastest_pole: f64,
+    /// The point where it occurs.
     pub fastest_pole_at: String,
 }
 
 /// Work done by the solver.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct SolverStats {
+    /// SDPs handed to Clarabel.
     pub sdp_solves: usize,
+    /// Interior-point iterations over all of them.
     pub iterations: u64,
+    /// Wall-clock seconds inside Clarabel.
     pub solve_seconds: f64,
+    /// Wall-clock seconds of the whole synthesis (checks and verification included).
     pub total_seconds: f64,
     /// Vertex indices that the final certificate's SDP carried (active-vertex strategy).
     pub active_vertices: Vec<u64>,
+    /// Points the design covers: 1 nominal, or the 2^k vertices.
     pub design_points: u64,
     /// How often each solver status occurred.
     pub statuses: BTreeMap<String, usize>,
+    /// Levels of γ tried by the search.
     pub bisection_steps: usize,
     /// SDPs that the time budget ([`super::SynthOptions::deadline`]) cut short (Clarabel stopped
     /// at the time left) or prevented (the deadline had passed); 0 when it never bound.
@@ -75,6 +86,7 @@ pub struct SolverStats {
 }
 
 impl SolverStats {
+    /// Counts one finished SDP solve.
     pub fn record(&mut self, status: SolveStatus, iterations: u32, seconds: f64) {
         self.sdp_solves += 1;
         self.iterations += iterations as u64;
@@ -90,25 +102,32 @@ impl SolverStats {
 /// Why no controller was returned, when the problem is infeasible.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Infeasibility {
+    /// Why, in words (an uncontrollable unstable mode, no common Lyapunov matrix, ...).
     pub reason: String,
     /// The offending vertex, when one is to blame.
     pub vertex: Option<u64>,
+    /// That vertex's parameter values δ (one per uncertain parameter).
     pub delta: Option<Vec<f64>>,
 }
 
 /// Everything a synthesis run returns.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SynthResult {
+    /// The verdict.
     pub status: SynthStatus,
+    /// H2 or H∞.
     pub method: Method,
+    /// Designed over every vertex of the box (false: the nominal plant only).
     pub robust: bool,
+    /// The γ search that ran (H∞).
     pub search: GammaSearch,
+    /// How the vertices entered the SDPs.
     pub vertex_strategy: VertexStrategy,
     /// H∞: the verified bound on ‖T_zw‖∞ achieved by the returned gain over the whole box;
     /// H2: the verified bound on ‖T_zw‖₂. `null` without a gain.
     pub gamma: Option<f64>,
     /// A certified lower bound on the optimum over the LMIs (without strictness margins): H∞,
-    /// the repaired dual of an SDP ([`super::dual_bound`]), valid for every gain with
+    /// the repaired dual of an SDP (`src/synth/dual_bound.rs`), valid for every gain with
     /// `‖K‖₂ ≤ gamma_lower_gain_limit`; nominal H2, the LQR LMI's. `null` when none was certified.
     pub gamma_lower: Option<f64>,
     /// H∞: the largest ‖K‖₂ for which `gamma_lower` is proven (the rounding left in the repaired
@@ -128,16 +147,20 @@ pub struct SynthResult {
     pub backoff: Option<f64>,
     /// Decay-rate margin α that the design enforces.
     pub alpha: f64,
+    /// The gain, `u = −K x` (nu × n); `null` without a verified gain.
     #[serde(rename = "K", serialize_with = "serialize_optional_rows")]
     pub k: Option<DMatrix<f64>>,
     /// The Lyapunov certificate X (common to all vertices).
     #[serde(rename = "X", serialize_with = "serialize_optional_rows")]
     pub x: Option<DMatrix<f64>>,
+    /// The a-posteriori check of `K` at every point; `null` without a gain.
     pub verified: Option<Verification>,
+    /// Why there is no controller, for status `infeasible`.
     pub infeasibility: Option<Infeasibility>,
     /// One-line summary of what happened.
     pub message: String,
     /// Remarks (solver trouble overcome, remedies tried, ...).
     pub notes: Vec<String>,
+    /// Work done by the solver.
     pub stats: SolverStats,
 }

@@ -177,9 +177,7 @@ impl<'a, 'o> Run<'a, 'o> {
             }
         }
         self.observer.before_solve(label, problem, &settings);
-        let sol = problem
-            .solve(&settings)
-            .map_err(|e| SynthError::Formulation(e.to_string()))?;
+        let sol = problem.solve(&settings).map_err(SynthError::Solve)?;
         if budget_binds && sol.status == SolveStatus::TimeLimit {
             self.stats.deadline_hits += 1;
         }
@@ -362,8 +360,7 @@ impl<'a, 'o> Run<'a, 'o> {
                 eliminate_disturbance: objective == Objective::None,
                 ..SynthesisOptions::default()
             };
-            let mut lmis = hinf_lmis(&refs, gamma, &opts)
-                .map_err(|e| SynthError::Formulation(e.to_string()))?;
+            let mut lmis = hinf_lmis(&refs, gamma, &opts)?;
             self.add_objective(&mut lmis.problem, &lmis.x.expr(), &lmis.y.expr(), objective)?;
             let n_states = plants[0].n_states();
             let sol = self.solve_with_retry(label, &lmis.problem, n_states)?;
@@ -471,7 +468,7 @@ impl<'a, 'o> Run<'a, 'o> {
         y_t: &AffineMatrix,
         objective: Objective,
     ) -> Result<(), SynthError> {
-        let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
+        let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.into());
         let t_inv_t = self.coords.t_inv.transpose();
         let x = x_t
             .left_mul(&self.coords.t_inv)
@@ -536,7 +533,7 @@ impl<'a, 'o> Run<'a, 'o> {
         &mut self,
         coords: &Coordinates,
     ) -> Result<LevelOutcome, SynthError> {
-        let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.to_string());
+        let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.into());
         let scale = coords
             .plant(&self.points.uncertain_plant().nominal)
             .a
@@ -609,8 +606,7 @@ impl<'a, 'o> Run<'a, 'o> {
         let outcome = self.solve_active(
             "quadratic stabilisability",
             |plants| {
-                let p = stabilisability_program(plants, alpha)
-                    .map_err(|e| SynthError::Formulation(e.to_string()))?;
+                let p = stabilisability_program(plants, alpha)?;
                 Ok((p.problem, (p.x, p.y, p.t)))
             },
             |run, (x, y, t), sol, _| {

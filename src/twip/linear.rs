@@ -29,13 +29,21 @@ pub const COEFFICIENT_NAMES: [&str; 8] = ["a1", "a2", "b1", "b2", "b3", "b4", "b
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TwipCoefficients {
+    /// Pitch → forward acceleration, `ẍ = −a1 φ + …` (m/s² per rad).
     pub a1: f64,
+    /// Pitch gravity term, `φ̈ = a2 φ − …` (1/s²); the open-loop pitch poles are `±√a2`.
     pub a2: f64,
+    /// Right-wheel torque T1 → forward acceleration, `ẍ = … + b1 T1` (1/(kg·m)).
     pub b1: f64,
+    /// Left-wheel torque T2 → forward acceleration, `ẍ = … + b2 T2` (1/(kg·m)).
     pub b2: f64,
+    /// T1 → yaw acceleration, `ψ̈ = b3 T1 − …` (1/(kg·m²)).
     pub b3: f64,
+    /// T2 → yaw acceleration, entering with a minus sign: `ψ̈ = … − b4 T2` (1/(kg·m²)).
     pub b4: f64,
+    /// T1 → pitch acceleration, entering with a minus sign: `φ̈ = … − b5 T1` (1/(kg·m²)).
     pub b5: f64,
+    /// T2 → pitch acceleration, entering with a minus sign: `φ̈ = … − b6 T2` (1/(kg·m²)).
     pub b6: f64,
 }
 

@@ -4,11 +4,11 @@
 //! (right and left wheel torque). Linear model
 //! `ẍ = −a1 φ + b1 T1 + b2 T2`, `ψ̈ = b3 T1 − b4 T2`, `φ̈ = a2 φ − b5 T1 − b6 T2`.
 //!
-//! - [`physical`] — Table 2.1 parameters → the eight coefficients by eqs. (8)–(10);
-//! - [`linear`] — the coefficient model, `A`, `B2`;
-//! - [`nonlinear`] — Lagrangian equations of motion (derivation in `docs/twip_dynamics.md`);
-//! - [`section`] — the `[twip]` problem-file section → [`crate::plant::UncertainPlant`];
-//! - [`error`] — [`TwipError`].
+//! - `physical` — Table 2.1 parameters → the eight coefficients by eqs. (8)–(10);
+//! - `linear` — the coefficient model, `A`, `B2`;
+//! - `nonlinear` — Lagrangian equations of motion (derivation in `docs/twip_dynamics.md`);
+//! - `section` — the `[twip]` problem-file section → [`crate::plant::UncertainPlant`];
+//! - `error` — [`TwipError`].
 
 pub(crate) mod error;
 pub(crate) mod linear;

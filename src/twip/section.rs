@@ -23,12 +23,17 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TwipSection {
+    /// Physical parameters (`[twip.physical]`), mapped to the coefficients by eqs. (8)–(10).
+    /// Exactly one of `physical` and `coefficients` must be given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub physical: Option<TwipPhysical>,
+    /// The eight linear-model coefficients given directly (`[twip.coefficients]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<TwipCoefficients>,
+    /// Relative ranges ρ of the coefficients (default 0: a certain plant).
     #[serde(default)]
     pub uncertainty: TwipUncertainty,
+    /// Performance weights and disturbance inputs (default: [`TwipWeights::default`]).
     #[serde(default)]
     pub weights: TwipWeights,
 }
@@ -38,7 +43,9 @@ pub struct TwipSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum TwipUncertainty {
+    /// The same ρ for all eight coefficients (`uncertainty = 0.05`).
     Uniform(f64),
+    /// One ρ per coefficient (`uncertainty = { a1 = 0.05, b5 = 0.1 }`).
     PerCoefficient(RelativeRanges),
 }
 
@@ -52,13 +59,21 @@ impl Default for TwipUncertainty {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RelativeRanges {
+    /// ρ of `a1`: `a1 → a1 (1 + δ)`, δ ∈ [−ρ, ρ], ρ ∈ [0, 1).
     pub a1: f64,
+    /// ρ of `a2`.
     pub a2: f64,
+    /// ρ of `b1`.
     pub b1: f64,
+    /// ρ of `b2`.
     pub b2: f64,
+    /// ρ of `b3`.
     pub b3: f64,
+    /// ρ of `b4`.
     pub b4: f64,
+    /// ρ of `b5`.
     pub b5: f64,
+    /// ρ of `b6`.
     pub b6: f64,
 }
 

@@ -16,7 +16,9 @@ use std::collections::BTreeMap;
 pub struct Worst {
     /// The metric's value (`None` = +∞: a channel that never settled).
     pub value: Option<f64>,
+    /// The run that attained it (the earliest on ties).
     pub run: RunId,
+    /// That run's parameter values δ, one per uncertain parameter.
     pub delta: Vec<f64>,
 }
 
@@ -31,24 +33,39 @@ pub struct IndexedWorst {
 /// The worst runs per metric.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct WorstRuns {
+    /// Largest settling time per checked channel (`index` = state), s; value `None` = never settled.
     pub settling_time: Vec<IndexedWorst>,
+    /// Largest overshoot per checked channel, as a fraction of the channel's scale; value `None`
+    /// when no run had anything to settle on it.
     pub overshoot: Vec<IndexedWorst>,
+    /// Largest `|final error|` per checked channel, state units.
     pub final_error: Vec<IndexedWorst>,
+    /// Smallest pitch sample of any run, state units (rad for the TWIP); `None` before a completed
+    /// run.
     pub pitch_min: Option<Worst>,
+    /// Largest pitch sample of any run, state units (rad for the TWIP); `None` as for `pitch_min`.
     pub pitch_max: Option<Worst>,
+    /// Largest peak demanded `|v_j|` (before saturation) per input (`index` = input), model input
+    /// units.
     pub peak_u: Vec<IndexedWorst>,
+    /// Longest time with the demand above the spec's torque limit per input (`index` = input), s.
     pub time_saturated: Vec<IndexedWorst>,
 }
 
 /// Running totals of a verification.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Aggregates {
+    /// Runs added (nominal, vertices and samples).
     pub runs: usize,
+    /// Runs that met every requirement.
     pub passed: usize,
+    /// Runs with at least one violation (a diverged run always has one).
     pub failed: usize,
+    /// Runs that did not complete (diverged, or the integrator failed); they are left out of `worst`.
     pub diverged: usize,
     /// Count of runs missing each requirement, keyed `kind` or `kind(index)`.
     pub violations: BTreeMap<String, usize>,
+    /// The worst completed run per metric.
     pub worst: WorstRuns,
 }
 

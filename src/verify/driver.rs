@@ -41,7 +41,9 @@ pub enum Model {
 pub struct VerifyOptions {
     /// Number of uniform samples of the box (besides the nominal point and the vertices).
     pub samples: usize,
+    /// Seed of the sample generator (ChaCha8): the same seed gives the same samples (default 0).
     pub seed: u64,
+    /// The plant model simulated (default linear).
     pub model: Model,
     /// Runs per parallel chunk (memory bound of the in-flight records).
     pub chunk: usize,
@@ -64,14 +66,23 @@ impl Default for VerifyOptions {
 /// Everything a verification keeps.
 #[derive(Debug, Clone)]
 pub struct VerifyReport {
+    /// The spec the runs were judged against (see [`resolve_spec`]).
     pub spec: SimSpec,
+    /// The plant model simulated.
     pub model: Model,
+    /// Number of vertex runs, 2^k for k uncertain parameters (1 for a certain plant).
     pub vertices: u64,
+    /// Number of seeded uniform samples run.
     pub samples: usize,
+    /// Seed of the samples.
     pub seed: u64,
+    /// Counts, violation counts and worst runs over every run (nominal, vertices, samples).
     pub aggregates: Aggregates,
+    /// The nominal point's record.
     pub nominal: RunRecord,
+    /// The nominal run's trajectory (the line in the figures).
     pub nominal_trajectory: Trajectory,
+    /// Min/max envelope of the runs that completed (diverged runs are left out).
     pub envelope: Envelope,
     /// The first failing runs, in run order.
     pub failed_runs: Vec<RunRecord>,

@@ -11,11 +11,15 @@ use crate::sim::Trajectory;
 /// Elementwise min/max of the states and inputs over the runs added so far.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Envelope {
+    /// The shared output grid `t_k`, s.
     pub times: Vec<f64>,
+    /// Number of states n (the first n signals).
     pub n_states: usize,
+    /// Number of applied inputs nu (the last nu signals).
     pub n_inputs: usize,
     /// Sample-major: `lo[k * (n + nu) + s]`.
     pub lo: Vec<f64>,
+    /// The pointwise maxima, laid out like `lo` (−∞ where no run reached a sample).
     pub hi: Vec<f64>,
     /// Number of runs added.
     pub runs: usize,

@@ -3,13 +3,13 @@
 //! per-run records streamed to a sink, aggregates (worst run per metric with its δ) and the
 //! min/max envelope of the responses.
 //!
-//! - [`driver`] — [`verify`], the spec choice ([`resolve_spec`]), [`Model`] linear / nonlinear;
-//! - [`record`] — one run's figures and violations;
-//! - [`aggregate`] — counts and worst runs;
-//! - [`envelope`] — pointwise min/max over runs;
-//! - [`twip_dynamics`] — the nonlinear TWIP as [`crate::sim::Dynamics`];
+//! - `driver` — [`verify`], the spec choice ([`resolve_spec`]), [`Model`] linear / nonlinear;
+//! - `record` — one run's figures and violations;
+//! - `aggregate` — counts and worst runs;
+//! - `envelope` — pointwise min/max over runs;
+//! - `twip_dynamics` — the nonlinear TWIP as [`crate::sim::Dynamics`];
 //! - [`csv`], [`text`], [`plots`] — renderings (to any writer; SVG through [`crate::report::plot`]);
-//! - [`error`] — [`VerifyError`].
+//! - `error` — [`VerifyError`].
 
 pub(crate) mod aggregate;
 pub mod csv;

@@ -20,7 +20,9 @@ pub struct Signal {
 /// The signals of a problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Names {
+    /// One per state, in state order.
     pub states: Vec<Signal>,
+    /// One per control input, in input order.
     pub inputs: Vec<Signal>,
     /// Names of the uncertain parameters.
     pub parameters: Vec<String>,
@@ -36,6 +38,8 @@ fn signal(key: &str, title: &str, unit: &str, scale: f64) -> Signal {
 }
 
 impl Names {
+    /// The signals of `problem`: the TWIP's names and units when it has a `[twip]` section, else
+    /// `x0 …`, `u0 …` without units.
     pub fn of(problem: &Problem) -> Self {
         let p = &problem.plant.nominal;
         let parameters = problem

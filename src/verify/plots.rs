@@ -8,7 +8,9 @@ use crate::report::plot::{Band, Line, LinePlot};
 /// A figure and the file stem it should be saved under (`position`, `yaw`, `pitch`, `T1`, …).
 #[derive(Debug, Clone)]
 pub struct Figure {
+    /// File stem without extension: `position`, `yaw`, `pitch`, else the signal's key.
     pub stem: String,
+    /// The plot, in the signal's display units.
     pub plot: LinePlot,
 }
 

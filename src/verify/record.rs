@@ -14,15 +14,20 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PointKind {
+    /// The nominal point δ = 0.
     Nominal,
+    /// A vertex of the box.
     Vertex,
+    /// A seeded uniform sample of the box.
     Sample,
 }
 
 /// A run's identity: kind and index (vertex bit mask, or sample number; 0 for the nominal point).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 pub struct RunId {
+    /// Nominal point, vertex or sample.
     pub kind: PointKind,
+    /// Vertex bit mask, or sample number; 0 for the nominal point.
     pub index: u64,
 }
 
@@ -58,18 +63,28 @@ pub struct InputRecord {
 /// One run of the verification.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunRecord {
+    /// The box point (serialised as its `kind` and `index` keys).
     #[serde(flatten)]
     pub id: RunId,
+    /// The parameter values δ of the box point, one per uncertain parameter.
     pub delta: Vec<f64>,
+    /// How the simulation ended (completed, diverged, or integrator failure).
     pub status: RunStatus,
+    /// True when the run completed without divergence.
     pub stable: bool,
+    /// True when the run met every requirement (no `violations`).
     pub pass: bool,
+    /// Time the run reached, s (the horizon unless it stopped early).
     pub end_time: f64,
+    /// Figures of each checked channel, in the spec's order.
     pub channels: Vec<ChannelRecord>,
     /// Smallest and largest pitch sample (rad).
     pub pitch_min: f64,
+    /// Largest pitch sample (rad for the TWIP; state units for a generic plant).
     pub pitch_max: f64,
+    /// Figures of each input.
     pub inputs: Vec<InputRecord>,
+    /// The requirements the run missed (empty when it passed).
     pub violations: Vec<SpecViolation>,
 }
 

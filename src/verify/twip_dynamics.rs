@@ -13,7 +13,9 @@ use nalgebra::DMatrix;
 /// The nonlinear TWIP at one box point with a disturbance map `B1` (6 × nw).
 #[derive(Debug, Clone)]
 pub struct TwipDynamics {
+    /// The nonlinear TWIP equations of motion at the box point.
     pub model: TwipNonlinear,
+    /// The disturbance input matrix `B1` (6 × nw).
     pub b1: DMatrix<f64>,
 }
 
