@@ -10,7 +10,7 @@
 //!   entries need not agree; compare γ and the verified closed-loop norms instead.
 
 use crate::linalg::rows::serialize_optional_rows;
-use crate::riccati::baseline::{riccati_baseline, BaselineOptions, Objective, RiccatiResult};
+use crate::riccati::baseline::{riccati_baseline, BaselineOptions, RiccatiResult};
 use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -53,6 +53,17 @@ const H2_NOTE: &str = "H2: the optimal gain is the LQR gain R^-1 (B2'P + D12'C1)
 const HINF_NOTE: &str = "H-infinity: sub-optimal gains are not unique - every gain with ||T||inf < gamma is equally valid - so compare gamma and the verified closed-loop norms, not the gains' entries. The LMI gain sits at a back-off above its best gamma to keep it well conditioned; the Riccati central gain at its own back-off above gamma*.";
 
 /// Runs both designs for `method` on the nominal plant of `plant`.
+///
+/// ```
+/// use lmisyn::prelude::*;
+/// use lmisyn::plant::examples::scalar_plant;
+///
+/// // The H2 optimum is the LQR gain, which both routes must find: K = P = 1 + √2.
+/// let plant = UncertainPlant::certain(scalar_plant(1.0, 1.0));
+/// let c = compare(&plant, Method::H2, &SynthOptions::default(), &BaselineOptions::default());
+/// let difference = c.gain_difference.unwrap();
+/// assert!(difference.amax() < 1e-6, "{difference}");
+/// ```
 pub fn compare(
     plant: &crate::plant::UncertainPlant,
     method: Method,
@@ -67,12 +78,8 @@ pub fn compare(
     let t = Instant::now();
     let lmi = synthesize(plant, &options, &mut Silent);
     let lmi_seconds = t.elapsed().as_secs_f64();
-    let objective = match method {
-        Method::H2 => Objective::H2,
-        Method::Hinf => Objective::Hinf,
-    };
     let t = Instant::now();
-    let riccati = riccati_baseline(&plant.nominal, objective, riccati_options);
+    let riccati = riccati_baseline(&plant.nominal, method, riccati_options);
     let riccati_seconds = t.elapsed().as_secs_f64();
     let (lmi, lmi_error) = match lmi {
         Ok(r) => (Some(r), None),

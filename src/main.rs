@@ -46,7 +46,7 @@ fn main() {
             std::process::exit(code);
         }
     };
-    cli::blas::single_threaded();
+    lmisyn::lmi::single_threaded_blas();
     let result = match args.command {
         Command::Paper(a) => cli::paper::run(a),
         Command::Analyze(a) => cli::analyze::run(a),

@@ -87,7 +87,10 @@ fn vertex_runs_diverge_exactly_where_the_closed_loop_is_unstable() {
             assert!(!r.pass);
         }
     }
-    assert!(unstable > 0, "docs/twip_model.md: some ±10 % vertex is unstable");
+    assert!(
+        unstable > 0,
+        "docs/twip_model.md: some ±10 % vertex is unstable"
+    );
     assert_eq!(report.aggregates.diverged, unstable);
     assert!(!report.aggregates.all_pass());
     assert!(report.nominal.stable);

@@ -10,7 +10,8 @@
 use lmisyn::analysis::{h2_norm, hinf_norm, Spectrum};
 use lmisyn::plant::Plant;
 use lmisyn::problem::Problem;
-use lmisyn::riccati::{riccati_baseline, BaselineOptions, Objective, RiccatiResult};
+use lmisyn::riccati::{riccati_baseline, BaselineOptions, RiccatiResult};
+use lmisyn::Method;
 use std::path::Path;
 
 /// Plants where SciPy's γ* (or H2 optimum) is wrong, settled by the 50-digit mpmath reference
@@ -64,14 +65,14 @@ fn check_verified(p: &Plant, r: &RiccatiResult) -> Result<(), String> {
         ));
     }
     match r.objective {
-        Objective::Hinf => {
+        Method::Hinf => {
             let h = hinf_norm(&sys);
             let upper = h.upper_bound.ok_or("H∞ norm not finite")?;
             if upper > r.gamma {
                 return Err(format!("‖T‖∞ ≤ {upper:e} > γ = {:e}", r.gamma));
             }
         }
-        Objective::H2 => {
+        Method::H2 => {
             let h = h2_norm(&sys).value().ok_or("H2 norm not finite")?;
             if h > r.gamma * (1.0 + 1e-12) {
                 return Err(format!("‖T‖₂ = {h:e} > γ = {:e}", r.gamma));
@@ -92,7 +93,7 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
         if row.status == "ok" {
             ok_rows += 1;
             let (want_h2, want_g) = (row.h2.unwrap(), row.gamma_star.unwrap());
-            match riccati_baseline(&p, Objective::H2, &o) {
+            match riccati_baseline(&p, Method::H2, &o) {
                 Ok(r) => {
                     let got = r.h2_optimum.unwrap();
                     let err = (got - want_h2).abs() / want_h2;
@@ -115,7 +116,7 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                 }
                 Err(e) => failures.push(format!("{}: H2 failed: {e}", row.name)),
             }
-            match riccati_baseline(&p, Objective::Hinf, &o) {
+            match riccati_baseline(&p, Method::Hinf, &o) {
                 Ok(r) => {
                     let got = r.gamma_star.unwrap();
                     let err = (got - want_g).abs() / want_g;
@@ -137,7 +138,7 @@ fn compleib_matches_scipy_and_every_gain_verifies() {
                 Err(e) => failures.push(format!("{}: H∞ failed: {e}", row.name)),
             }
         } else {
-            for obj in [Objective::H2, Objective::Hinf] {
+            for obj in [Method::H2, Method::Hinf] {
                 match riccati_baseline(&p, obj, &o) {
                     Ok(r) => {
                         skip_answered += 1;
@@ -177,7 +178,7 @@ fn gamma_star_matches_the_50_digit_reference() {
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let want: f64 = f[2].parse().unwrap();
-        let r = riccati_baseline(&plant(f[0]), Objective::Hinf, &o).unwrap();
+        let r = riccati_baseline(&plant(f[0]), Method::Hinf, &o).unwrap();
         let got = r.gamma_star.unwrap();
         rows += 1;
         if want == 0.0 {

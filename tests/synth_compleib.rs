@@ -19,8 +19,8 @@ use lmisyn::analysis::{h2_norm, hinf_norm, Spectrum};
 use lmisyn::linalg::solve_lyapunov;
 use lmisyn::plant::Plant;
 use lmisyn::problem::Problem;
-use lmisyn::riccati::{riccati_baseline, BaselineOptions, Objective};
-use lmisyn::synth::{synthesize, Method, Silent, SynthOptions, SynthStatus};
+use lmisyn::riccati::{riccati_baseline, BaselineOptions};
+use lmisyn::synth::{synthesize, Method, Note, Silent, SynthOptions, SynthStatus};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::path::Path;
@@ -114,12 +114,12 @@ fn check(name: &str, method: Method, lqr_lmi: bool) -> Result<String, String> {
     let mut gain_gap = None;
     let (reference, tolerance, norm) = match method {
         Method::Hinf => {
-            let ric = riccati_baseline(nominal, Objective::Hinf, &baseline)
+            let ric = riccati_baseline(nominal, Method::Hinf, &baseline)
                 .map_err(|e| format!("{name}: riccati: {e}"))?;
             (ric.gamma_star.unwrap(), 1e-3, hinf)
         }
         Method::H2 => {
-            let ric = riccati_baseline(nominal, Objective::H2, &baseline)
+            let ric = riccati_baseline(nominal, Method::H2, &baseline)
                 .map_err(|e| format!("{name}: lqr: {e}"))?;
             gain_gap = Some(if lqr_lmi {
                 (k - &ric.k).norm() / ric.k.norm().max(f64::MIN_POSITIVE)
@@ -215,7 +215,7 @@ fn nominal_h2_lower_bound_is_certified_and_proves_optimality_on_most_plants() {
                 ..SynthOptions::default()
             };
             let r = synthesize(&problem.plant, &options, &mut Silent).map_err(|e| e.to_string())?;
-            let optimum = riccati_baseline(nominal, Objective::H2, &BaselineOptions::default())
+            let optimum = riccati_baseline(nominal, Method::H2, &BaselineOptions::default())
                 .map_err(|e| e.to_string())?
                 .h2_optimum
                 .ok_or("no LQR optimum")?;
@@ -228,10 +228,7 @@ fn nominal_h2_lower_bound_is_certified_and_proves_optimality_on_most_plants() {
                 ));
             }
             let gap = (gamma - lower) / gamma;
-            let skipped_sdp = r
-                .notes
-                .iter()
-                .any(|n| n.contains("(X, Y) SDP was not needed"));
+            let skipped_sdp = r.notes.iter().any(|n| matches!(n, Note::XySdpSkipped));
             if skipped_sdp != (gap <= LQR_OPTIMALITY_GAP)
                 || (skipped_sdp && r.status != SynthStatus::Optimal)
             {
@@ -291,7 +288,7 @@ fn ac5_scipy_gamma_star_is_contradicted_by_a_verified_lmi_gain() {
     assert!(norm < scipy * (1.0 - 1e-5), "norm {norm} vs SciPy {scipy}");
     let ric = riccati_baseline(
         &problem.plant.nominal,
-        Objective::Hinf,
+        Method::Hinf,
         &BaselineOptions::default(),
     )
     .unwrap();
@@ -323,7 +320,9 @@ fn badly_scaled_je2_is_solved_in_balanced_coordinates() {
         r.message
     );
     assert!(
-        r.notes.iter().any(|n| n.contains("balanced coordinates")),
+        r.notes
+            .iter()
+            .any(|n| matches!(n, Note::BalancedCoordinates { .. })),
         "{:?}",
         r.notes
     );
@@ -331,7 +330,7 @@ fn badly_scaled_je2_is_solved_in_balanced_coordinates() {
     let (stable, hinf, _) = closed_loop_checks(nominal, r.k.as_ref().unwrap());
     assert!(stable);
     assert!(hinf.unwrap() <= gamma * (1.0 + 1e-8));
-    let ric = riccati_baseline(nominal, Objective::Hinf, &BaselineOptions::default()).unwrap();
+    let ric = riccati_baseline(nominal, Method::Hinf, &BaselineOptions::default()).unwrap();
     let gamma_star = ric.gamma_star.unwrap();
     let rel = gamma / gamma_star - 1.0;
     assert!(

@@ -6,6 +6,7 @@ use crate::linalg::LinalgError;
 
 /// Why a gain or open-loop analysis could not be carried out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum AnalysisError {
     /// The box has more parameters than the vertex enumeration allows
     /// ([`crate::plant::MAX_ENUMERATED_PARAMETERS`]); checked before any work is done.

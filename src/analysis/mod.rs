@@ -17,7 +17,7 @@ pub use eigen::{Spectrum, Stability};
 pub use error::AnalysisError;
 pub use h2_norm::h2_norm;
 pub use hinf_norm::{hinf_norm, HinfNorm};
-pub use norm::{InfiniteReason, Norm, NumericalFailure};
+pub use norm::{InfiniteReason, Method, Norm, NumericalFailure};
 pub use report::{
     analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis, PointAnalysis, Worst,
     WorstCase,

@@ -119,3 +119,14 @@ mod tests {
         assert_eq!(small.reason(), None);
     }
 }
+
+/// Which closed-loop norm a design minimises (the LMI designs and the Riccati designs alike;
+/// JSON `"h2"` / `"hinf"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The H2 norm ‖T_zw‖₂ (LMI: a bound on it; Riccati: the LQR gain).
+    H2,
+    /// The H∞ norm ‖T_zw‖∞ (LMI: a bound γ on it; Riccati: the central gain).
+    Hinf,
+}

@@ -106,6 +106,33 @@ pub struct OpenLoopAnalysis {
 }
 
 /// Analyses the gain `K` (u = −K x) at the nominal point and at every vertex of the box.
+///
+/// ```
+/// use lmisyn::prelude::*;
+/// use nalgebra::DMatrix;
+///
+/// // x' = a x + w + u, z = [x; u], a ∈ [−0.5, 0.5]; with K = 2 the closed loop is
+/// // x' = (a − 2) x + w, z = [x; −2x]: pole a − 2, ‖T‖∞ = √5 / |a − 2| (at ω = 0).
+/// let problem = Problem::from_toml_str(r#"
+///     [plant]
+///     A = [[0.0]]
+///     B1 = [[1.0]]
+///     B2 = [[1.0]]
+///     C1 = [[1.0], [0.0]]
+///     D12 = [[0.0], [1.0]]
+///     [[uncertainty]]
+///     name = "a"
+///     range = [-0.5, 0.5]
+///     A = [[1.0]]
+/// "#, "scalar.toml")?;
+/// let analysis = analyze_gain(&problem.plant, &DMatrix::from_element(1, 1, 2.0))?;
+/// assert_eq!(analysis.closed_loop.len(), 2);
+/// let worst = &analysis.worst;
+/// assert!((worst.max_real_eig.value - (-1.5)).abs() < 1e-12);
+/// let hinf = worst.hinf_norm.value.norm.value().unwrap();
+/// assert!((hinf - 5f64.sqrt() / 1.5).abs() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn analyze_gain(
     plant: &UncertainPlant,
     k: &DMatrix<f64>,
@@ -312,7 +339,6 @@ impl Serialize for WorstCase {
         .serialize(serializer)
     }
 }
-
 
 /// At most [`crate::plant::MAX_ENUMERATED_PARAMETERS`] parameters (the analysis visits every vertex).
 fn check_enumerable(plant: &UncertainPlant) -> Result<(), AnalysisError> {

@@ -3,6 +3,7 @@
 
 /// Why a batch run or a sweep could not be started (a bad request, not a failed problem).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BatchError {
     /// A shard that is not `I/N` with `1 ≤ I ≤ N` (from [`crate::batch::Shard::new`] or
     /// parsing); holds the offending text.

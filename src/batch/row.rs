@@ -112,7 +112,7 @@ pub struct BatchRow {
     /// simulation; written with three decimals).
     pub seconds: f64,
     /// `verify_pass`: whether every run of the verification by simulation met the specs; `None`
-    /// when it was not run (no `[specs]`/`[twip]`, no gain, or it failed to start).
+    /// when it was not run (no `[specs]`/`[twip]`, no gain) or returned an error.
     pub verify_pass: Option<bool>,
     /// `verify_failed`: number of simulation runs that missed a requirement; `None` as for
     /// `verify_pass`.

@@ -4,7 +4,6 @@
 pub mod analyze;
 pub mod args;
 pub mod batch;
-pub mod blas;
 pub mod compare;
 pub mod exit;
 pub mod load;

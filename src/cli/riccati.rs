@@ -13,8 +13,9 @@ use super::{load, output};
 use lmisyn::problem::gain_file::write_gain;
 use lmisyn::report::riccati_text;
 use lmisyn::riccati::{
-    riccati_baseline, BaselineError, BaselineOptions, FailureKind, Objective, RiccatiResult,
+    riccati_baseline, BaselineError, BaselineOptions, FailureKind, RiccatiResult,
 };
+use lmisyn::Method;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -30,7 +31,7 @@ struct RiccatiJson<'a> {
 struct FailureJson<'a> {
     problem: &'a str,
     method: &'static str,
-    objective: Objective,
+    objective: Method,
     status: &'static str,
     reason: String,
     gamma: Option<f64>,
@@ -54,7 +55,7 @@ fn options(args: &RiccatiArgs) -> Result<BaselineOptions, CliError> {
     Ok(o)
 }
 
-fn failure(name: &str, objective: Objective, e: BaselineError, json: bool) -> CliError {
+fn failure(name: &str, objective: Method, e: BaselineError, json: bool) -> CliError {
     let (code, status) = match e.kind() {
         FailureKind::NotApplicable => (ExitCode::BadInput, None),
         FailureKind::Infeasible => (ExitCode::Infeasible, Some("infeasible")),
@@ -90,8 +91,8 @@ pub fn run(args: RiccatiArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let options = options(&args)?;
     let objective = match args.method {
-        MethodArg::H2 => Objective::H2,
-        MethodArg::Hinf => Objective::Hinf,
+        MethodArg::H2 => Method::H2,
+        MethodArg::Hinf => Method::Hinf,
     };
     let result = riccati_baseline(&problem.plant.nominal, objective, &options)
         .map_err(|e| failure(&problem.name, objective, e, args.json))?;

@@ -9,6 +9,7 @@ pub use lyapunov::solve_lyapunov;
 
 /// A LAPACK routine reported failure (`info ≠ 0`), or its input was not finite.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LinalgError {
     /// A LAPACK routine returned `info ≠ 0` (for `dtrsyl`: `info < 0`, an illegal argument).
     #[error("LAPACK {routine} failed with info = {info}")]

@@ -3,6 +3,7 @@
 
 /// What went wrong while building, compiling or handing a problem to Clarabel.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LmiError {
     /// An [`super::AffineMatrix`] sum, inner product or product with a constant got operands
     /// whose shapes do not fit together.

@@ -17,6 +17,7 @@
 
 pub(crate) mod affine_form;
 pub(crate) mod affine_matrix;
+pub(crate) mod blas;
 pub(crate) mod compile;
 pub(crate) mod error;
 pub(crate) mod problem;
@@ -29,6 +30,7 @@ pub(crate) mod variable;
 
 pub use affine_form::AffineForm;
 pub use affine_matrix::AffineMatrix;
+pub use blas::single_threaded_blas;
 pub use compile::ConicProgram;
 pub use error::LmiError;
 pub use problem::{Lmi, LmiId, Problem, Sense, SYMMETRY_TOLERANCE};

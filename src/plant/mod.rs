@@ -49,6 +49,7 @@ pub struct StateSpace {
 
 /// Inconsistent dimensions between the matrices of a plant or a gain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum DimensionError {
     /// A plant matrix, a gain or an uncertainty direction does not have the shape the state,
     /// input and output counts fixed by `A`, `B1`, `B2` and `C1` imply.

@@ -3,6 +3,7 @@
 /// Why a problem file was rejected. Each variant renders as one line:
 /// `FILE: FIELD: expected ..., found ...`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ProblemError {
     /// The file could not be opened or read, is larger than [`super::MAX_PROBLEM_FILE_BYTES`], is
     /// not UTF-8, or (gain files) a CSV record could not be read.

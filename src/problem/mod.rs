@@ -64,6 +64,19 @@ impl Problem {
 
     /// Parses and validates problem text; `file` is used in messages only.
     ///
+    /// ```
+    /// use lmisyn::{Problem, ProblemError};
+    ///
+    /// let text = "[plant]\nA = [[0.0, 1.0], [0.0, 0.0]]\nB1 = [[0.0], [1.0]]\nB2 = [[0.0], [1.0]]\n\
+    ///             C1 = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n";
+    /// let p = Problem::from_toml_str(text, "double_integrator.toml")?;
+    /// assert_eq!((p.plant.nominal.n_states(), p.plant.nominal.n_inputs()), (2, 1));
+    /// // A bad shape is refused, naming the field.
+    /// let bad = Problem::from_toml_str(&text.replace("B2 = [[0.0], [1.0]]", "B2 = [[1.0]]"), "bad.toml");
+    /// assert!(bad.unwrap_err().to_string().contains("B2"));
+    /// # Ok::<(), ProblemError>(())
+    /// ```
+    ///
     /// (See [`MAX_PROBLEM_FILE_BYTES`] for the size cap of [`Problem::from_file`].)
     pub fn from_toml_str(text: &str, file: &str) -> Result<Problem, ProblemError> {
         let table: toml::Table = text

@@ -15,45 +15,64 @@ use std::io::{self, Write};
 /// One polyline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Line {
+    /// Legend text.
     pub label: String,
     /// CSS colour.
     pub color: String,
+    /// `(t, y)` in data coordinates; a non-finite point breaks the line.
     pub points: Vec<(f64, f64)>,
 }
 
 /// A filled band between `lo` and `hi` over shared abscissae.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Band {
+    /// Legend text.
     pub label: String,
+    /// CSS colour of the fill and outline (drawn at 30 % opacity).
     pub color: String,
+    /// Abscissae, shared by `lo` and `hi`.
     pub t: Vec<f64>,
+    /// Lower edge, one value per `t`.
     pub lo: Vec<f64>,
+    /// Upper edge, one value per `t` (a sample with any non-finite value is left out).
     pub hi: Vec<f64>,
 }
 
 /// A complete line plot.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LinePlot {
+    /// Title above the plot.
     pub title: String,
+    /// Label of the horizontal axis (e.g. `time [s]`).
     pub x_label: String,
+    /// Label of the vertical axis.
     pub y_label: String,
+    /// Shaded bands, drawn under the lines.
     pub bands: Vec<Band>,
+    /// Polylines, drawn over the bands.
     pub lines: Vec<Line>,
 }
 
 /// The symbol of a marker set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MarkerShape {
+    /// An × 10 px across.
     Cross,
+    /// A filled dot of radius 3.5 px.
     Circle,
 }
 
 /// Point markers; a point `(x, None)` is drawn on the lower edge of the plot area.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Markers {
+    /// Legend text.
     pub label: String,
+    /// CSS colour.
     pub color: String,
+    /// The symbol drawn at every point.
     pub shape: MarkerShape,
+    /// `(x, y)` in data coordinates; `None` puts the marker on the lower edge, a non-finite
+    /// coordinate drops the point.
     pub points: Vec<(f64, Option<f64>)>,
 }
 

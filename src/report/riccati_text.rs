@@ -3,8 +3,9 @@
 //! comparison needs (γ, bounds, verification, gain).
 
 use super::format::{complex_list, matrix, real};
+use crate::analysis::Method;
 use crate::analysis::Norm;
-use crate::riccati::{Objective, RiccatiResult};
+use crate::riccati::RiccatiResult;
 use std::io::{self, Write};
 
 fn norm_text(n: &Norm) -> String {
@@ -21,7 +22,7 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// γ, its bounds and the analysis verdict (no matrices).
 pub fn write_summary(w: &mut dyn Write, r: &RiccatiResult) -> io::Result<()> {
     match r.objective {
-        Objective::H2 => {
+        Method::H2 => {
             writeln!(
                 w,
                 "H2 optimum sqrt(trace(B1' P B1)): {}",
@@ -29,7 +30,7 @@ pub fn write_summary(w: &mut dyn Write, r: &RiccatiResult) -> io::Result<()> {
             )?;
             writeln!(w, "gamma (verified H2 norm bound):   {}", real(r.gamma, 10))?;
         }
-        Objective::Hinf => {
+        Method::Hinf => {
             writeln!(
                 w,
                 "gamma* (bisection):               {}  (largest refuted by the numerical test: {})",
@@ -65,8 +66,8 @@ pub fn write_summary(w: &mut dyn Write, r: &RiccatiResult) -> io::Result<()> {
 /// The full report: summary, gain, closed-loop eigenvalues and P.
 pub fn write_riccati(w: &mut dyn Write, name: &str, r: &RiccatiResult) -> io::Result<()> {
     let what = match r.objective {
-        Objective::H2 => "H2 (LQR) Riccati",
-        Objective::Hinf => "H-infinity game Riccati",
+        Method::H2 => "H2 (LQR) Riccati",
+        Method::Hinf => "H-infinity game Riccati",
     };
     writeln!(w, "problem {name}: {what} design on the nominal plant")?;
     write_summary(w, r)?;

@@ -20,7 +20,7 @@ use crate::analysis::eigen::{Spectrum, Stability};
 use crate::analysis::h2_norm::h2_norm_with_stability;
 use crate::analysis::hinf_norm::{hinf_norm_with_spectrum, HinfNorm, RELATIVE_TOLERANCE};
 use crate::analysis::json::{complex_pairs, finite_or_null};
-use crate::analysis::Norm;
+use crate::analysis::{Method, Norm};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -28,16 +28,6 @@ use serde::{Serialize, Serializer};
 
 /// Relative agreement required between `√trace(B1ᵀ P B1)` and the closed-loop Gramian H2 norm.
 pub const H2_AGREEMENT: f64 = 1e-6;
-
-/// Which Riccati design.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Objective {
-    /// The LQR / H2-optimal gain (JSON `"h2"`).
-    H2,
-    /// The H∞ central gain at `(1 + backoff) γ*` (JSON `"hinf"`).
-    Hinf,
-}
 
 /// How a failure maps onto the exit-code contract (docs/contracts.md#exit-codes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,6 +42,7 @@ pub enum FailureKind {
 
 /// Why the baseline could not deliver a verified gain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BaselineError {
     /// The H2 design: the LQR problem could not be solved.
     #[error("H2 Riccati route not applicable: {0}")]
@@ -145,7 +136,7 @@ pub struct RiccatiResult {
     /// Always `"riccati"`.
     pub method: &'static str,
     /// Which design was run.
-    pub objective: Objective,
+    pub objective: Method,
     /// Always `"optimal"`: the Riccati solution is the optimum (H∞: at the back-off above γ*).
     pub status: &'static str,
     /// H∞: the verified bound `(1 + backoff) γ*`; H2: the verified H2 norm of the closed loop.
@@ -259,7 +250,7 @@ pub fn riccati_h2(
     }
     Ok(RiccatiResult {
         method: "riccati",
-        objective: Objective::H2,
+        objective: Method::H2,
         status: "optimal",
         gamma: h2.max(optimum),
         gamma_lower: Some(optimum),
@@ -304,7 +295,7 @@ pub fn riccati_hinf(
     }
     Ok(RiccatiResult {
         method: "riccati",
-        objective: Objective::Hinf,
+        objective: Method::Hinf,
         status: "optimal",
         gamma: sol.gamma,
         gamma_lower: (sol.gamma_lower > 0.0).then_some(sol.gamma_lower),
@@ -321,14 +312,26 @@ pub fn riccati_hinf(
 }
 
 /// The Riccati design for `objective`.
+///
+/// ```
+/// use lmisyn::prelude::*;
+/// use lmisyn::plant::examples::scalar_plant;
+///
+/// // x' = x + w + u, z = [x; u]: the CARE gives P = 1 + √2, the LQR gain K = b P, ‖T‖₂ = √P.
+/// let r = riccati_baseline(&scalar_plant(1.0, 1.0), Method::H2, &BaselineOptions::default())?;
+/// let p = 1.0 + 2f64.sqrt();
+/// assert!((r.k[(0, 0)] - p).abs() < 1e-12 * p);
+/// assert!((r.gamma - p.sqrt()).abs() < 1e-9);
+/// # Ok::<(), lmisyn::riccati::BaselineError>(())
+/// ```
 pub fn riccati_baseline(
     plant: &Plant,
-    objective: Objective,
+    objective: Method,
     options: &BaselineOptions,
 ) -> Result<RiccatiResult, BaselineError> {
     match objective {
-        Objective::H2 => riccati_h2(plant, options),
-        Objective::Hinf => riccati_hinf(plant, options),
+        Method::H2 => riccati_h2(plant, options),
+        Method::Hinf => riccati_hinf(plant, options),
     }
 }
 
@@ -376,7 +379,7 @@ mod tests {
         let o = BaselineOptions::default();
         let mut d11 = scalar_plant(1.0);
         d11.d11[(0, 0)] = 0.1;
-        for obj in [Objective::H2, Objective::Hinf] {
+        for obj in [Method::H2, Method::Hinf] {
             let e = riccati_baseline(&d11, obj, &o).unwrap_err();
             assert_eq!(e.kind(), FailureKind::NotApplicable, "{e}");
             assert!(e.to_string().contains("lmisyn synth"), "{e}");
@@ -390,7 +393,7 @@ mod tests {
             DMatrix::from_column_slice(3, 1, &[0.0, 0.0, 1.0]),
         )
         .unwrap();
-        for obj in [Objective::H2, Objective::Hinf] {
+        for obj in [Method::H2, Method::Hinf] {
             let e = riccati_baseline(&unstab, obj, &o).unwrap_err();
             assert_eq!(e.kind(), FailureKind::Infeasible, "{e}");
         }

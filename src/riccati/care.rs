@@ -16,6 +16,7 @@ use num_complex::Complex64;
 
 /// Why a Riccati equation has no (computable) stabilising solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CareError {
     /// An input matrix has the wrong shape (A, Q n × n; B n × m; R m × m; S n × m; or F, G, Q
     /// of the reduced equation n × n).

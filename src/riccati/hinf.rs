@@ -59,6 +59,7 @@ pub enum HinfAssumption {
 
 /// Why the γ-iteration could not deliver a gain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum HinfError {
     /// The plant is outside the Riccati route's assumptions (checked by [`HinfProblem::new`]).
     #[error("H∞ Riccati route not applicable: {0}; use the LMI route (lmisyn synth)")]

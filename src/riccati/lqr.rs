@@ -14,6 +14,7 @@ use num_complex::Complex64;
 
 /// Why the LQR problem of a plant cannot be solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LqrError {
     /// A plant matrix has a NaN or infinite entry.
     #[error("the plant contains NaN or infinity")]

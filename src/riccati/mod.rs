@@ -28,8 +28,7 @@ pub(crate) mod carex_tests;
 pub(crate) mod exact_residual;
 
 pub use baseline::{
-    riccati_baseline, BaselineError, BaselineOptions, FailureKind, Objective, RiccatiResult,
-    Verification,
+    riccati_baseline, BaselineError, BaselineOptions, FailureKind, RiccatiResult, Verification,
 };
 pub use care::{solve_care, CareError, CareOptions, CareSolution};
 pub use hamiltonian::{solve_symmetric_riccati, RiccatiSolution};

@@ -43,6 +43,7 @@ pub enum SegmentEnd {
 /// A numerical failure of an integrator (a status of the run, never a panic).
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum IntegratorError {
     /// Dormand–Prince: the step size fell to rounding level, `0.1 h ≤ ε · max(|t|, segment
     /// length)` with ε the machine epsilon.

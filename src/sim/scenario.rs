@@ -139,6 +139,7 @@ pub struct Scenario {
 
 /// An inconsistent or out-of-range scenario (user input).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// A vector field (`x0`, `feedforward`, `input_limits` or a disturbance vector) does not
     /// match the system's number of states, inputs or disturbances.

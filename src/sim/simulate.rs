@@ -59,6 +59,7 @@ impl RunStatus {
 
 /// Bad input to [`simulate`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SimError {
     /// The scenario does not fit the dynamics or has an out-of-range value.
     #[error(transparent)]

@@ -64,6 +64,7 @@ impl Default for SimSpec {
 
 /// A field of a [`SimSpec`] out of range for the system it is applied to.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SpecError {
     /// A value is NaN, infinite or outside its allowed range (including an `output_step`
     /// longer than the horizon).

@@ -358,7 +358,10 @@ fn twip_box_vertices_diverge_exactly_where_unstable() {
             );
         }
     }
-    assert!(unstable > 0, "docs/twip_model.md says some vertex is unstable");
+    assert!(
+        unstable > 0,
+        "docs/twip_model.md says some vertex is unstable"
+    );
 }
 
 #[test]

@@ -11,6 +11,7 @@ use crate::verify::VerifyError;
 
 /// Why the paper study stopped; `model` fields hold the model's key (`fitted`, `table21`).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum StudyError {
     /// A model is not a `[twip]` problem (the study needs the TWIP structure).
     #[error("{0}: the paper study needs a [twip] problem")]
@@ -35,7 +36,8 @@ pub enum StudyError {
         /// The analysis error.
         source: AnalysisError,
     },
-    /// The driver rejected a robust design's request.
+    /// A robust design's synthesis returned an error (a rejected request, or the SDP could not
+    /// be built).
     #[error("{model}, {stage}: {source}")]
     Synth {
         /// Key of the model.

@@ -15,6 +15,7 @@
 //! * **`infeasible`**: kept. The drivers declare infeasibility only on a solver's infeasibility
 //!   verdict or a pre-check, both obtained before the deadline.
 
+use super::note::Note;
 use super::result::{SynthResult, SynthStatus};
 
 /// Applies the rules above to `r` (unchanged when the deadline never bound).
@@ -23,19 +24,16 @@ pub fn settle(r: &mut SynthResult) {
     if hits == 0 {
         return;
     }
-    let what = format!(
-        "the time budget ran out after {:.1} s ({hits} SDP(s) cut short or not run)",
-        r.stats.total_seconds
-    );
+    let seconds = r.stats.total_seconds;
     match r.status {
-        SynthStatus::Optimal | SynthStatus::Feasible => r.notes.insert(
-            0,
-            format!("{what}: the gain is the best verified one found in time; later notes about failed solves refer to SDPs that were not run"),
-        ),
+        SynthStatus::Optimal | SynthStatus::Feasible => {
+            r.notes.insert(0, Note::TimeBudgetRanOut { seconds, hits })
+        }
         SynthStatus::NumericalFailure => {
-            r.notes.insert(0, format!("the driver's own verdict: {}", r.message));
+            let message = std::mem::take(&mut r.message);
+            r.notes.insert(0, Note::DriverVerdict { message });
             r.status = SynthStatus::TimeLimit;
-            r.message = format!("{what} before a verified gain was found; no gain is reported");
+            r.message = format!("the time budget ran out after {seconds:.1} s ({hits} SDP(s) cut short or not run) before a verified gain was found; no gain is reported");
         }
         SynthStatus::Infeasible | SynthStatus::TimeLimit => {}
     }
@@ -111,7 +109,11 @@ mod tests {
         assert!(obs.slept);
         assert_eq!(r.status, SynthStatus::Feasible, "{}", r.message);
         assert!(r.stats.deadline_hits >= 1);
-        assert!(r.notes[0].contains("time budget ran out"), "{:?}", r.notes);
+        assert!(
+            matches!(r.notes[0], Note::TimeBudgetRanOut { .. }),
+            "{:?}",
+            r.notes
+        );
         // One verified level only (the bracket's upper end, 1.1 × the seed ≈ γ*): γ is a valid
         // bound, above γ* and not far from it.
         let star = 0.5f64.sqrt();
@@ -134,7 +136,11 @@ mod tests {
         assert_eq!(r.stats.sdp_solves, 1);
         assert!(r.stats.deadline_hits >= 1);
         assert_eq!(r.status, SynthStatus::Optimal, "{}", r.message);
-        assert!(r.notes[0].contains("time budget ran out"), "{:?}", r.notes);
+        assert!(
+            matches!(r.notes[0], Note::TimeBudgetRanOut { .. }),
+            "{:?}",
+            r.notes
+        );
         let exact = (2.0f64.sqrt() - 1.0).sqrt();
         let g = r.gamma.unwrap();
         assert!(

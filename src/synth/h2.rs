@@ -13,8 +13,9 @@ use super::h2_nominal::{
     best_riccati_gain, from_dual, lqr_lmi_gains, riccati_gain, settle_lower_bound, CertifiedGain,
     LqrLmiOutcome, RiccatiGain,
 };
+use super::note::{Balancing, Note};
 use super::observer::SynthObserver;
-use super::options::SynthOptions;
+use super::options::{Method, SynthOptions};
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
@@ -176,17 +177,13 @@ pub fn synthesize_h2(
     };
     let lqr_verified = match lqr_lmi_result(&mut run, &lqr) {
         Some((mut r, Some(gap))) if gap <= LQR_OPTIMALITY_GAP => {
-            r.notes
-                .push("the (X, Y) SDP was not needed (--no-lqr-lmi solves it)".into());
+            r.notes.push(Note::XySdpSkipped);
             return Ok(super::run::with_run_facts(r, run, started));
         }
         other => other,
     };
     if let Some((_, gap)) = &lqr_verified {
-        run.notes.push(match gap {
-            Some(gap) => format!("the LQR LMI's verified gain is proven within {gap:.1e} (relative) of the optimum only, not {LQR_OPTIMALITY_GAP:e}: the (X, Y) SDP runs as well"),
-            None => "the LQR LMI gave a verified gain but no certified lower bound: the (X, Y) SDP runs as well".into(),
-        });
+        run.notes.push(Note::LqrGainNotProvenOptimal { gap: *gap });
     }
     let mut outcome = h2_search(&mut run)?;
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
@@ -206,12 +203,9 @@ pub fn synthesize_h2(
             &decided,
             "quadratic-stabilisability",
         ) {
-            run.notes.push(format!("every H2 solve failed, and {why}"));
+            run.notes.push(Note::StabilisabilityUndecided { why });
         } else if let LevelOutcome::Infeasible { certified } = decided {
-            run.notes.push(
-                "the H2 SDP failed numerically; the quadratic-stabilisability SDP decided instead"
-                    .into(),
-            );
+            run.notes.push(Note::StabilisabilitySdpDecided);
             outcome = Some(Err(certified));
         }
     }
@@ -255,9 +249,8 @@ pub fn synthesize_h2(
                 if r.status == SynthStatus::NumericalFailure {
                     let failed = r.message;
                     let mut r = finish(&mut run, cert);
-                    r.notes.push(format!(
-                        "the polished certificate failed verification ({failed}); the gain is the first solve's"
-                    ));
+                    r.notes
+                        .push(Note::PolishedCertificateFailed { reason: failed });
                     r
                 } else {
                     r
@@ -271,10 +264,10 @@ pub fn synthesize_h2(
     let r = match lqr_verified {
         Some((mut lqr, _)) if r.k.is_none() => {
             lqr.status = SynthStatus::Feasible;
-            lqr.notes.push(format!(
-                "the (X, Y) SDP route ended {:?} ({}); the result is the LQR LMI's verified gain",
-                r.status, r.message
-            ));
+            lqr.notes.push(Note::XySdpRouteEnded {
+                status: r.status,
+                message: r.message,
+            });
             lqr.notes.extend(r.notes);
             lqr
         }
@@ -297,13 +290,11 @@ fn lqr_lmi_result(run: &mut Run, lqr: &LqrLmiOutcome) -> Option<(SynthResult, Op
     let source = from.source;
     let mut r = report(run, gain, SolveStatus::Solved);
     if r.status != SynthStatus::Optimal {
-        run.notes.push(format!(
-            "the LQR LMI's gain failed verification ({}); the (X, Y) SDP runs instead",
-            r.message
-        ));
+        run.notes
+            .push(Note::LqrGainFailedVerification { reason: r.message });
         return None;
     }
-    r.notes.insert(0, format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {source} (closed-loop H2 norm {norm:.15e}); X is its closed-loop Gramian plus a margin"));
+    r.notes.insert(0, Note::LqrLmiGain { source, norm });
     settle_lower_bound(&mut r, lqr.lower_bound);
     let gap = r.gamma_lower.map(|l| (norm - l) / norm);
     Some((r, gap))
@@ -326,11 +317,19 @@ fn h2_search(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, Synth
         let retry = h2_attempts(run, first)?;
         outcome = match (outcome, retry) {
             (None, retry) => {
-                run.notes.push("every H2 solve failed in the plant's own coordinates; the solves after them ran in balanced coordinates (a diagonal state scaling)".into());
+                run.notes.push(Note::BalancedCoordinates {
+                    reason: Balancing::H2SolvesFailed,
+                });
                 retry
             }
             (Some(Ok(a)), Some(Ok(b))) if b.cost < a.cost => {
-                run.notes.push(format!("the first certificate came from an {:?} solve; the solve in balanced coordinates (a diagonal state scaling) certified a smaller bound ({:.6e} against {:.6e})", a.status, b.cost.sqrt(), a.cost.sqrt()));
+                run.notes.push(Note::BalancedCoordinates {
+                    reason: Balancing::SmallerH2Bound {
+                        first_status: a.status,
+                        bound: b.cost.sqrt(),
+                        first_bound: a.cost.sqrt(),
+                    },
+                });
                 Some(Ok(b))
             }
             (a, _) => a,
@@ -343,9 +342,10 @@ fn h2_search(run: &mut Run) -> Result<Option<Result<H2Certificate, bool>>, Synth
         run.coords = run.base_coords.clone();
         outcome = h2_attempts(run, form)?;
         if outcome.is_some() {
-            run.notes.push(format!(
-                "every H2 solve with the {first:?} output constraint failed; the {form:?} form solved"
-            ));
+            run.notes.push(Note::H2OutputForm {
+                failed: first,
+                solved: form,
+            });
         }
     }
     Ok(outcome)
@@ -376,12 +376,10 @@ fn h2_attempts(
             match solve_h2(run, margin, output)? {
                 H2Attempt::Certified(cert) => {
                     if attempt > 0 {
-                        run.notes.push(format!(
-                            "solved with the strictness margin raised to {margin:e}"
-                        ));
+                        run.notes.push(Note::MarginRaised { margin });
                     }
                     if recentred_at_miss {
-                        run.notes.push("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X".into());
+                        run.notes.push(Note::RecentredAtMiss);
                     }
                     outcome = Some(Ok(cert));
                     break 'margins;
@@ -391,7 +389,7 @@ fn h2_attempts(
                     if let Some(why) =
                         super::prechecks::unproven_infeasibility(&run.points, &verdict, "H2")
                     {
-                        run.notes.push(format!("{why} (the H2 LMIs are feasible exactly when the points are quadratically stabilisable); not taken as a verdict"));
+                        run.notes.push(Note::H2InfeasibilityNotTaken { why });
                         continue 'margins;
                     }
                     outcome = Some(Err(certified));
@@ -491,8 +489,11 @@ fn finish(run: &mut Run, cert: H2Certificate, candidates: &[RiccatiGain]) -> Syn
         if let Some((gain, norm, from)) =
             best_riccati_gain(run, candidates, primal.unwrap_or(f64::INFINITY))
         {
-            let primal = primal.map_or("not finite".into(), |v| format!("{v:.15e}"));
-            note = Some(format!("the gain is K = (D12'D12)^-1 (B2'P + D12'C1) with P {} (closed-loop H2 norm {norm:.15e}, the primal -Y X^-1's {primal}); X is its closed-loop Gramian plus a margin", from.source));
+            note = Some(Note::RiccatiGain {
+                source: from.source,
+                norm,
+                primal_norm: primal,
+            });
             chosen = gain;
         }
     }
@@ -545,11 +546,15 @@ fn report(run: &Run, chosen: CertifiedGain, status: SolveStatus) -> SynthResult 
     // closed loop's H2 norm, computed by the analysis code from its Lyapunov equation, is itself
     // the tightest verified bound; the certificate's bound exceeds it by the solver's inaccuracy.
     let gamma = if worst > bound {
-        r.notes.push(format!("the analysis found ||T||2 = {worst:.10e} above the certificate's {bound:.10e}; reporting the verified value"));
+        r.notes.push(Note::AnalysisAboveCertificate {
+            method: Method::H2,
+            analysed: worst,
+            certificate: bound,
+        });
         worst
     } else if run.points.is_nominal() {
         if bound > worst * (1.0 + 1e-9) {
-            r.notes.push(format!("nominal design: gamma is the closed loop's H2 norm {worst:.10e} (Lyapunov equation); the certificate X's bound sqrt(trace(Z X^-1 Z')) = {bound:.10e}"));
+            r.notes.push(Note::NominalH2Norm { norm: worst, bound });
         }
         worst
     } else {
@@ -561,9 +566,10 @@ fn report(run: &Run, chosen: CertifiedGain, status: SolveStatus) -> SynthResult 
         SynthStatus::Feasible
     };
     if status != SolveStatus::Solved {
-        r.notes.push(format!(
-            "the SDP ended {status:?}; the certificate was verified anyway"
-        ));
+        r.notes.push(Note::InexactSolveVerified {
+            method: Method::H2,
+            status,
+        });
     }
     r.gamma = Some(gamma);
     r.message = format!(

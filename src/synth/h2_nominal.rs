@@ -12,6 +12,7 @@ use super::coordinates::Coordinates;
 use super::error::SynthError;
 use super::formulation::h2_output_cost;
 use super::lqr_lmi::{lqr_lmi, lqr_matrix};
+use super::note::{GainSource, LowerBoundSource, Note};
 use super::result::SynthResult;
 use super::run::Run;
 use crate::analysis::h2_norm;
@@ -25,7 +26,7 @@ use nalgebra::{DMatrix, DVector};
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct RiccatiGain {
     pub k: DMatrix<f64>,
-    pub source: &'static str,
+    pub source: GainSource,
 }
 
 /// The gain `K = (D12ᵀD12)⁻¹ (B2ᵀ P + D12ᵀ C1)` from the dual `P ⪰ 0` of the Lyapunov LMI of a
@@ -53,7 +54,7 @@ pub(super) fn riccati_gain(
 pub(super) fn from_dual(k: &DMatrix<f64>) -> RiccatiGain {
     RiccatiGain {
         k: k.clone(),
-        source: "the dual of the H2 SDP's Lyapunov LMI",
+        source: GainSource::H2SdpDual,
     }
 }
 
@@ -92,7 +93,7 @@ pub(super) fn lqr_lmi_gains(run: &mut Run) -> Result<LqrLmiOutcome, SynthError> 
             &plant,
             &coords,
             "h2: LQR LMI",
-            "from the LQR LMI max trace(P) s.t. M(P) >= 0",
+            GainSource::LqrLmi,
             &mut out,
         )? {
             first = Some(p);
@@ -116,7 +117,7 @@ pub(super) fn lqr_lmi_gains(run: &mut Run) -> Result<LqrLmiOutcome, SynthError> 
             &plant,
             &coords,
             "h2: LQR LMI (P = I)",
-            "from the LQR LMI re-solved where its P is the identity",
+            GainSource::LqrLmiRecentred,
             &mut out,
         )?;
     }
@@ -130,7 +131,7 @@ fn lqr_lmi_stage(
     plant: &Plant,
     coords: &Coordinates,
     label: &str,
-    source: &'static str,
+    source: GainSource,
     out: &mut LqrLmiOutcome,
 ) -> Result<Option<DMatrix<f64>>, SynthError> {
     let n = plant.n_states();
@@ -276,9 +277,17 @@ pub(super) fn settle_lower_bound(r: &mut SynthResult, lower: Option<f64>) {
     };
     if lower <= gamma {
         r.gamma_lower = Some(lower);
-        r.notes.push(format!("certified lower bound sqrt(trace(B1'PB1)) = {lower:.10e} from a P with M(P) >= 0 (LQR LMI): the gain is within {:.1e} (relative) of the optimal H2 norm", (gamma - lower) / gamma.max(f64::MIN_POSITIVE)));
+        r.notes.push(Note::LqrLowerBound {
+            lower,
+            gap: (gamma - lower) / gamma.max(f64::MIN_POSITIVE),
+        });
     } else {
-        r.notes.push(format!("the LQR LMI's lower bound {lower:.10e} exceeds the verified norm {gamma:.10e}; not reported"));
+        r.notes.push(Note::LowerBoundRejected {
+            source: LowerBoundSource::LqrLmi,
+            bound: lower,
+            verified: gamma,
+            robust: false,
+        });
     }
 }
 

@@ -21,8 +21,9 @@
 use super::certificate::certified_gamma;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
+use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
 use super::observer::SynthObserver;
-use super::options::{GammaSearch, SynthOptions};
+use super::options::{GammaSearch, Method, SynthOptions};
 use super::prechecks::{feedthrough_floor, unproven_infeasibility};
 use super::result::{Infeasibility, SynthResult, SynthStatus};
 use super::run::{Certificate, LevelOutcome, Objective, Run};
@@ -71,7 +72,7 @@ fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {
             let exact = cert.solver_status == SolveStatus::Solved;
             let mut r = finish(run, cert, None, None, if exact { SynthStatus::Optimal } else { SynthStatus::Feasible })?;
             if !exact {
-                r.notes.push(format!("the direct SDP ended {:?}; the gain was verified anyway", SolveStatus::AlmostSolved));
+                r.notes.push(Note::InexactSolveVerified { method: Method::Hinf, status: SolveStatus::AlmostSolved });
             }
             Ok(r)
         }
@@ -178,7 +179,9 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         LevelOutcome::Feasible(_) | LevelOutcome::Infeasible { certified: true }
     ) && run.adopt_balanced_coordinates()
     {
-        run.notes.push("the seeding SDP failed in the plant's own coordinates; every SDP after it ran in balanced coordinates (a diagonal state scaling)".into());
+        run.notes.push(Note::BalancedCoordinates {
+            reason: Balancing::SeedFailed,
+        });
         seed_outcome = seed_solve(run)?;
     }
     let seed_cert = match seed_outcome {
@@ -300,10 +303,9 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         if (failures_in_a_row >= 2 && best.gamma / l - 1.0 <= 5.0 * options.rtol)
             || failures_in_a_row >= 10
         {
-            run.notes.push(format!(
-                "bisection stopped at a relative bracket of {:.1e}: the solver fails (rather than deciding) this close to the optimum",
-                best.gamma / l - 1.0
-            ));
+            run.notes.push(Note::BisectionStalled {
+                bracket: best.gamma / l - 1.0,
+            });
             break;
         }
         let mid = (l * best.gamma).sqrt();
@@ -330,7 +332,9 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let gamma_lower = match lo {
         Some((l, LowerEnd::Feedthrough)) => Some(l),
         Some((_, LowerEnd::Failed)) if n_states > LARGE_PROBLEM_STATES => {
-            run.notes.push(format!("no lower-bound certificate attempted: the lower end is a solver failure, and above {LARGE_PROBLEM_STATES} states the certificate SDPs have not been seen to decide"));
+            run.notes.push(Note::LowerBoundNotAttempted {
+                max_states: LARGE_PROBLEM_STATES,
+            });
             None
         }
         Some((l, _)) => certify_lower(run, l, options.rtol)?,
@@ -343,14 +347,12 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         SynthStatus::Feasible
     };
     if lower_kind == Some(LowerEnd::Failed) {
-        run.notes.push(format!(
-            "the lower end of the bracket ({:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best",
-            lo.map(|l| l.0).unwrap_or(0.0)
-        ));
+        run.notes.push(Note::LowerEndSolverFailure {
+            gamma: lo.map(|l| l.0).unwrap_or(0.0),
+        });
     }
     if !converged {
-        run.notes
-            .push("the bisection did not reach the requested tolerance".into());
+        run.notes.push(Note::BisectionNotConverged);
     }
     let gamma_best = best.gamma;
     // 4. Back-off solve for a usable gain.
@@ -448,26 +450,33 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
             continue;
         };
         if multiple > 1.0 {
-            run.notes.push(format!(
-                "the conditioning solves succeeded only at back-off {backoff:e} (not {base:e}): closer to the optimum X is too near singular for the solver (the optimal gains grow without bound)"
-            ));
+            run.notes.push(Note::BackoffRaised {
+                backoff,
+                requested: base,
+            });
         }
         return match c1 {
             (c2, true) => Ok((c2, backoff)),
             (c1, false) => {
-                run.notes.push(format!("the min-||K X K'|| solve failed or ran out of its time (at most {cap:.1} s per SDP); the gain maximises lambda_min(X) at back-off {backoff:e}"));
+                run.notes.push(Note::BackoffFallback {
+                    fallback: BackoffFallback::MinGainFailed {
+                        time_cap: cap,
+                        backoff,
+                    },
+                });
                 Ok((c1, backoff))
             }
         };
     }
     if let Some((c0, backoff)) = fallback {
-        run.notes.push(format!("the max-lambda_min(X) solves failed; the gain is the feasibility solve's at back-off {backoff:e}"));
+        run.notes.push(Note::BackoffFallback {
+            fallback: BackoffFallback::MaxLambdaMinFailed { backoff },
+        });
         return Ok((c0, backoff));
     }
-    run.notes.push(
-        "the back-off solves failed; the gain is the best verified level's own (it may be large)"
-            .into(),
-    );
+    run.notes.push(Note::BackoffFallback {
+        fallback: BackoffFallback::BackoffSolvesFailed,
+    });
     Ok((best.clone(), 0.0))
 }
 
@@ -563,17 +572,23 @@ fn blend_towards_best(
         }
     }
     let Some((blended, theta, weight_b, backoff)) = found else {
-        run.notes.push(format!(
-            "the blend of the best certificate with the back-off {ladder_backoff:e} one failed its re-check; the gain is the latter's"
-        ));
+        run.notes.push(Note::BackoffFallback {
+            fallback: BackoffFallback::BlendFailed {
+                backoff: ladder_backoff,
+            },
+        });
         return (conditioned, ladder_backoff);
     };
     let gain_b = gain_from_xy(&conditioned.x, &conditioned.y)
-        .map(|k| format!("{:.3e}", k.norm()))
-        .unwrap_or_else(|_| "?".into());
-    run.notes.push(format!(
-        "the gain blends the best level's certificate (weight {theta:.4}) with the well-conditioned one found at back-off {ladder_backoff:.1e} (weight {weight_b:.2e}): back-off {backoff:.1e}, X >= {weight_b:.2e} X_B; the latter alone has ||K||_F = {gain_b} (use --backoff {ladder_backoff:.1e} for it)"
-    ));
+        .ok()
+        .map(|k| k.norm());
+    run.notes.push(Note::BlendedGain {
+        theta,
+        weight: weight_b,
+        ladder_backoff,
+        backoff,
+        ladder_gain_norm: gain_b,
+    });
     (blended, backoff)
 }
 
@@ -601,7 +616,12 @@ fn finish(
     // verified closed-loop norm of 3.7e-14).
     r.gamma_lower = match gamma_lower {
         Some(l) if l > worst_norm => {
-            r.notes.push(format!("the solver's infeasibility certificate at gamma = {l:e} is contradicted by the verified closed-loop norm {worst_norm:e}; no lower bound is reported"));
+            r.notes.push(Note::LowerBoundRejected {
+                source: LowerBoundSource::InfeasibilityCertificate,
+                bound: l,
+                verified: worst_norm,
+                robust: !run.points.is_nominal(),
+            });
             None
         }
         other => other,
@@ -731,7 +751,11 @@ pub(super) fn verified_level(
     let worst_norm = verified.hinf_norm.unwrap_or(f64::INFINITY);
     let tight = worst_norm * (1.0 + NOMINAL_NORM_CUSHION);
     let gamma = if worst_norm > gamma_cert {
-        r.notes.push(format!("the analysis found ||T||inf = {worst_norm:.10e} above the certificate's {gamma_cert:.10e}; reporting the verified value"));
+        r.notes.push(Note::AnalysisAboveCertificate {
+            method: Method::Hinf,
+            analysed: worst_norm,
+            certificate: gamma_cert,
+        });
         worst_norm
     } else if run.points.is_nominal() && tight < gamma_cert {
         // One plant: the closed loop's norm is computed exactly (Hamiltonian test, relative

@@ -28,6 +28,7 @@ use super::error::SynthError;
 use super::hinf::failure;
 use super::margin::{hinf_program, HinfGoal, HinfProgram};
 use super::not_quadratically_stabilisable;
+use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
 use super::prechecks::{feedthrough_floor, unproven_infeasibility};
@@ -55,7 +56,9 @@ pub fn synthesize_hinf_dual(
         super::coordinates::HINF_MIN_BALANCING_GAIN,
     );
     if run.adopt_balanced_coordinates() {
-        run.notes.push("the SDPs ran in balanced state coordinates (a diagonal power-of-two scaling of the plant data)".into());
+        run.notes.push(Note::BalancedCoordinates {
+            reason: Balancing::UpFront,
+        });
     }
     let result = dual(&mut run)?;
     Ok(super::run::with_run_facts(result, run, started))
@@ -333,10 +336,9 @@ fn dual(run: &mut Run) -> Result<SynthResult, SynthError> {
         }
     }
     if bracket.undecided > 0 {
-        run.notes.push(format!(
-            "{} margin SDP(s) gave no usable answer (they did not move the bracket)",
-            bracket.undecided
-        ));
+        run.notes.push(Note::UndecidedMarginSdps {
+            count: bracket.undecided,
+        });
     }
     let Some(best) = bracket.best.take() else {
         return explain_infeasible(run);
@@ -347,10 +349,10 @@ fn dual(run: &mut Run) -> Result<SynthResult, SynthError> {
             .certified
             .is_some_and(|b| b.gamma > 0.0 && best.gamma / b.gamma - 1.0 <= rtol);
     if !closed {
-        run.notes.push(format!(
-            "the bracket did not close to rtol = {rtol:e}: the largest level decided infeasible is {}",
-            decided.map_or("none".into(), |l| format!("{l:.6e}"))
-        ));
+        run.notes.push(Note::DualBracketOpen {
+            rtol,
+            largest_infeasible: decided,
+        });
     }
     conclude(run, best, bracket.certified, closed)
 }
@@ -373,14 +375,13 @@ fn conclude(
     };
     match lower {
         Some(b) if b.gamma > 0.0 && gamma_best / b.gamma - 1.0 > run.options.rtol => {
-            run.notes.push(format!(
-                "the certified bracket [{:.6e}, {gamma_best:.6e}] (repaired dual) is wider than rtol = {:e}",
-                b.gamma, run.options.rtol
-            ))
+            run.notes.push(Note::CertifiedBracketWide {
+                lower: b.gamma,
+                best: gamma_best,
+                rtol: run.options.rtol,
+            })
         }
-        None => run
-            .notes
-            .push("no certified lower bound: the duals gave none that survives the repair".into()),
+        None => run.notes.push(Note::NoCertifiedLowerBound),
         _ => {}
     }
     let (cert, backoff) = usable_gain(run, best)?;
@@ -410,7 +411,9 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
             (0.5 * xt.symmetric_eigen().eigenvalues.min(), Some(c))
         }
         _ => {
-            run.notes.push(format!("the margin SDP at the back-off {backoff:e} gave no certificate; the gain is the best level's own (it may be large)"));
+            run.notes.push(Note::BackoffFallback {
+                fallback: BackoffFallback::MarginSdpFailed { backoff },
+            });
             return Ok((best, 0.0));
         }
     };
@@ -435,7 +438,7 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
                 pose(
                     plants,
                     HinfGoal::GainBounded {
-                        x_floor,
+                        x_floor: margin,
                         max_gain: kappa / t_norm,
                     },
                     margin,
@@ -450,17 +453,16 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
         return match out {
             Active::Done(c) => {
                 let c = tightened(run, c);
-                run.notes.push(format!(
-                    "the gain bound ||K||_2 <= {kappa} (an LMI with X >= {x_floor:.3e} I in the solver's coordinates) costs gamma {:.6e} against the best {:.6e} (+{:.2} %)",
-                    c.gamma,
-                    best.gamma,
-                    100.0 * (c.gamma / best.gamma - 1.0)
-                ));
+                run.notes.push(Note::GainBoundCost {
+                    max_gain: kappa,
+                    gamma: c.gamma,
+                    best: best.gamma,
+                });
                 let b = c.gamma / best.gamma - 1.0;
                 Ok((c, b))
             }
             _ => {
-                run.notes.push(format!("no gain met the sufficient LMI bound ||K||_2 <= {kappa} (with X >= {x_floor:.3e} I); the gain is the back-off one without it"));
+                run.notes.push(Note::GainBoundUnmet { max_gain: kappa });
                 Ok((fallback, fallback_backoff))
             }
         };
@@ -480,7 +482,9 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
     Ok(match out {
         Active::Done(c2) => (c2, backoff),
         _ => {
-            run.notes.push(format!("the min-||K X K'|| solve at back-off {backoff:e} failed; the gain is the margin SDP's certificate at the back-off"));
+            run.notes.push(Note::BackoffFallback {
+                fallback: BackoffFallback::DualMinGainFailed { backoff },
+            });
             (fallback, fallback_backoff)
         }
     })
@@ -511,11 +515,21 @@ fn finish(
     // the bound (a gain beyond its gain limit, or a bug), and it is not reported.
     r.gamma_lower = match lower {
         Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) && !run.points.is_nominal() => {
-            r.notes.push(format!("the dual bound {:e} exceeds the verified worst vertex norm {worst_norm:e}; no lower bound is reported", b.gamma));
+            r.notes.push(Note::LowerBoundRejected {
+                source: LowerBoundSource::RepairedDual,
+                bound: b.gamma,
+                verified: worst_norm,
+                robust: true,
+            });
             None
         }
         Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) => {
-            r.notes.push(format!("the dual bound {:e} exceeds the verified closed-loop norm {worst_norm:e}; no lower bound is reported", b.gamma));
+            r.notes.push(Note::LowerBoundRejected {
+                source: LowerBoundSource::RepairedDual,
+                bound: b.gamma,
+                verified: worst_norm,
+                robust: false,
+            });
             None
         }
         Some(b) => {
@@ -570,6 +584,75 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
             let mut r = failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP did not decide ({status:?})"));
             r.stats = run.stats.clone();
             Ok(r)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::analysis::analyze_gain;
+    use crate::plant::{Plant, UncertainPlant};
+    use crate::synth::{synthesize, GammaSearch, Method, Note, Silent, SynthOptions, SynthStatus};
+    use nalgebra::DMatrix;
+
+    /// The double integrator `x1' = x2, x2' = u + w`, `z = [x1; u]`: its H∞ infimum γ* = 1 is
+    /// approached only as ‖K‖ → ∞ (the unbounded gain returns ‖K‖₂ of order 1e6), so a bound on
+    /// ‖K‖₂ must bind, hold, and cost less γ the looser it is. Before the bound's floor x became a
+    /// variable it was fixed from the nearly singular X at γ*, and no κ was met.
+    #[test]
+    fn a_gain_bound_holds_where_the_optimum_needs_an_infinite_gain() {
+        let plant = Plant::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+            None,
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        )
+        .unwrap();
+        let plant = UncertainPlant::certain(plant);
+        let mut previous = f64::INFINITY;
+        for kappa in [3.0, 10.0, 100.0] {
+            let options = SynthOptions {
+                method: Method::Hinf,
+                nominal: true,
+                search: GammaSearch::Dual,
+                max_gain: Some(kappa),
+                ..SynthOptions::default()
+            };
+            let r = synthesize(&plant, &options, &mut Silent).unwrap();
+            assert!(
+                matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible),
+                "kappa {kappa}: {:?} {}",
+                r.status,
+                r.message
+            );
+            assert!(
+                !r.notes
+                    .iter()
+                    .any(|n| matches!(n, Note::GainBoundUnmet { .. })),
+                "kappa {kappa}: {:?}",
+                r.notes
+            );
+            let k = r.k.unwrap();
+            let norm = k.clone().singular_values().max();
+            assert!(
+                norm <= kappa * (1.0 + 1e-9),
+                "kappa {kappa}: ||K|| = {norm}"
+            );
+            // The closed loop's own norm (Hamiltonian iteration), independent of the LMI.
+            let analysis = analyze_gain(&plant, &k).unwrap();
+            let hinf = analysis.nominal.hinf.norm.value().unwrap();
+            let gamma = r.gamma.unwrap();
+            assert!(
+                hinf > 1.0 && hinf <= gamma,
+                "kappa {kappa}: {hinf} vs {gamma}"
+            );
+            assert!(
+                gamma <= previous * (1.0 + 1e-6),
+                "kappa {kappa}: {gamma} after {previous}"
+            );
+            previous = gamma;
         }
     }
 }

@@ -8,7 +8,7 @@
 //! ```text
 //!   Margin { γ }        max t  s.t. F_i(X, Y, γ) ⪯ −t W,  X ⪰ εI,  W = diag(w I_n, I, I)
 //!   MinGain { γ, x₀ }   min μ  s.t. F_i(X, Y, γ) ⪯ −εI,   X ⪰ x₀I,  [[μI, Y], [Yᵀ, X]] ⪰ 0
-//!   GainBounded { x₀, κ } min γ s.t. F_i ⪯ −εI,  X ⪰ x₀I,  [[κx₀I, Yᵀ], [Y, κx₀I]] ⪰ 0
+//!   GainBounded { x₀, κ } min γ s.t. F_i ⪯ −εI,  X ⪰ xI,  [[κxI, Yᵀ], [Y, κxI]] ⪰ 0,  x ≥ x₀
 //! ```
 //!
 //! * `Margin` is feasible for every γ (t very negative), and bounded: `t ≤ γ` (the `−γI` blocks).
@@ -19,7 +19,10 @@
 //!   step towards the root. The strictness ε of `X ⪰ εI` stays fixed: with `X ⪰ tI` the slope
 //!   would be that of λ_min(X), far flatter (the TWIP: Newton steps of 1e-6 at 7e-3 below γ*).
 //! * `MinGain`: `Y X⁻¹ Yᵀ = K X Kᵀ ⪯ μI` with `X ⪰ x₀I` gives `‖K‖₂ ≤ √(μ / x₀)`; `GainBounded`:
-//!   `‖Y‖₂ ≤ κ x₀` with `X ⪰ x₀I` gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ κ`.
+//!   `‖Y‖₂ ≤ κ x` with `X ⪰ xI` gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ κ`; the floor x is a variable (both
+//!   constraints are jointly linear in (X, Y, x)), so the bound does not depend on a guessed
+//!   scale of X (a fixed x₀ taken from a nearly singular X at γ* made it infeasible for every
+//!   γ: the double integrator of `examples/nominal_design_in_code.rs`).
 //!
 //! Stabilisability (homogeneous in (X, Y)): `max t` s.t. `A_i X + X A_iᵀ + 2αX + B2_i Y + Yᵀ B2_iᵀ
 //! ⪯ −tI`, `X ⪰ tI`, `tr X = 1` (so `t ≤ 1/n`): `t* > 0` exactly when the points are
@@ -70,7 +73,7 @@ pub struct HinfProgram {
     pub y: MatrixVar,
     /// γ as a variable (`GainBounded`), else `None`.
     pub gamma_var: Option<ScalarVar>,
-    /// The objective's scalar (t or μ), if any.
+    /// The objective's scalar (t or μ), or the floor x of `GainBounded`, if any.
     pub scalar: Option<ScalarVar>,
     /// One bounded-real LMI per plant, in order.
     pub vertex_lmis: Vec<LmiId>,
@@ -137,8 +140,17 @@ pub fn hinf_program(
             scalar = Some(t);
             (None, AffineForm::constant(margin))
         }
-        HinfGoal::MinGain { x_floor, .. } | HinfGoal::GainBounded { x_floor, .. } => {
+        HinfGoal::MinGain { x_floor, .. } => {
             (Some(margin), AffineForm::constant(x_floor.max(margin)))
+        }
+        HinfGoal::GainBounded { x_floor, .. } => {
+            let floor = problem.scalar();
+            scalar = Some(floor);
+            let above = floor
+                .form()
+                .plus(&AffineForm::constant(-x_floor.max(margin)));
+            problem.add_positive(one_by_one(above), 0.0)?;
+            (Some(margin), floor.form())
         }
     };
     let mut vertex_lmis = Vec::with_capacity(plants.len());
@@ -179,8 +191,8 @@ pub fn hinf_program(
             problem.add_positive(block, 0.0)?;
             problem.minimize(mu.form())?;
         }
-        HinfGoal::GainBounded { x_floor, max_gain } => {
-            let k = AffineForm::constant(max_gain * x_floor.max(margin));
+        HinfGoal::GainBounded { max_gain, .. } => {
+            let k = x_floor.scaled(max_gain);
             let top = AffineMatrix::identity_times(n, &k);
             let bottom = AffineMatrix::identity_times(nu, &k);
             let yt = ye.transpose();

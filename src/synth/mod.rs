@@ -35,8 +35,8 @@ pub(crate) mod vertex_set;
 pub(crate) mod zero_transfer;
 
 pub use error::SynthError;
-pub use formulation::H2Output;
 pub use formulation::FormulationError;
+pub use formulation::H2Output;
 pub use h2::LQR_OPTIMALITY_GAP;
 pub use note::{BackoffFallback, Balancing, GainSource, LowerBoundSource, Note};
 pub use observer::{Silent, SynthObserver};
@@ -68,6 +68,21 @@ pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
 /// `options.nominal`), verified at every design point, within `options.deadline` if given
 /// (see `src/synth/deadline.rs` for what a result means when the budget ran out).
+///
+/// ```
+/// use lmisyn::prelude::*;
+/// use lmisyn::plant::examples::scalar_plant;
+///
+/// // x' = −x + w + u, z = [x; u]: the H∞ optimum is γ* = 1/√(1 + a²) = 1/√2 (a = −1, b = 1).
+/// let plant = UncertainPlant::certain(scalar_plant(-1.0, 1.0));
+/// let r = synthesize(&plant, &SynthOptions::default(), &mut Silent)?;
+/// assert_eq!(r.status, SynthStatus::Optimal);
+/// let (gamma, star) = (r.gamma.unwrap(), 0.5f64.sqrt());
+/// assert!(gamma >= star && gamma <= star * (1.0 + 1e-3), "gamma = {gamma}");
+/// // Verified a posteriori: the closed loop's own H∞ norm is below the reported γ.
+/// assert!(r.verified.unwrap().hinf_norm.unwrap() <= gamma);
+/// # Ok::<(), lmisyn::SynthError>(())
+/// ```
 pub fn synthesize(
     plant: &UncertainPlant,
     options: &SynthOptions,

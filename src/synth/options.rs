@@ -5,15 +5,7 @@ use crate::lmi::SolverSettings;
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
-/// Which closed-loop norm is minimised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// Minimise a bound on the H2 norm ‖T_zw‖₂.
-    H2,
-    /// Minimise a bound γ on the H∞ norm ‖T_zw‖∞.
-    Hinf,
-}
+pub use crate::analysis::Method;
 
 /// How the smallest γ is found (H∞ only; see `src/synth/hinf.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -159,8 +159,10 @@ pub struct SynthResult {
     pub infeasibility: Option<Infeasibility>,
     /// One-line summary of what happened.
     pub message: String,
-    /// Remarks (solver trouble overcome, remedies tried, ...).
-    pub notes: Vec<String>,
+    /// Remarks (solver trouble overcome, remedies tried, ...), each a typed [`super::Note`]; in
+    /// JSON an array of `{"code", "text"}` objects (the stable code of the kind of remark, and
+    /// the sentence the reports print).
+    pub notes: Vec<super::Note>,
     /// Work done by the solver.
     pub stats: SolverStats,
 }

@@ -44,7 +44,10 @@ pub enum LevelOutcome {
     Feasible(Certificate),
     /// Infeasible on the active subset, hence on the whole set. `certified`: Clarabel returned a
     /// primal infeasibility certificate (not merely "almost").
-    Infeasible { certified: bool },
+    Infeasible {
+        /// Clarabel returned a primal infeasibility certificate.
+        certified: bool,
+    },
     /// No usable answer (numerical failure, iteration limit, or a solution that fails its own check).
     Failed(SolveStatus),
 }
@@ -60,7 +63,10 @@ pub enum Objective {
     MaxMinEigX,
     /// Minimise `μ` subject to `K X Kᵀ ⪯ μ I` (as `[[μI, Y], [Yᵀ, X]] ⪰ 0`) and `X ⪰ x_floor I`,
     /// so `‖K‖₂ ≤ √(μ / x_floor)`.
-    MinYNorm { x_floor: f64 },
+    MinYNorm {
+        /// The floor `x₀` of `X ⪰ x₀ I`.
+        x_floor: f64,
+    },
 }
 
 /// The verdict of a driver's check on one solution over the active points.
@@ -81,10 +87,16 @@ pub enum Active<T> {
     Failed(SolveStatus),
 }
 
+/// The state of one synthesis: the design points, the active set, the coordinates of the SDPs,
+/// statistics and notes; its methods solve one level or one SDP each, the drivers own the loops.
 pub struct Run<'a, 'o> {
+    /// The design points (the vertices, or the nominal point).
     pub points: DesignPoints<'a>,
+    /// The options of the synthesis.
     pub options: &'a SynthOptions,
+    /// The vertices the SDPs carry (active-vertex strategy).
     pub active: ActiveSet,
+    /// The state coordinates of the next SDPs.
     pub coords: Coordinates,
     /// The coordinates of the first SDPs, of the stabilisability tests and of the lower-bound
     /// certificates: the plant's own, until [`Run::adopt_balanced_coordinates`].
@@ -100,14 +112,18 @@ pub struct Run<'a, 'o> {
     /// that a solve *above* γ* can fail for bad scaling alone (COMPleib DIS3: every back-off solve
     /// failed in the centre at cond(X) = 5e9). The back-off solves fall back to this centre.
     pub conditioned_coords: Coordinates,
+    /// Work done so far.
     pub stats: SolverStats,
-    pub notes: Vec<String>,
+    /// Remarks for the result.
+    pub notes: Vec<super::Note>,
+    /// Progress and trace output.
     pub observer: &'o mut dyn SynthObserver,
     /// γ of the last SDP that returned a solution, verified or not (a hint for bracketing).
     pub last_gamma: Option<f64>,
 }
 
 impl<'a, 'o> Run<'a, 'o> {
+    /// A run over `points` with no SDP solved yet.
     pub fn new(
         points: DesignPoints<'a>,
         options: &'a SynthOptions,
@@ -425,9 +441,10 @@ impl<'a, 'o> Run<'a, 'o> {
                 if objective == Objective::None {
                     self.stats.blended_levels += 1;
                 } else {
-                    self.notes.push(format!(
-                        "a conditioning solve ended {status:?} just outside the LMIs; its answer was blended with an interior certificate (weight {theta})"
-                    ));
+                    self.notes.push(super::Note::ConditioningSolveBlended {
+                        status,
+                        weight: theta,
+                    });
                 }
                 return Some(cert);
             }

@@ -19,6 +19,7 @@ impl<'a> DesignPoints<'a> {
         }
     }
 
+    /// The plant whose points these are.
     pub fn uncertain_plant(&self) -> &'a UncertainPlant {
         self.plant
     }
@@ -28,16 +29,14 @@ impl<'a> DesignPoints<'a> {
         self.nominal_only
     }
 
+    /// Number of design points (never 0).
+    #[allow(clippy::len_without_is_empty)]
     pub fn len(&self) -> u64 {
         if self.nominal_only {
             1
         } else {
             self.plant.vertex_count()
         }
-    }
-
-    pub fn is_empty(&self) -> bool {
-        false
     }
 
     /// Design point `i` (the nominal point when nominal-only).
@@ -49,6 +48,7 @@ impl<'a> DesignPoints<'a> {
         }
     }
 
+    /// The plant at design point `i`.
     pub fn plant(&self, i: u64) -> Plant {
         self.point(i).plant
     }

@@ -7,6 +7,7 @@ use crate::plant::DimensionError;
 
 /// Why a `[twip]` section was rejected or the TWIP model could not be built or evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum TwipError {
     /// A value that must be finite and > 0 is not (a coefficient, a mass, a length, `g`, an input
     /// weight `r`, or a derived quantity such as the mass-matrix determinant Δ).

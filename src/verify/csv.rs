@@ -34,7 +34,8 @@ pub struct CsvLayout {
 }
 
 impl CsvLayout {
-    /// The layout for `names`, with settling columns for `channels` (state indices, in this order).
+    /// The layout for `names`, with the per-channel columns for `channels` (state indices, in
+    /// this order).
     pub fn new(names: Names, channels: Vec<usize>) -> Self {
         CsvLayout { names, channels }
     }

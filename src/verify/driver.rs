@@ -144,6 +144,22 @@ type Folded = Result<(Vec<RunRecord>, Envelope), VerifyError>;
 
 /// Verifies `gain` on `problem`. `sink` receives every record in run order; `progress(1)` is
 /// called once per finished run (from worker threads).
+///
+/// ```
+/// use lmisyn::prelude::*;
+/// use lmisyn::problem::gain_file::read_gain;
+///
+/// let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+/// let problem = Problem::from_file(&root.join("problems/twip_paper.toml"))?;
+/// let file = std::fs::File::open(root.join("problems/paper/K_h2.csv"))?;
+/// let k = read_gain(file, "K_h2.csv")?;
+/// let options = VerifyOptions { samples: 4, ..VerifyOptions::default() };
+/// let report = verify(&problem, &k, &options, &mut |_| Ok(()), &|_: u64| {})?;
+/// // The nominal point, the 256 vertices of the ±5 % box and the 4 samples.
+/// assert_eq!(report.aggregates.runs, 1 + 256 + 4);
+/// assert!(report.nominal.stable);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn verify(
     problem: &Problem,
     gain: &DMatrix<f64>,

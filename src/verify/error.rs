@@ -5,6 +5,7 @@ use crate::twip::TwipError;
 
 /// Why a verification could not run. Failing runs are results, not errors.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum VerifyError {
     /// `Model::Nonlinear` was requested for a problem without a `[twip]` section.
     #[error(

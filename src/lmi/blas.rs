@@ -1,5 +1,8 @@
 //! The BLAS thread count of the whole process.
 //!
+//! Call [`single_threaded_blas`] once, before the first solve, for reproducible results (the
+//! `lmisyn` binary does).
+//!
 //! Clarabel's PSD cones call the system OpenBLAS on small dense blocks, and lmisyn parallelises
 //! over vertices, problems and models itself (rayon): OpenBLAS's own threads only oversubscribe
 //! the cores, and their reduction order makes results differ from run to run (measured: two
@@ -12,7 +15,7 @@ extern "C" {
 }
 
 /// Makes OpenBLAS single-threaded; call before any BLAS work.
-pub fn single_threaded() {
+pub fn single_threaded_blas() {
     // SAFETY: a plain setter of OpenBLAS's global thread count, called before any BLAS work.
     unsafe { openblas_set_num_threads(1) };
 }
