@@ -123,7 +123,7 @@ fn bench_riccati() -> Vec<(String, Duration)> {
 /// `--vertices all` bisection (30-40 such SDPs) takes tens of minutes here, so the per-level
 /// ratio is what is measured; the full active design is timed end to end.
 fn bench_synthesis() -> Vec<(String, Duration)> {
-    use lmisyn::synth::internals::{DesignPoints, GammaSpec, LevelOutcome, Objective, Run};
+    use lmisyn::synth::internals::{DesignPoints, GammaSpec, LevelObjective, LevelOutcome, Run};
     use lmisyn::synth::{synthesize, Silent, SynthOptions, VertexStrategy};
     let p = problem("problems/twip_paper.toml");
     let options = SynthOptions::default();
@@ -142,7 +142,7 @@ fn bench_synthesis() -> Vec<(String, Duration)> {
         let out = run
             .hinf_level(
                 GammaSpec::Fixed(gamma),
-                Objective::None,
+                LevelObjective::None,
                 opts.margin,
                 "bench",
             )
@@ -231,7 +231,7 @@ fn bench_design_all_vertices() -> Vec<(String, Duration)> {
 /// against 56; DLR2, 42 against 82, fails in both forms in its own coordinates).
 fn h2_output_ratio(rel: &str, nominal: bool, label: &str) -> Vec<(String, Duration)> {
     use lmisyn::lmi::{SolveStatus, SolverSettings};
-    use lmisyn::synth::internals::{h2_lmis, H2Output, SynthesisOptions};
+    use lmisyn::synth::internals::{h2_lmis, FormulationOptions, H2Output};
     let p = problem(rel);
     let plants: Vec<lmisyn::plant::Plant> = if nominal {
         vec![p.plant.nominal.clone()]
@@ -242,9 +242,9 @@ fn h2_output_ratio(rel: &str, nominal: bool, label: &str) -> Vec<(String, Durati
     };
     let refs: Vec<&lmisyn::plant::Plant> = plants.iter().collect();
     let solve = |output: H2Output| {
-        let opts = SynthesisOptions {
+        let opts = FormulationOptions {
             h2_output: output,
-            ..SynthesisOptions::default()
+            ..FormulationOptions::default()
         };
         let lmis = h2_lmis(&refs, &opts).expect("h2 lmis");
         let t = Instant::now();

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example lyapunov_lmi`
 
-use lmisyn::lmi::{AffineMatrix, Problem, SolveStatus, SolverSettings, Variable};
+use lmisyn::lmi::{AffineMatrix, LmiProblem, SolveStatus, SolverSettings, Variable};
 use nalgebra::DMatrix;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a = DMatrix::from_row_slice(3, 3, &[-1.0, 2.0, 0.0, -2.0, -1.0, 1.0, 0.0, 0.0, -3.0]);
     let n = a.nrows();
 
-    let mut sdp = Problem::new();
+    let mut sdp = LmiProblem::new();
     let p = sdp.symmetric(n);
     // AᵀP + PA + I ⪯ 0 (margin 0: the optimum sits on the boundary).
     let lyapunov = p

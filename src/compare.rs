@@ -10,6 +10,7 @@
 //!   entries need not agree; compare γ and the verified closed-loop norms instead.
 
 use crate::linalg::rows::serialize_optional_rows;
+use crate::report::format::error_chain;
 use crate::riccati::baseline::{riccati_baseline, BaselineOptions, RiccatiResult};
 use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult};
 use nalgebra::DMatrix;
@@ -83,11 +84,11 @@ pub fn compare(
     let riccati_seconds = t.elapsed().as_secs_f64();
     let (lmi, lmi_error) = match lmi {
         Ok(r) => (Some(r), None),
-        Err(e) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(error_chain(&e))),
     };
     let (riccati, riccati_error) = match riccati {
         Ok(r) => (Some(r), None),
-        Err(e) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(error_chain(&e))),
     };
     let lmi_k = lmi.as_ref().and_then(|r| r.k.clone());
     let lmi_closed_loop_eigenvalues = lmi_k

@@ -11,6 +11,7 @@
 use super::error::BatchError;
 use super::row::{BatchRow, RowStatus};
 use crate::problem::Problem;
+use crate::report::format::error_chain;
 use crate::synth::{synthesize, Silent, SynthOptions, SynthResult};
 use crate::verify::{verify, VerifyOptions};
 use rayon::prelude::*;
@@ -190,7 +191,7 @@ pub fn run_one(
                 problem.name.clone(),
                 file_str,
                 method,
-                format!("{}: {e}", file.display()),
+                format!("{}: {}", file.display(), error_chain(&e)),
                 started.elapsed().as_secs_f64(),
             );
             (row.states, row.inputs, row.vertices) = (Some(dims.0), Some(dims.1), Some(dims.2));
@@ -209,7 +210,9 @@ pub fn run_one(
                 row.verify_pass = Some(report.aggregates.all_pass());
                 row.verify_failed = Some(report.aggregates.failed);
             }
-            Err(e) => row.message = format!("{}; verification not run: {e}", row.message),
+            Err(e) => {
+                row.message = format!("{}; verification not run: {}", row.message, error_chain(&e))
+            }
         }
     }
     row.seconds = started.elapsed().as_secs_f64();

@@ -114,9 +114,9 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
             "--jobs 0: expected at least 1 thread"
         )));
     }
-    synth
-        .validate()
-        .map_err(|e| CliError::bad_input(anyhow!("--{e}")))?;
+    synth.validate().map_err(|e| {
+        CliError::bad_input(anyhow!("--{}", lmisyn::report::format::error_chain(&e)))
+    })?;
     Ok(BatchOptions {
         synth,
         threads: args.jobs,
@@ -127,14 +127,17 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
 }
 
 fn load(path: &Path) -> Result<Problem, String> {
-    Problem::from_file(path).map_err(|e| e.to_string())
+    Problem::from_file(path).map_err(|e| lmisyn::report::format::error_chain(&e))
 }
 
 pub fn run(args: BatchArgs) -> CliResult {
     let shard: Shard = match &args.shard {
-        Some(s) => s
-            .parse()
-            .map_err(|e| CliError::bad_input(anyhow!("--shard {e}")))?,
+        Some(s) => s.parse().map_err(|e| {
+            CliError::bad_input(anyhow!(
+                "--shard {}",
+                lmisyn::report::format::error_chain(&e)
+            ))
+        })?,
         None => Shard::ALL,
     };
     let options = options(&args)?;

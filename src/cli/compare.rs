@@ -41,9 +41,12 @@ pub fn run(args: CompareArgs) -> CliResult {
         backoff: args.backoff,
         ..SynthOptions::default()
     };
-    synth
-        .validate()
-        .map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
+    synth.validate().map_err(|e| {
+        CliError::bad_input(anyhow::anyhow!(
+            "--{}",
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     let mut riccati = BaselineOptions::default();
     riccati.hinf.backoff = args.backoff;
     let comparisons: Vec<Comparison> = methods

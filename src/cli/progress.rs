@@ -2,7 +2,7 @@
 //! nothing otherwise (so logs and CI output stay clean).
 
 use indicatif::{ProgressBar, ProgressStyle};
-use lmisyn::lmi::{Problem, SolveStatus, SolverSettings};
+use lmisyn::lmi::{LmiProblem, SolveStatus, SolverSettings};
 use lmisyn::synth::SynthObserver;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -63,7 +63,7 @@ impl SynthProgress {
 }
 
 impl SynthObserver for SynthProgress {
-    fn before_solve(&mut self, label: &str, problem: &Problem, settings: &SolverSettings) {
+    fn before_solve(&mut self, label: &str, problem: &LmiProblem, settings: &SolverSettings) {
         self.solves += 1;
         self.show(label);
         if let Some(dir) = &self.dump_dir {

@@ -61,7 +61,7 @@ fn failure(name: &str, objective: Method, e: BaselineError, json: bool) -> CliEr
         FailureKind::Infeasible => (ExitCode::Infeasible, Some("infeasible")),
         FailureKind::Numerical => (ExitCode::NumericalFailure, Some("numerical_failure")),
     };
-    let mut reason = e.to_string();
+    let mut reason = lmisyn::report::format::error_chain(&e);
     if code != ExitCode::NumericalFailure && !reason.contains("lmisyn synth") {
         reason.push_str("; the LMI route (lmisyn synth) does not need the Riccati assumptions");
     }

@@ -39,10 +39,12 @@ pub fn run(args: SweepArgs) -> CliResult {
             "{file}: no [[uncertainty]] parameters: there is no box to scale"
         )));
     }
-    let grid: ScaleGrid = args
-        .scale
-        .parse()
-        .map_err(|e| CliError::bad_input(anyhow!("--scale {e}")))?;
+    let grid: ScaleGrid = args.scale.parse().map_err(|e| {
+        CliError::bad_input(anyhow!(
+            "--scale {}",
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     let method = match args.method {
         MethodArg::H2 => Method::H2,
         MethodArg::Hinf => Method::Hinf,
@@ -74,7 +76,12 @@ pub fn run(args: SweepArgs) -> CliResult {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let report = report.map_err(|e| CliError::bad_input(anyhow!("{file}: {e}")))?;
+    let report = report.map_err(|e| {
+        CliError::bad_input(anyhow!(
+            "{file}: {}",
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     let json = SweepJson {
         problem: &problem.name,
         file: file.clone(),

@@ -17,7 +17,12 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         .time_limit
         .map(lmisyn::synth::deadline_after)
         .transpose()
-        .map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
+        .map_err(|e| {
+            CliError::bad_input(anyhow::anyhow!(
+                "--{}",
+                lmisyn::report::format::error_chain(&e)
+            ))
+        })?;
     let o = SynthOptions {
         method: match args.method {
             MethodArg::H2 => Method::H2,
@@ -42,8 +47,12 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         deadline,
         ..SynthOptions::default()
     };
-    o.validate()
-        .map_err(|e| CliError::bad_input(anyhow::anyhow!("--{e}")))?;
+    o.validate().map_err(|e| {
+        CliError::bad_input(anyhow::anyhow!(
+            "--{}",
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     Ok(o)
 }
 

@@ -91,7 +91,10 @@ fn gain_from_result(path: &Path, plant: &Plant) -> Result<DMatrix<f64>, CliError
 
 /// Every [`VerifyError`] is bad input (or an unwritable output), exit 2.
 fn map_error(file: &str, e: VerifyError) -> CliError {
-    CliError::bad_input(anyhow!("{file}: {e}"))
+    CliError::bad_input(anyhow!(
+        "{file}: {}",
+        lmisyn::report::format::error_chain(&e)
+    ))
 }
 
 fn progress_bar(total: u64) -> ProgressBar {
@@ -160,7 +163,12 @@ pub fn run(args: VerifyArgs) -> CliResult {
             VerifyError::NonlinearNeedsTwip
         )));
     }
-    let spec = resolve_spec(&problem).map_err(|e| CliError::bad_input(anyhow!("{file}: {e}")))?;
+    let spec = resolve_spec(&problem).map_err(|e| {
+        CliError::bad_input(anyhow!(
+            "{file}: {}",
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     let names = Names::of(&problem);
     let options = VerifyOptions {
         samples: args.samples,

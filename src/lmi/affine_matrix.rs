@@ -280,7 +280,7 @@ impl AffineMatrix {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lmi::{Problem, Variable};
+    use crate::lmi::{LmiProblem, Variable};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -293,7 +293,7 @@ mod tests {
     #[test]
     fn inner_product_and_trace_match_nalgebra() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut p = Problem::new();
+        let mut p = LmiProblem::new();
         let y = p.matrix(3, 4);
         let x = p.symmetric(4);
         let point: Vec<f64> = (0..p.unknowns())
@@ -313,7 +313,7 @@ mod tests {
     fn lyapunov_expression_and_blocks_match_numeric_evaluation() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let (n, m) = (4, 2);
-        let mut p = Problem::new();
+        let mut p = LmiProblem::new();
         let xv = p.symmetric(n);
         let yv = p.matrix(m, n);
         let a = random(n, n, &mut rng);
@@ -352,7 +352,7 @@ mod tests {
 
     #[test]
     fn shape_errors_are_reported_not_panicked() {
-        let mut p = Problem::new();
+        let mut p = LmiProblem::new();
         let y = p.matrix(2, 3);
         assert!(matches!(
             y.expr().left_mul(&DMatrix::zeros(2, 3)),

@@ -1,4 +1,4 @@
-//! Compilation of a [`Problem`] to Clarabel's conic form
+//! Compilation of an [`LmiProblem`] to Clarabel's conic form
 //!
 //! ```text
 //!   minimise ½ x'Px + q'x   subject to   A x + s = b,   s ∈ K = {0}^e × S₊^{n₁} × S₊^{n₂} × …
@@ -10,7 +10,7 @@
 //! intermediate.
 
 use super::affine_form::AffineForm;
-use super::problem::Problem;
+use super::problem::LmiProblem;
 use super::svec::{svec_layout, triangle_len};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, SupportedConeT};
@@ -51,7 +51,7 @@ struct ClarabelJson<'a> {
     settings: DefaultSettings<f64>,
 }
 
-impl Problem {
+impl LmiProblem {
     /// Builds Clarabel's `(P, q, A, b, K)` for this problem.
     pub fn compile(&self) -> ConicProgram {
         let n = self.unknowns();

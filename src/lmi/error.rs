@@ -56,7 +56,7 @@ pub enum LmiError {
     #[error("strictness margin must be finite and >= 0, found {0}")]
     InvalidMargin(f64),
     /// An LMI, equality or objective refers to an unknown the problem has not allocated (e.g. a
-    /// variable of another [`super::Problem`]).
+    /// variable of another [`super::LmiProblem`]).
     #[error("expression refers to unknown {index}, but the problem has only {count} unknowns")]
     UnknownVariable {
         /// The largest unknown index the expression refers to.
@@ -101,11 +101,47 @@ pub enum LmiError {
         /// What the field must be, e.g. `"a number in (0, 1)"`.
         expected: &'static str,
     },
-    /// Clarabel's `DefaultSolver::new` refused the compiled data; the field is its message.
-    #[error("Clarabel rejected the problem: {0}")]
-    SolverSetup(String),
-    /// [`super::Problem::solve_recording`] could not write the problem as JSON; the field is the
-    /// `serde_json` error message.
-    #[error("could not write the SDP: {0}")]
-    Dump(String),
+    /// Clarabel's `DefaultSolver::new` refused the compiled data; the source is Clarabel's error.
+    #[error("Clarabel rejected the problem")]
+    SolverSetup(#[source] Shared<clarabel::solver::SolverError>),
+    /// [`super::LmiProblem::solve_recording`] could not write the problem as JSON; the source is
+    /// the `serde_json` error.
+    #[error("could not write the SDP")]
+    Dump(#[source] Shared<serde_json::Error>),
+}
+
+/// A foreign error kept as the typed source of an [`LmiError`]: shared, so that `LmiError` stays
+/// `Clone`; equal only to itself (the same error value), so that it stays `PartialEq`.
+#[derive(Debug)]
+pub struct Shared<E>(pub std::sync::Arc<E>);
+
+impl<E> Clone for Shared<E> {
+    fn clone(&self) -> Self {
+        Shared(std::sync::Arc::clone(&self.0))
+    }
+}
+
+impl<E> Shared<E> {
+    /// Wraps `error`.
+    pub fn new(error: E) -> Self {
+        Shared(std::sync::Arc::new(error))
+    }
+}
+
+impl<E> PartialEq for Shared<E> {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl<E: std::fmt::Display> std::fmt::Display for Shared<E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl<E: std::error::Error> std::error::Error for Shared<E> {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
 }

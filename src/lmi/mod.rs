@@ -3,12 +3,12 @@
 //! Decision variables ([`ScalarVar`], [`MatrixVar`], [`SymmetricVar`]) are handles into a flat
 //! vector `x` of scalar unknowns. Affine matrix expressions ([`AffineMatrix`]) are built from
 //! them with constant matrices; constraints `E ≻ 0` / `E ≺ 0` carry an explicit strictness
-//! margin ε (`E − εI ⪰ 0`, resp. `−E − εI ⪰ 0`). A [`Problem`] compiles to Clarabel's conic form
+//! margin ε (`E − εI ⪰ 0`, resp. `−E − εI ⪰ 0`). An [`LmiProblem`] compiles to Clarabel's conic form
 //! `min q'x s.t. Ax + s = b, s ∈ K` with PSD triangle cones through the single `svec` pair, and
 //! a solve returns a [`Solution`] whose [`SolveStatus`] maps Clarabel's one-to-one.
 //!
 //! ```text
-//!   let mut p = Problem::new();
+//!   let mut p = LmiProblem::new();
 //!   let t = p.scalar();
 //!   p.add_positive(AffineMatrix::identity_times(n, &t.form()).minus(&AffineMatrix::constant(&m))?, 0.0)?;
 //!   p.minimize(t.form())?;
@@ -32,8 +32,8 @@ pub use affine_form::AffineForm;
 pub use affine_matrix::AffineMatrix;
 pub use blas::single_threaded_blas;
 pub use compile::ConicProgram;
-pub use error::LmiError;
-pub use problem::{Lmi, LmiId, Problem, Sense, SYMMETRY_TOLERANCE};
+pub use error::{LmiError, Shared};
+pub use problem::{Lmi, LmiId, LmiProblem, Sense, SYMMETRY_TOLERANCE};
 pub use settings::{KktSolver, SolverSettings};
 pub use solution::Solution;
 pub use status::SolveStatus;

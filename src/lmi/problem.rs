@@ -51,23 +51,23 @@ impl Lmi {
     }
 }
 
-/// Handle to an LMI of a [`Problem`], to read its dual matrix back from a solution.
+/// Handle to an LMI of an [`LmiProblem`], to read its dual matrix back from a solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LmiId(pub(super) usize);
 
 /// An SDP under construction.
 #[derive(Debug, Clone, Default)]
-pub struct Problem {
+pub struct LmiProblem {
     unknowns: usize,
     lmis: Vec<Lmi>,
     equalities: Vec<AffineForm>,
     objective: AffineForm,
 }
 
-impl Problem {
+impl LmiProblem {
     /// An empty problem: no unknowns, no constraints, objective 0.
     pub fn new() -> Self {
-        Problem::default()
+        LmiProblem::default()
     }
 
     /// Number of scalar unknowns allocated so far.
@@ -195,7 +195,7 @@ mod tests {
 
     #[test]
     fn malformed_lmis_are_rejected_with_data() {
-        let mut p = Problem::new();
+        let mut p = LmiProblem::new();
         let y = p.matrix(2, 2);
         // Y is not symmetric as an affine map: entry (0,1) is y_2, entry (1,0) is y_1.
         let err = p.add_positive(y.expr(), 0.0).unwrap_err();
@@ -210,7 +210,7 @@ mod tests {
             p.add_negative(bad, 0.0),
             Err(LmiError::NonFinite { .. })
         ));
-        let mut other = Problem::new();
+        let mut other = LmiProblem::new();
         assert!(matches!(
             other.add_positive(x.expr(), 0.0),
             Err(LmiError::UnknownVariable { .. })

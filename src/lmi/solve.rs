@@ -1,14 +1,14 @@
-//! Running Clarabel on a compiled [`Problem`], optionally recording exactly what it received.
+//! Running Clarabel on a compiled [`LmiProblem`], optionally recording exactly what it received.
 
 use super::compile::ConicProgram;
-use super::error::LmiError;
-use super::problem::Problem;
+use super::error::{LmiError, Shared};
+use super::problem::LmiProblem;
 use super::settings::SolverSettings;
 use super::solution::Solution;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver};
 use std::io::Write;
 
-impl Problem {
+impl LmiProblem {
     /// Compiles and solves. A poor outcome is a [`super::SolveStatus`] in the solution; an
     /// `Err` means the settings were invalid or Clarabel refused the data.
     pub fn solve(&self, settings: &SolverSettings) -> Result<Solution, LmiError> {
@@ -16,7 +16,7 @@ impl Problem {
         run(&program, settings.to_clarabel()?)
     }
 
-    /// As [`Problem::solve`], first writing `(P, q, A, b, cones, settings)` to `record` as JSON
+    /// As [`LmiProblem::solve`], first writing `(P, q, A, b, cones, settings)` to `record` as JSON
     /// in Clarabel's own schema (see [`ConicProgram::write_json`]), so a failure can be replayed
     /// with `DefaultSolver::load_from_file`. The caller chooses and opens the destination.
     pub fn solve_recording<W: Write>(
@@ -28,7 +28,7 @@ impl Problem {
         let clarabel_settings = settings.to_clarabel()?;
         program
             .write_json(record, &clarabel_settings)
-            .map_err(|e| LmiError::Dump(e.to_string()))?;
+            .map_err(|e| LmiError::Dump(Shared::new(e)))?;
         run(&program, clarabel_settings)
     }
 
@@ -62,7 +62,7 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
         &program.cones,
         settings,
     )
-    .map_err(|e| LmiError::SolverSetup(e.to_string()))?;
+    .map_err(|e| LmiError::SolverSetup(Shared::new(e)))?;
     solver.solve();
     let r = &solver.solution;
     Ok(Solution {

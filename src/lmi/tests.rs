@@ -12,7 +12,7 @@ fn settings() -> SolverSettings {
 /// min t s.t. [[t, 1], [1, t]] ⪰ 0: eigenvalues t ± 1, so t* = 1.
 #[test]
 fn two_by_two_hand_solvable_sdp() {
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let t = p.scalar();
     let ones = AffineMatrix::constant(&DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 0.0]));
     let id = p
@@ -46,7 +46,7 @@ fn largest_eigenvalue_of_seeded_symmetric_matrices() {
     for n in [1, 3, 6, 10] {
         let g = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
         let m = (&g + g.transpose()) * 0.5;
-        let mut p = Problem::new();
+        let mut p = LmiProblem::new();
         let t = p.scalar();
         let e = AffineMatrix::identity_times(n, &t.form())
             .minus(&AffineMatrix::constant(&m))
@@ -69,7 +69,7 @@ fn largest_eigenvalue_of_seeded_symmetric_matrices() {
 /// equality constraint is honoured.
 #[test]
 fn strictness_margin_and_equalities() {
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let t = p.scalar();
     let u = p.scalar();
     let shifted = AffineMatrix::from_forms(1, 1, vec![t.form().plus(&AffineForm::constant(-2.0))]);
@@ -94,7 +94,7 @@ fn strictness_margin_and_equalities() {
     assert!(sol.scalar(&u).abs() < 1e-6);
     assert!((sol.objective - 3.0).abs() < 1e-6);
 
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let t = p.scalar();
     let shifted = AffineMatrix::from_forms(1, 1, vec![t.form().plus(&AffineForm::constant(-2.0))]);
     p.add_positive(shifted, 0.5).unwrap();
@@ -106,7 +106,7 @@ fn strictness_margin_and_equalities() {
 /// X ⪰ I and X ⪯ −I is infeasible; the certificate is Z₁ = Z₂ ⪰ 0, nonzero (A'z = 0, b'z < 0).
 #[test]
 fn contradictory_lmis_are_primal_infeasible_with_certificate() {
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let x = p.symmetric(3);
     let upper = p.add_positive(x.expr(), 1.0).unwrap();
     let lower = p.add_negative(x.expr(), 1.0).unwrap();
@@ -124,7 +124,7 @@ fn contradictory_lmis_are_primal_infeasible_with_certificate() {
 /// An unbounded objective is reported as dual infeasible, not as a solution.
 #[test]
 fn unbounded_problem_is_dual_infeasible() {
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let t = p.scalar();
     p.add_positive(t.expr(), 0.0).unwrap();
     p.minimize(t.form().scaled(-1.0)).unwrap();
@@ -140,7 +140,7 @@ fn recorded_sdp_replays_in_clarabel() {
     let n = 4;
     let g = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
     let m = (&g + g.transpose()) * 0.5;
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let t = p.scalar();
     let e = AffineMatrix::identity_times(n, &t.form())
         .minus(&AffineMatrix::constant(&m))
@@ -162,7 +162,7 @@ fn recorded_sdp_replays_in_clarabel() {
 fn compiled_rows_match_dense_svec_of_coefficient_matrices() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (n, m) = (3, 2);
-    let mut p = Problem::new();
+    let mut p = LmiProblem::new();
     let x = p.symmetric(n);
     let y = p.matrix(m, n);
     let t = p.scalar();

@@ -1,5 +1,5 @@
 //! Decision variables: handles into the flat vector `x` of scalar unknowns of a
-//! [`super::Problem`]. Each handle knows where its unknowns live and how to read them back.
+//! [`super::LmiProblem`]. Each handle knows where its unknowns live and how to read them back.
 
 use super::affine_form::AffineForm;
 use super::affine_matrix::AffineMatrix;

@@ -82,3 +82,16 @@ mod tests {
         assert_eq!(real(0.0, 3), "0.00");
     }
 }
+
+/// An error and its whole chain of sources, `outer: cause: root cause` (how the binary prints
+/// errors, for messages that end up in reports and JSON).
+pub fn error_chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    text
+}

@@ -45,11 +45,11 @@ pub enum FailureKind {
 #[non_exhaustive]
 pub enum BaselineError {
     /// The H2 design: the LQR problem could not be solved.
-    #[error("H2 Riccati route not applicable: {0}")]
-    Lqr(LqrError),
+    #[error("H2 Riccati route not applicable")]
+    Lqr(#[from] LqrError),
     /// The H∞ design: the γ-iteration failed.
-    #[error("{0}")]
-    Hinf(HinfError),
+    #[error(transparent)]
+    Hinf(#[from] HinfError),
     /// The H2 design: D11 ≠ 0, so `‖T_zw‖₂ = ∞` for every state feedback.
     #[error(
         "H2 Riccati route not applicable: D11 ≠ 0 (max |D11_ij| = {max_abs:e}) makes the H2 norm \
@@ -63,6 +63,9 @@ pub enum BaselineError {
     /// finite, H2 norm off `√trace(B1ᵀ P B1)` by more than `H2_AGREEMENT`, or H∞ bound above γ.
     #[error("the Riccati gain failed verification by the analysis code: {0}")]
     Unverified(String),
+    /// The closed-loop eigenvalues of the gain could not be computed.
+    #[error("the Riccati gain failed verification by the analysis code: closed-loop eigenvalues")]
+    ClosedLoopEigenvalues(#[source] crate::linalg::LinalgError),
 }
 
 impl BaselineError {
@@ -92,7 +95,9 @@ impl BaselineError {
             BaselineError::Hinf(HinfError::InvalidOption(_) | HinfError::InvalidGamma(_)) => {
                 NotApplicable
             }
-            BaselineError::Hinf(_) | BaselineError::Unverified(_) => Numerical,
+            BaselineError::Hinf(_)
+            | BaselineError::Unverified(_)
+            | BaselineError::ClosedLoopEigenvalues(_) => Numerical,
         }
     }
 }
@@ -108,7 +113,7 @@ pub struct BaselineOptions {
 
 /// The analysis code's verdict on the closed loop `(A − B2 K, B1, C1 − D12 K, D11)`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Verification {
+pub struct NominalVerification {
     /// The spectral abscissa `max Re λ(A − B2 K)` (−∞ for n = 0, written as `null`).
     #[serde(serialize_with = "finite_or_null")]
     pub max_real_eig: f64,
@@ -168,7 +173,7 @@ pub struct RiccatiResult {
     #[serde(serialize_with = "complex_pairs")]
     pub closed_loop_eigenvalues: Vec<Complex64>,
     /// The analysis code's verdict on the closed loop under `K`.
-    pub verified: Verification,
+    pub verified: NominalVerification,
 }
 
 fn rows<S: Serializer>(m: &DMatrix<f64>, serializer: S) -> Result<S::Ok, S::Error> {
@@ -185,10 +190,9 @@ fn finite_or_null_opt<S: Serializer>(v: &Option<f64>, serializer: S) -> Result<S
 }
 
 /// Closed-loop eigenvalues, H2 and H∞ norms of `plant` under `u = −K x`.
-pub fn verify_gain(plant: &Plant, k: &DMatrix<f64>) -> Result<Verification, BaselineError> {
+pub fn verify_gain(plant: &Plant, k: &DMatrix<f64>) -> Result<NominalVerification, BaselineError> {
     let sys = plant.closed_loop(k);
-    let spectrum = Spectrum::of(&sys.a)
-        .map_err(|e| BaselineError::Unverified(format!("closed-loop eigenvalues: {e}")))?;
+    let spectrum = Spectrum::of(&sys.a).map_err(BaselineError::ClosedLoopEigenvalues)?;
     let h2 = h2_norm_with_stability(&sys, spectrum.stability);
     let HinfNorm {
         norm,
@@ -196,7 +200,7 @@ pub fn verify_gain(plant: &Plant, k: &DMatrix<f64>) -> Result<Verification, Base
         upper_bound,
         ..
     } = hinf_norm_with_spectrum(&sys, &spectrum, RELATIVE_TOLERANCE);
-    Ok(Verification {
+    Ok(NominalVerification {
         max_real_eig: spectrum.abscissa,
         stability: spectrum.stability,
         h2_norm: h2,
@@ -208,7 +212,7 @@ pub fn verify_gain(plant: &Plant, k: &DMatrix<f64>) -> Result<Verification, Base
     })
 }
 
-fn require_stable(v: &Verification) -> Result<(), BaselineError> {
+fn require_stable(v: &NominalVerification) -> Result<(), BaselineError> {
     if v.stability == Stability::Stable {
         Ok(())
     } else {

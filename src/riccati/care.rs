@@ -444,7 +444,7 @@ mod tests {
     }
 
     #[test]
-    fn random_stabilisable_systems_match_kleinman() {
+    fn random_stabilizable_systems_match_kleinman() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         for (n, m) in [(2usize, 1usize), (4, 2), (6, 2), (10, 3)] {
             let a = random(&mut rng, n, n) * 2.0;

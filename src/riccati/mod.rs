@@ -28,7 +28,8 @@ pub(crate) mod carex_tests;
 pub(crate) mod exact_residual;
 
 pub use baseline::{
-    riccati_baseline, BaselineError, BaselineOptions, FailureKind, RiccatiResult, Verification,
+    riccati_baseline, BaselineError, BaselineOptions, FailureKind, NominalVerification,
+    RiccatiResult,
 };
 pub use care::{solve_care, CareError, CareOptions, CareSolution};
 pub use hamiltonian::{solve_symmetric_riccati, RiccatiSolution};

@@ -42,7 +42,7 @@ pub fn color(gain: &str) -> &'static str {
 /// `metrics.csv`).
 pub fn kind_key(kind: RunKind) -> &'static str {
     match kind {
-        RunKind::Stabilise => "stabilise",
+        RunKind::Stabilize => "stabilise",
         RunKind::Track => "track",
     }
 }
@@ -96,7 +96,7 @@ fn response_figures(m: &ModelStudy, kind: RunKind, model: Model, step: f64) -> V
                 });
             }
             let what = match kind {
-                RunKind::Stabilise => "stabilisation from the paper's x0",
+                RunKind::Stabilize => "stabilisation from the paper's x0",
                 RunKind::Track => "position tracking",
             };
             Figure {
@@ -117,7 +117,7 @@ fn response_figures(m: &ModelStudy, kind: RunKind, model: Model, step: f64) -> V
 pub fn study_figures(study: &PaperStudy) -> Vec<Figure> {
     let mut out = Vec::new();
     for m in &study.models {
-        for kind in [RunKind::Stabilise, RunKind::Track] {
+        for kind in [RunKind::Stabilize, RunKind::Track] {
             for model in [Model::Linear, Model::Nonlinear] {
                 out.extend(response_figures(m, kind, model, study.tracking_step));
             }

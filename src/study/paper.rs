@@ -189,7 +189,7 @@ pub struct BoxLimit {
 #[serde(rename_all = "snake_case")]
 pub enum RunKind {
     /// From the paper's x0, no reference.
-    Stabilise,
+    Stabilize,
     /// From rest, position step of `tracking_step` at t = 0.
     Track,
 }
@@ -389,7 +389,7 @@ fn respond(
     let problem = &input.problem;
     let plant = &problem.plant;
     let scenario = match kind {
-        RunKind::Stabilise => spec.scenario(2),
+        RunKind::Stabilize => spec.scenario(2),
         RunKind::Track => {
             let mut s = Scenario::regulation(vec![0.0; 6], spec.horizon, spec.output_step);
             s.references.push(Reference {
@@ -476,7 +476,7 @@ fn respond(
         pitch_min_deg: lo * deg,
         pitch_max_deg: hi * deg,
         pitch_rebound_deg: match kind {
-            RunKind::Stabilise => rebound_peak(&pitch).map(|v| v * deg),
+            RunKind::Stabilize => rebound_peak(&pitch).map(|v| v * deg),
             RunKind::Track => None,
         },
         peak_torque,
@@ -655,7 +655,7 @@ fn study_model(
     let responses = st.time("responses (x0 and tracking)", || {
         let mut out = Vec::new();
         for (gk, _, k) in &simulated {
-            for kind in [RunKind::Stabilise, RunKind::Track] {
+            for kind in [RunKind::Stabilize, RunKind::Track] {
                 for model in [Model::Linear, Model::Nonlinear] {
                     out.push(respond(
                         input,

@@ -71,7 +71,7 @@ pub const HINF_CLOSED_LOOP: Quoted<[[f64; 2]; 6]> = Quoted {
 
 /// Stabilisation from x0 = [0.1 m, 2.865° yaw, 0.573° pitch] with the H2 gain: "stability
 /// within 4 seconds" (no per-channel split), pitch −0.92 … 0.35°.
-pub const STABILISE_H2: PaperRun = PaperRun {
+pub const STABILIZE_H2: PaperRun = PaperRun {
     settling: Settling {
         overall: Some(4.0),
         position: None,
@@ -86,7 +86,7 @@ pub const STABILISE_H2: PaperRun = PaperRun {
 };
 
 /// Stabilisation with the H∞ gain: position 5 s, pitch 4 s, yaw 4 s, pitch −0.47 … 0.1°.
-pub const STABILISE_HINF: PaperRun = PaperRun {
+pub const STABILIZE_HINF: PaperRun = PaperRun {
     settling: Settling {
         overall: None,
         position: Some(5.0),

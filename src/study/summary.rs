@@ -149,8 +149,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             Method::Hinf => "H∞",
         };
         let (printed_poles, run) = match method {
-            Method::H2 => (reference::H2_CLOSED_LOOP, reference::STABILISE_H2),
-            Method::Hinf => (reference::HINF_CLOSED_LOOP, reference::STABILISE_HINF),
+            Method::H2 => (reference::H2_CLOSED_LOOP, reference::STABILIZE_H2),
+            Method::Hinf => (reference::HINF_CLOSED_LOOP, reference::STABILIZE_HINF),
         };
         line(
             w,
@@ -184,8 +184,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             format!("{} ({})", paper_settling(&run), run.source),
             per_model(&|m| {
                 (
-                    settling_triple(resp(m, pk, RunKind::Stabilise, Model::Linear).as_ref()),
-                    settling_triple(resp(m, ok, RunKind::Stabilise, Model::Linear).as_ref()),
+                    settling_triple(resp(m, pk, RunKind::Stabilize, Model::Linear).as_ref()),
+                    settling_triple(resp(m, ok, RunKind::Stabilize, Model::Linear).as_ref()),
                 )
             }),
         )?;
@@ -198,8 +198,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             ),
             per_model(&|m| {
                 (
-                    pitch_range(resp(m, pk, RunKind::Stabilise, Model::Linear).as_ref()),
-                    pitch_range(resp(m, ok, RunKind::Stabilise, Model::Linear).as_ref()),
+                    pitch_range(resp(m, pk, RunKind::Stabilize, Model::Linear).as_ref()),
+                    pitch_range(resp(m, ok, RunKind::Stabilize, Model::Linear).as_ref()),
                 )
             }),
         )?;
@@ -209,8 +209,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             format!("{} (the paper's maximum)", run.pitch.max_deg),
             per_model(&|m| {
                 (
-                    rebound(resp(m, pk, RunKind::Stabilise, Model::Linear).as_ref()),
-                    rebound(resp(m, ok, RunKind::Stabilise, Model::Linear).as_ref()),
+                    rebound(resp(m, pk, RunKind::Stabilize, Model::Linear).as_ref()),
+                    rebound(resp(m, ok, RunKind::Stabilize, Model::Linear).as_ref()),
                 )
             }),
         )?;
@@ -220,8 +220,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             "–".into(),
             per_model(&|m| {
                 (
-                    settling_triple(resp(m, pk, RunKind::Stabilise, Model::Nonlinear).as_ref()),
-                    settling_triple(resp(m, ok, RunKind::Stabilise, Model::Nonlinear).as_ref()),
+                    settling_triple(resp(m, pk, RunKind::Stabilize, Model::Nonlinear).as_ref()),
+                    settling_triple(resp(m, ok, RunKind::Stabilize, Model::Nonlinear).as_ref()),
                 )
             }),
         )?;
@@ -231,8 +231,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             "–".into(),
             per_model(&|m| {
                 (
-                    pitch_range(resp(m, pk, RunKind::Stabilise, Model::Nonlinear).as_ref()),
-                    pitch_range(resp(m, ok, RunKind::Stabilise, Model::Nonlinear).as_ref()),
+                    pitch_range(resp(m, pk, RunKind::Stabilize, Model::Nonlinear).as_ref()),
+                    pitch_range(resp(m, ok, RunKind::Stabilize, Model::Nonlinear).as_ref()),
                 )
             }),
         )?;
@@ -242,8 +242,8 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             "not stated (\"within the allowable range\")".into(),
             per_model(&|m| {
                 (
-                    peak(resp(m, pk, RunKind::Stabilise, Model::Linear).as_ref()),
-                    peak(resp(m, ok, RunKind::Stabilise, Model::Linear).as_ref()),
+                    peak(resp(m, pk, RunKind::Stabilize, Model::Linear).as_ref()),
+                    peak(resp(m, ok, RunKind::Stabilize, Model::Linear).as_ref()),
                 )
             }),
         )?;
@@ -383,7 +383,7 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     }
     let first = s.models.first();
     if let Some(m) = first {
-        if let Some(r) = m.response("paper_h2", RunKind::Stabilise, Model::Linear) {
+        if let Some(r) = m.response("paper_h2", RunKind::Stabilize, Model::Linear) {
             writeln!(
                 w,
                 "- **Pitch maxima**: from x0 the pitch starts at 0.573°, so a range over the whole run has its maximum there ({:.3}° for the paper's H2 gain on {}). The paper's maxima (0.35° H2, 0.1° H∞) are below that; they match the largest pitch after the first zero crossing ({}° H2, {}° H∞ here), which is therefore what the paper reports. Both are in the table.",
@@ -391,7 +391,7 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                 m.label,
                 num(r.pitch_rebound_deg, 3),
                 num(
-                    m.response("paper_hinf", RunKind::Stabilise, Model::Linear)
+                    m.response("paper_hinf", RunKind::Stabilize, Model::Linear)
                         .and_then(|r| r.pitch_rebound_deg),
                     3
                 )

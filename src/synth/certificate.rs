@@ -4,7 +4,7 @@
 //! Because the plant is affine in δ and each LMI is affine in the plant, the LMIs holding at every
 //! vertex certify the whole box (quadratic stability with a common X).
 
-use super::formulation::{h2_lyapunov_matrix, h2_output_cost, lmi_residual};
+use super::formulation::{h2_lyapunov_matrix, h2_output_cost, hinf_residual};
 use super::vertex_set::DesignPoints;
 use crate::lmi::AffineMatrix;
 use nalgebra::DMatrix;
@@ -22,7 +22,7 @@ pub fn hinf_residuals(
         .into_par_iter()
         .map(|i| {
             let r =
-                lmi_residual(&points.plant(i), x, y, gamma, decay_rate).unwrap_or(f64::INFINITY);
+                hinf_residual(&points.plant(i), x, y, gamma, decay_rate).unwrap_or(f64::INFINITY);
             (i, if r.is_nan() { f64::INFINITY } else { r })
         })
         .collect()

@@ -85,7 +85,7 @@ impl Coordinates {
     }
 
     /// `T = X^{-1/2}` so that X itself becomes the identity; `None` if X is not positive definite.
-    pub fn centred_at(x: &DMatrix<f64>) -> Option<Self> {
+    pub fn centered_at(x: &DMatrix<f64>) -> Option<Self> {
         let (sqrt, inv_sqrt) = spd_sqrt_and_inverse(x)?;
         Some(Coordinates {
             t: inv_sqrt,
@@ -154,11 +154,11 @@ mod tests {
     }
 
     #[test]
-    fn recentred_gain_maps_back_exactly() {
+    fn recentered_gain_maps_back_exactly() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         let n = 4;
         let x0 = random_spd(&mut rng, n);
-        let c = Coordinates::centred_at(&x0).unwrap();
+        let c = Coordinates::centered_at(&x0).unwrap();
         // X0 becomes the identity.
         let x_t = &c.t * &x0 * c.t.transpose();
         assert!((x_t - DMatrix::identity(n, n)).norm() < 1e-12);

@@ -389,14 +389,14 @@ mod tests {
     use super::*;
     use crate::lmi::{SolveStatus, SolverSettings};
     use crate::plant::examples::scalar_plant;
-    use crate::synth::formulation::{hinf_lmis, GammaSpec, SynthesisOptions};
+    use crate::synth::formulation::{hinf_lmis, FormulationOptions, GammaSpec};
 
     fn direct_duals(plants: &[&Plant]) -> (f64, Vec<DMatrix<f64>>) {
-        let opts = SynthesisOptions {
+        let opts = FormulationOptions {
             eliminate_disturbance: false,
-            ..SynthesisOptions::default()
+            ..FormulationOptions::default()
         };
-        let lmis = hinf_lmis(plants, GammaSpec::Minimise, &opts).unwrap();
+        let lmis = hinf_lmis(plants, GammaSpec::Minimize, &opts).unwrap();
         let sol = lmis.problem.solve(&SolverSettings::default()).unwrap();
         assert_eq!(sol.status, SolveStatus::Solved);
         let duals = lmis

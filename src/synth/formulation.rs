@@ -28,11 +28,11 @@
 //! gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ ‖Y‖₂ ‖X⁻¹‖₂ ≤ κ` — sufficient, hence somewhat conservative; it needs
 //! `x_min`, which also fixes the otherwise free scale of X in the H2 problem.
 //!
-//! The same affine builders produce the numerical LMI matrices for [`lmi_residual`], so the
+//! The same affine builders produce the numerical LMI matrices for [`hinf_residual`], so the
 //! a-posteriori vertex check tests exactly the matrix that the SDP constrained.
 
 use crate::lmi::{
-    AffineForm, AffineMatrix, LmiError, LmiId, MatrixVar, Problem, ScalarVar, Solution,
+    AffineForm, AffineMatrix, LmiError, LmiId, LmiProblem, MatrixVar, ScalarVar, Solution,
     SymmetricVar, Variable,
 };
 use crate::plant::Plant;
@@ -40,7 +40,7 @@ use nalgebra::DMatrix;
 
 /// Options shared by the H∞ and H2 builders.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SynthesisOptions {
+pub struct FormulationOptions {
     /// Strictness margin ε of every strict LMI (`E ⪯ −εI`, `X ⪰ εI`). Default
     /// [`super::options::DEFAULT_MARGIN`].
     pub margin: f64,
@@ -102,9 +102,9 @@ impl H2Output {
     }
 }
 
-impl Default for SynthesisOptions {
+impl Default for FormulationOptions {
     fn default() -> Self {
-        SynthesisOptions {
+        FormulationOptions {
             margin: super::options::DEFAULT_MARGIN,
             decay_rate: 0.0,
             x_min: None,
@@ -122,7 +122,7 @@ pub enum GammaSpec {
     /// Feasibility SDP at this γ.
     Fixed(f64),
     /// γ is a variable and the objective is `min γ` ("direct" minimisation).
-    Minimise,
+    Minimize,
 }
 
 /// γ as it sits in a built problem.
@@ -220,20 +220,20 @@ pub enum GainError {
 /// A built H∞ synthesis SDP with handles to extend or read it.
 #[derive(Debug, Clone)]
 pub struct HinfLmis {
-    pub problem: Problem,
+    pub problem: LmiProblem,
     pub x: SymmetricVar,
     pub y: MatrixVar,
     pub gamma: GammaLevel,
     /// One bounded-real LMI per vertex added so far, in order.
     pub vertex_lmis: Vec<LmiId>,
-    pub options: SynthesisOptions,
+    pub options: FormulationOptions,
     dims: Dims,
 }
 
 /// A built H2 synthesis SDP with handles to extend or read it.
 #[derive(Debug, Clone)]
 pub struct H2Lmis {
-    pub problem: Problem,
+    pub problem: LmiProblem,
     pub x: SymmetricVar,
     pub y: MatrixVar,
     /// Per vertex: its Lyapunov LMI.
@@ -242,7 +242,7 @@ pub struct H2Lmis {
     outputs: Vec<OutputGroup>,
     /// With two or more output groups, the epigraph variable t of `max_j f_j` (the objective).
     epigraph: Option<ScalarVar>,
-    pub options: SynthesisOptions,
+    pub options: FormulationOptions,
     dims: Dims,
 }
 
@@ -316,7 +316,7 @@ fn positive(field: &'static str, value: f64) -> Result<(), FormulationError> {
     }
 }
 
-impl SynthesisOptions {
+impl FormulationOptions {
     /// Checks ranges: ε, α ≥ 0; `x_min, x_max, κ > 0`; `x_min ≤ x_max`; κ needs `x_min`.
     pub fn validate(&self) -> Result<(), FormulationError> {
         non_negative("margin", self.margin)?;
@@ -501,10 +501,10 @@ pub fn h2_output_cost(plant: &Plant, x: &DMatrix<f64>, y: &DMatrix<f64>) -> Opti
 
 /// Adds `X ⪰ max(x_min, ε) I`, `X ⪯ x_max I` and the gain bound.
 fn add_common_constraints(
-    problem: &mut Problem,
+    problem: &mut LmiProblem,
     x: &SymmetricVar,
     y: &MatrixVar,
-    options: &SynthesisOptions,
+    options: &FormulationOptions,
 ) -> Result<(), LmiError> {
     let n = x.size();
     let xe = x.expr();
@@ -536,11 +536,11 @@ fn first_dims(vertices: &[&Plant]) -> Result<Dims, FormulationError> {
 pub fn hinf_lmis(
     vertices: &[&Plant],
     gamma: GammaSpec,
-    options: &SynthesisOptions,
+    options: &FormulationOptions,
 ) -> Result<HinfLmis, FormulationError> {
     options.validate()?;
     let dims = first_dims(vertices)?;
-    let mut problem = Problem::new();
+    let mut problem = LmiProblem::new();
     let x = problem.symmetric(dims.n);
     let y = problem.matrix(dims.nu, dims.n);
     let gamma = match gamma {
@@ -548,7 +548,7 @@ pub fn hinf_lmis(
             positive("gamma", g)?;
             GammaLevel::Fixed(g)
         }
-        GammaSpec::Minimise => {
+        GammaSpec::Minimize => {
             let g = problem.scalar();
             problem.minimize(g.form())?;
             GammaLevel::Variable(g)
@@ -572,7 +572,7 @@ pub fn hinf_lmis(
 
 impl HinfLmis {
     /// Adds the bounded-real LMI of one more vertex (e.g. a violated one found by
-    /// [`lmi_residual`]).
+    /// [`hinf_residual`]).
     pub fn add_vertex(&mut self, plant: &Plant) -> Result<LmiId, FormulationError> {
         self.dims.check(self.vertex_lmis.len(), plant)?;
         let (x, y) = (self.x.expr(), self.y.expr());
@@ -598,11 +598,11 @@ impl HinfLmis {
 /// H2 synthesis SDP over `vertices` with common `X, Y`; objective `min t` (see the module docs).
 pub fn h2_lmis(
     vertices: &[&Plant],
-    options: &SynthesisOptions,
+    options: &FormulationOptions,
 ) -> Result<H2Lmis, FormulationError> {
     options.validate()?;
     let dims = first_dims(vertices)?;
-    let mut problem = Problem::new();
+    let mut problem = LmiProblem::new();
     let x = problem.symmetric(dims.n);
     let y = problem.matrix(dims.nu, dims.n);
     add_common_constraints(&mut problem, &x, &y, options)?;
@@ -799,7 +799,7 @@ fn largest_eigenvalue(m: &DMatrix<f64>) -> f64 {
 
 /// Largest eigenvalue of the H∞ (bounded-real) LMI matrix at a vertex for given `X, Y, γ, α`:
 /// `< 0` means the LMI holds there; `≤ −ε` means it holds with margin ε.
-pub fn lmi_residual(
+pub fn hinf_residual(
     vertex: &Plant,
     x: &DMatrix<f64>,
     y: &DMatrix<f64>,
@@ -857,7 +857,7 @@ mod tests {
         (1.0 + k * k).sqrt() / (b * k - a)
     }
 
-    fn solve(problem: &Problem) -> Solution {
+    fn solve(problem: &LmiProblem) -> Solution {
         problem.solve(&SolverSettings::default()).unwrap()
     }
 
@@ -865,7 +865,7 @@ mod tests {
     fn h2_scalar_matches_lqr_closed_form() {
         let (a, b) = (1.0f64, 1.0f64);
         let p_lqr = a + (a * a + b * b).sqrt(); // positive root of 2aP − P² + 1 = 0
-        let lmis = h2_lmis(&[&scalar_plant(a, b)], &SynthesisOptions::default()).unwrap();
+        let lmis = h2_lmis(&[&scalar_plant(a, b)], &FormulationOptions::default()).unwrap();
         let sol = solve(&lmis.problem);
         assert_eq!(sol.status, SolveStatus::Solved);
         let bound = lmis.bound(&sol);
@@ -893,7 +893,8 @@ mod tests {
         )
         .unwrap();
         assert!(
-            largest_eigenvalue(&lyap.constant_part()) <= -0.5 * SynthesisOptions::default().margin
+            largest_eigenvalue(&lyap.constant_part())
+                <= -0.5 * FormulationOptions::default().margin
         );
     }
 
@@ -1016,11 +1017,16 @@ mod tests {
     }
 
     #[test]
-    fn hinf_direct_minimisation_matches_closed_form() {
+    fn hinf_direct_minimization_matches_closed_form() {
         let (a, b) = (-1.0f64, 1.0f64);
         let gamma_star = 1.0 / (a * a + b * b).sqrt(); // 1/√2 at k* = 1
         let plant = scalar_plant(a, b);
-        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimise, &SynthesisOptions::default()).unwrap();
+        let lmis = hinf_lmis(
+            &[&plant],
+            GammaSpec::Minimize,
+            &FormulationOptions::default(),
+        )
+        .unwrap();
         let sol = solve(&lmis.problem);
         assert_eq!(sol.status, SolveStatus::Solved);
         let gamma = lmis.gamma.value(&sol);
@@ -1031,10 +1037,11 @@ mod tests {
         let k = lmis.gain(&sol).unwrap()[(0, 0)];
         assert!((k - 1.0).abs() < 1e-2, "k = {k}");
         assert!(hinf_norm(a, b, k) <= gamma * (1.0 + 1e-7));
-        let r = lmi_residual(&plant, &sol.value(&lmis.x), &sol.value(&lmis.y), gamma, 0.0).unwrap();
+        let r =
+            hinf_residual(&plant, &sol.value(&lmis.x), &sol.value(&lmis.y), gamma, 0.0).unwrap();
         // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the LMI holds strictly.
         assert!(
-            r <= -0.5 * SynthesisOptions::default().margin,
+            r <= -0.5 * FormulationOptions::default().margin,
             "residual {r}"
         );
     }
@@ -1046,7 +1053,7 @@ mod tests {
             let above = hinf_lmis(
                 &[&plant],
                 GammaSpec::Fixed(gamma_star * 1.01),
-                &SynthesisOptions::default(),
+                &FormulationOptions::default(),
             )
             .unwrap();
             let sol = solve(&above.problem);
@@ -1056,7 +1063,7 @@ mod tests {
             let below = hinf_lmis(
                 &[&plant],
                 GammaSpec::Fixed(gamma_star * 0.99),
-                &SynthesisOptions::default(),
+                &FormulationOptions::default(),
             )
             .unwrap();
             let sol = solve(&below.problem);
@@ -1076,8 +1083,8 @@ mod tests {
         let gamma_star = 5f64.sqrt() / 3.0;
         let lmis = hinf_lmis(
             &[&v1, &v2],
-            GammaSpec::Minimise,
-            &SynthesisOptions::default(),
+            GammaSpec::Minimize,
+            &FormulationOptions::default(),
         )
         .unwrap();
         let sol = solve(&lmis.problem);
@@ -1091,21 +1098,25 @@ mod tests {
         assert!((k - 2.0).abs() < 1e-3, "k = {k}");
         let (xv, yv) = (sol.value(&lmis.x), sol.value(&lmis.y));
         for v in [&v1, &v2] {
-            let r = lmi_residual(v, &xv, &yv, gamma, 0.0).unwrap();
+            let r = hinf_residual(v, &xv, &yv, gamma, 0.0).unwrap();
             // The margin ε = 1e-7 absorbs the solver tolerance (1e-8): the LMI holds strictly.
             assert!(
-                r <= -0.5 * SynthesisOptions::default().margin,
+                r <= -0.5 * FormulationOptions::default().margin,
                 "residual {r}"
             );
         }
         // Each vertex alone is easier: the robust problem is not a single-vertex problem.
-        let single =
-            hinf_lmis(&[&v1], GammaSpec::Fixed(0.72), &SynthesisOptions::default()).unwrap();
+        let single = hinf_lmis(
+            &[&v1],
+            GammaSpec::Fixed(0.72),
+            &FormulationOptions::default(),
+        )
+        .unwrap();
         assert_eq!(solve(&single.problem).status, SolveStatus::Solved);
         let both = hinf_lmis(
             &[&v1, &v2],
             GammaSpec::Fixed(0.72),
-            &SynthesisOptions::default(),
+            &FormulationOptions::default(),
         )
         .unwrap();
         assert!(solve(&both.problem).status.is_infeasible());
@@ -1117,14 +1128,14 @@ mod tests {
     fn residual_matches_hand_computed_eigenvalue() {
         let plant = scalar_plant(-1.0, 1.0);
         let one = DMatrix::from_element(1, 1, 1.0);
-        let r = lmi_residual(&plant, &one, &DMatrix::zeros(1, 1), 2.0, 0.0).unwrap();
+        let r = hinf_residual(&plant, &one, &DMatrix::zeros(1, 1), 2.0, 0.0).unwrap();
         assert!((r - (2f64.sqrt() - 2.0)).abs() < 1e-14);
         // α = 1 adds 2αX = 2 to the (1,1) entry: [[0,1,1],[1,−2,0],[1,0,−2]] ⊕ [−2],
         // characteristic (λ+2)(λ² + 2λ − 2) = 0 ⇒ λ_max = −1 + √3.
-        let r = lmi_residual(&plant, &one, &DMatrix::zeros(1, 1), 2.0, 1.0).unwrap();
+        let r = hinf_residual(&plant, &one, &DMatrix::zeros(1, 1), 2.0, 1.0).unwrap();
         assert!((r - (3f64.sqrt() - 1.0)).abs() < 1e-14);
         assert!(matches!(
-            lmi_residual(&plant, &DMatrix::zeros(2, 2), &one, 1.0, 0.0),
+            hinf_residual(&plant, &DMatrix::zeros(2, 2), &one, 1.0, 0.0),
             Err(FormulationError::Shape { what: "X", .. })
         ));
     }
@@ -1133,13 +1144,13 @@ mod tests {
     fn decay_rate_bounds_and_gain_bound_are_honoured() {
         // Unstable a = 1: with α = 2 the pole a − k must be ≤ −2.
         let plant = scalar_plant(1.0, 1.0);
-        let opts = SynthesisOptions {
+        let opts = FormulationOptions {
             decay_rate: 2.0,
             x_min: Some(0.1),
             x_max: Some(10.0),
             ..Default::default()
         };
-        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimise, &opts).unwrap();
+        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimize, &opts).unwrap();
         let sol = solve(&lmis.problem);
         assert!(sol.status.has_solution());
         let k = lmis.gain(&sol).unwrap()[(0, 0)];
@@ -1148,12 +1159,12 @@ mod tests {
         assert!((0.1 - 1e-7..=10.0 + 1e-7).contains(&x), "x = {x}");
 
         // ‖K‖ ≤ 5: the closed form says γ ≥ √26/4 for k ≤ 5 (cost decreasing in k).
-        let opts = SynthesisOptions {
+        let opts = FormulationOptions {
             x_min: Some(0.01),
             gain_bound: Some(5.0),
             ..Default::default()
         };
-        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimise, &opts).unwrap();
+        let lmis = hinf_lmis(&[&plant], GammaSpec::Minimize, &opts).unwrap();
         let sol = solve(&lmis.problem);
         assert_eq!(sol.status, SolveStatus::Solved);
         let k = lmis.gain(&sol).unwrap()[(0, 0)];
@@ -1163,12 +1174,12 @@ mod tests {
             gamma >= 26f64.sqrt() / 4.0 - 1e-6 && hinf_norm(1.0, 1.0, k) <= gamma * (1.0 + 1e-7)
         );
 
-        let bad = SynthesisOptions {
+        let bad = FormulationOptions {
             gain_bound: Some(5.0),
             ..Default::default()
         };
         assert!(matches!(
-            hinf_lmis(&[&plant], GammaSpec::Minimise, &bad),
+            hinf_lmis(&[&plant], GammaSpec::Minimize, &bad),
             Err(FormulationError::InvalidOption {
                 field: "gain_bound",
                 ..
@@ -1179,13 +1190,13 @@ mod tests {
     #[test]
     fn malformed_vertex_lists_are_errors() {
         assert!(matches!(
-            hinf_lmis(&[], GammaSpec::Minimise, &SynthesisOptions::default()),
+            hinf_lmis(&[], GammaSpec::Minimize, &FormulationOptions::default()),
             Err(FormulationError::NoVertices)
         ));
         let mut with_d11 = scalar_plant(-1.0, 1.0);
         with_d11.d11[(0, 0)] = 0.5;
         assert!(matches!(
-            h2_lmis(&[&with_d11], &SynthesisOptions::default()),
+            h2_lmis(&[&with_d11], &FormulationOptions::default()),
             Err(FormulationError::NonzeroD11 { vertex: 0, .. })
         ));
         let m = |v: f64| DMatrix::from_element(1, 1, v);
@@ -1193,7 +1204,7 @@ mod tests {
         let err = hinf_lmis(
             &[&scalar_plant(1.0, 1.0), &other],
             GammaSpec::Fixed(2.0),
-            &SynthesisOptions::default(),
+            &FormulationOptions::default(),
         )
         .unwrap_err();
         assert!(matches!(

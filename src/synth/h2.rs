@@ -8,7 +8,7 @@
 
 use super::certificate::h2_residuals;
 use super::error::SynthError;
-use super::formulation::{gain_from_xy, h2_lmis, H2Output, SynthesisOptions};
+use super::formulation::{gain_from_xy, h2_lmis, FormulationOptions, H2Output};
 use super::h2_nominal::{
     best_riccati_gain, from_dual, lqr_lmi_gains, riccati_gain, settle_lower_bound, CertifiedGain,
     LqrLmiOutcome, RiccatiGain,
@@ -93,11 +93,11 @@ fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, S
     loop {
         let plants: Vec<Plant> = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
-        let opts = SynthesisOptions {
+        let opts = FormulationOptions {
             margin,
             decay_rate: run.options.decay_rate,
             h2_output: output,
-            ..SynthesisOptions::default()
+            ..FormulationOptions::default()
         };
         let lmis = h2_lmis(&refs, &opts)?;
         let n_states = plants[0].n_states();
@@ -190,22 +190,22 @@ pub fn synthesize_h2(
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
     // normalised stabilisability SDP can still decide infeasibility.
     if outcome.is_none() {
-        let mut decided = run.quadratic_stabilisability()?;
+        let mut decided = run.quadratic_stabilizability()?;
         if matches!(decided, LevelOutcome::Failed(_))
             && (run.active.len() as u64) < run.points.len()
         {
             // The active subset's SDP failed too: every point at once (small n × n blocks).
             run.active = ActiveSet::all(&run.points);
-            decided = run.quadratic_stabilisability()?;
+            decided = run.quadratic_stabilizability()?;
         }
         if let Some(why) = super::prechecks::unproven_infeasibility(
             &run.points,
             &decided,
             "quadratic-stabilisability",
         ) {
-            run.notes.push(Note::StabilisabilityUndecided { why });
+            run.notes.push(Note::StabilizabilityUndecided { why });
         } else if let LevelOutcome::Infeasible { certified } = decided {
-            run.notes.push(Note::StabilisabilitySdpDecided);
+            run.notes.push(Note::StabilizabilitySdpDecided);
             outcome = Some(Err(certified));
         }
     }
@@ -363,7 +363,7 @@ fn h2_attempts(
 ) -> Result<Option<Result<H2Certificate, bool>>, SynthError> {
     let options = run.options;
     let mut outcome = None;
-    let mut recentred_at_miss = false;
+    let mut recentered_at_miss = false;
     'margins: for (attempt, margin) in [
         options.margin,
         options.margin * 10.0,
@@ -378,8 +378,8 @@ fn h2_attempts(
                     if attempt > 0 {
                         run.notes.push(Note::MarginRaised { margin });
                     }
-                    if recentred_at_miss {
-                        run.notes.push(Note::RecentredAtMiss);
+                    if recentered_at_miss {
+                        run.notes.push(Note::RecenteredAtMiss);
                     }
                     outcome = Some(Ok(cert));
                     break 'margins;
@@ -396,10 +396,10 @@ fn h2_attempts(
                     break 'margins;
                 }
                 H2Attempt::Failed { x: Some(x), .. } if !retry && options.recenter => {
-                    match super::coordinates::Coordinates::centred_at(&x) {
+                    match super::coordinates::Coordinates::centered_at(&x) {
                         Some(c) => {
                             run.coords = c;
-                            recentred_at_miss = true;
+                            recentered_at_miss = true;
                         }
                         None => continue 'margins,
                     }
@@ -426,7 +426,7 @@ fn refine(
         return Ok(best);
     }
     for _ in 0..3 {
-        let Some(c) = super::coordinates::Coordinates::centred_at(&best.x) else {
+        let Some(c) = super::coordinates::Coordinates::centered_at(&best.x) else {
             break;
         };
         run.coords = c;
@@ -548,7 +548,7 @@ fn report(run: &Run, chosen: CertifiedGain, status: SolveStatus) -> SynthResult 
     let gamma = if worst > bound {
         r.notes.push(Note::AnalysisAboveCertificate {
             method: Method::H2,
-            analysed: worst,
+            analyzed: worst,
             certificate: bound,
         });
         worst

@@ -117,7 +117,7 @@ pub(super) fn lqr_lmi_gains(run: &mut Run) -> Result<LqrLmiOutcome, SynthError> 
             &plant,
             &coords,
             "h2: LQR LMI (P = I)",
-            GainSource::LqrLmiRecentred,
+            GainSource::LqrLmiRecentered,
             &mut out,
         )?;
     }

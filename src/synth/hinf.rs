@@ -26,11 +26,11 @@ use super::observer::SynthObserver;
 use super::options::{GammaSearch, Method, SynthOptions};
 use super::prechecks::{feedthrough_floor, unproven_infeasibility};
 use super::result::{Infeasibility, SynthResult, SynthStatus};
-use super::run::{Certificate, LevelOutcome, Objective, Run};
+use super::run::{Certificate, LevelObjective, LevelOutcome, Run};
 use super::verification::verify_gain;
 use super::vertex_set::DesignPoints;
 use super::{
-    empty_result, infeasible_result, not_quadratically_stabilisable, NOMINAL_NORM_CUSHION,
+    empty_result, infeasible_result, not_quadratically_stabilizable, NOMINAL_NORM_CUSHION,
 };
 use crate::lmi::SolveStatus;
 use std::time::Instant;
@@ -67,7 +67,7 @@ pub fn synthesize_hinf(
 }
 
 fn direct(run: &mut Run) -> Result<SynthResult, SynthError> {
-    match run.hinf_level(GammaSpec::Minimise, Objective::None, run.options.margin, "direct min gamma")? {
+    match run.hinf_level(GammaSpec::Minimize, LevelObjective::None, run.options.margin, "direct min gamma")? {
         LevelOutcome::Feasible(cert) => {
             let exact = cert.solver_status == SolveStatus::Solved;
             let mut r = finish(run, cert, None, None, if exact { SynthStatus::Optimal } else { SynthStatus::Feasible })?;
@@ -102,7 +102,7 @@ fn test_level(
 ) -> Result<LevelOutcome, SynthError> {
     let out = run.hinf_level_towards(
         GammaSpec::Fixed(gamma),
-        Objective::None,
+        LevelObjective::None,
         run.options.margin,
         &format!("gamma = {gamma:.8e}"),
         interior,
@@ -156,8 +156,8 @@ fn seed_solve(run: &mut Run) -> Result<LevelOutcome, SynthError> {
         },
         |run| {
             run.hinf_level(
-                GammaSpec::Minimise,
-                Objective::None,
+                GammaSpec::Minimize,
+                LevelObjective::None,
                 run.options.margin,
                 "seed: direct min gamma",
             )
@@ -371,7 +371,7 @@ fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthE
     for g in [l * (1.0 - 10.0 * rtol), 0.9 * l] {
         if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(
             GammaSpec::Fixed(g),
-            Objective::None,
+            LevelObjective::None,
             0.0,
             "lower bound certificate",
         )? {
@@ -396,7 +396,7 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
     if base == 0.0 {
         return Ok((best.clone(), 0.0));
     }
-    let centre = run.coords.clone();
+    let center = run.coords.clone();
     let mut fallback: Option<(Certificate, f64)> = None;
     let mut previous = None;
     for multiple in [1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0] {
@@ -410,20 +410,20 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
         // A plain feasibility solve at γ_b first: its X is further from singular than the best
         // level's, and recentring there makes the next two solves better conditioned. If it
         // fails in the bisection's last centre, the last well-conditioned centre is tried.
-        let mut centres = vec![centre.clone()];
-        if run.conditioned_coords != centre {
-            centres.push(run.conditioned_coords.clone());
+        let mut centers = vec![center.clone()];
+        if run.conditioned_coords != center {
+            centers.push(run.conditioned_coords.clone());
         }
         let mut c0 = None;
         let feasibility_started = Instant::now();
-        for coords in centres {
+        for coords in centers {
             if c0.is_some() {
                 break;
             }
             run.coords = coords;
             if let LevelOutcome::Feasible(c) = run.hinf_level(
                 GammaSpec::Fixed(gb),
-                Objective::None,
+                LevelObjective::None,
                 margin,
                 "back-off: feasibility",
             )? {
@@ -499,7 +499,7 @@ fn conditioning_solves(
 ) -> Result<Option<(Certificate, bool)>, SynthError> {
     let LevelOutcome::Feasible(c1) = run.hinf_level_towards(
         GammaSpec::Fixed(gb),
-        Objective::MaxMinEigX,
+        LevelObjective::MaxMinEigX,
         margin,
         "back-off: max lambda_min(X)",
         Some(c0),
@@ -512,7 +512,7 @@ fn conditioning_solves(
     Ok(Some(
         match run.hinf_level_towards(
             GammaSpec::Fixed(gb),
-            Objective::MinYNorm {
+            LevelObjective::MinYNorm {
                 x_floor: 0.5 * lambda_min,
             },
             margin,
@@ -641,7 +641,7 @@ fn finish(
 /// monotone in γ, so only a verdict at the largest level would say that).
 fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
-    let outcome = run.quadratic_stabilisability()?;
+    let outcome = run.quadratic_stabilizability()?;
     if let (Some(g), LevelOutcome::Feasible(_)) = (failed_up_to, &outcome) {
         let mut r = failure(run, format!("the box is quadratically stabilisable, but no gamma level up to {g:e} was verified: the solver failed at the largest levels tried instead of deciding, so nothing is claimed about feasibility"));
         r.stats = run.stats.clone();
@@ -657,7 +657,7 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
     }
     let reason = match outcome {
         LevelOutcome::Infeasible { .. } => {
-            return Ok(not_quadratically_stabilisable(
+            return Ok(not_quadratically_stabilizable(
                 run.options,
                 &run.points,
                 run.stats.clone(),
@@ -753,7 +753,7 @@ pub(super) fn verified_level(
     let gamma = if worst_norm > gamma_cert {
         r.notes.push(Note::AnalysisAboveCertificate {
             method: Method::Hinf,
-            analysed: worst_norm,
+            analyzed: worst_norm,
             certificate: gamma_cert,
         });
         worst_norm

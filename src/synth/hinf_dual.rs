@@ -27,7 +27,7 @@ use super::dual_bound::{hinf_dual_bound, DualBound};
 use super::error::SynthError;
 use super::hinf::failure;
 use super::margin::{hinf_program, HinfGoal, HinfProgram};
-use super::not_quadratically_stabilisable;
+use super::not_quadratically_stabilizable;
 use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
@@ -95,7 +95,7 @@ fn pose(
     goal: HinfGoal,
     run_margin: f64,
     alpha: f64,
-) -> Result<(crate::lmi::Problem, HinfProgram), SynthError> {
+) -> Result<(crate::lmi::LmiProblem, HinfProgram), SynthError> {
     let mut p = hinf_program(plants, goal, run_margin, alpha)?;
     Ok((std::mem::take(&mut p.problem), p))
 }
@@ -556,7 +556,7 @@ fn finish(
 /// No γ worked: say whether the box is quadratically stabilisable at all.
 fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
-    let outcome = run.quadratic_stabilisability_margin()?;
+    let outcome = run.quadratic_stabilizability_margin()?;
     if let Some(why) = unproven_infeasibility(&run.points, &outcome, "quadratic-stabilisability") {
         let mut r = failure(
             run,
@@ -566,7 +566,7 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
         return Ok(r);
     }
     match outcome {
-        LevelOutcome::Infeasible { .. } => Ok(not_quadratically_stabilisable(
+        LevelOutcome::Infeasible { .. } => Ok(not_quadratically_stabilizable(
             run.options,
             &run.points,
             run.stats.clone(),

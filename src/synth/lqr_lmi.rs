@@ -18,14 +18,14 @@
 //! `−Y X⁻¹` is only accurate to about √gap (the H2 cost is quadratic in the gain error).
 
 use super::formulation::FormulationError;
-use crate::lmi::{AffineMatrix, Problem, SymmetricVar, Variable};
+use crate::lmi::{AffineMatrix, LmiProblem, SymmetricVar, Variable};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 
 /// A built LQR LMI problem: `max ⟨W, P⟩` s.t. `M(P) ⪰ 0`.
 #[derive(Debug, Clone)]
 pub struct LqrLmi {
-    pub problem: Problem,
+    pub problem: LmiProblem,
     pub p: SymmetricVar,
 }
 
@@ -68,7 +68,7 @@ pub fn lqr_lmi(
     if !plant.is_finite() {
         return Err(FormulationError::NonFiniteVertex { vertex: 0 });
     }
-    let mut problem = Problem::new();
+    let mut problem = LmiProblem::new();
     let p = problem.symmetric(n);
     let m = lqr_matrix(plant, &p.expr())?;
     problem.add_positive(m, margin)?;
@@ -84,7 +84,7 @@ mod tests {
     use crate::riccati::{lqr, CareOptions};
     use rand::{Rng, SeedableRng};
 
-    fn maximiser(plant: &Plant, weight: &DMatrix<f64>) -> DMatrix<f64> {
+    fn maximizer(plant: &Plant, weight: &DMatrix<f64>) -> DMatrix<f64> {
         let lmi = lqr_lmi(plant, weight, 0.0).unwrap();
         let sol = lmi.problem.solve(&SolverSettings::default()).unwrap();
         assert_eq!(sol.status, SolveStatus::Solved);
@@ -93,12 +93,12 @@ mod tests {
 
     /// `ẋ = x + u + w`, `z = (x, u)`: `Ric(p) = 2p + 1 − p² = 0`, stabilising root `1 + √2`.
     #[test]
-    fn scalar_maximiser_is_the_closed_form_care_root() {
-        let p = maximiser(&scalar_plant(1.0, 1.0), &DMatrix::identity(1, 1))[(0, 0)];
+    fn scalar_maximizer_is_the_closed_form_care_root() {
+        let p = maximizer(&scalar_plant(1.0, 1.0), &DMatrix::identity(1, 1))[(0, 0)];
         let exact = 1.0 + 2f64.sqrt();
         assert!((p - exact).abs() < 1e-7 * exact, "{p} vs {exact}");
         // With a = −2, b = 3: p = (a + √(a² + b²)) / b².
-        let p = maximiser(&scalar_plant(-2.0, 3.0), &DMatrix::identity(1, 1))[(0, 0)];
+        let p = maximizer(&scalar_plant(-2.0, 3.0), &DMatrix::identity(1, 1))[(0, 0)];
         let exact = (-2.0 + 13f64.sqrt()) / 9.0;
         assert!((p - exact).abs() < 1e-7 * exact, "{p} vs {exact}");
     }
@@ -107,7 +107,7 @@ mod tests {
     /// maximiser is the tool's Schur-based CARE solution (a second method), and every feasible
     /// P, the maximiser included, bounds the LQR cost from below.
     #[test]
-    fn maximiser_is_the_stabilising_care_solution_for_any_positive_weight() {
+    fn maximizer_is_the_stabilizing_care_solution_for_any_positive_weight() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
         let (n, nu, nz) = (5, 2, 4);
         let mut r = |rows, cols| DMatrix::from_fn(rows, cols, |_, _| rng.gen_range(-1.0..1.0));
@@ -119,7 +119,7 @@ mod tests {
                 DMatrix::identity(n, n),
                 &g * g.transpose() + DMatrix::identity(n, n),
             ] {
-                let p = maximiser(&plant, &weight);
+                let p = maximizer(&plant, &weight);
                 let tol = 1e-6 * n as f64 * exact.p.norm();
                 assert!(
                     (&p - &exact.p).norm() < tol,

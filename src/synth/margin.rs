@@ -30,7 +30,7 @@
 
 use super::formulation::{bounded_real_matrix, closed_loop_lyapunov, FormulationError};
 use crate::lmi::{
-    AffineForm, AffineMatrix, LmiId, MatrixVar, Problem, ScalarVar, Solution, SymmetricVar,
+    AffineForm, AffineMatrix, LmiId, LmiProblem, MatrixVar, ScalarVar, Solution, SymmetricVar,
     Variable,
 };
 use crate::plant::Plant;
@@ -68,7 +68,7 @@ impl HinfGoal {
 /// A posed H∞ SDP with its handles.
 #[derive(Debug, Clone)]
 pub struct HinfProgram {
-    pub problem: Problem,
+    pub problem: LmiProblem,
     pub x: SymmetricVar,
     pub y: MatrixVar,
     /// γ as a variable (`GainBounded`), else `None`.
@@ -110,7 +110,7 @@ pub fn hinf_program(
 ) -> Result<HinfProgram, FormulationError> {
     let first = plants.first().ok_or(FormulationError::NoVertices)?;
     let (n, nu) = (first.n_states(), first.n_inputs());
-    let mut problem = Problem::new();
+    let mut problem = LmiProblem::new();
     let x = problem.symmetric(n);
     let y = problem.matrix(nu, n);
     let (xe, ye) = (x.expr(), y.expr());
@@ -217,20 +217,20 @@ pub fn hinf_program(
 
 /// The quadratic-stabilisability margin SDP (see the module docs).
 #[derive(Debug, Clone)]
-pub struct StabilisabilityProgram {
-    pub problem: Problem,
+pub struct StabilizabilityProgram {
+    pub problem: LmiProblem,
     pub x: SymmetricVar,
     pub y: MatrixVar,
     pub t: ScalarVar,
 }
 
-pub fn stabilisability_program(
+pub fn stabilizability_program(
     plants: &[&Plant],
     decay_rate: f64,
-) -> Result<StabilisabilityProgram, FormulationError> {
+) -> Result<StabilizabilityProgram, FormulationError> {
     let first = plants.first().ok_or(FormulationError::NoVertices)?;
     let (n, nu) = (first.n_states(), first.n_inputs());
-    let mut problem = Problem::new();
+    let mut problem = LmiProblem::new();
     let x = problem.symmetric(n);
     let y = problem.matrix(nu, n);
     let t = problem.scalar();
@@ -243,7 +243,7 @@ pub fn stabilisability_program(
     problem.add_positive(xe.minus(&ti)?, 0.0)?;
     problem.add_equality(xe.trace().plus(&AffineForm::constant(-1.0)))?;
     problem.minimize(t.form().scaled(-1.0))?;
-    Ok(StabilisabilityProgram { problem, x, y, t })
+    Ok(StabilizabilityProgram { problem, x, y, t })
 }
 
 #[cfg(test)]
@@ -295,7 +295,7 @@ mod tests {
     }
 
     #[test]
-    fn stabilisability_margin_has_the_sign_of_the_closed_form() {
+    fn stabilizability_margin_has_the_sign_of_the_closed_form() {
         // x' = a x + b u with decay α: stabilisable iff b ≠ 0 (t* > 0); with b = 0 iff a + α < 0,
         // and then t* = −2(a + α)/1 · (x = 1) capped by X ⪰ tI: t* = min(−2(a+α), 1).
         let cases = [
@@ -304,13 +304,13 @@ mod tests {
             (-1.0, 0.0, 0.5, true),
             (-1.0, 0.0, 2.0, false),
         ];
-        for (a, b, alpha, stabilisable) in cases {
+        for (a, b, alpha, stabilizable) in cases {
             let plant = scalar_plant(a, b);
-            let prog = stabilisability_program(&[&plant], alpha).unwrap();
+            let prog = stabilizability_program(&[&plant], alpha).unwrap();
             let sol = prog.problem.solve(&SolverSettings::default()).unwrap();
             assert_eq!(sol.status, SolveStatus::Solved);
             let t = sol.scalar(&prog.t);
-            assert_eq!(t > 0.0, stabilisable, "a={a} b={b} α={alpha}: t* = {t}");
+            assert_eq!(t > 0.0, stabilizable, "a={a} b={b} α={alpha}: t* = {t}");
             if b == 0.0 {
                 assert!((t - (-2.0 * (a + alpha)).min(1.0)).abs() < 1e-6, "t* = {t}");
             }

@@ -52,8 +52,8 @@ pub(crate) use vertex_set::DesignPoints;
 #[cfg(feature = "internals")]
 #[doc(hidden)]
 pub mod internals {
-    pub use super::formulation::{h2_lmis, GammaSpec, H2Output, SynthesisOptions};
-    pub use super::run::{LevelOutcome, Objective, Run};
+    pub use super::formulation::{h2_lmis, FormulationOptions, GammaSpec, H2Output};
+    pub use super::run::{LevelObjective, LevelOutcome, Run};
     pub use super::vertex_set::DesignPoints;
 }
 
@@ -100,7 +100,7 @@ pub fn synthesize(
     }
     // Before any SDP, for every driver: finite data, and PBH stabilisability at every point.
     let started = std::time::Instant::now();
-    if let Some(reason) = prechecks::stabilisable_everywhere(&points)? {
+    if let Some(reason) = prechecks::stabilizable_everywhere(&points)? {
         return Ok(infeasible_result(
             options,
             &points,
@@ -116,7 +116,7 @@ pub fn synthesize(
     };
     if zero {
         let started = std::time::Instant::now();
-        if let Some(reason) = prechecks::stabilisable_everywhere(&points)? {
+        if let Some(reason) = prechecks::stabilizable_everywhere(&points)? {
             return Ok(infeasible_result(
                 options,
                 &points,
@@ -190,7 +190,7 @@ pub(crate) fn infeasible_result(
 
 /// The `infeasible` result of a box that the stabilisability SDP proved not quadratically
 /// stabilisable (with the decay rate, if any): no common-Lyapunov state feedback exists.
-pub(crate) fn not_quadratically_stabilisable(
+pub(crate) fn not_quadratically_stabilizable(
     options: &SynthOptions,
     points: &DesignPoints,
     stats: SolverStats,

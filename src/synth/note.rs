@@ -106,13 +106,13 @@ pub enum Note {
     },
     /// Every H2 solve failed, and the quadratic-stabilisability SDP's infeasibility verdict
     /// proves nothing either.
-    StabilisabilityUndecided {
+    StabilizabilityUndecided {
         /// Why that verdict proves nothing.
         why: String,
     },
     /// The H2 SDP failed numerically; the quadratic-stabilisability SDP decided (infeasible)
     /// instead.
-    StabilisabilitySdpDecided,
+    StabilizabilitySdpDecided,
     /// An H2 SDP's infeasibility verdict proves nothing and was not taken as a verdict (the H2
     /// LMIs are feasible exactly when the points are quadratically stabilisable).
     H2InfeasibilityNotTaken {
@@ -138,14 +138,14 @@ pub enum Note {
     },
     /// H2: a solve missed the LMIs by the solver's tolerance; the solves after it ran in
     /// coordinates centred at its X.
-    RecentredAtMiss,
+    RecenteredAtMiss,
     /// The analysis code found the closed-loop norm above the certificate's bound; the verified
     /// value is reported.
     AnalysisAboveCertificate {
         /// Which norm (`H2`: ‖T‖₂, `Hinf`: ‖T‖∞).
         method: Method,
         /// The norm the analysis found.
-        analysed: f64,
+        analyzed: f64,
         /// The certificate's bound.
         certificate: f64,
     },
@@ -280,7 +280,7 @@ pub enum GainSource {
     /// The LQR LMI `max trace(P)` s.t. `M(P) ⪰ 0`.
     LqrLmi,
     /// The LQR LMI re-solved in coordinates where its P is the identity.
-    LqrLmiRecentred,
+    LqrLmiRecentered,
 }
 
 /// Where a rejected lower bound came from ([`Note::LowerBoundRejected`]).
@@ -349,13 +349,13 @@ impl Note {
             Note::LqrGainNotProvenOptimal { .. } => "lqr_gain_not_proven_optimal",
             Note::LqrGainFailedVerification { .. } => "lqr_gain_failed_verification",
             Note::XySdpRouteEnded { .. } => "xy_sdp_route_ended",
-            Note::StabilisabilityUndecided { .. } => "stabilisability_undecided",
-            Note::StabilisabilitySdpDecided => "stabilisability_sdp_decided",
+            Note::StabilizabilityUndecided { .. } => "stabilizability_undecided",
+            Note::StabilizabilitySdpDecided => "stabilizability_sdp_decided",
             Note::H2InfeasibilityNotTaken { .. } => "h2_infeasibility_not_taken",
             Note::PolishedCertificateFailed { .. } => "polished_certificate_failed",
             Note::H2OutputForm { .. } => "h2_output_form",
             Note::MarginRaised { .. } => "margin_raised",
-            Note::RecentredAtMiss => "recentred_at_miss",
+            Note::RecenteredAtMiss => "recentered_at_miss",
             Note::AnalysisAboveCertificate { .. } => "analysis_above_certificate",
             Note::NominalH2Norm { .. } => "nominal_h2_norm",
             Note::InexactSolveVerified { .. } => "inexact_solve_verified",
@@ -381,7 +381,9 @@ impl fmt::Display for GainSource {
         f.write_str(match self {
             GainSource::H2SdpDual => "the dual of the H2 SDP's Lyapunov LMI",
             GainSource::LqrLmi => "from the LQR LMI max trace(P) s.t. M(P) >= 0",
-            GainSource::LqrLmiRecentred => "from the LQR LMI re-solved where its P is the identity",
+            GainSource::LqrLmiRecentered => {
+                "from the LQR LMI re-solved where its P is the identity"
+            }
         })
     }
 }
@@ -416,14 +418,14 @@ impl fmt::Display for Note {
             },
             Note::LqrGainFailedVerification { reason } => write!(f, "the LQR LMI's gain failed verification ({reason}); the (X, Y) SDP runs instead"),
             Note::XySdpRouteEnded { status, message } => write!(f, "the (X, Y) SDP route ended {status:?} ({message}); the result is the LQR LMI's verified gain"),
-            Note::StabilisabilityUndecided { why } => write!(f, "every H2 solve failed, and {why}"),
-            Note::StabilisabilitySdpDecided => f.write_str("the H2 SDP failed numerically; the quadratic-stabilisability SDP decided instead"),
+            Note::StabilizabilityUndecided { why } => write!(f, "every H2 solve failed, and {why}"),
+            Note::StabilizabilitySdpDecided => f.write_str("the H2 SDP failed numerically; the quadratic-stabilisability SDP decided instead"),
             Note::H2InfeasibilityNotTaken { why } => write!(f, "{why} (the H2 LMIs are feasible exactly when the points are quadratically stabilisable); not taken as a verdict"),
             Note::PolishedCertificateFailed { reason } => write!(f, "the polished certificate failed verification ({reason}); the gain is the first solve's"),
             Note::H2OutputForm { failed, solved } => write!(f, "every H2 solve with the {failed:?} output constraint failed; the {solved:?} form solved"),
             Note::MarginRaised { margin } => write!(f, "solved with the strictness margin raised to {margin:e}"),
-            Note::RecentredAtMiss => f.write_str("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X"),
-            Note::AnalysisAboveCertificate { method, analysed, certificate } => write!(f, "the analysis found ||T||{} = {analysed:.10e} above the certificate's {certificate:.10e}; reporting the verified value", match method { Method::H2 => "2", Method::Hinf => "inf" }),
+            Note::RecenteredAtMiss => f.write_str("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X"),
+            Note::AnalysisAboveCertificate { method, analyzed, certificate } => write!(f, "the analysis found ||T||{} = {analyzed:.10e} above the certificate's {certificate:.10e}; reporting the verified value", match method { Method::H2 => "2", Method::Hinf => "inf" }),
             Note::NominalH2Norm { norm, bound } => write!(f, "nominal design: gamma is the closed loop's H2 norm {norm:.10e} (Lyapunov equation); the certificate X's bound sqrt(trace(Z X^-1 Z')) = {bound:.10e}"),
             Note::InexactSolveVerified { method: Method::H2, status } => write!(f, "the SDP ended {status:?}; the certificate was verified anyway"),
             Note::InexactSolveVerified { method: Method::Hinf, status } => write!(f, "the direct SDP ended {status:?}; the gain was verified anyway"),

@@ -14,7 +14,7 @@ pub const CLEAR_RANK_LOSS: f64 = 1e-10;
 
 /// `Ok(None)` when every point is finite and stabilisable; `Ok(Some(reason))` for the first point
 /// that is not stabilisable.
-pub fn stabilisable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibility>, SynthError> {
+pub fn stabilizable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibility>, SynthError> {
     let bad = (0..points.len())
         .into_par_iter()
         .map(|i| {

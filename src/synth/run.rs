@@ -5,14 +5,15 @@
 use super::certificate::{hinf_residuals, violations, worst};
 use super::coordinates::Coordinates;
 use super::error::SynthError;
-use super::formulation::{closed_loop_lyapunov, hinf_lmis, GammaSpec, SynthesisOptions};
-use super::margin::stabilisability_program;
+use super::formulation::{closed_loop_lyapunov, hinf_lmis, FormulationOptions, GammaSpec};
+use super::margin::stabilizability_program;
 use super::observer::SynthObserver;
 use super::options::{SynthOptions, VertexStrategy};
 use super::result::SolverStats;
 use super::vertex_set::{ActiveSet, DesignPoints};
 use crate::lmi::{
-    AffineForm, AffineMatrix, KktSolver, Problem, Solution, SolveStatus, SolverSettings, Variable,
+    AffineForm, AffineMatrix, KktSolver, LmiProblem, Solution, SolveStatus, SolverSettings,
+    Variable,
 };
 
 /// Largest `states × active design points` at which a failed faer solve is retried with QDLDL
@@ -21,7 +22,7 @@ pub const QDLDL_RETRY_MAX_STATES: usize = 16;
 
 /// Largest condition number of a certificate's X (in the run's base coordinates) for its centre to
 /// count as well conditioned (see [`Run::conditioned_coords`]).
-pub const WELL_CONDITIONED_CENTRE: f64 = 1e8;
+pub const WELL_CONDITIONED_CENTER: f64 = 1e8;
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 
@@ -55,7 +56,7 @@ pub enum LevelOutcome {
 /// An extra objective for the final, conditioning solves at a fixed γ (stated in the original
 /// coordinates, through the linear maps `X = T⁻¹ X̃ T⁻ᵀ`, `Y = Ỹ T⁻ᵀ`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Objective {
+pub enum LevelObjective {
     /// Pure feasibility (or `min γ` when γ is a variable).
     None,
     /// Maximise `s` subject to `X̃ ⪰ s I` in the current coordinates (`X ⪰ s X₀` relative to the
@@ -165,7 +166,7 @@ impl<'a, 'o> Run<'a, 'o> {
     /// limit, if smaller); once the deadline has passed the SDP is not run and the answer is a
     /// [`SolveStatus::TimeLimit`] solution without values, which the drivers treat like any
     /// other failed solve. Both cases count in `stats.deadline_hits`.
-    pub fn solve(&mut self, label: &str, problem: &Problem) -> Result<Solution, SynthError> {
+    pub fn solve(&mut self, label: &str, problem: &LmiProblem) -> Result<Solution, SynthError> {
         let settings = self.solver.clone();
         self.solve_with(label, problem, settings)
     }
@@ -174,7 +175,7 @@ impl<'a, 'o> Run<'a, 'o> {
     fn solve_with(
         &mut self,
         label: &str,
-        problem: &Problem,
+        problem: &LmiProblem,
         settings: SolverSettings,
     ) -> Result<Solution, SynthError> {
         let mut settings = settings;
@@ -227,7 +228,7 @@ impl<'a, 'o> Run<'a, 'o> {
     pub fn solve_with_retry(
         &mut self,
         label: &str,
-        problem: &Problem,
+        problem: &LmiProblem,
         n_states: usize,
     ) -> Result<Solution, SynthError> {
         let first = self.solve(label, problem)?;
@@ -263,7 +264,7 @@ impl<'a, 'o> Run<'a, 'o> {
     pub fn solve_active<B, T>(
         &mut self,
         label: &str,
-        mut build: impl FnMut(&[&Plant]) -> Result<(Problem, B), SynthError>,
+        mut build: impl FnMut(&[&Plant]) -> Result<(LmiProblem, B), SynthError>,
         mut check: impl FnMut(&mut Self, &B, &Solution, &[&Plant]) -> Check<T>,
     ) -> Result<Active<T>, SynthError> {
         loop {
@@ -318,14 +319,14 @@ impl<'a, 'o> Run<'a, 'o> {
         if !self.options.recenter || cert.solver_status != SolveStatus::Solved {
             return;
         }
-        let Some(c) = Coordinates::centred_at(&cert.x) else {
+        let Some(c) = Coordinates::centered_at(&cert.x) else {
             return;
         };
         // Conditioning is judged in the balanced coordinates: the original ones may be badly
         // scaled for reasons that have nothing to do with γ (units).
         let t = &self.base_coords.t;
         let eig = (t * &cert.x * t.transpose()).symmetric_eigen().eigenvalues;
-        if eig.max() <= WELL_CONDITIONED_CENTRE * eig.min() {
+        if eig.max() <= WELL_CONDITIONED_CENTER * eig.min() {
             self.conditioned_coords = c.clone();
         }
         self.coords = c;
@@ -336,7 +337,7 @@ impl<'a, 'o> Run<'a, 'o> {
     pub fn hinf_level(
         &mut self,
         gamma: GammaSpec,
-        objective: Objective,
+        objective: LevelObjective,
         margin: f64,
         label: &str,
     ) -> Result<LevelOutcome, SynthError> {
@@ -358,7 +359,7 @@ impl<'a, 'o> Run<'a, 'o> {
     pub fn hinf_level_towards(
         &mut self,
         gamma: GammaSpec,
-        objective: Objective,
+        objective: LevelObjective,
         margin: f64,
         label: &str,
         interior: Option<&Certificate>,
@@ -370,11 +371,11 @@ impl<'a, 'o> Run<'a, 'o> {
             // speed); the conditioning objectives keep the full bounded-real matrix, on which
             // Clarabel's max-λ_min(X) solves succeed where they fail on the reduced one (TWIP
             // robust design: every max-λ_min solve up to back-off 5e-2 failed on the reduced form).
-            let opts = SynthesisOptions {
+            let opts = FormulationOptions {
                 margin,
                 decay_rate: self.options.decay_rate,
-                eliminate_disturbance: objective == Objective::None,
-                ..SynthesisOptions::default()
+                eliminate_disturbance: objective == LevelObjective::None,
+                ..FormulationOptions::default()
             };
             let mut lmis = hinf_lmis(&refs, gamma, &opts)?;
             self.add_objective(&mut lmis.problem, &lmis.x.expr(), &lmis.y.expr(), objective)?;
@@ -433,12 +434,12 @@ impl<'a, 'o> Run<'a, 'o> {
         gamma: f64,
         c0: &Certificate,
         status: SolveStatus,
-        objective: Objective,
+        objective: LevelObjective,
     ) -> Option<Certificate> {
         for theta in [0.999, 0.99, 0.95, 0.9, 0.75, 0.5] {
             let level = theta * gamma + (1.0 - theta) * c0.gamma.max(gamma);
             if let Some(cert) = self.convex_combination(x, y, c0, theta, level, status) {
-                if objective == Objective::None {
+                if objective == LevelObjective::None {
                     self.stats.blended_levels += 1;
                 } else {
                     self.notes.push(super::Note::ConditioningSolveBlended {
@@ -480,10 +481,10 @@ impl<'a, 'o> Run<'a, 'o> {
 
     fn add_objective(
         &self,
-        problem: &mut Problem,
+        problem: &mut LmiProblem,
         x_t: &AffineMatrix,
         y_t: &AffineMatrix,
-        objective: Objective,
+        objective: LevelObjective,
     ) -> Result<(), SynthError> {
         let fe = |e: crate::lmi::LmiError| SynthError::Formulation(e.into());
         let t_inv_t = self.coords.t_inv.transpose();
@@ -495,8 +496,8 @@ impl<'a, 'o> Run<'a, 'o> {
         let x = x.plus(&x.transpose()).map_err(fe)?.scaled(0.5);
         let n = x.nrows();
         match objective {
-            Objective::None => {}
-            Objective::MaxMinEigX => {
+            LevelObjective::None => {}
+            LevelObjective::MaxMinEigX => {
                 // In the recentred coordinates: X̃ ⪰ s I, i.e. X ⪰ s X₀ relative to the centre.
                 let s = problem.scalar();
                 let si = AffineMatrix::identity_times(n, &s.form());
@@ -505,7 +506,7 @@ impl<'a, 'o> Run<'a, 'o> {
                     .map_err(fe)?;
                 problem.minimize(s.form().scaled(-1.0)).map_err(fe)?;
             }
-            Objective::MinYNorm { x_floor } => {
+            LevelObjective::MinYNorm { x_floor } => {
                 let floor = AffineMatrix::identity_times(n, &AffineForm::constant(x_floor));
                 problem
                     .add_positive(x.minus(&floor).map_err(fe)?, 0.0)
@@ -531,13 +532,13 @@ impl<'a, 'o> Run<'a, 'o> {
     /// Solved in the plant's own coordinates and, when the solver fails there, once more in the
     /// balanced ones (the TWIP boxes beyond the limit are decided in the former and fail in the
     /// latter; badly scaled plants may need the latter).
-    pub fn quadratic_stabilisability(&mut self) -> Result<LevelOutcome, SynthError> {
+    pub fn quadratic_stabilizability(&mut self) -> Result<LevelOutcome, SynthError> {
         let n = self.points.uncertain_plant().nominal.n_states();
         let mut candidates = vec![Coordinates::identity(n)];
         candidates.extend(self.balanced.clone());
         let mut outcome = None;
         for coords in candidates {
-            let o = self.quadratic_stabilisability_in(&coords)?;
+            let o = self.quadratic_stabilizability_in(&coords)?;
             if !matches!(o, LevelOutcome::Failed(_)) {
                 return Ok(o);
             }
@@ -546,7 +547,7 @@ impl<'a, 'o> Run<'a, 'o> {
         Ok(outcome.expect("at least one coordinate system"))
     }
 
-    fn quadratic_stabilisability_in(
+    fn quadratic_stabilizability_in(
         &mut self,
         coords: &Coordinates,
     ) -> Result<LevelOutcome, SynthError> {
@@ -564,7 +565,7 @@ impl<'a, 'o> Run<'a, 'o> {
                 .map(|&i| coords.plant(&self.points.plant(i)))
                 .collect();
             let n = plants[0].n_states();
-            let mut p = Problem::new();
+            let mut p = LmiProblem::new();
             let x = p.symmetric(n);
             let y = p.matrix(plants[0].n_inputs(), n);
             let (xe, ye) = (x.expr(), y.expr());
@@ -589,7 +590,7 @@ impl<'a, 'o> Run<'a, 'o> {
             }
             let (xv, yv) = coords.to_original(&sol.value(&x), &sol.value(&y));
             let residuals =
-                stabilisability_residuals(&self.points, self.options.decay_rate, &xv, &yv);
+                stabilizability_residuals(&self.points, self.options.decay_rate, &xv, &yv);
             let violated = violations(&residuals);
             if violated.is_empty() {
                 let worst_residual = worst(&residuals).1;
@@ -611,7 +612,7 @@ impl<'a, 'o> Run<'a, 'o> {
     /// `tr X = 1`, in the run's coordinates. `Feasible` with a certificate checked at every
     /// point when `t* > 0`; `Infeasible { certified: true }` when `t* < 0` beyond the solver's
     /// tolerance on the active points (hence on all); `Failed` otherwise.
-    pub fn quadratic_stabilisability_margin(&mut self) -> Result<LevelOutcome, SynthError> {
+    pub fn quadratic_stabilizability_margin(&mut self) -> Result<LevelOutcome, SynthError> {
         let alpha = self.options.decay_rate;
         let coords = self.coords.clone();
         let scale = coords
@@ -623,7 +624,7 @@ impl<'a, 'o> Run<'a, 'o> {
         let outcome = self.solve_active(
             "quadratic stabilisability",
             |plants| {
-                let p = stabilisability_program(plants, alpha)?;
+                let p = stabilizability_program(plants, alpha)?;
                 Ok((p.problem, (p.x, p.y, p.t)))
             },
             |run, (x, y, t), sol, _| {
@@ -636,7 +637,7 @@ impl<'a, 'o> Run<'a, 'o> {
                     return Check::Done(LevelOutcome::Failed(SolveStatus::InsufficientProgress));
                 }
                 let (xv, yv) = coords.to_original(&sol.value(x), &sol.value(y));
-                let residuals = stabilisability_residuals(&run.points, alpha, &xv, &yv);
+                let residuals = stabilizability_residuals(&run.points, alpha, &xv, &yv);
                 let violated = super::certificate::violations(&residuals);
                 if violated.is_empty() {
                     Check::Done(LevelOutcome::Feasible(Certificate {
@@ -660,7 +661,7 @@ impl<'a, 'o> Run<'a, 'o> {
 }
 
 /// `λ_max(A_i X + X A_iᵀ + 2αX + B2_i Y + Yᵀ B2_iᵀ)` at every design point.
-fn stabilisability_residuals(
+fn stabilizability_residuals(
     points: &DesignPoints,
     alpha: f64,
     x: &DMatrix<f64>,

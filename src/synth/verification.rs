@@ -24,7 +24,7 @@ pub fn verify_gain(
     x: &DMatrix<f64>,
 ) -> Result<Verification, AnalysisError> {
     let robust = !points.is_nominal();
-    let analysed = if robust {
+    let analyzed = if robust {
         analyze_gain(points.uncertain_plant(), k)?
     } else {
         analyze_gain(
@@ -32,11 +32,11 @@ pub fn verify_gain(
             k,
         )?
     };
-    let all = std::iter::once(&analysed.nominal).chain(analysed.closed_loop.iter());
+    let all = std::iter::once(&analyzed.nominal).chain(analyzed.closed_loop.iter());
     let all_stable = all.clone().all(|p| p.spectrum.is_stable());
-    let w = &analysed.worst;
+    let w = &analyzed.worst;
     // The nominal point is not a vertex, but it lies inside the box; include it in the maxima.
-    let nominal = &analysed.nominal;
+    let nominal = &analyzed.nominal;
     let (max_real_eig, max_real_eig_at) = if nominal.spectrum.abscissa > w.max_real_eig.value {
         (nominal.spectrum.abscissa, "the nominal plant".to_string())
     } else {
@@ -66,8 +66,8 @@ pub fn verify_gain(
             .fold(0.0, f64::max)
     };
     let (mut fastest_pole, mut fastest_pole_at) =
-        (modulus(&analysed.nominal), "the nominal plant".to_string());
-    for (i, p) in analysed.closed_loop.iter().enumerate() {
+        (modulus(&analyzed.nominal), "the nominal plant".to_string());
+    for (i, p) in analyzed.closed_loop.iter().enumerate() {
         let m = modulus(p);
         if m > fastest_pole {
             fastest_pole = m;

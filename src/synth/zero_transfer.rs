@@ -14,7 +14,7 @@ use super::result::{SynthResult, SynthStatus};
 use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
 use super::vertex_set::DesignPoints;
-use super::{empty_result, not_quadratically_stabilisable};
+use super::{empty_result, not_quadratically_stabilizable};
 use crate::plant::UncertainPlant;
 use nalgebra::DMatrix;
 use std::time::Instant;
@@ -47,7 +47,7 @@ pub fn design(
 ) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
     let mut run = Run::new(points, options, observer);
-    let outcome = run.quadratic_stabilisability_margin()?;
+    let outcome = run.quadratic_stabilizability_margin()?;
     let r = match outcome {
         LevelOutcome::Feasible(cert) => {
             let mut r = empty_result(options, &run.points, SynthStatus::Optimal, String::new());
@@ -85,7 +85,7 @@ pub fn design(
             r
         }
         LevelOutcome::Infeasible { .. } if run.points.len() > 1 => {
-            not_quadratically_stabilisable(options, &run.points, Default::default(), started)
+            not_quadratically_stabilizable(options, &run.points, Default::default(), started)
         }
         other => {
             let mut r = empty_result(

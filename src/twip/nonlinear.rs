@@ -222,7 +222,7 @@ mod tests {
     }
 
     #[test]
-    fn jacobian_at_upright_equals_the_printed_linearisation() {
+    fn jacobian_at_upright_equals_the_printed_linearization() {
         // Two independent routes: finite differences of the mass-matrix EoM vs eqs. (8)–(10).
         for body in [
             TwipPhysical::TABLE_2_1,
@@ -241,7 +241,7 @@ mod tests {
     }
 
     #[test]
-    fn coefficient_model_linearises_to_its_coefficients_even_asymmetric() {
+    fn coefficient_model_linearizes_to_its_coefficients_even_asymmetric() {
         let c = TwipCoefficients::PAPER_RECOVERED;
         let vertex = c.scaled(&[0.05, -0.05, -0.05, 0.05, 0.05, -0.05, 0.05, -0.05]);
         for coeffs in [c, vertex] {

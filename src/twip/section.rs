@@ -485,7 +485,7 @@ mod tests {
     }
 
     #[test]
-    fn nonlinear_at_matches_the_vertex_linearisation() {
+    fn nonlinear_at_matches_the_vertex_linearization() {
         let s = parse(include_str!("../../problems/twip_table21.toml"));
         let up = s.to_uncertain_plant().unwrap();
         let nominal = s.nonlinear_at(&[0.0; 8]).unwrap();
