@@ -67,6 +67,19 @@ pub fn matrix(m: &DMatrix<f64>, digits: usize, indent: &str) -> String {
     out
 }
 
+/// An error and its whole chain of sources, `outer: cause: root cause` (how the binary prints
+/// errors, for messages that end up in reports and JSON).
+pub fn error_chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,17 +94,15 @@ mod tests {
         assert_eq!(real(0.0047, 3), "0.00470");
         assert_eq!(real(0.0, 3), "0.00");
     }
-}
 
-/// An error and its whole chain of sources, `outer: cause: root cause` (how the binary prints
-/// errors, for messages that end up in reports and JSON).
-pub fn error_chain(error: &dyn std::error::Error) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        text.push_str(": ");
-        text.push_str(&cause.to_string());
-        source = cause.source();
+    #[test]
+    fn an_error_is_quoted_with_its_whole_chain() {
+        let inner = crate::lmi::LmiError::InvalidMargin(-1.0);
+        let outer = crate::synth::SynthError::SolverSettings(inner.clone());
+        assert_eq!(
+            error_chain(&outer),
+            format!("invalid solver settings: {inner}")
+        );
+        assert_eq!(error_chain(&inner), inner.to_string());
     }
-    text
 }
