@@ -165,6 +165,27 @@ pub fn analyze_gain(
 }
 
 /// Open-loop eigenvalues of the nominal A and PBH stabilizability of (A, B2).
+///
+/// ```
+/// use lmisyn::prelude::*;
+/// use nalgebra::DMatrix;
+///
+/// // A = diag(1, −2) with B2 = [0; 1]: the unstable mode +1 is not reached by u, so no state
+/// // feedback stabilizes the plant (the PBH rank test fails at λ = 1 only).
+/// let plant = Plant::new(
+///     DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -2.0]),
+///     DMatrix::from_row_slice(2, 1, &[1.0, 1.0]),
+///     DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+///     DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
+///     None,
+///     DMatrix::from_row_slice(3, 1, &[0.0, 0.0, 1.0]),
+/// )?;
+/// let open = analyze_open_loop(&UncertainPlant::certain(plant))?;
+/// assert_eq!(open.open_loop_max_real_eig, 1.0);
+/// assert!(!open.stabilizability.stabilizable);
+/// assert_eq!(open.stabilizability.uncontrollable_unstable_modes.len(), 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn analyze_open_loop(plant: &UncertainPlant) -> Result<OpenLoopAnalysis, AnalysisError> {
     check_enumerable(plant)?;
     let nominal = &plant.nominal;

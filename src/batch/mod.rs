@@ -23,3 +23,4 @@ pub use jobs::{job_list, output_names, Shard};
 pub use row::{batch_exit_code, BatchRow, RowStatus};
 pub use runner::{run_batch, BatchObserver, BatchOptions, Loader, ProblemOutcome, Quiet};
 pub use sweep::{sweep, FeasibilityLimit, LimitKind, SweepOptions, SweepPoint, SweepReport};
+pub use sweep_bound::SweepNote;

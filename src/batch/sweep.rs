@@ -24,7 +24,7 @@
 
 use super::error::BatchError;
 use super::grid::ScaleGrid;
-use super::sweep_bound::inherit_bounds;
+use super::sweep_bound::{inherit_bounds, SweepNote};
 use crate::plant::UncertainPlant;
 use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, SynthStatus};
 use nalgebra::DMatrix;
@@ -189,7 +189,7 @@ pub struct SweepReport {
     /// (numerical failure or time limit, counted as not feasible).
     pub warnings: Vec<String>,
     /// Where a larger scale's design improved on a point's own (see `src/batch/sweep_bound.rs`).
-    pub notes: Vec<String>,
+    pub notes: Vec<SweepNote>,
 }
 
 fn design(

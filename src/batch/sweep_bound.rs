@@ -32,8 +32,78 @@ const CHECK_RTOL: f64 = 1e-6;
 /// Notes and warnings of [`inherit_bounds`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BoundFindings {
-    pub notes: Vec<String>,
+    /// Where a larger box's design told more than a point's own.
+    pub notes: Vec<SweepNote>,
+    /// Contradictions between designs (each one a bug or a solver claim proven wrong).
     pub warnings: Vec<String>,
+}
+
+/// A remark of a sweep: a design for a larger box that tells more about a smaller one than the
+/// smaller box's own design (JSON `{"code", "text"}`, like the notes of a synthesis).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SweepNote {
+    /// The larger box's design has a smaller verified γ here than this scale's own design.
+    LargerBoxTighter {
+        /// This point's box scale.
+        scale: f64,
+        /// The scale of the design whose bound applies.
+        from: f64,
+        /// That design's verified γ (on its larger box, so on this one).
+        gamma: f64,
+        /// This scale's own design's γ.
+        own: f64,
+        /// This scale's own synthesis status (snake_case).
+        status: String,
+    },
+    /// This scale has no design of its own, but a larger box's design covers it.
+    CoveredByLargerBox {
+        /// This point's box scale.
+        scale: f64,
+        /// The scale of the design whose bound applies.
+        from: f64,
+        /// That design's verified γ.
+        gamma: f64,
+        /// This scale's own synthesis status (snake_case).
+        status: String,
+    },
+}
+
+impl SweepNote {
+    /// The stable code of the note.
+    pub fn code(&self) -> &'static str {
+        match self {
+            SweepNote::LargerBoxTighter { .. } => "larger_box_tighter",
+            SweepNote::CoveredByLargerBox { .. } => "covered_by_larger_box",
+        }
+    }
+}
+
+impl std::fmt::Display for SweepNote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SweepNote::LargerBoxTighter { scale, from, gamma, own, status } => write!(
+                f,
+                "scale {scale}: the design for scale {from} (a larger box) gives gamma <= {gamma} here, {:.2e} below this scale's own design ({own}, status {status}): that bisection stopped above the optimum",
+                1.0 - gamma / own
+            ),
+            SweepNote::CoveredByLargerBox { scale, from, gamma, status } => write!(
+                f,
+                "scale {scale}: no design of its own (status {status}), but the design for scale {from} covers this box with gamma <= {gamma}"
+            ),
+        }
+    }
+}
+
+/// `{"code": ..., "text": ...}`.
+impl serde::Serialize for SweepNote {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(2))?;
+        map.serialize_entry("code", self.code())?;
+        map.serialize_entry("text", &self.to_string())?;
+        map.end()
+    }
 }
 
 /// Worst closed-loop norm of `method` for the gain `k` over `plant`'s nominal point and vertices
@@ -94,17 +164,21 @@ pub fn inherit_bounds(
                     "the design for scale {from} has norm {n} at scale {}, above its verified bound {g} on the larger box",
                     p.scale
                 )),
-                (Some(_), Some(own)) if g < own * (1.0 - rtol) => found.notes.push(format!(
-                    "scale {}: the design for scale {from} (a larger box) gives gamma <= {g} here, {:.2e} below this scale's own design ({own}, status {}): that bisection stopped above the optimum",
-                    p.scale,
-                    1.0 - g / own,
-                    status_name(p)
-                )),
-                (Some(_), None) => found.notes.push(format!(
-                    "scale {}: no design of its own (status {}), but the design for scale {from} covers this box with gamma <= {g}",
-                    p.scale,
-                    status_name(p)
-                )),
+                (Some(_), Some(own)) if g < own * (1.0 - rtol) => {
+                    found.notes.push(SweepNote::LargerBoxTighter {
+                        scale: p.scale,
+                        from,
+                        gamma: g,
+                        own,
+                        status: status_name(p),
+                    })
+                }
+                (Some(_), None) => found.notes.push(SweepNote::CoveredByLargerBox {
+                    scale: p.scale,
+                    from,
+                    gamma: g,
+                    status: status_name(p),
+                }),
                 _ => {}
             }
         }
@@ -213,10 +287,16 @@ mod tests {
         assert!((n - norm(2.0, 0.5)).abs() <= 1e-8 * n && n < g1, "{n}");
         assert_eq!(f.notes.len(), 1, "{:?}", f.notes);
         assert!(
-            f.notes[0].starts_with("scale 0.5: the design for scale 1"),
+            matches!(
+                f.notes[0],
+                SweepNote::LargerBoxTighter { scale, from, .. } if scale == 0.5 && from == 1.0
+            ),
             "{:?}",
             f.notes
         );
+        let json = serde_json::to_value(&f.notes[0]).unwrap();
+        assert_eq!(json["code"], "larger_box_tighter");
+        assert_eq!(json["text"], f.notes[0].to_string());
     }
 
     #[test]

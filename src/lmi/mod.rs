@@ -7,12 +7,20 @@
 //! `min q'x s.t. Ax + s = b, s ∈ K` with PSD triangle cones through the single `svec` pair, and
 //! a solve returns a [`Solution`] whose [`SolveStatus`] maps Clarabel's one-to-one.
 //!
-//! ```text
-//!   let mut p = LmiProblem::new();
-//!   let t = p.scalar();
-//!   p.add_positive(AffineMatrix::identity_times(n, &t.form()).minus(&AffineMatrix::constant(&m))?, 0.0)?;
-//!   p.minimize(t.form())?;
-//!   let sol = p.solve(&SolverSettings::default())?;     // sol.scalar(&t) = λ_max(M)
+//! ```
+//! use lmisyn::lmi::{AffineMatrix, LmiProblem, SolveStatus, SolverSettings, Variable};
+//! use nalgebra::DMatrix;
+//!
+//! // λ_max(M) = min t s.t. t I − M ⪰ 0; M = [[2, 1], [1, 2]] has eigenvalues 1 and 3.
+//! let m = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0]);
+//! let mut p = LmiProblem::new();
+//! let t = p.scalar();
+//! p.add_positive(AffineMatrix::identity_times(2, &t.form()).minus(&AffineMatrix::constant(&m))?, 0.0)?;
+//! p.minimize(t.form())?;
+//! let sol = p.solve(&SolverSettings::default())?;
+//! assert_eq!(sol.status, SolveStatus::Solved);
+//! assert!((sol.scalar(&t) - 3.0).abs() < 1e-7);
+//! # Ok::<(), lmisyn::lmi::LmiError>(())
 //! ```
 
 pub(crate) mod affine_form;
