@@ -702,9 +702,7 @@ mod tests {
             open.stabilizability
         );
         let k = twip_gain(&plant);
-        let start = std::time::Instant::now();
         let r = analyze_gain(&plant, &k).unwrap();
-        let elapsed = start.elapsed();
         assert_eq!(r.closed_loop.len(), 256);
         // The nominal closed loop has exactly the placed poles −2, −3 (twice), −4, −5.
         let mut placed: Vec<f64> = r
@@ -728,7 +726,6 @@ mod tests {
                 assert!((at_peak - hinf).abs() <= 1e-12 * hinf && at_zero <= hinf);
             }
         }
-        eprintln!("analyze_gain on 256 TWIP vertices: {elapsed:?}");
-        assert!(elapsed.as_secs_f64() < 1.0, "took {elapsed:?}");
+        // Its speed is measured by `cargo bench -- analysis`, not asserted here.
     }
 }
