@@ -39,11 +39,8 @@ impl CliError {
 
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.error)?;
-        for cause in self.error.chain().skip(1) {
-            write!(f, ": {cause}")?;
-        }
-        Ok(())
+        let error: &(dyn std::error::Error + 'static) = self.error.as_ref();
+        f.write_str(&lmisyn::report::format::error_chain(error))
     }
 }
 

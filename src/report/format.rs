@@ -68,13 +68,17 @@ pub fn matrix(m: &DMatrix<f64>, digits: usize, indent: &str) -> String {
 }
 
 /// An error and its whole chain of sources, `outer: cause: root cause` (how the binary prints
-/// errors, for messages that end up in reports and JSON).
+/// errors, for messages that end up in reports and JSON). A cause whose text the message already
+/// ends with (an error that quotes its source as well as chaining it) is not repeated.
 pub fn error_chain(error: &dyn std::error::Error) -> String {
     let mut text = error.to_string();
     let mut source = error.source();
     while let Some(cause) = source {
-        text.push_str(": ");
-        text.push_str(&cause.to_string());
+        let cause_text = cause.to_string();
+        if !text.ends_with(&cause_text) {
+            text.push_str(": ");
+            text.push_str(&cause_text);
+        }
         source = cause.source();
     }
     text
@@ -104,5 +108,15 @@ mod tests {
             format!("invalid solver settings: {inner}")
         );
         assert_eq!(error_chain(&inner), inner.to_string());
+        // An error that quotes its source and chains it: the source once.
+        let spec = crate::sim::SpecError::TooLong {
+            field: "output_step",
+            what: "output samples",
+            needed: 2e6,
+            max: 1_000_000,
+        };
+        let quoted = crate::verify::VerifyError::Spec(spec.clone());
+        assert!(quoted.to_string().ends_with(&spec.to_string()));
+        assert_eq!(error_chain(&quoted), quoted.to_string());
     }
 }

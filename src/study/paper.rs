@@ -188,7 +188,9 @@ pub struct BoxLimit {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunKind {
-    /// From the paper's x0, no reference.
+    /// From the paper's x0, no reference (JSON `"stabilise"`, as before the identifiers took
+    /// US spelling).
+    #[serde(rename = "stabilise")]
     Stabilize,
     /// From rest, position step of `tracking_step` at t = 0.
     Track,

@@ -15,9 +15,10 @@
 //! 4. Stop when the decided bracket `[largest infeasible level, best verified level]` (or the
 //!    certified one) is within rtol: `optimal`; after four undecided levels (`t*` within the
 //!    solver's tolerance of 0 and no certificate that passes): `feasible` with a note.
-//! 5. The gain: a margin SDP at `γ_b = (1 + backoff) γ_best` gives a well-conditioned X; then
-//!    `min μ` with `X ⪰ ½ λ_min(X̃_b) I` and `K X Kᵀ ⪯ μI` (`‖K‖₂ ≤ √(μ/x₀)`), or with
-//!    `max_gain` κ, `min γ` under `‖Y‖₂ ≤ κ x₀` (`‖K‖₂ ≤ κ`) and a note on the γ it costs.
+//! 5. The gain: with `max_gain` κ, `min γ` under `X ⪰ xI`, `‖Y‖₂ ≤ κx` (x a variable;
+//!    `‖K‖₂ ≤ κ`) and a note on the γ it costs. Otherwise (or if no gain meets κ, with a note) a
+//!    margin SDP at `γ_b = (1 + backoff) γ_best` gives a well-conditioned X; then `min μ` with
+//!    `X ⪰ x₀I`, `x₀ = ½ λ_min(X̃_b)`, and `K X Kᵀ ⪯ μI` (`‖K‖₂ ≤ √(μ/x₀)`).
 //!
 //! The returned `gamma` is the smallest γ at which the final (X, Y) satisfy the LMIs at every
 //! vertex, raised to the worst closed-loop norm the analysis code finds if that were larger.
@@ -398,31 +399,8 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
         return Ok((best, 0.0));
     }
     let (margin, alpha) = (run.options.margin, run.options.decay_rate);
-    let gb = best.gamma * (1.0 + backoff);
-    // The margin SDP at γ_b: X ⪰ t_b I with t_b as large as the LMIs allow there.
-    let (x_floor, fallback) = match margin_solve(run, gb)? {
-        Some(MarginSolve {
-            certificate: Some(c),
-            ..
-        }) => {
-            // λ_min of X in the solver's coordinates: X̃ = T X Tᵀ.
-            let t = &run.coords.t;
-            let xt = t * &c.x * t.transpose();
-            (0.5 * xt.symmetric_eigen().eigenvalues.min(), Some(c))
-        }
-        _ => {
-            run.notes.push(Note::BackoffFallback {
-                fallback: BackoffFallback::MarginSdpFailed { backoff },
-            });
-            return Ok((best, 0.0));
-        }
-    };
-    if !(x_floor > 0.0) {
-        return Ok(fallback.map_or((best, 0.0), |c| (c, backoff)));
-    }
-    let fallback = fallback.unwrap_or_else(|| best.clone());
-    let fallback_backoff = fallback.gamma / best.gamma - 1.0;
-    // The gain: bounded by κ (`max_gain`), or as small as the bound √(μ/x₀) allows.
+    // A bound κ on ‖K‖₂ (`max_gain`): `min γ` under it, its floor x a variable, so it needs no
+    // solve before it. If no gain meets it, the back-off gain below, with a note.
     if let Some(kappa) = max_gain {
         // ‖K‖₂ = ‖K̃ T‖₂ ≤ ‖K̃‖₂ ‖T‖₂: the bound in the solver's coordinates is κ / ‖T‖₂.
         let t_norm = run
@@ -450,23 +428,46 @@ fn usable_gain(run: &mut Run, best: Certificate) -> Result<(Certificate, f64), S
                 checked(run, sol, prog, g)
             },
         )?;
-        return match out {
-            Active::Done(c) => {
-                let c = tightened(run, c);
-                run.notes.push(Note::GainBoundCost {
-                    max_gain: kappa,
-                    gamma: c.gamma,
-                    best: best.gamma,
-                });
-                let b = c.gamma / best.gamma - 1.0;
-                Ok((c, b))
-            }
-            _ => {
-                run.notes.push(Note::GainBoundUnmet { max_gain: kappa });
-                Ok((fallback, fallback_backoff))
-            }
-        };
+        if let Active::Done(c) = out {
+            let c = tightened(run, c);
+            run.notes.push(Note::GainBoundCost {
+                max_gain: kappa,
+                gamma: c.gamma,
+                best: best.gamma,
+            });
+            let b = c.gamma / best.gamma - 1.0;
+            return Ok((c, b));
+        }
+        run.notes.push(Note::GainBoundUnmet { max_gain: kappa });
+        if backoff == 0.0 {
+            return Ok((best, 0.0));
+        }
     }
+    // The gain as small as the bound √(μ/x₀) allows at the back-off.
+    let gb = best.gamma * (1.0 + backoff);
+    // The margin SDP at γ_b: X ⪰ t_b I with t_b as large as the LMIs allow there.
+    let (x_floor, fallback) = match margin_solve(run, gb)? {
+        Some(MarginSolve {
+            certificate: Some(c),
+            ..
+        }) => {
+            // λ_min of X in the solver's coordinates: X̃ = T X Tᵀ.
+            let t = &run.coords.t;
+            let xt = t * &c.x * t.transpose();
+            (0.5 * xt.symmetric_eigen().eigenvalues.min(), Some(c))
+        }
+        _ => {
+            run.notes.push(Note::BackoffFallback {
+                fallback: BackoffFallback::MarginSdpFailed { backoff },
+            });
+            return Ok((best, 0.0));
+        }
+    };
+    if !(x_floor > 0.0) {
+        return Ok(fallback.map_or((best, 0.0), |c| (c, backoff)));
+    }
+    let fallback = fallback.unwrap_or_else(|| best.clone());
+    let fallback_backoff = fallback.gamma / best.gamma - 1.0;
     let out = run.solve_active(
         "back-off: min ||K X K'||",
         |plants| {

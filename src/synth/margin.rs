@@ -90,7 +90,7 @@ impl HinfProgram {
         }
     }
 
-    /// The objective scalar in a solution (t or μ).
+    /// The scalar of the goal in a solution (t, μ, or the floor x of `GainBounded`).
     pub fn scalar_value(&self, sol: &Solution) -> Option<f64> {
         self.scalar.map(|v| sol.scalar(&v))
     }

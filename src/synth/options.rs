@@ -52,9 +52,9 @@ pub struct SynthOptions {
     /// λ_min(X), then minimise a bound on ‖K‖₂ with X kept away from singular, so the gain stays
     /// moderate; larger values trade γ for smaller gains. 0: the best level's own certificate.
     pub backoff: f64,
-    /// A bound on ‖K‖₂ imposed by an LMI (H∞ with [`GammaSearch::Dual`]; default none): the gain is then the one of
-    /// smallest γ under `X ⪰ x₀I`, `‖Y‖₂ ≤ κ x₀` (sufficient for ‖K‖₂ ≤ κ), and the result
-    /// notes the γ this costs.
+    /// A bound κ on ‖K‖₂ imposed by an LMI (H∞ with [`GammaSearch::Dual`]; default none): the
+    /// gain is then the one of smallest γ under `X ⪰ xI`, `‖Y‖₂ ≤ κ x` with x a variable
+    /// (sufficient for ‖K‖₂ ≤ κ), and the result notes the γ this costs.
     pub max_gain: Option<f64>,
     /// Decay-rate margin α ≥ 0: every closed-loop pole left of −α at every vertex (default 0).
     pub decay_rate: f64,
