@@ -69,7 +69,7 @@ pub fn run(args: SweepArgs) -> CliResult {
     let tick = |p: &SweepPoint| {
         if let Some(b) = &bar {
             b.inc(1);
-            b.set_message(format!("scale {:.4}: {:?}", p.scale, p.status));
+            b.set_message(format!("scale {:.4}: {}", p.scale, p.status));
         }
     };
     let report = sweep(&problem.plant, &grid, &options, &tick);

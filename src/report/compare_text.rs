@@ -41,7 +41,7 @@ pub fn write_comparison(w: &mut dyn Write, problem: &str, c: &Comparison) -> io:
         "status",
         c.lmi
             .as_ref()
-            .map(|r| format!("{:?}", r.status).to_lowercase())
+            .map(|r| r.status.to_string())
             .unwrap_or_else(|| "error".into()),
         ric.map(|r| r.status.to_string())
             .unwrap_or_else(|| "error".into()),

@@ -25,6 +25,26 @@ pub enum SynthStatus {
     TimeLimit,
 }
 
+impl SynthStatus {
+    /// The status as the JSON writes it (`optimal`, `feasible`, `infeasible`,
+    /// `numerical_failure`, `time_limit`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SynthStatus::Optimal => "optimal",
+            SynthStatus::Feasible => "feasible",
+            SynthStatus::Infeasible => "infeasible",
+            SynthStatus::NumericalFailure => "numerical_failure",
+            SynthStatus::TimeLimit => "time_limit",
+        }
+    }
+}
+
+impl std::fmt::Display for SynthStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// The a-posteriori verification of the returned gain with the analysis code at every design
 /// point (and the nominal point).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -165,4 +185,22 @@ pub struct SynthResult {
     pub notes: Vec<super::Note>,
     /// Work done by the solver.
     pub stats: SolverStats,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SynthStatus;
+
+    #[test]
+    fn the_status_text_is_the_json_value() {
+        for s in [
+            SynthStatus::Optimal,
+            SynthStatus::Feasible,
+            SynthStatus::Infeasible,
+            SynthStatus::NumericalFailure,
+            SynthStatus::TimeLimit,
+        ] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.as_str());
+        }
+    }
 }
