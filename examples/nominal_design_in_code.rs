@@ -7,8 +7,10 @@ use lmisyn::prelude::*;
 use nalgebra::DMatrix;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    lmisyn::lmi::single_threaded_blas(); // reproducible solves
-                                         // x1' = x2, x2' = u + w;  z = [x1; u].
+    // Reproducible solves (one OpenBLAS thread).
+    lmisyn::lmi::single_threaded_blas();
+    // x1' = x2, x2' = u + w;  z = [x1; u]: built here with the constructor, to show it (the
+    // library ships the same plant, with its known answers, as `plant::examples::double_integrator`).
     let plant = Plant::new(
         DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
         DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),

@@ -98,11 +98,7 @@ impl std::fmt::Display for SweepNote {
 /// `{"code": ..., "text": ...}`.
 impl serde::Serialize for SweepNote {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let mut map = serializer.serialize_map(Some(2))?;
-        map.serialize_entry("code", self.code())?;
-        map.serialize_entry("text", &self.to_string())?;
-        map.end()
+        crate::synth::note::serialize_coded(self.code(), &self.to_string(), serializer)
     }
 }
 

@@ -31,3 +31,18 @@ pub fn second_order(zeta: f64, wn: f64) -> super::StateSpace {
         d: DMatrix::zeros(1, 1),
     }
 }
+
+/// The double integrator `x1' = x2, x2' = u + w`, `z = [x1; u]`. Known answers: the LQR / H2
+/// gain `K = [1, √2]` (CARE by hand: `P = [[√2, 1], [1, √2]]`, `K = B2ᵀP`), and the H∞ infimum
+/// γ* = 1, approached only as ‖K‖ → ∞ (at ω → 0 the loop shuts out w only with infinite gain).
+pub fn double_integrator() -> Plant {
+    Plant::new(
+        DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+        DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+        None,
+        DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+    )
+    .expect("consistent dimensions")
+}

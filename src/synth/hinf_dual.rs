@@ -592,26 +592,17 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
 #[cfg(test)]
 mod tests {
     use crate::analysis::analyze_gain;
-    use crate::plant::{Plant, UncertainPlant};
+    use crate::plant::examples::double_integrator;
+    use crate::plant::UncertainPlant;
     use crate::synth::{synthesize, GammaSearch, Method, Note, Silent, SynthOptions, SynthStatus};
-    use nalgebra::DMatrix;
 
-    /// The double integrator `x1' = x2, x2' = u + w`, `z = [x1; u]`: its H∞ infimum γ* = 1 is
+    /// The double integrator (`plant::examples::double_integrator`): its H∞ infimum γ* = 1 is
     /// approached only as ‖K‖ → ∞ (the unbounded gain returns ‖K‖₂ of order 1e6), so a bound on
     /// ‖K‖₂ must bind, hold, and cost less γ the looser it is. Before the bound's floor x became a
     /// variable it was fixed from the nearly singular X at γ*, and no κ was met.
     #[test]
     fn a_gain_bound_holds_where_the_optimum_needs_an_infinite_gain() {
-        let plant = Plant::new(
-            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
-            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
-            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
-            DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]),
-            None,
-            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
-        )
-        .unwrap();
-        let plant = UncertainPlant::certain(plant);
+        let plant = UncertainPlant::certain(double_integrator());
         let mut previous = f64::INFINITY;
         for kappa in [3.0, 10.0, 100.0] {
             let options = SynthOptions {

@@ -115,16 +115,6 @@ pub fn synthesize(
         zero_transfer::transfer_is_zero(plant)
     };
     if zero {
-        let started = std::time::Instant::now();
-        if let Some(reason) = prechecks::stabilizable_everywhere(&points)? {
-            return Ok(infeasible_result(
-                options,
-                &points,
-                reason,
-                Default::default(),
-                started,
-            ));
-        }
         let mut r = zero_transfer::design(points, options, observer)?;
         deadline::settle(&mut r);
         return Ok(r);

@@ -459,11 +459,20 @@ impl fmt::Display for Note {
 /// `{"code": ..., "text": ...}`.
 impl Serialize for Note {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut s = serializer.serialize_struct("Note", 2)?;
-        s.serialize_field("code", self.code())?;
-        s.serialize_field("text", &self.to_string())?;
-        s.end()
+        serialize_coded(self.code(), &self.to_string(), serializer)
     }
+}
+
+/// The JSON of a remark, `{"code": code, "text": text}` (synthesis and sweep notes alike).
+pub(crate) fn serialize_coded<S: Serializer>(
+    code: &str,
+    text: &str,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    let mut s = serializer.serialize_struct("Note", 2)?;
+    s.serialize_field("code", code)?;
+    s.serialize_field("text", text)?;
+    s.end()
 }
 
 #[cfg(test)]
