@@ -70,6 +70,148 @@ fn infeasible_box_exits_1_with_the_reason() {
     assert_eq!(v["status"], "infeasible");
     assert!(v["K"].is_null() && v["gamma"].is_null());
     assert!(v["message"].as_str().unwrap().contains("common-Lyapunov"));
+    // The verdict carries its proof: the dual certificate passed the rounding-aware check, and
+    // the message states what it excludes (a gain limit and the decay rate it was proven at).
+    let proven = v["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| n["code"] == "infeasibility_proven")
+        .unwrap_or_else(|| panic!("no proof note: {}", v["notes"]));
+    assert!(proven["text"].as_str().unwrap().contains("rounding-aware"));
+}
+
+fn write_problem(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("lmisyn-verdict-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(name);
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+/// `x' = a x + w + b u` with `b ∈ {−1, +1}` at the two vertices and `a = 0.5`: a common gain F
+/// would need `0.5 + F < 0` and `0.5 − F < 0`, so no state feedback stabilises the box (closed
+/// form), while each vertex alone is stabilisable (PBH passes). `Z₁ = Z₂` is an exact
+/// certificate (`E = Σ b_i Z_i = 0`, `G = 2a Σ Z_i > 0`): exit 1, proven.
+#[test]
+fn a_box_no_common_gain_can_stabilise_is_proven_infeasible() {
+    let file = write_problem(
+        "sign.toml",
+        "[plant]\nA = [[0.5]]\nB1 = [[1.0]]\nB2 = [[0.0]]\nC1 = [[1.0], [0.0]]\nD12 = [[0.0], [1.0]]\n[[uncertainty]]\nname = \"b\"\nrange = [-1.0, 1.0]\nB2 = [[1.0]]\n",
+    );
+    for method in ["hinf", "h2"] {
+        let (code, out, err) = lmisyn(&[
+            "synth",
+            file.to_str().unwrap(),
+            "--method",
+            method,
+            "--json",
+        ]);
+        assert_eq!(code, 1, "{method}: {out}{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(
+            v["notes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|n| n["code"] == "infeasibility_proven"),
+            "{method}: {}",
+            v["notes"]
+        );
+    }
+}
+
+/// D6 and D5 of issue 18: boxes that a common-Lyapunov gain does stabilise, but where the
+/// stabilisability SDP ends "infeasible" on badly scaled data. Without a proof that survives the
+/// independent check the answer is exit 3 (undecided), never exit 1.
+///
+/// * The README example with `--alpha 1e5`: the uncertainty (A₂₁) is matched by B2, so a high
+///   gain places every vertex's poles beyond −1e5 with a common P (K ≈ [1e10, 2e5]).
+/// * The same plant with `A₀₀ = 1e5`: controllable through A₀₁ = 1 (PBH), and the uncertainty is
+///   still matched.
+#[test]
+fn false_infeasibility_claims_are_not_made() {
+    let readme = "[plant]\nA = [[0.0, 1.0], [2.0, -1.0]]\nB1 = [[0.0], [1.0]]\nB2 = [[0.0], [1.0]]\nC1 = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n[[uncertainty]]\nname = \"a21\"\nrange = [-0.2, 0.2]\nA = [[0.0, 0.0], [2.0, 0.0]]\n";
+    let plain = write_problem("readme.toml", readme);
+    let stiff = write_problem(
+        "stiff.toml",
+        &readme.replace(
+            "[[0.0, 1.0], [2.0, -1.0]]",
+            "[[100000.0, 1.0], [2.0, -1.0]]",
+        ),
+    );
+    for (file, extra) in [
+        (&plain, vec!["--alpha", "1e5"]),
+        (&stiff, vec![]),
+        (&stiff, vec!["--method", "h2"]),
+    ] {
+        let mut args = vec!["synth", file.to_str().unwrap(), "--json"];
+        if !extra.contains(&"--method") {
+            args.extend(["--method", "hinf"]);
+        }
+        args.extend(extra.iter().copied());
+        let (code, out, err) = lmisyn(&args);
+        assert!(code == 0 || code == 3, "{args:?}: exit {code}: {out}{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_ne!(v["status"], "infeasible", "{args:?}");
+        if code == 3 {
+            assert!(
+                v["notes"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|n| n["code"] == "infeasibility_not_proven"),
+                "{args:?}: {}",
+                v["notes"]
+            );
+        }
+    }
+}
+
+/// D2 of issue 18: 16 parameters (65,536 vertices), `--time-limit 2`. Before, the pre-check and
+/// the verification at every vertex ignored the budget (12.9 s, reported `optimal`); now every
+/// stage honours it, to within the check grace (0.1 s) and one point's work. The bound below
+/// leaves a second for process start-up and a loaded CI machine.
+#[test]
+fn the_time_limit_holds_in_every_stage() {
+    let mut text = String::from(
+        "[plant]\nA = [[0.0, 1.0], [2.0, -1.0]]\nB1 = [[0.0], [1.0]]\nB2 = [[0.0], [1.0]]\nC1 = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n",
+    );
+    for i in 0..16 {
+        text.push_str(&format!(
+            "[[uncertainty]]\nname = \"p{i}\"\nrange = [-0.01, 0.01]\nA = [[0.0, 0.0], [{}, {}]]\n",
+            1.0 + 0.1 * i as f64,
+            0.05 * i as f64
+        ));
+    }
+    let file = write_problem("p16.toml", &text);
+    for method in ["hinf", "h2"] {
+        let started = std::time::Instant::now();
+        let (code, out, err) = lmisyn(&[
+            "synth",
+            file.to_str().unwrap(),
+            "--method",
+            method,
+            "--time-limit",
+            "2",
+            "--json",
+        ]);
+        let took = started.elapsed().as_secs_f64();
+        assert!(
+            took < 3.0,
+            "{method}: {took:.2} s with --time-limit 2: {err}"
+        );
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        // Either a gain verified at all 65,537 points within the budget, or time_limit and none.
+        match code {
+            0 => assert_eq!(v["verified"]["points_checked"], 65537, "{method}"),
+            3 => {
+                assert_eq!(v["status"], "time_limit", "{method}: {}", v["message"]);
+                assert!(v["K"].is_null());
+            }
+            other => panic!("{method}: exit {other}: {err}"),
+        }
+    }
 }
 
 #[test]

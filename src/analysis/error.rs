@@ -8,6 +8,14 @@ use crate::linalg::LinalgError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum AnalysisError {
+    /// The deadline of [`super::analyze_gain_until`] passed before every point was analysed.
+    #[error(
+        "the time budget ran out before the closed loop was analysed at all {points} vertices"
+    )]
+    DeadlinePassed {
+        /// The number of vertices to analyse.
+        points: u64,
+    },
     /// The box has more parameters than the vertex enumeration allows
     /// ([`crate::plant::MAX_ENUMERATED_PARAMETERS`]); checked before any work is done.
     #[error("the box has {parameters} parameters (2^{parameters} vertices); the analysis enumerates every vertex and allows at most {max}")]

@@ -19,7 +19,7 @@ pub use h2_norm::h2_norm;
 pub use hinf_norm::{hinf_norm, HinfNorm};
 pub use norm::{InfiniteReason, Method, Norm, NumericalFailure};
 pub use report::{
-    analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis, PointAnalysis, Worst,
-    WorstCase,
+    analyze_gain, analyze_gain_until, analyze_open_loop, GainAnalysis, OpenLoopAnalysis,
+    PointAnalysis, Worst, WorstCase,
 };
 pub use stabilizability::{pbh_stabilizability, Stabilizability, UncontrollableMode};

@@ -137,6 +137,18 @@ pub fn analyze_gain(
     plant: &UncertainPlant,
     k: &DMatrix<f64>,
 ) -> Result<GainAnalysis, AnalysisError> {
+    analyze_gain_until(plant, k, None)
+}
+
+/// [`analyze_gain`] within a deadline: once it has passed, the points left are not analysed and
+/// the answer is [`AnalysisError::DeadlinePassed`] (the work overruns it by at most one point's
+/// analysis per thread).
+pub fn analyze_gain_until(
+    plant: &UncertainPlant,
+    k: &DMatrix<f64>,
+    deadline: Option<std::time::Instant>,
+) -> Result<GainAnalysis, AnalysisError> {
+    let expired = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
     check_enumerable(plant)?;
     let nominal = &plant.nominal;
     let expected = (nominal.n_inputs(), nominal.n_states());
@@ -154,7 +166,14 @@ pub fn analyze_gain(
     let nominal = analyze_point(&plant.nominal_point(), k)?;
     let closed_loop = (0..plant.vertex_count())
         .into_par_iter()
-        .map(|i| analyze_point(&plant.vertex(i), k))
+        .map(|i| {
+            if expired() {
+                return Err(AnalysisError::DeadlinePassed {
+                    points: plant.vertex_count(),
+                });
+            }
+            analyze_point(&plant.vertex(i), k)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let worst = worst_case(&closed_loop);
     Ok(GainAnalysis {

@@ -10,7 +10,8 @@ use crate::lmi::AffineMatrix;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
-/// The largest eigenvalue of the H∞ LMI at every design point (`< 0`: holds), in parallel.
+/// The largest eigenvalue of the H∞ LMI at every design point (`< 0`: holds), in parallel;
+/// `+∞` (not holding) at the points reached after the deadline.
 pub fn hinf_residuals(
     points: &DesignPoints,
     x: &DMatrix<f64>,
@@ -21,6 +22,9 @@ pub fn hinf_residuals(
     (0..points.len())
         .into_par_iter()
         .map(|i| {
+            if points.expired() {
+                return (i, f64::INFINITY);
+            }
             let r =
                 hinf_residual(&points.plant(i), x, y, gamma, decay_rate).unwrap_or(f64::INFINITY);
             (i, if r.is_nan() { f64::INFINITY } else { r })
@@ -74,13 +78,21 @@ pub fn certified_gamma(
     }
     let exact = (0..points.len())
         .into_par_iter()
-        .map(|i| schur_level(&points.plant(i), x, y, decay_rate))
+        .map(|i| {
+            if points.expired() {
+                return None;
+            }
+            schur_level(&points.plant(i), x, y, decay_rate)
+        })
         .try_reduce(|| 0.0, |a, b| Some(a.max(b)));
     if let Some(level) = exact {
         let candidate = (level * (1.0 + 1e-10)).max(f64::MIN_POSITIVE);
         if candidate <= gamma_hi && holds(candidate) {
             return Some(candidate);
         }
+    }
+    if points.expired() {
+        return None;
     }
     let mut hi = gamma_hi;
     let mut lo = gamma_hi * 0.5;
@@ -145,6 +157,9 @@ pub fn h2_residuals(
     (0..points.len())
         .into_par_iter()
         .map(|i| {
+            if points.expired() {
+                return (i, f64::INFINITY, f64::INFINITY);
+            }
             let plant = points.plant(i);
             let c = AffineMatrix::constant;
             let Ok(lyap) = h2_lyapunov_matrix(&plant, &c(x), &c(y), decay_rate) else {

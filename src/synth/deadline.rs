@@ -18,8 +18,14 @@
 use super::note::Note;
 use super::result::{SynthResult, SynthStatus};
 
-/// Applies the rules above to `r` (unchanged when the deadline never bound).
-pub fn settle(r: &mut SynthResult) {
+/// Applies the rules above to `r` (unchanged when the deadline never bound). The deadline
+/// also binds outside the SDPs — in the pre-checks, the certificate re-checks and the
+/// verification at every point ([`super::vertex_set::DesignPoints::expired`]) — so a deadline
+/// that has passed by now counts as one hit even when no SDP saw it.
+pub fn settle(r: &mut SynthResult, deadline: Option<std::time::Instant>) {
+    if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        r.stats.deadline_hits = r.stats.deadline_hits.max(1);
+    }
     let hits = r.stats.deadline_hits;
     if hits == 0 {
         return;

@@ -7,6 +7,7 @@
 //! vertex).
 
 use super::certificate::h2_residuals;
+use super::empty_result;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, h2_lmis, FormulationOptions, H2Output};
 use super::h2_nominal::{
@@ -16,11 +17,10 @@ use super::h2_nominal::{
 use super::note::{Balancing, Note};
 use super::observer::SynthObserver;
 use super::options::{Method, SynthOptions};
-use super::result::{Infeasibility, SynthResult, SynthStatus};
+use super::result::{SynthResult, SynthStatus};
 use super::run::{LevelOutcome, Run};
 use super::verification::verify_gain;
 use super::vertex_set::{ActiveSet, DesignPoints};
-use super::{empty_result, infeasible_result};
 use crate::analysis::h2_norm;
 use crate::lmi::SolveStatus;
 use crate::plant::Plant;
@@ -217,16 +217,31 @@ pub fn synthesize_h2(
             "the H2 SDP failed with every strictness margin tried".into(),
         ),
         Some(Err(_)) => {
-            let reason = Infeasibility {
-                reason: format!(
-                    "the H2 LMIs are infeasible: no common-Lyapunov state feedback stabilises all {} design points{}",
-                    run.points.len(),
-                    if options.decay_rate > 0.0 { format!(" with decay rate {}", options.decay_rate) } else { String::new() }
+            // An H2 SDP's infeasibility is the solver's claim; the verdict needs the checked
+            // proof of the stabilisability SDP (the two problems are feasible together).
+            if run.stabilizability_proof.is_none() {
+                let decided = run.quadratic_stabilizability()?;
+                if !matches!(decided, LevelOutcome::Infeasible { certified: true }) {
+                    run.notes.push(Note::H2InfeasibilityNotTaken {
+                        why: format!("the H2 SDP ended infeasible, but the quadratic-stabilisability SDP gave no proof ({})", describe_outcome(&decided)),
+                    });
+                }
+            }
+            match run.stabilizability_proof {
+                Some(proof) => super::not_quadratically_stabilizable(
+                    options,
+                    &run.points,
+                    proof,
+                    Default::default(),
+                    started,
                 ),
-                vertex: None,
-                delta: None,
-            };
-            infeasible_result(options, &run.points, reason, Default::default(), started)
+                None => empty_result(
+                    options,
+                    &run.points,
+                    SynthStatus::NumericalFailure,
+                    "the H2 SDP ended infeasible, but no infeasibility proof survived the independent check: nothing is claimed about feasibility".into(),
+                ),
+            }
         }
         Some(Ok(cert)) => {
             let mut duals: Vec<RiccatiGain> = cert.dual_gain.iter().map(from_dual).collect();
@@ -582,4 +597,13 @@ fn report(run: &Run, chosen: CertifiedGain, status: SolveStatus) -> SynthResult 
     r.x = Some(x);
     r.verified = Some(verified);
     r
+}
+
+/// A few words on a stabilisability outcome, for notes.
+fn describe_outcome(o: &LevelOutcome) -> String {
+    match o {
+        LevelOutcome::Feasible(_) => "it found the points stabilisable".into(),
+        LevelOutcome::Infeasible { .. } => "its certificate failed the check".into(),
+        LevelOutcome::Failed(status) => format!("it ended {status:?}"),
+    }
 }

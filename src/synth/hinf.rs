@@ -657,12 +657,18 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
     }
     let reason = match outcome {
         LevelOutcome::Infeasible { .. } => {
+            let Some(proof) = run.stabilizability_proof else {
+                let mut r = failure(run, "no gamma level was verified, and the quadratic-stabilisability SDP's infeasibility verdict has no proof: nothing is claimed about feasibility".into());
+                r.stats = run.stats.clone();
+                return Ok(r);
+            };
             return Ok(not_quadratically_stabilizable(
                 run.options,
                 &run.points,
+                proof,
                 run.stats.clone(),
                 started,
-            ))
+            ));
         }
         LevelOutcome::Feasible(_) => format!(
             "the box is quadratically stabilisable, but no gamma up to {:e} satisfies the H-infinity LMIs",

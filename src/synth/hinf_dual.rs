@@ -567,12 +567,20 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
         return Ok(r);
     }
     match outcome {
-        LevelOutcome::Infeasible { .. } => Ok(not_quadratically_stabilizable(
-            run.options,
-            &run.points,
-            run.stats.clone(),
-            started,
-        )),
+        LevelOutcome::Infeasible { .. } => match run.stabilizability_proof {
+            Some(proof) => Ok(not_quadratically_stabilizable(
+                run.options,
+                &run.points,
+                proof,
+                run.stats.clone(),
+                started,
+            )),
+            None => {
+                let mut r = failure(run, "no gamma level was verified, and the quadratic-stabilisability SDP's infeasibility verdict has no proof: nothing is claimed about feasibility".into());
+                r.stats = run.stats.clone();
+                Ok(r)
+            }
+        },
         LevelOutcome::Feasible(_) => {
             let mut r = failure(run, format!(
                 "the box is quadratically stabilisable, but no gamma up to {:e} was verified: nothing is claimed about feasibility",

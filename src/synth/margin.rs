@@ -222,6 +222,9 @@ pub struct StabilizabilityProgram {
     pub x: SymmetricVar,
     pub y: MatrixVar,
     pub t: ScalarVar,
+    /// The Lyapunov LMIs `L_i + tI ⪯ 0`, one per plant, in order (their duals are the
+    /// infeasibility certificate when `t* < 0`).
+    pub lyapunov: Vec<LmiId>,
 }
 
 pub fn stabilizability_program(
@@ -236,14 +239,21 @@ pub fn stabilizability_program(
     let t = problem.scalar();
     let (xe, ye) = (x.expr(), y.expr());
     let ti = AffineMatrix::identity_times(n, &t.form());
+    let mut lyapunov = Vec::with_capacity(plants.len());
     for p in plants {
         let l = closed_loop_lyapunov(p, &xe, &ye, decay_rate)?;
-        problem.add_negative(l.plus(&ti)?, 0.0)?;
+        lyapunov.push(problem.add_negative(l.plus(&ti)?, 0.0)?);
     }
     problem.add_positive(xe.minus(&ti)?, 0.0)?;
     problem.add_equality(xe.trace().plus(&AffineForm::constant(-1.0)))?;
     problem.minimize(t.form().scaled(-1.0))?;
-    Ok(StabilizabilityProgram { problem, x, y, t })
+    Ok(StabilizabilityProgram {
+        problem,
+        x,
+        y,
+        t,
+        lyapunov,
+    })
 }
 
 #[cfg(test)]

@@ -22,6 +22,7 @@ pub(crate) mod h2;
 pub(crate) mod h2_nominal;
 pub(crate) mod hinf;
 pub(crate) mod hinf_dual;
+pub(crate) mod infeasibility_proof;
 pub(crate) mod lqr_lmi;
 pub(crate) mod margin;
 pub(crate) mod note;
@@ -94,7 +95,7 @@ pub fn synthesize(
     if !options.nominal && parameters > max {
         return Err(SynthError::TooManyVertices { parameters, max });
     }
-    let points = DesignPoints::new(plant, options.nominal);
+    let points = DesignPoints::new(plant, options.nominal).with_deadline(options.deadline);
     if options.method == Method::H2 {
         h2::check_d11(&points)?;
     }
@@ -109,6 +110,21 @@ pub fn synthesize(
             started,
         ));
     }
+    if points.expired() {
+        let mut r = empty_result(
+            options,
+            &points,
+            SynthStatus::TimeLimit,
+            format!(
+                "the time budget ran out after {:.1} s in the PBH stabilisability pre-check of the {} design points, before any SDP; no gain is reported",
+                started.elapsed().as_secs_f64(),
+                points.len()
+            ),
+        );
+        r.stats.design_points = points.len();
+        r.stats.total_seconds = started.elapsed().as_secs_f64();
+        return Ok(r);
+    }
     let zero = if points.is_nominal() {
         zero_transfer::transfer_is_zero(&UncertainPlant::certain(plant.nominal.clone()))
     } else {
@@ -116,14 +132,14 @@ pub fn synthesize(
     };
     if zero {
         let mut r = zero_transfer::design(points, options, observer)?;
-        deadline::settle(&mut r);
+        deadline::settle(&mut r, options.deadline);
         return Ok(r);
     }
     let mut r = match options.method {
         Method::Hinf => hinf::synthesize_hinf(points, options, observer),
         Method::H2 => h2::synthesize_h2(points, options, observer),
     }?;
-    deadline::settle(&mut r);
+    deadline::settle(&mut r, options.deadline);
     Ok(r)
 }
 
@@ -183,19 +199,30 @@ pub(crate) fn infeasible_result(
 pub(crate) fn not_quadratically_stabilizable(
     options: &SynthOptions,
     points: &DesignPoints,
+    proof: infeasibility_proof::StabilizabilityProof,
     stats: SolverStats,
     started: Instant,
 ) -> SynthResult {
     let reason = format!(
-        "no common-Lyapunov state feedback exists for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
+        "no common-Lyapunov state feedback {}for this box: the {} design points are not quadratically stabilisable{} (try a smaller box: lmisyn sweep)",
+        if proof.gain_limit.is_infinite() {
+            "exists ".to_string()
+        } else {
+            format!("with ||K||_2 < {:.3e} exists ", proof.gain_limit)
+        },
         points.len(),
-        if options.decay_rate > 0.0 {
+        if proof.decay_rate > options.decay_rate {
+            format!(
+                " with decay rate {:.3e} (proven at this small rate rather than at {}: see the note)",
+                proof.decay_rate, options.decay_rate
+            )
+        } else if options.decay_rate > 0.0 {
             format!(" with decay rate {}", options.decay_rate)
         } else {
             String::new()
         }
     );
-    infeasible_result(
+    let mut r = infeasible_result(
         options,
         points,
         Infeasibility {
@@ -205,5 +232,11 @@ pub(crate) fn not_quadratically_stabilizable(
         },
         stats,
         started,
-    )
+    );
+    r.notes.push(Note::InfeasibilityProven {
+        margin: proof.margin,
+        gain_limit: proof.gain_limit,
+        decay_rate: proof.decay_rate,
+    });
+    r
 }

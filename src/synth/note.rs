@@ -113,6 +113,21 @@ pub enum Note {
     /// The H2 SDP failed numerically; the quadratic-stabilisability SDP decided (infeasible)
     /// instead.
     StabilizabilitySdpDecided,
+    /// A stabilisability SDP ended infeasible, but its dual certificate does not prove it
+    /// ([`super::infeasibility_proof`]): the verdict is not taken.
+    InfeasibilityNotProven {
+        /// What the independent check found.
+        why: String,
+    },
+    /// The infeasibility verdict's dual certificate passed the independent check.
+    InfeasibilityProven {
+        /// Rounding-aware `λ_min(G)` of the normalised certificate.
+        margin: f64,
+        /// No gain with `‖K‖₂` below this works (∞: none at all).
+        gain_limit: f64,
+        /// The decay rate the proof holds for.
+        decay_rate: f64,
+    },
     /// An H2 SDP's infeasibility verdict proves nothing and was not taken as a verdict (the H2
     /// LMIs are feasible exactly when the points are quadratically stabilisable).
     H2InfeasibilityNotTaken {
@@ -351,6 +366,8 @@ impl Note {
             Note::XySdpRouteEnded { .. } => "xy_sdp_route_ended",
             Note::StabilizabilityUndecided { .. } => "stabilizability_undecided",
             Note::StabilizabilitySdpDecided => "stabilizability_sdp_decided",
+            Note::InfeasibilityNotProven { .. } => "infeasibility_not_proven",
+            Note::InfeasibilityProven { .. } => "infeasibility_proven",
             Note::H2InfeasibilityNotTaken { .. } => "h2_infeasibility_not_taken",
             Note::PolishedCertificateFailed { .. } => "polished_certificate_failed",
             Note::H2OutputForm { .. } => "h2_output_form",
@@ -420,6 +437,12 @@ impl fmt::Display for Note {
             Note::XySdpRouteEnded { status, message } => write!(f, "the (X, Y) SDP route ended {status:?} ({message}); the result is the LQR LMI's verified gain"),
             Note::StabilizabilityUndecided { why } => write!(f, "every H2 solve failed, and {why}"),
             Note::StabilizabilitySdpDecided => f.write_str("the H2 SDP failed numerically; the quadratic-stabilisability SDP decided instead"),
+            Note::InfeasibilityNotProven { why } => write!(f, "the quadratic-stabilisability SDP ended infeasible, but {why}: not taken as a verdict"),
+            Note::InfeasibilityProven { margin, gain_limit, decay_rate } => {
+                write!(f, "infeasibility proven by a dual certificate checked in rounding-aware arithmetic (lambda_min(G) = {margin:.3e} > 0): ")?;
+                if gain_limit.is_infinite() { f.write_str("no gain")?; } else { write!(f, "no gain with ||K||_2 < {gain_limit:.3e}")?; }
+                if *decay_rate > 0.0 { write!(f, " gives every point a common-Lyapunov decay rate {decay_rate:.3e}") } else { f.write_str(" stabilises every point with a common Lyapunov matrix") }
+            }
             Note::H2InfeasibilityNotTaken { why } => write!(f, "{why} (the H2 LMIs are feasible exactly when the points are quadratically stabilisable); not taken as a verdict"),
             Note::PolishedCertificateFailed { reason } => write!(f, "the polished certificate failed verification ({reason}); the gain is the first solve's"),
             Note::H2OutputForm { failed, solved } => write!(f, "every H2 solve with the {failed:?} output constraint failed; the {solved:?} form solved"),

@@ -13,11 +13,16 @@ use rayon::prelude::*;
 pub const CLEAR_RANK_LOSS: f64 = 1e-10;
 
 /// `Ok(None)` when every point is finite and stabilisable; `Ok(Some(reason))` for the first point
-/// that is not stabilisable.
+/// that is not stabilisable. Points reached after the deadline ([`DesignPoints::expired`]) are
+/// skipped, so `Ok(None)` with the deadline passed proves nothing (the caller checks).
 pub fn stabilizable_everywhere(points: &DesignPoints) -> Result<Option<Infeasibility>, SynthError> {
     let bad = (0..points.len())
         .into_par_iter()
         .map(|i| {
+            if points.expired() {
+                // Not checked: the caller sees the deadline and claims nothing.
+                return Ok(None);
+            }
             let p = points.point(i);
             if !p.plant.is_finite() {
                 return Err(SynthError::NonFinitePlant {
@@ -61,7 +66,7 @@ pub fn feedthrough_floor(points: &DesignPoints) -> f64 {
 }
 
 /// Why an infeasibility verdict of the quadratic-stabilisability SDP proves nothing, if it does
-/// not: without Clarabel's primal infeasibility certificate ("almost infeasible" only), or for a
+/// not: without a proof that passed `super::infeasibility_proof`'s check, or for a
 /// single plant that passed the PBH stabilisability test — a stabilisable plant always has a
 /// Lyapunov certificate, so the SDP's verdict is then numerical (COMPleib AC10, 55 states:
 /// "almost primal infeasible" after 15 failed levels). `None` when the verdict stands (or is no
@@ -72,7 +77,7 @@ pub fn unproven_infeasibility(
     sdp: &str,
 ) -> Option<String> {
     match outcome {
-        LevelOutcome::Infeasible { certified: false } => Some(format!("the {sdp} SDP ended almost infeasible, without a certificate")),
+        LevelOutcome::Infeasible { certified: false } => Some(format!("the {sdp} SDP's infeasibility verdict has no proof that survives the independent check (see the notes)")),
         LevelOutcome::Infeasible { certified: true } if points.len() == 1 => Some(format!("the {sdp} SDP claims infeasibility although the PBH test proved the plant stabilisable")),
         _ => None,
     }

@@ -23,6 +23,8 @@ pub const QDLDL_RETRY_MAX_STATES: usize = 16;
 /// Largest condition number of a certificate's X (in the run's base coordinates) for its centre to
 /// count as well conditioned (see [`Run::conditioned_coords`]).
 pub const WELL_CONDITIONED_CENTER: f64 = 1e8;
+use super::infeasibility_proof::{self, StabilizabilityProof};
+use crate::lmi::LmiId;
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 
@@ -43,10 +45,11 @@ pub struct Certificate {
 pub enum LevelOutcome {
     /// A certificate verified at every design point.
     Feasible(Certificate),
-    /// Infeasible on the active subset, hence on the whole set. `certified`: Clarabel returned a
-    /// primal infeasibility certificate (not merely "almost").
+    /// Infeasible on the active subset, hence on the whole set.
     Infeasible {
-        /// Clarabel returned a primal infeasibility certificate.
+        /// For the H∞/H2 level SDPs: Clarabel returned a primal infeasibility certificate (not
+        /// merely "almost"). For the stabilisability SDPs: the verdict's dual certificate passed
+        /// the independent check, and the proof is in [`Run::stabilizability_proof`].
         certified: bool,
     },
     /// No usable answer (numerical failure, iteration limit, or a solution that fails its own check).
@@ -121,6 +124,10 @@ pub struct Run<'a, 'o> {
     pub observer: &'o mut dyn SynthObserver,
     /// γ of the last SDP that returned a solution, verified or not (a hint for bracketing).
     pub last_gamma: Option<f64>,
+    /// The last infeasibility proof of quadratic stabilisability that passed the independent
+    /// check ([`super::infeasibility_proof`]); a `LevelOutcome::Infeasible { certified: true }`
+    /// from the stabilisability SDPs always comes with it.
+    pub stabilizability_proof: Option<StabilizabilityProof>,
 }
 
 impl<'a, 'o> Run<'a, 'o> {
@@ -149,6 +156,7 @@ impl<'a, 'o> Run<'a, 'o> {
             notes: Vec::new(),
             observer,
             last_gamma: None,
+            stabilizability_proof: None,
         }
     }
 
@@ -573,17 +581,16 @@ impl<'a, 'o> Run<'a, 'o> {
             let eye = AffineMatrix::identity_times(n, &AffineForm::constant(1.0));
             p.add_positive(xe.minus(&eye).map_err(fe)?, 0.0)
                 .map_err(fe)?;
+            let mut ids = Vec::with_capacity(plants.len());
             for plant in &plants {
                 let l =
                     closed_loop_lyapunov(plant, &xe, &ye, self.options.decay_rate).map_err(fe)?;
-                p.add_negative(l, 1e-6 * scale).map_err(fe)?;
+                ids.push(p.add_negative(l, 1e-6 * scale).map_err(fe)?);
             }
             p.minimize(xe.trace()).map_err(fe)?;
             let sol = self.solve("quadratic stabilisability", &p)?;
             if sol.status.is_infeasible() {
-                return Ok(LevelOutcome::Infeasible {
-                    certified: sol.status == SolveStatus::PrimalInfeasible,
-                });
+                return Ok(self.checked_infeasibility(&sol, &ids, coords));
             }
             if !sol.status.has_solution() {
                 return Ok(LevelOutcome::Failed(sol.status));
@@ -607,6 +614,113 @@ impl<'a, 'o> Run<'a, 'o> {
             }
         }
     }
+    /// An infeasibility verdict of a stabilisability SDP, checked independently of the solver:
+    /// the duals `Z̃_i` of the active points' Lyapunov LMIs (`ids`, in `coords`) are mapped back
+    /// (`Z_i = Tᵀ Z̃_i T`) and checked in rounding-aware arithmetic against the original data
+    /// ([`infeasibility_proof::check`]). `certified: true` only when the proof holds for every
+    /// gain up to [`infeasibility_proof::VERDICT_GAIN_FACTOR`] times the plant's gain scale (the
+    /// proof is then kept in [`Run::stabilizability_proof`]); otherwise a note says why not.
+    fn checked_infeasibility(
+        &mut self,
+        sol: &Solution,
+        ids: &[LmiId],
+        coords: &Coordinates,
+    ) -> LevelOutcome {
+        let alpha = self.options.decay_rate;
+        let plants: Vec<Plant> = self
+            .active
+            .indices()
+            .iter()
+            .map(|&i| self.points.plant(i))
+            .collect();
+        let data: Vec<(&DMatrix<f64>, &DMatrix<f64>)> =
+            plants.iter().map(|p| (&p.a, &p.b2)).collect();
+        let nominal = &self.points.uncertain_plant().nominal;
+        let needed = infeasibility_proof::VERDICT_GAIN_FACTOR
+            * infeasibility_proof::gain_scale(&data, alpha);
+        let judge = |duals: Option<Vec<DMatrix<f64>>>,
+                     alpha: f64|
+         -> Result<StabilizabilityProof, String> {
+            let duals = duals.ok_or_else(|| "no dual matrices".to_string())?;
+            match infeasibility_proof::check(&data, &duals, alpha) {
+                Ok(proof) if proof.gain_limit >= needed => Ok(proof),
+                Ok(proof) => Err(format!(
+                    "it excludes only gains with ||K||_2 < {:.3e}, below the {needed:.3e} a verdict needs",
+                    proof.gain_limit
+                )),
+                Err(infeasibility_proof::ProofFailure::Empty) => Err("it is zero".into()),
+                Err(infeasibility_proof::ProofFailure::NotPositive {
+                    lambda_min,
+                    rounding,
+                }) => Err(format!(
+                    "lambda_min(G) = {lambda_min:.3e} is not above its rounding bound {rounding:.3e}"
+                )),
+            }
+        };
+        // 1. The solver's own certificate (Farkas ray or optimal duals).
+        let farkas = judge(
+            ids.iter()
+                .map(|&id| sol.dual(id).map(|z| coords.form_to_original(&z)))
+                .collect(),
+            alpha,
+        );
+        let farkas_why = match farkas {
+            Ok(proof) => return self.proven(proof),
+            Err(why) => why,
+        };
+        // 2. The certificate SDP, posed with a margin ([`infeasibility_proof::CertificateProgram`]),
+        // at the decay rates of [`infeasibility_proof::proof_decay_rates`], strongest claim first.
+        let local: Vec<Plant> = plants.iter().map(|p| coords.plant(p)).collect();
+        let local_data: Vec<(&DMatrix<f64>, &DMatrix<f64>)> =
+            local.iter().map(|p| (&p.a, &p.b2)).collect();
+        let local_b: Vec<&DMatrix<f64>> = local.iter().map(|p| &p.b2).collect();
+        let mut program_why = Vec::new();
+        for rate in infeasibility_proof::proof_decay_rates(alpha, &nominal.a) {
+            let why = match infeasibility_proof::CertificateProgram::new(&local_data, rate) {
+                Ok(Some(program)) => {
+                    match self.solve("stabilisability certificate", &program.problem) {
+                        Ok(csol) if csol.status.has_solution() && csol.scalar(&program.c) > 0.0 => {
+                            let z = program
+                                .certificate(&csol, &local_b)
+                                .iter()
+                                .map(|z| coords.form_to_original(z))
+                                .collect();
+                            match judge(Some(z), rate) {
+                                Ok(proof) => return self.proven(proof),
+                                Err(why) => why,
+                            }
+                        }
+                        Ok(csol) if csol.status.has_solution() => format!(
+                            "its best margin is c* = {:.3e} <= 0",
+                            csol.scalar(&program.c)
+                        ),
+                        Ok(csol) => format!("it ended {:?}", csol.status),
+                        Err(e) => format!("it could not be solved ({e})"),
+                    }
+                }
+                Ok(None) => {
+                    program_why.push("none can exist (B2 has full row rank)".to_string());
+                    break;
+                }
+                Err(e) => format!("it could not be posed ({e})"),
+            };
+            program_why.push(format!("decay rate {rate:.1e}: {why}"));
+        }
+        let program_why = program_why.join("; ");
+        self.notes.push(super::Note::InfeasibilityNotProven {
+            why: format!(
+                "neither the solver's dual certificate ({farkas_why}) nor the certificate SDP's ({program_why}) proves it"
+            ),
+        });
+        LevelOutcome::Infeasible { certified: false }
+    }
+
+    /// Keeps a proof that passed the check; the verdict it allows.
+    fn proven(&mut self, proof: StabilizabilityProof) -> LevelOutcome {
+        self.stabilizability_proof = Some(proof);
+        LevelOutcome::Infeasible { certified: true }
+    }
+
     /// Quadratic stabilisability of the design points as a margin SDP
     /// ([`super::margin::stabilisability_program`]): `max t` with `L_i(X, Y) ⪯ −tI`, `X ⪰ tI`,
     /// `tr X = 1`, in the run's coordinates. `Feasible` with a certificate checked at every
@@ -625,13 +739,14 @@ impl<'a, 'o> Run<'a, 'o> {
             "quadratic stabilisability",
             |plants| {
                 let p = stabilizability_program(plants, alpha)?;
-                Ok((p.problem, (p.x, p.y, p.t)))
+                Ok((p.problem, (p.x, p.y, p.t, p.lyapunov)))
             },
-            |run, (x, y, t), sol, _| {
+            |run, (x, y, t, lyapunov), sol, _| {
                 let t = sol.scalar(t);
                 let tol = 1e-7 * scale;
                 if t < -tol {
-                    return Check::Done(LevelOutcome::Infeasible { certified: true });
+                    // t* < 0 is the solver's claim; its duals must prove it.
+                    return Check::Done(run.checked_infeasibility(sol, lyapunov, &coords));
                 }
                 if t <= tol {
                     return Check::Done(LevelOutcome::Failed(SolveStatus::InsufficientProgress));
@@ -672,6 +787,9 @@ fn stabilizability_residuals(
     (0..points.len())
         .into_par_iter()
         .map(|i| {
+            if points.expired() {
+                return (i, f64::INFINITY);
+            }
             let plant = points.plant(i);
             let r = super::formulation::closed_loop_lyapunov(&plant, &c(x), &c(y), alpha)
                 .map(|m| {

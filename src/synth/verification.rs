@@ -3,7 +3,7 @@
 
 use super::result::Verification;
 use super::vertex_set::DesignPoints;
-use crate::analysis::{analyze_gain, AnalysisError, Norm};
+use crate::analysis::{analyze_gain_until, AnalysisError, Norm};
 use crate::plant::UncertainPlant;
 use nalgebra::DMatrix;
 
@@ -16,7 +16,9 @@ fn at(points: &DesignPoints, vertex: u64, robust: bool) -> String {
 }
 
 /// Analyses `k` at the design points; `certificate_residual` and `x_condition` come from the
-/// caller's eigenvalue checks of the certificate.
+/// caller's eigenvalue checks of the certificate. Fails with
+/// [`AnalysisError::DeadlinePassed`] once the points' deadline has passed (a gain that was not
+/// analysed everywhere is not verified).
 pub fn verify_gain(
     points: &DesignPoints,
     k: &DMatrix<f64>,
@@ -25,11 +27,12 @@ pub fn verify_gain(
 ) -> Result<Verification, AnalysisError> {
     let robust = !points.is_nominal();
     let analyzed = if robust {
-        analyze_gain(points.uncertain_plant(), k)?
+        analyze_gain_until(points.uncertain_plant(), k, points.deadline())?
     } else {
-        analyze_gain(
+        analyze_gain_until(
             &UncertainPlant::certain(points.uncertain_plant().nominal.clone()),
             k,
+            points.deadline(),
         )?
     };
     let all = std::iter::once(&analyzed.nominal).chain(analyzed.closed_loop.iter());

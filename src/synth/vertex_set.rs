@@ -3,11 +3,17 @@
 
 use crate::plant::{BoxPoint, Plant, UncertainPlant};
 
+/// How long after the deadline the checks and verification over the design points may still
+/// run (see [`DesignPoints::expired`]): about one Clarabel iteration on the robust TWIP SDPs, the
+/// overrun the deadline contract allows (`docs/contracts.md`).
+pub const CHECK_GRACE: std::time::Duration = std::time::Duration::from_millis(100);
+
 /// The design points: vertex `i` of the box, or only the nominal plant (`len() == 1`).
 #[derive(Debug, Clone, Copy)]
 pub struct DesignPoints<'a> {
     plant: &'a UncertainPlant,
     nominal_only: bool,
+    deadline: Option<std::time::Instant>,
 }
 
 impl<'a> DesignPoints<'a> {
@@ -16,7 +22,29 @@ impl<'a> DesignPoints<'a> {
         DesignPoints {
             plant,
             nominal_only: nominal_only || plant.n_parameters() == 0,
+            deadline: None,
         }
+    }
+
+    /// The same points with the synthesis deadline, which every loop over them honours: a loop
+    /// that finds it passed skips the points left (a check counts them as not holding, a
+    /// verification fails), so no stage outlives the budget by more than one point's work.
+    pub fn with_deadline(mut self, deadline: Option<std::time::Instant>) -> Self {
+        self.deadline = deadline;
+        self
+    }
+
+    /// The deadline, if any.
+    pub fn deadline(&self) -> Option<std::time::Instant> {
+        self.deadline
+    }
+
+    /// True once the deadline has passed by more than [`CHECK_GRACE`]: the loops over the
+    /// points stop then. (The SDPs themselves are refused at the deadline; the grace lets a
+    /// certificate solved just before it still be checked and verified when that is quick.)
+    pub fn expired(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d + CHECK_GRACE)
     }
 
     /// The plant whose points these are.

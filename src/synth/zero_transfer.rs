@@ -84,8 +84,17 @@ pub fn design(
             }
             r
         }
-        LevelOutcome::Infeasible { .. } if run.points.len() > 1 => {
-            not_quadratically_stabilizable(options, &run.points, Default::default(), started)
+        LevelOutcome::Infeasible { certified: true } if run.points.len() > 1 => {
+            match run.stabilizability_proof {
+                Some(proof) => not_quadratically_stabilizable(
+                    options,
+                    &run.points,
+                    proof,
+                    Default::default(),
+                    started,
+                ),
+                None => unreachable!("a certified stabilisability verdict carries its proof"),
+            }
         }
         other => {
             let mut r = empty_result(
