@@ -113,7 +113,13 @@ mod tests {
         };
         let r = synthesize(&plant(), &options(Method::Hinf, deadline), &mut obs).unwrap();
         assert!(obs.slept);
-        assert_eq!(r.status, SynthStatus::Feasible, "{}", r.message);
+        assert_eq!(
+            r.status,
+            SynthStatus::Feasible,
+            "{} {:?}",
+            r.message,
+            r.notes
+        );
         assert!(r.stats.deadline_hits >= 1);
         assert!(
             matches!(r.notes[0], Note::TimeBudgetRanOut { .. }),
@@ -141,7 +147,13 @@ mod tests {
         assert!(obs.slept);
         assert_eq!(r.stats.sdp_solves, 1);
         assert!(r.stats.deadline_hits >= 1);
-        assert_eq!(r.status, SynthStatus::Optimal, "{}", r.message);
+        assert_eq!(
+            r.status,
+            SynthStatus::Optimal,
+            "{} {:?}",
+            r.message,
+            r.notes
+        );
         assert!(
             matches!(r.notes[0], Note::TimeBudgetRanOut { .. }),
             "{:?}",

@@ -27,12 +27,12 @@ pub fn verify_gain(
 ) -> Result<Verification, AnalysisError> {
     let robust = !points.is_nominal();
     let analyzed = if robust {
-        analyze_gain_until(points.uncertain_plant(), k, points.deadline())?
+        analyze_gain_until(points.uncertain_plant(), k, points.check_deadline())?
     } else {
         analyze_gain_until(
             &UncertainPlant::certain(points.uncertain_plant().nominal.clone()),
             k,
-            points.deadline(),
+            points.check_deadline(),
         )?
     };
     let all = std::iter::once(&analyzed.nominal).chain(analyzed.closed_loop.iter());

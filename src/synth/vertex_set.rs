@@ -34,17 +34,17 @@ impl<'a> DesignPoints<'a> {
         self
     }
 
-    /// The deadline, if any.
-    pub fn deadline(&self) -> Option<std::time::Instant> {
-        self.deadline
+    /// When the loops over the points stop: the deadline plus [`CHECK_GRACE`], if any.
+    pub fn check_deadline(&self) -> Option<std::time::Instant> {
+        self.deadline.map(|d| d + CHECK_GRACE)
     }
 
     /// True once the deadline has passed by more than [`CHECK_GRACE`]: the loops over the
     /// points stop then. (The SDPs themselves are refused at the deadline; the grace lets a
     /// certificate solved just before it still be checked and verified when that is quick.)
     pub fn expired(&self) -> bool {
-        self.deadline
-            .is_some_and(|d| std::time::Instant::now() >= d + CHECK_GRACE)
+        self.check_deadline()
+            .is_some_and(|d| std::time::Instant::now() >= d)
     }
 
     /// The plant whose points these are.
