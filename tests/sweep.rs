@@ -205,7 +205,13 @@ fn twip_sweep_is_monotone_and_the_limit_separates_feasible_from_infeasible() {
         &mut Silent,
     )
     .unwrap();
-    assert_eq!(above.status, SynthStatus::Infeasible, "{}", above.message);
+    assert!(
+        not_feasible(&above),
+        "{:?}: {} {:?}",
+        above.status,
+        above.message,
+        above.notes
+    );
 }
 
 /// Runs `lmisyn sweep` with `--json --out DIR`; the JSON and the CSV rows.
@@ -236,6 +242,31 @@ fn run_sweep(
 
 fn feasible(r: &lmisyn::synth::SynthResult) -> bool {
     matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible)
+}
+
+/// Above a limit: no gain, and either a proven infeasibility verdict or an honest "undecided"
+/// (the solver said infeasible, but no certificate survived the independent check — near the
+/// limit a common-Lyapunov infeasibility proof has too small a margin for double precision;
+/// `docs/contracts.md`, "Two rules behind the codes").
+fn not_feasible(r: &lmisyn::synth::SynthResult) -> bool {
+    use lmisyn::synth::Note;
+    r.k.is_none()
+        && match r.status {
+            // Proven by the PBH pre-check at a vertex, or by a checked dual certificate.
+            SynthStatus::Infeasible => {
+                r.infeasibility
+                    .as_ref()
+                    .is_some_and(|i| i.reason.contains("PBH"))
+                    || r.notes
+                        .iter()
+                        .any(|n| matches!(n, Note::InfeasibilityProven { .. }))
+            }
+            SynthStatus::NumericalFailure => r
+                .notes
+                .iter()
+                .any(|n| matches!(n, Note::InfeasibilityNotProven { .. })),
+            _ => false,
+        }
 }
 
 /// Robust H∞ on the uncontrollable-mode plant: no input reaches `x1' = (−1 + δ) x1 + w1`, so
@@ -272,7 +303,13 @@ fn hinf_sweep_has_the_known_gamma_curve_and_limit() {
         below.message
     );
     let above = synthesize(&plant.scaled_box(1.05 * limit), &options, &mut Silent).unwrap();
-    assert_eq!(above.status, SynthStatus::Infeasible, "{}", above.message);
+    assert!(
+        not_feasible(&above),
+        "{:?}: {} {:?}",
+        above.status,
+        above.message,
+        above.notes
+    );
 }
 
 /// `x1' = x2`, `x2' = x1 + w + b u`, `z = [x1; u]` with an uncertain input gain
@@ -322,5 +359,11 @@ fn hinf_sweep_bound_curve_is_monotone_and_the_limit_matches_synth() {
     let below = synthesize(&plant.scaled_box(0.95 * limit), &options, &mut Silent).unwrap();
     assert!(feasible(&below), "{}", below.message);
     let above = synthesize(&plant.scaled_box(1.05 * limit), &options, &mut Silent).unwrap();
-    assert_eq!(above.status, SynthStatus::Infeasible, "{}", above.message);
+    assert!(
+        not_feasible(&above),
+        "{:?}: {} {:?}",
+        above.status,
+        above.message,
+        above.notes
+    );
 }
