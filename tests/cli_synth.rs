@@ -329,7 +329,10 @@ fn max_gain_needs_the_dual_search() {
         "10",
     ]);
     assert_eq!(code, 2, "{out}{err}");
-    assert!(err.contains("max_gain"), "{err}");
+    assert!(
+        err.contains("--max-gain 10: expected --search dual"),
+        "{err}"
+    );
 }
 
 /// Every failing exit under `--json` still prints one JSON object (issue 18, D7): a bad flag
@@ -543,4 +546,39 @@ fn an_output_path_that_is_a_file_is_refused_up_front() {
         );
     }
     let _ = std::fs::remove_file(&file);
+}
+
+/// The README's example plant ("Problem files").
+const README_EXAMPLE: &str = "name = \"example\"\n[plant]\nA   = [[0.0, 1.0], [2.0, -1.0]]\nB1  = [[0.0], [1.0]]\nB2  = [[0.0], [1.0]]\nC1  = [[1.0, 0.0], [0.0, 0.0]]\nD12 = [[0.0], [1.0]]\n[[uncertainty]]\nname  = \"a21\"\nrange = [-0.2, 0.2]\nA     = [[0.0, 0.0], [2.0, 0.0]]\n";
+
+/// A value out of range names the flag the user typed, with the value and the range: never a
+/// library field name behind a made-up `--option` (issue 18: `--rtol 5` printed
+/// `--option rtol = 5`).
+#[test]
+fn a_range_error_names_the_flag_that_was_typed() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("ex.toml");
+    std::fs::write(&file, README_EXAMPLE).unwrap();
+    let f = file.to_str().unwrap();
+    for (flag, value, message) in [
+        ("--rtol", "5", "--rtol 5: expected in (0, 1)"),
+        ("--backoff", "1.5", "--backoff 1.5: expected in [0, 1)"),
+        ("--alpha=-1", "", "--alpha -1: expected >= 0"),
+        ("--margin", "2", "--margin 2: expected in (0, 1)"),
+        ("--time-limit", "0", "--time-limit 0: expected a positive"),
+        ("--max-gain", "0", "--max-gain 0: expected > 0"),
+    ] {
+        let mut args = vec!["synth", f, "--method", "hinf", flag];
+        if !value.is_empty() {
+            args.push(value);
+        }
+        let (code, out, err) = lmisyn(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("lmisyn: error: ") && err.contains(message),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("option"), "{args:?}: {err}");
+    }
 }

@@ -17,6 +17,7 @@
 
 use super::args::{BatchArgs, MethodArg};
 use super::exit::{CliError, CliResult, ExitCode};
+use super::option_flag::option_error;
 use super::output;
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -114,9 +115,9 @@ fn options(args: &BatchArgs) -> Result<BatchOptions, CliError> {
             "--jobs 0: expected at least 1 thread"
         )));
     }
-    synth.validate().map_err(|e| {
-        CliError::bad_input(anyhow!("--{}", lmisyn::report::format::error_chain(&e)))
-    })?;
+    synth
+        .validate()
+        .map_err(|e| option_error::<BatchArgs>(&e))?;
     Ok(BatchOptions {
         synth,
         threads: args.jobs,

@@ -1,7 +1,8 @@
 //! `lmisyn compare PROBLEM [--method h2|hinf|both] [--json] [--out DIR]`.
 
 use super::args::{CompareArgs, CompareMethodArg};
-use super::exit::{CliError, CliResult, ExitCode};
+use super::exit::{CliResult, ExitCode};
+use super::option_flag::option_error;
 use super::{load, output};
 use lmisyn::compare::{compare, Comparison};
 use lmisyn::problem::gain_file::write_gain;
@@ -41,12 +42,9 @@ pub fn run(args: CompareArgs) -> CliResult {
         backoff: args.backoff,
         ..SynthOptions::default()
     };
-    synth.validate().map_err(|e| {
-        CliError::bad_input(anyhow::anyhow!(
-            "--{}",
-            lmisyn::report::format::error_chain(&e)
-        ))
-    })?;
+    synth
+        .validate()
+        .map_err(|e| option_error::<CompareArgs>(&e))?;
     let mut riccati = BaselineOptions::default();
     riccati.hinf.backoff = args.backoff;
     let comparisons: Vec<Comparison> = methods

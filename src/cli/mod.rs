@@ -7,6 +7,7 @@ pub mod batch;
 pub mod compare;
 pub mod exit;
 pub mod load;
+pub mod option_flag;
 pub mod output;
 pub mod paper;
 pub mod progress;

@@ -2,6 +2,7 @@
 
 use super::args::{MethodArg, SearchArg, SynthArgs, VerticesArg};
 use super::exit::{CliError, CliResult, ExitCode};
+use super::option_flag::option_error;
 use super::progress::SynthProgress;
 use super::{load, output};
 use lmisyn::analysis::Spectrum;
@@ -17,12 +18,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         .time_limit
         .map(lmisyn::synth::deadline_after)
         .transpose()
-        .map_err(|e| {
-            CliError::bad_input(anyhow::anyhow!(
-                "--{}",
-                lmisyn::report::format::error_chain(&e)
-            ))
-        })?;
+        .map_err(|e| option_error::<SynthArgs>(&e))?;
     let o = SynthOptions {
         method: match args.method {
             MethodArg::H2 => Method::H2,
@@ -47,12 +43,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         deadline,
         ..SynthOptions::default()
     };
-    o.validate().map_err(|e| {
-        CliError::bad_input(anyhow::anyhow!(
-            "--{}",
-            lmisyn::report::format::error_chain(&e)
-        ))
-    })?;
+    o.validate().map_err(|e| option_error::<SynthArgs>(&e))?;
     Ok(o)
 }
 
