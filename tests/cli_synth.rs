@@ -582,3 +582,40 @@ fn a_range_error_names_the_flag_that_was_typed() {
         assert!(!err.contains("option"), "{args:?}: {err}");
     }
 }
+
+/// H2 synthesis of a plant with D11 ≠ 0 is an input error of the file: the message names it,
+/// as the loader's messages do (`F: ...`).
+#[test]
+fn h2_with_feedthrough_names_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("d11.toml");
+    std::fs::write(
+        &file,
+        README_EXAMPLE.replace(
+            "D12 = [[0.0], [1.0]]\n",
+            "D12 = [[0.0], [1.0]]\nD11 = [[0.5],[0.0]]\n",
+        ),
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    for json in [false, true] {
+        let mut args = vec!["synth", f, "--method", "h2"];
+        if json {
+            args.push("--json");
+        }
+        let (code, out, err) = lmisyn(&args);
+        assert_eq!(code, 2, "{out}{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with(&format!("lmisyn: error: {f}: H2 synthesis needs D11 = 0")),
+            "{err}"
+        );
+        if json {
+            let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+            assert!(
+                v["error"]["message"].as_str().unwrap().starts_with(f),
+                "{out}"
+            );
+        }
+    }
+}

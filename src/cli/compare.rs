@@ -87,5 +87,19 @@ pub fn run(args: CompareArgs) -> CliResult {
             )?;
         }
     }
+    // A method whose LMI design could not be run (exit 2, e.g. H2 with D11 ≠ 0) is an input
+    // error: its reason goes to stderr too, not only into the table or the JSON object.
+    for c in &comparisons {
+        if let (None, Some(e)) = (&c.lmi, &c.lmi_error) {
+            eprintln!(
+                "lmisyn: error: {}: {} LMI design: {e}",
+                args.problem.display(),
+                match c.method {
+                    Method::H2 => "H2",
+                    Method::Hinf => "H-infinity",
+                }
+            );
+        }
+    }
     Ok(exit_code(&comparisons))
 }

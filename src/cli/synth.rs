@@ -70,7 +70,15 @@ pub fn run(args: SynthArgs) -> CliResult {
     progress.trace = args.trace;
     let result = synthesize(&problem.plant, &options, &mut progress);
     progress.finish();
-    let result = result.map_err(CliError::bad_input)?;
+    // A request the plant cannot serve (H2 with D11 ≠ 0, too many vertices, ...) is an input
+    // error of the file: the message names it, as the loader's do.
+    let result = result.map_err(|e| {
+        CliError::bad_input(anyhow::anyhow!(
+            "{}: {}",
+            args.problem.display(),
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     for e in &progress.dump_errors {
         eprintln!("lmisyn: warning: could not write SDP dump {e}");
     }
