@@ -89,8 +89,8 @@ pub fn pbh_stabilizability_with(
     };
     let mut modes = Vec::new();
     let mut worst = 1.0f64;
-    for &lambda in spectrum.eigenvalues.iter() {
-        if spectrum.mode_stability(lambda) == Stability::Stable || lambda.im < 0.0 {
+    for (i, &lambda) in spectrum.eigenvalues.iter().enumerate() {
+        if spectrum.mode_stability(i) == Stability::Stable || lambda.im < 0.0 {
             continue;
         }
         let pencil = DMatrix::from_fn(n, n + m, |i, j| {
