@@ -124,6 +124,57 @@ fn duplicate_parameter_names() {
     assert!(m.contains("duplicate") && m.contains("a21"), "{m}");
 }
 
+/// Names are identifiers (CSV headers and cells, output paths, one-line messages): a control
+/// character or line break in the problem's `name` or a parameter's `name` is refused when the
+/// file loads, naming the file and the field (issue 18: `name = "a\nb"` reached batch.csv).
+#[test]
+fn names_with_control_characters_are_refused() {
+    // TOML basic strings: `\n`, `\t`, `\u0007`, `\u001b`, `\u2028` become the characters.
+    for escaped in [
+        r"a\nb",
+        r"a\r",
+        r"\tindented",
+        r"bell\u0007",
+        r"\u001b[31mred",
+        r"a\u2028b",
+    ] {
+        let m = message(&GOOD.replace("name = \"example\"", &format!("name = \"{escaped}\"")));
+        assert!(
+            m.starts_with("test.toml: name: expected a name without control characters"),
+            "{escaped}: {m}"
+        );
+        let m = message(&GOOD.replace("name  = \"a21\"", &format!("name  = \"{escaped}\"")));
+        assert!(
+            m.starts_with("test.toml: uncertainty[1].name: expected a name without control"),
+            "{escaped}: {m}"
+        );
+    }
+    // A multi-line TOML string is a newline too.
+    let m = message(&GOOD.replace("name = \"example\"", "name = \"\"\"\nfirst\nsecond\"\"\""));
+    assert!(m.contains("name: expected a name without"), "{m}");
+    // Ordinary names, also with commas, quotes, spaces and non-ASCII letters, still load (the CSV
+    // writers quote cells as RFC 4180 says).
+    for name in ["mass, kg", "δa1", "say \\\"hi\\\"", "two words"] {
+        let text = GOOD.replace("name  = \"a21\"", &format!("name  = \"{name}\""));
+        let p = load(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!p.plant.parameters[0].name.contains('\\'), "{name}");
+    }
+    // A file without `name` takes its stem, which is a name as well.
+    let dir = tempfile::tempdir().unwrap();
+    let without_name = GOOD.replace("name = \"example\"\n", "");
+    let plain = dir.path().join("plain.toml");
+    std::fs::write(&plain, &without_name).unwrap();
+    assert_eq!(Problem::from_file(&plain).unwrap().name, "plain");
+    let odd = dir.path().join("line\nbreak.toml");
+    std::fs::write(&odd, &without_name).unwrap();
+    // (The path in the message is the path as given, newline and all.)
+    let m = Problem::from_file(&odd).unwrap_err().to_string();
+    assert!(
+        m.contains(": name (the file stem") && m.contains(r#"found "line\nbreak""#),
+        "{m}"
+    );
+}
+
 #[test]
 fn unknown_keys_get_hints() {
     let m = message(&GOOD.replace("[plant]", "[plnt]"));

@@ -1,6 +1,7 @@
 //! The generic `[plant]` + `[[uncertainty]]` format of docs/contracts.md#generic-format.
 
 use super::error::closest_key;
+use super::name::check_name;
 use super::{Problem, ProblemError, TOP_LEVEL_KEYS};
 use crate::plant::{
     DimensionError, Plant, PlantDirection, UncertainParameter, UncertainPlant, MAX_PARAMETERS,
@@ -241,6 +242,7 @@ pub(super) fn parse_uncertainty(
                 return Err(ctx.missing(&format!("{label}.name"), "a string naming the parameter"))
             }
         };
+        check_name(ctx, &format!("{label}.name"), &name)?;
         let prefix = format!("uncertainty \"{name}\".");
         ctx.check_keys(table, &prefix, UNCERTAINTY_KEYS)?;
         if params.iter().any(|p| p.name == name) {
@@ -302,6 +304,7 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
     let ctx = Ctx { file };
     ctx.check_keys(table, "", TOP_LEVEL_KEYS)?;
     let name = optional_string(&ctx, table, "name")?.unwrap_or_default();
+    check_name(&ctx, "name", &name)?;
     let description = optional_string(&ctx, table, "description")?;
     let (plant, twip) = match (table.get("plant"), table.get("twip")) {
         (Some(_), Some(_)) => {

@@ -12,6 +12,7 @@
 pub(crate) mod error;
 pub mod gain_file;
 pub(crate) mod generic;
+mod name;
 
 pub use error::ProblemError;
 
@@ -57,6 +58,12 @@ impl Problem {
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
+            let file = path.display().to_string();
+            name::check_name(
+                &generic::Ctx { file: &file },
+                "name (the file stem: the file has no `name`)",
+                &problem.name,
+            )?;
         }
         problem.source = Some(path.to_path_buf());
         Ok(problem)
