@@ -48,12 +48,12 @@ fn nominal_hinf_json_contract_and_files() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap();
     assert_eq!(saved["gamma"], v["gamma"]);
     assert!(dir.join("X.csv").exists());
-    // Nothing half-written is left behind.
+    // Nothing half-written is left behind (temporaries are dot files, src/cli/temporary.rs).
     assert!(std::fs::read_dir(&dir).unwrap().all(|e| !e
         .unwrap()
         .file_name()
         .to_string_lossy()
-        .starts_with(".tmp")));
+        .starts_with('.')));
 }
 
 #[test]

@@ -351,3 +351,103 @@ fn nonlinear_model_departs_from_the_linear_one_as_the_angle_grows() {
         "gap ratio {ratio} for a 5x larger angle (about 25 expected): {gaps:?}"
     );
 }
+
+/// A killed `verify` leaves its streamed `runs.csv` under its temporary name
+/// (`.runs.csv.lmisyn-<pid>-<6 random>.tmp`, `src/cli/temporary.rs`); the next run into the same
+/// directory removes it, keeps the temporaries of running processes and other programs' files,
+/// and writes its own outputs (issue 18: the temporary was never cleaned).
+#[test]
+fn a_killed_runs_temporary_is_removed_by_the_next_run() {
+    let dir = temp_dir("stale");
+    let bin = env!("CARGO_BIN_EXE_lmisyn");
+    // A pid that is not running: a child that has exited and been reaped.
+    let mut child = std::process::Command::new(bin)
+        .arg("--version")
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let stale = dir.join(format!(".runs.csv.lmisyn-{dead}-Ab12Cd.tmp"));
+    let live = dir.join(format!(
+        ".runs.csv.lmisyn-{}-Ef34Gh.tmp",
+        std::process::id()
+    ));
+    let foreign = dir.join(".tmpAb12Cd");
+    for f in [&stale, &live, &foreign] {
+        std::fs::write(f, "kind,index\nnominal,0\n").unwrap();
+    }
+    let args = [
+        "verify",
+        "problems/twip_table21.toml",
+        "--gain",
+        "problems/paper/K_hinf.csv",
+        "--samples",
+        "0",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    let (code, _, err) = lmisyn(&args);
+    assert_eq!(code, 1, "{err}");
+    assert!(!stale.exists(), "the dead run's temporary is removed");
+    assert!(live.exists(), "a running process's temporary is kept");
+    assert!(foreign.exists(), "another program's file is kept");
+    let csv = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("nominal,0,"),
+        "{csv}"
+    );
+    assert!(dir.join("verify.json").is_file());
+    std::fs::remove_file(&live).unwrap();
+    std::fs::remove_file(&foreign).unwrap();
+
+    // The same for a real run killed while streaming: wait for its temporary, kill it, reap it.
+    let mut long = std::process::Command::new(bin)
+        .args([
+            "verify",
+            "problems/twip_paper.toml",
+            "--gain",
+            "problems/paper/K_hinf.csv",
+            "--samples",
+            "1000000",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let prefix = format!(".runs.csv.lmisyn-{}-", long.id());
+    let temporaries = || -> Vec<PathBuf> {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_str()
+                    .unwrap()
+                    .starts_with(&prefix)
+            })
+            .collect()
+    };
+    let start = std::time::Instant::now();
+    while temporaries().is_empty() {
+        assert!(start.elapsed().as_secs() < 60, "no temporary appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    long.kill().unwrap();
+    long.wait().unwrap();
+    let left = temporaries();
+    assert_eq!(left.len(), 1, "{left:?}");
+    let (code, _, err) = lmisyn(&args);
+    assert_eq!(code, 1, "{err}");
+    assert!(!left[0].exists(), "{:?} survived the next run", left[0]);
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

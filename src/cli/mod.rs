@@ -14,6 +14,7 @@ pub mod progress;
 pub mod riccati;
 pub mod sweep;
 pub mod synth;
+pub mod temporary;
 pub mod verify;
 
 pub use exit::{CliError, ExitCode};

@@ -6,7 +6,8 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes `path` atomically: the content goes to a temporary file beside it, which is renamed
-/// over `path` only once complete, so a failure never leaves a partial file.
+/// over `path` only once complete, so a failure never leaves a partial file. The temporaries a
+/// killed run left in the directory are removed first ([`super::temporary`]).
 pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
@@ -18,7 +19,12 @@ pub fn write_atomic(
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create directory {}", dir.display()))
         .map_err(CliError::bad_input)?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+    super::temporary::remove_stale(dir);
+    let target = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let mut tmp = super::temporary::create(dir, &target)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))
         .map_err(CliError::bad_input)?;
     {
