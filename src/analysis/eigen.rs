@@ -27,6 +27,7 @@
 //! on the axis splits into eigenvalues around the axis under round-off, at least one of which is
 //! then not stable. An empty (0×0) matrix has no poles: α = −∞ and it is stable.
 
+use crate::linalg::norm::frobenius;
 use crate::linalg::LinalgError;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -77,7 +78,7 @@ impl Spectrum {
         let (eigenvalues, conditions): (Vec<Complex64>, Vec<f64>) = modes.into_iter().unzip();
         let abscissa = spectral_abscissa(&eigenvalues);
         let radius = eigenvalues.iter().map(|e| e.norm()).fold(0.0, f64::max);
-        let norm = a.norm();
+        let norm = frobenius(a);
         let tolerances = eigenvalues
             .iter()
             .zip(&conditions)
@@ -386,6 +387,23 @@ mod tests {
         // The same pole at −1e-5 (well inside ε_A ‖A‖_F κ = 1e-4 of the axis) is not stable.
         let near = DMatrix::from_row_slice(2, 2, &[-1e10, 0.0, 0.0, -1e-5]);
         assert_eq!(Spectrum::of(&near).unwrap().stability, Stability::Marginal);
+    }
+
+    #[test]
+    fn entries_beyond_the_square_root_of_the_largest_float_do_not_overflow_the_tolerance() {
+        // diag(−1e300, −3e299): ‖A‖_F ≈ 1.04e300 is representable, but the plain √Σa² is
+        // +∞ (every square overflows), which made τ = +∞ and every mode marginal.
+        let a = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&[-1e300, -3e299]));
+        let s = Spectrum::of(&a).unwrap();
+        assert_eq!(s.stability, Stability::Stable);
+        assert!(
+            s.tolerances.iter().all(|t| t.is_finite()),
+            "{:?}",
+            s.tolerances
+        );
+        let mut b = a.clone();
+        b[(1, 1)] = 2e299;
+        assert_eq!(Spectrum::of(&b).unwrap().stability, Stability::Unstable);
     }
 
     #[test]

@@ -18,6 +18,7 @@
 
 use super::eigen::{Spectrum, Stability};
 use super::error::AnalysisError;
+use crate::linalg::norm::frobenius;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -81,7 +82,7 @@ pub fn pbh_stabilizability_with(
         source,
     })?;
     let m = b.ncols();
-    let (norm_a, norm_b) = (a.norm(), b.norm());
+    let (norm_a, norm_b) = (frobenius(a), frobenius(b));
     let b_scale = if norm_b > 0.0 && norm_a > norm_b {
         norm_a / norm_b
     } else {
@@ -105,12 +106,23 @@ pub fn pbh_stabilizability_with(
                 Complex64::from(b[(i, j - n)] * b_scale)
             }
         });
-        let svd = nalgebra::SVD::try_new(pencil, false, false, f64::EPSILON, 1000).ok_or(
-            AnalysisError::SingularValues {
-                re: lambda.re,
-                im: lambda.im,
-            },
-        )?;
+        // σ_n/σ_1 does not change when the pencil is divided by its largest entry, which keeps
+        // the SVD's sums of squares from overflowing (entries beyond about 1e154; their NaN
+        // singular values made nalgebra panic).
+        let failed = AnalysisError::SingularValues {
+            re: lambda.re,
+            im: lambda.im,
+        };
+        let largest_entry = pencil.iter().fold(0.0f64, |s, z| s.max(z.norm()));
+        if !largest_entry.is_finite() {
+            return Err(failed);
+        }
+        let pencil = if largest_entry > 0.0 {
+            pencil.unscale(largest_entry)
+        } else {
+            pencil
+        };
+        let svd = nalgebra::SVD::try_new(pencil, false, false, f64::EPSILON, 1000).ok_or(failed)?;
         let sigma = &svd.singular_values; // length n = min(n, n + m)
         let largest = sigma.iter().copied().fold(0.0, f64::max);
         let smallest = sigma.iter().copied().fold(f64::INFINITY, f64::min);
@@ -144,6 +156,24 @@ mod tests {
     /// unstable mode is still found at that scale (issue 18, D5: at a₀₀ = 1e4 and 1e5 the plain
     /// test said "not stabilizable"). Beyond about 1e7 the mode's coupling is below the rank
     /// tolerance relative to its size, and the test reports it uncontrollable.
+    /// Entries beyond 1e154: `[A − λI, B]` is divided by its largest entry before the SVD, whose
+    /// sums of squares overflowed (NaN singular values, and nalgebra panicked), and ‖A‖_F, ‖B‖_F
+    /// do not overflow. The answers are those of the unscaled pairs: `A = s·diag(1, −1)` is
+    /// stabilisable through `B = s·e1` and not through `B = s·e2`.
+    #[test]
+    fn huge_entries_neither_overflow_nor_panic() {
+        for s in [1.0, 1e160, 1e300] {
+            let a = DMatrix::from_row_slice(2, 2, &[s, 0.0, 0.0, -s]);
+            let through_e1 = DMatrix::from_row_slice(2, 1, &[s, 0.0]);
+            let r = pbh_stabilizability(&a, &through_e1).unwrap();
+            assert!(r.stabilizable, "s = {s}: {r:?}");
+            let through_e2 = DMatrix::from_row_slice(2, 1, &[0.0, s]);
+            let r = pbh_stabilizability(&a, &through_e2).unwrap();
+            assert!(!r.stabilizable, "s = {s}: {r:?}");
+            assert_eq!(r.uncontrollable_unstable_modes.len(), 1);
+        }
+    }
+
     #[test]
     fn the_test_is_scale_aware() {
         for a00 in [1e3, 1e4, 1e5, 1e6] {

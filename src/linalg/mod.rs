@@ -1,7 +1,9 @@
 //! Dense linear-algebra building blocks the rest of lmisyn shares: the real Schur form (LAPACK
-//! `dgees`) and the continuous Lyapunov / Sylvester solvers built on it (Bartels–Stewart).
+//! `dgees`), the continuous Lyapunov / Sylvester solvers built on it (Bartels–Stewart) and an
+//! overflow-free Frobenius norm.
 
 pub(crate) mod lyapunov;
+pub(crate) mod norm;
 pub(crate) mod rows;
 pub(crate) mod schur;
 
