@@ -233,7 +233,7 @@ fn mutate(p: &mut Problem, mutation: &Mutation) -> bool {
         Mutation::None => {}
         Mutation::WrongDimension { matrix, grow } => {
             let mut all = matrices(p);
-            let (i, columns) = (matrix % all.len(), matrix / all.len() % 2 == 0);
+            let (i, columns) = (matrix % all.len(), (matrix / all.len()).is_multiple_of(2));
             let (key, m) = &mut all[i];
             match *key {
                 "A" | "C1" | "direction" if columns => grow_or_shrink_cols(m, grow),
