@@ -1,7 +1,8 @@
 //! `lmisyn compare PROBLEM [--method h2|hinf|both] [--json] [--out DIR]`.
 
 use super::args::{CompareArgs, CompareMethodArg};
-use super::exit::{CliError, CliResult, ExitCode};
+use super::exit::{CliResult, ExitCode};
+use super::option_flag::option_error;
 use super::{load, output};
 use lmisyn::compare::{compare, Comparison};
 use lmisyn::problem::gain_file::write_gain;
@@ -41,12 +42,9 @@ pub fn run(args: CompareArgs) -> CliResult {
         backoff: args.backoff,
         ..SynthOptions::default()
     };
-    synth.validate().map_err(|e| {
-        CliError::bad_input(anyhow::anyhow!(
-            "--{}",
-            lmisyn::report::format::error_chain(&e)
-        ))
-    })?;
+    synth
+        .validate()
+        .map_err(|e| option_error::<CompareArgs>(&e))?;
     let mut riccati = BaselineOptions::default();
     riccati.hinf.backoff = args.backoff;
     let comparisons: Vec<Comparison> = methods
@@ -87,6 +85,20 @@ pub fn run(args: CompareArgs) -> CliResult {
             output::stdout_result(
                 write_comparison(&mut w, &problem.name, c).and_then(|_| writeln!(w)),
             )?;
+        }
+    }
+    // A method whose LMI design could not be run (exit 2, e.g. H2 with D11 ≠ 0) is an input
+    // error: its reason goes to stderr too, not only into the table or the JSON object.
+    for c in &comparisons {
+        if let (None, Some(e)) = (&c.lmi, &c.lmi_error) {
+            eprintln!(
+                "lmisyn: error: {}: {} LMI design: {e}",
+                args.problem.display(),
+                match c.method {
+                    Method::H2 => "H2",
+                    Method::Hinf => "H-infinity",
+                }
+            );
         }
     }
     Ok(exit_code(&comparisons))

@@ -7,12 +7,14 @@ pub mod batch;
 pub mod compare;
 pub mod exit;
 pub mod load;
+pub mod option_flag;
 pub mod output;
 pub mod paper;
 pub mod progress;
 pub mod riccati;
 pub mod sweep;
 pub mod synth;
+pub mod temporary;
 pub mod verify;
 
 pub use exit::{CliError, ExitCode};

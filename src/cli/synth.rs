@@ -2,6 +2,7 @@
 
 use super::args::{MethodArg, SearchArg, SynthArgs, VerticesArg};
 use super::exit::{CliError, CliResult, ExitCode};
+use super::option_flag::option_error;
 use super::progress::SynthProgress;
 use super::{load, output};
 use lmisyn::analysis::Spectrum;
@@ -17,12 +18,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         .time_limit
         .map(lmisyn::synth::deadline_after)
         .transpose()
-        .map_err(|e| {
-            CliError::bad_input(anyhow::anyhow!(
-                "--{}",
-                lmisyn::report::format::error_chain(&e)
-            ))
-        })?;
+        .map_err(|e| option_error::<SynthArgs>(&e))?;
     let o = SynthOptions {
         method: match args.method {
             MethodArg::H2 => Method::H2,
@@ -47,12 +43,7 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         deadline,
         ..SynthOptions::default()
     };
-    o.validate().map_err(|e| {
-        CliError::bad_input(anyhow::anyhow!(
-            "--{}",
-            lmisyn::report::format::error_chain(&e)
-        ))
-    })?;
+    o.validate().map_err(|e| option_error::<SynthArgs>(&e))?;
     Ok(o)
 }
 
@@ -79,7 +70,15 @@ pub fn run(args: SynthArgs) -> CliResult {
     progress.trace = args.trace;
     let result = synthesize(&problem.plant, &options, &mut progress);
     progress.finish();
-    let result = result.map_err(CliError::bad_input)?;
+    // A request the plant cannot serve (H2 with D11 ≠ 0, too many vertices, ...) is an input
+    // error of the file: the message names it, as the loader's do.
+    let result = result.map_err(|e| {
+        CliError::bad_input(anyhow::anyhow!(
+            "{}: {}",
+            args.problem.display(),
+            lmisyn::report::format::error_chain(&e)
+        ))
+    })?;
     for e in &progress.dump_errors {
         eprintln!("lmisyn: warning: could not write SDP dump {e}");
     }
