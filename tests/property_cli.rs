@@ -501,6 +501,11 @@ fn random_problem_files_keep_the_exit_code_and_json_contract() {
 /// - A box `[-1e300, 1e300]` moving A: the vertices' entries (≈ 8e303) overflowed `‖A‖_F` and the
 ///   SVD of the PBH test, which panicked in nalgebra ("Singular value was NaN") during robust
 ///   `synth` (fixed in `src/analysis/stabilizability.rs`, `src/linalg/norm.rs`).
+/// - A box `[-1e300, 0]` moving B1 (seed `[2; 32]`, 400 cases): the SDP data reached 1e300 and
+///   Clarabel panicked in a LAPACK eigendecomposition (`src/lmi/solve.rs` now answers data
+///   beyond 1e150 `numerical_failure` without a solve, and a panic inside Clarabel likewise).
+/// - A box `[-1e300, 1e300]` moving B1 by 1e4: forming the SDP overflowed, which was reported
+///   as bad input (exit 2) for a valid file; now `numerical_failure`, exit 3.
 #[test]
 fn files_the_property_test_found_failing() {
     let dir = tempfile::tempdir().unwrap();
@@ -508,8 +513,27 @@ fn files_the_property_test_found_failing() {
                   B2 = [[0.0, 0.0], [0.0, 0.34]]\nC1 = [[0.0, 0.0], [0.0, 0.0]]\n\
                   D12 = [[0.0, 0.0], [0.0, 0.0]]\n[[uncertainty]]\nname = \"d1\"\n\
                   range = [-1e300, 1e300]\nA = [[0.07, -8.4e3], [-0.87, 9e-7]]\n";
-    let file = dir.path().join("huge_a.toml");
-    std::fs::write(&file, huge_a).unwrap();
+    let huge_b1 = "[plant]\nA = [[0e0, 0e0, 0e0, 0e0], [0e0, 0e0, 2e-01, 0e0], [9e-02, 0e0, 0e0, 0e0], [0e0, 0e0, 0e0, -1e+04]]\n\
+                   B1 = [[0e0], [0e0], [0e0], [0e0]]\nB2 = [[-9e+05], [0e0], [0e0], [0e0]]\n\
+                   C1 = [[0e0, 0e0, 0e0, -9e+02], [0e0, 0e0, 0e0, 0e0]]\nD12 = [[0e0], [0e0]]\n\
+                   [[uncertainty]]\nname = \"d1\"\nrange = [-1e300, 0e0]\n\
+                   B1 = [[-6.873285649541429e-4], [0e0], [-5.531726264953617e-3], [-3.2663633437854834e4]]\n\
+                   [[uncertainty]]\nname = \"d2\"\nrange = [-2e-03, 0e0]\n";
+    let overflow =
+        "[plant]\nA = [[-1.0]]\nB1 = [[0.0]]\nB2 = [[1.0]]\nC1 = [[1.0]]\nD12 = [[1.0]]\n\
+                    [[uncertainty]]\nname = \"d\"\nrange = [-1e300, 1e300]\nB1 = [[1e4]]\n";
+    for (name, text) in [
+        ("huge_a", huge_a),
+        ("huge_b1", huge_b1),
+        ("overflow", overflow),
+    ] {
+        check_all(dir.path(), name, text);
+    }
+}
+
+fn check_all(dir: &std::path::Path, name: &str, text: &str) {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
     let f = file.to_str().unwrap();
     for args in [
         vec!["analyze", f, "--json"],
@@ -524,7 +548,7 @@ fn files_the_property_test_found_failing() {
         ],
         vec!["synth", f, "--method", "h2", "--time-limit", "2", "--json"],
     ] {
-        if let Err(e) = check(&file, huge_a, &Mutation::HugeRange, false, &args) {
+        if let Err(e) = check(&file, text, &Mutation::HugeRange, false, &args) {
             panic!("{e}");
         }
     }

@@ -53,7 +53,17 @@ impl LmiProblem {
     }
 }
 
+/// Largest magnitude of an SDP coefficient handed to Clarabel: beyond it the interior-point
+/// products overflow and Clarabel's eigendecompositions can fail outright (LAPACK `dsyevr`
+/// errors become panics inside Clarabel 0.11); such a program is answered
+/// [`super::SolveStatus::NumericalFailure`] without a solve.
+pub const MAX_DATA_MAGNITUDE: f64 = 1e150;
+
 fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solution, LmiError> {
+    let too_large = |v: &[f64]| v.iter().any(|x| !(x.abs() <= MAX_DATA_MAGNITUDE));
+    if too_large(&program.a.nzval) || too_large(&program.b) || too_large(&program.q) {
+        return Ok(unsolved(program, super::SolveStatus::NumericalFailure));
+    }
     let mut solver = DefaultSolver::new(
         &program.p,
         &program.q,
@@ -63,7 +73,11 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
         settings,
     )
     .map_err(|e| LmiError::SolverSetup(Shared::new(e)))?;
-    solver.solve();
+    // A failure inside Clarabel (a LAPACK error it turns into a panic) is a numerical outcome of
+    // this program, not a reason to abort the caller.
+    if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| solver.solve())).is_err() {
+        return Ok(unsolved(program, super::SolveStatus::NumericalFailure));
+    }
     let r = &solver.solution;
     Ok(Solution {
         status: r.status.into(),
@@ -78,4 +92,21 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
         dual_residual: r.r_dual,
         lmi_rows: program.lmi_rows.clone(),
     })
+}
+
+/// The solution of a program Clarabel did not (or could not) solve.
+fn unsolved(program: &ConicProgram, status: super::SolveStatus) -> Solution {
+    Solution {
+        status,
+        objective: f64::NAN,
+        dual_objective: f64::NAN,
+        x: vec![0.0; program.q.len()],
+        z: Vec::new(),
+        s: Vec::new(),
+        iterations: 0,
+        solve_time: 0.0,
+        primal_residual: f64::NAN,
+        dual_residual: f64::NAN,
+        lmi_rows: Vec::new(),
+    }
 }

@@ -135,10 +135,30 @@ pub fn synthesize(
         deadline::settle(&mut r, options.deadline);
         return Ok(r);
     }
-    let mut r = match options.method {
+    let outcome = match options.method {
         Method::Hinf => hinf::synthesize_hinf(points, options, observer),
         Method::H2 => h2::synthesize_h2(points, options, observer),
-    }?;
+    };
+    let mut r = match outcome {
+        // Every design point is finite (checked above), so a non-finite SDP coefficient is an
+        // overflow in forming products of the data (e.g. a box of ±1e300): a numerical outcome
+        // of this data in double precision, not a malformed request.
+        Err(SynthError::Formulation(
+            FormulationError::Lmi(crate::lmi::LmiError::NonFinite { .. })
+            | FormulationError::NonFiniteVertex { .. },
+        )) => {
+            let mut r = empty_result(
+                options,
+                &points,
+                SynthStatus::NumericalFailure,
+                "the SDP data overflow double precision (products of the box's data exceed 1e308): nothing is claimed; rescale the problem or shrink the box".into(),
+            );
+            r.stats.design_points = points.len();
+            r.stats.total_seconds = started.elapsed().as_secs_f64();
+            r
+        }
+        other => other?,
+    };
     deadline::settle(&mut r, options.deadline);
     Ok(r)
 }
