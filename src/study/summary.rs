@@ -313,7 +313,16 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                         Some(b) if b <= m.limit.comparison_relative => {
                             "no design exists (see largest box)".into()
                         }
-                        _ => "–".into(),
+                        _ if m
+                            .limit
+                            .largest_relative
+                            .is_some_and(|l| l >= m.limit.comparison_relative) =>
+                        {
+                            "–".into()
+                        }
+                        // No proven verdict inside the compared box (the infeasibility
+                        // verdicts need a checked certificate): say so, not a bare dash.
+                        _ => "none found; infeasibility not proven (see largest box)".into(),
                     },
                 )
             }),
