@@ -456,19 +456,7 @@ fn random_problem_files_keep_the_exit_code_and_json_contract() {
         let file = dir.path().join("case.toml");
         std::fs::write(&file, &text).unwrap();
         let f = file.to_str().unwrap();
-        for args in [
-            vec!["analyze", f, "--json"],
-            vec![
-                "synth",
-                f,
-                "--method",
-                "hinf",
-                "--time-limit",
-                "2",
-                "--json",
-            ],
-            vec!["synth", f, "--method", "h2", "--time-limit", "2", "--json"],
-        ] {
+        for args in commands(f) {
             let code = check(&file, &text, &mutation, p.d11_nonzero, &args)
                 .map_err(TestCaseError::fail)?;
             let command = args[..args.len() - 1]
@@ -531,23 +519,28 @@ fn files_the_property_test_found_failing() {
     }
 }
 
-fn check_all(dir: &std::path::Path, name: &str, text: &str) {
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, text).unwrap();
-    let f = file.to_str().unwrap();
-    for args in [
-        vec!["analyze", f, "--json"],
+/// The commands every file is run with: `analyze` and a short `synth` of each method.
+fn commands(f: &str) -> [Vec<&str>; 3] {
+    let synth = |method| {
         vec![
             "synth",
             f,
             "--method",
-            "hinf",
+            method,
             "--time-limit",
             "2",
             "--json",
-        ],
-        vec!["synth", f, "--method", "h2", "--time-limit", "2", "--json"],
-    ] {
+        ]
+    };
+    [vec!["analyze", f, "--json"], synth("hinf"), synth("h2")]
+}
+
+/// [`check`] on a fixed file with every command of [`commands`].
+fn check_all(dir: &std::path::Path, name: &str, text: &str) {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    for args in commands(f) {
         if let Err(e) = check(&file, text, &Mutation::HugeRange, false, &args) {
             panic!("{e}");
         }

@@ -37,19 +37,7 @@ impl LmiProblem {
     /// vectors of the right lengths, no iterations, no time, NaN objectives and residuals.
     pub fn not_solved(&self, status: super::SolveStatus) -> Solution {
         debug_assert!(!status.has_solution() && !status.is_infeasible());
-        Solution {
-            status,
-            objective: f64::NAN,
-            dual_objective: f64::NAN,
-            x: vec![0.0; self.unknowns()],
-            z: Vec::new(),
-            s: Vec::new(),
-            iterations: 0,
-            solve_time: 0.0,
-            primal_residual: f64::NAN,
-            dual_residual: f64::NAN,
-            lmi_rows: Vec::new(),
-        }
+        unsolved(self.unknowns(), status)
     }
 }
 
@@ -62,7 +50,10 @@ pub const MAX_DATA_MAGNITUDE: f64 = 1e150;
 fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solution, LmiError> {
     let too_large = |v: &[f64]| v.iter().any(|x| !(x.abs() <= MAX_DATA_MAGNITUDE));
     if too_large(&program.a.nzval) || too_large(&program.b) || too_large(&program.q) {
-        return Ok(unsolved(program, super::SolveStatus::NumericalFailure));
+        return Ok(unsolved(
+            program.q.len(),
+            super::SolveStatus::NumericalFailure,
+        ));
     }
     let mut solver = DefaultSolver::new(
         &program.p,
@@ -76,7 +67,10 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
     // A failure inside Clarabel (a LAPACK error it turns into a panic) is a numerical outcome of
     // this program, not a reason to abort the caller.
     if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| solver.solve())).is_err() {
-        return Ok(unsolved(program, super::SolveStatus::NumericalFailure));
+        return Ok(unsolved(
+            program.q.len(),
+            super::SolveStatus::NumericalFailure,
+        ));
     }
     let r = &solver.solution;
     Ok(Solution {
@@ -94,13 +88,14 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
     })
 }
 
-/// The solution of a program Clarabel did not (or could not) solve.
-fn unsolved(program: &ConicProgram, status: super::SolveStatus) -> Solution {
+/// The solution of a program Clarabel did not (or could not) solve: `status`, zero vectors of
+/// the right lengths, no iterations, no time, NaN objectives and residuals, no dual matrices.
+fn unsolved(unknowns: usize, status: super::SolveStatus) -> Solution {
     Solution {
         status,
         objective: f64::NAN,
         dual_objective: f64::NAN,
-        x: vec![0.0; program.q.len()],
+        x: vec![0.0; unknowns],
         z: Vec::new(),
         s: Vec::new(),
         iterations: 0,
