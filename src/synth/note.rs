@@ -114,7 +114,7 @@ pub enum Note {
     /// instead.
     StabilizabilitySdpDecided,
     /// A stabilisability SDP ended infeasible, but its dual certificate does not prove it
-    /// ([`super::infeasibility_proof`]): the verdict is not taken.
+    /// (`src/synth/infeasibility_proof.rs`): the verdict is not taken.
     InfeasibilityNotProven {
         /// What the independent check found.
         why: String,
