@@ -175,8 +175,9 @@ pub struct BoxLimit {
     pub largest_relative: Option<f64>,
     /// Smallest scale found not feasible, and as a relative range.
     pub smallest_not_feasible_relative: Option<f64>,
-    /// Smallest relative range the solver declared infeasible (a grid point or probe with status
-    /// infeasible; numerical failures do not count).
+    /// Smallest relative range proven infeasible (a grid point or probe with status infeasible,
+    /// or the compared box asked directly of the H∞ driver when the sweep settled nothing up to
+    /// it; numerical failures do not count, and every infeasible status carries a checked proof).
     pub smallest_infeasible_relative: Option<f64>,
     pub limit_rtol: f64,
     pub comparison_relative: f64,
@@ -617,6 +618,37 @@ fn study_model(
             model: key.clone(),
             source,
         })?;
+    let mut smallest_infeasible = report
+        .points
+        .iter()
+        .map(|p| (p.scale, p.status))
+        .chain(report.limit.probes.iter().map(|p| (p.scale, p.status)))
+        .filter(|(_, status)| *status == SynthStatus::Infeasible)
+        .map(|(scale, _)| scale * base_relative)
+        .reduce(f64::min);
+    // The H2 probes near the limit cannot prove infeasibility (the margin of any certificate
+    // vanishes there); whether the compared box admits a design is asked of it directly, by the
+    // H∞ driver, whose stabilisability verdict must come with a checked proof.
+    let compared_unsettled = smallest_infeasible.is_none_or(|b| b > options.comparison_box)
+        && report
+            .limit
+            .largest_feasible
+            .is_none_or(|s| s * base_relative < options.comparison_box);
+    if compared_unsettled {
+        let direct = st.time("the compared box, directly (H∞)", || {
+            synthesize(
+                &comparison_plant,
+                &SynthOptions {
+                    method: Method::Hinf,
+                    ..synth.clone()
+                },
+                &mut Silent,
+            )
+        });
+        if direct.is_ok_and(|r| r.status == SynthStatus::Infeasible) {
+            smallest_infeasible = Some(options.comparison_box);
+        }
+    }
     let limit = BoxLimit {
         base_relative,
         largest_scale: report.limit.largest_feasible,
@@ -625,14 +657,7 @@ fn study_model(
             .limit
             .smallest_not_feasible
             .map(|s| s * base_relative),
-        smallest_infeasible_relative: report
-            .points
-            .iter()
-            .map(|p| (p.scale, p.status))
-            .chain(report.limit.probes.iter().map(|p| (p.scale, p.status)))
-            .filter(|(_, status)| *status == SynthStatus::Infeasible)
-            .map(|(scale, _)| scale * base_relative)
-            .reduce(f64::min),
+        smallest_infeasible_relative: smallest_infeasible,
         limit_rtol: options.limit_rtol,
         comparison_relative: options.comparison_box,
         sweep: report,

@@ -474,7 +474,7 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             100.0 * l.comparison_relative,
             match l.smallest_infeasible_relative {
                 Some(b) if b <= l.comparison_relative => format!(
-                    "admits none (it contains the ±{} box, which the solver declared infeasible)",
+                    "admits none (it contains the ±{} box, proven not quadratically stabilisable by a checked dual certificate: see the verdict rules in docs/contracts.md)",
                     pct(b)
                 ),
                 _ => "was not shown infeasible".into(),
