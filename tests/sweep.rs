@@ -205,13 +205,7 @@ fn twip_sweep_is_monotone_and_the_limit_separates_feasible_from_infeasible() {
         &mut Silent,
     )
     .unwrap();
-    assert!(
-        not_feasible(&above),
-        "{:?}: {} {:?}",
-        above.status,
-        above.message,
-        above.notes
-    );
+    assert_not_feasible(&above);
 }
 
 /// Runs `lmisyn sweep` with `--json --out DIR`; the JSON and the CSV rows.
@@ -248,6 +242,16 @@ fn feasible(r: &lmisyn::synth::SynthResult) -> bool {
 /// (the solver said infeasible, but no certificate survived the independent check — near the
 /// limit a common-Lyapunov infeasibility proof has too small a margin for double precision;
 /// `docs/contracts.md`, "Two rules behind the codes").
+fn assert_not_feasible(r: &lmisyn::synth::SynthResult) {
+    assert!(
+        not_feasible(r),
+        "{:?}: {} {:?}",
+        r.status,
+        r.message,
+        r.notes
+    );
+}
+
 fn not_feasible(r: &lmisyn::synth::SynthResult) -> bool {
     use lmisyn::synth::Note;
     r.k.is_none()
@@ -303,13 +307,7 @@ fn hinf_sweep_has_the_known_gamma_curve_and_limit() {
         below.message
     );
     let above = synthesize(&plant.scaled_box(1.05 * limit), &options, &mut Silent).unwrap();
-    assert!(
-        not_feasible(&above),
-        "{:?}: {} {:?}",
-        above.status,
-        above.message,
-        above.notes
-    );
+    assert_not_feasible(&above);
 }
 
 /// `x1' = x2`, `x2' = x1 + w + b u`, `z = [x1; u]` with an uncertain input gain
@@ -359,11 +357,5 @@ fn hinf_sweep_bound_curve_is_monotone_and_the_limit_matches_synth() {
     let below = synthesize(&plant.scaled_box(0.95 * limit), &options, &mut Silent).unwrap();
     assert!(feasible(&below), "{}", below.message);
     let above = synthesize(&plant.scaled_box(1.05 * limit), &options, &mut Silent).unwrap();
-    assert!(
-        not_feasible(&above),
-        "{:?}: {} {:?}",
-        above.status,
-        above.message,
-        above.notes
-    );
+    assert_not_feasible(&above);
 }
