@@ -151,7 +151,7 @@ fn margin_solve_inner(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, 
     )?;
     Ok(match out {
         Active::Done(m) => Some(m),
-        Active::Infeasible { .. } | Active::Failed(_) => None,
+        Active::Infeasible(_) | Active::Failed(_) => None,
     })
 }
 

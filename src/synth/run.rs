@@ -85,8 +85,8 @@ pub enum Check<T> {
 pub enum Active<T> {
     /// The check accepted the solution.
     Done(T),
-    /// Clarabel's infeasibility verdict on the active points.
-    Infeasible { certified: bool },
+    /// Clarabel's infeasibility status on the active points (the solver's claim, no proof).
+    Infeasible(SolveStatus),
     /// No solution, or violations only at points that are active already (an inaccurate answer).
     Failed(SolveStatus),
 }
@@ -281,9 +281,7 @@ impl<'a, 'o> Run<'a, 'o> {
             let (problem, handles) = build(&refs)?;
             let sol = self.solve(label, &problem)?;
             if sol.status.is_infeasible() {
-                return Ok(Active::Infeasible {
-                    certified: sol.status == SolveStatus::PrimalInfeasible,
-                });
+                return Ok(Active::Infeasible(sol.status));
             }
             if !sol.status.has_solution() {
                 return Ok(Active::Failed(sol.status));
@@ -769,7 +767,9 @@ impl<'a, 'o> Run<'a, 'o> {
         )?;
         Ok(match outcome {
             Active::Done(o) => o,
-            Active::Infeasible { certified } => LevelOutcome::Infeasible { certified },
+            // The margin SDP is feasible by construction: a solver status "infeasible" is a
+            // numerical failure, never a verdict (verdicts come from `t* < 0` and its proof).
+            Active::Infeasible(status) => LevelOutcome::Failed(status),
             Active::Failed(s) => LevelOutcome::Failed(s),
         })
     }

@@ -84,17 +84,16 @@ pub fn design(
             }
             r
         }
-        LevelOutcome::Infeasible { certified: true } if run.points.len() > 1 => {
-            match run.stabilizability_proof {
-                Some(proof) => not_quadratically_stabilizable(
-                    options,
-                    &run.points,
-                    proof,
-                    Default::default(),
-                    started,
-                ),
-                None => unreachable!("a certified stabilisability verdict carries its proof"),
-            }
+        LevelOutcome::Infeasible { certified: true }
+            if run.points.len() > 1 && run.stabilizability_proof.is_some() =>
+        {
+            not_quadratically_stabilizable(
+                options,
+                &run.points,
+                run.stabilizability_proof.expect("checked in the guard"),
+                Default::default(),
+                started,
+            )
         }
         other => {
             let mut r = empty_result(
