@@ -240,30 +240,28 @@ pub fn project_onto_balanced(z: Vec<DMatrix<f64>>, b: &[&DMatrix<f64>]) -> Vec<D
     };
     let (n, m) = (b0.nrows(), b0.ncols());
     let sym = |x: DMatrix<f64>| (&x + x.transpose()) * 0.5;
-    let top = z
+    // One eigendecomposition per Z_i: the largest eigenvalue over all of them sets the face cut.
+    let eigs: Vec<_> = z
         .iter()
-        .map(|zi| sym(zi.clone()).symmetric_eigen().eigenvalues.max())
-        .fold(0.0, f64::max);
+        .map(|zi| sym(zi.clone()).symmetric_eigen())
+        .collect();
+    let top = eigs.iter().map(|e| e.eigenvalues.max()).fold(0.0, f64::max);
     if !(top > 0.0) {
         return z;
     }
-    // Faces: U_i (n × r_i) and S_i.
+    // Faces: U_i (n × r_i) and S_i = U_iᵀ Z_i U_i.
     let faces: Vec<(DMatrix<f64>, DMatrix<f64>)> = z
         .iter()
-        .map(|zi| {
-            let eig = sym(zi.clone()).symmetric_eigen();
-            let keep: Vec<usize> = (0..n)
+        .zip(&eigs)
+        .map(|(zi, eig)| {
+            let keep: Vec<_> = (0..n)
                 .filter(|&j| eig.eigenvalues[j] > 1e-9 * top)
+                .map(|j| eig.eigenvectors.column(j).into_owned())
                 .collect();
             let u = if keep.is_empty() {
                 DMatrix::zeros(n, 0)
             } else {
-                DMatrix::from_columns(
-                    &keep
-                        .iter()
-                        .map(|&j| eig.eigenvectors.column(j).into_owned())
-                        .collect::<Vec<_>>(),
-                )
+                DMatrix::from_columns(&keep)
             };
             let s = u.transpose() * sym(zi.clone()) * &u;
             (u, s)
@@ -370,16 +368,16 @@ pub fn check(
     for ((a, b), r) in plants.iter().zip(&factors) {
         let r = r * s;
         let m = *a + &eye * alpha;
-        // Z = R Rᵀ is the exact certificate; each product below is a dot product of length
-        // ≤ 2n (Z itself: n terms; M'Z: n more), and the sums over points add one term each.
+        // Z = R Rᵀ is the exact certificate. Forming it costs |ΔZ| ≤ γ_n |R||R|ᵀ, the product
+        // with M' (itself within u|M| of A + αI) another γ_n |M'||Z|, and the sums over the
+        // points and the symmetric part k + 1 more terms: |ΔG| ≤ γ_{2n+k+2} (|M'||R||R|ᵀ + ...ᵀ).
         let zi = &r * r.transpose();
         let abs_r = r.abs();
         let abs_z = &abs_r * abs_r.transpose();
         let mz = m.transpose() * &zi;
         g += &mz + mz.transpose();
         let abs_mz = m.abs().transpose() * &abs_z;
-        g_bound += (&abs_mz + abs_mz.transpose()) * gamma_k(2 * n + plants.len() + 2)
-            + abs_z.clone() * gamma_k(n + 1); // |M'| ⊙ rounding of Z itself, covered by 2n terms
+        g_bound += (&abs_mz + abs_mz.transpose()) * gamma_k(2 * n + plants.len() + 2);
         e += b.transpose() * &zi;
         e_bound += b.abs().transpose() * &abs_z * gamma_k(2 * n + plants.len() + 2);
     }
