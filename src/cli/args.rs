@@ -57,6 +57,17 @@ pub enum MethodArg {
     Hinf,
 }
 
+/// `synth --method`: a norm, or a multi-objective design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SynthMethodArg {
+    H2,
+    Hinf,
+    /// Mixed H2/H-infinity: minimise A*gamma^2 + B*nu^2 (or nu under --hinf-bound).
+    Mixed,
+    /// Pole placement: the poles in the --region(s) at every vertex, smallest gain bound.
+    Place,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SearchArg {
     Bisect,
@@ -74,12 +85,26 @@ pub enum VerticesArg {
 pub struct SynthArgs {
     /// Problem file (TOML).
     pub problem: PathBuf,
-    /// Norm to minimise.
+    /// Norm to minimise, or a multi-objective design (mixed H2/H-infinity, pole placement).
     #[arg(long, value_enum)]
-    pub method: MethodArg,
+    pub method: SynthMethodArg,
     /// Design for the nominal plant only (default: robust over every vertex of the box).
     #[arg(long)]
     pub nominal: bool,
+    /// Closed-loop pole region at every vertex (repeatable: their intersection; added to the
+    /// file's [[region]] tables): re<-A (Re s < -A), disk:CENTER,RADIUS, sector:ANGLE_DEG
+    /// (damping > cos ANGLE), imag<B (|Im s| < B).
+    #[arg(long = "region", value_name = "SPEC")]
+    pub regions: Vec<String>,
+    /// --method mixed: the weight A of gamma^2 (H-infinity bound on w -> z).
+    #[arg(long, value_name = "A")]
+    pub hinf_weight: Option<f64>,
+    /// --method mixed: the weight B of nu^2 (H2 bound on w -> z2; z without C2 in the file).
+    #[arg(long, value_name = "B")]
+    pub h2_weight: Option<f64>,
+    /// --method mixed: minimise the H2 bound subject to gamma <= G0 instead of the weighted sum.
+    #[arg(long, value_name = "G0")]
+    pub hinf_bound: Option<f64>,
     /// H-infinity: bisection on gamma (feasibility SDPs), one direct min-gamma SDP, or `dual`
     /// (experimental): margin SDPs that each decide, a certified lower bound from their repaired
     /// duals, the gain under a bound on ||K||_2.

@@ -1,6 +1,6 @@
 //! `lmisyn synth PROBLEM --method h2|hinf ...`.
 
-use super::args::{MethodArg, SearchArg, SynthArgs, VerticesArg};
+use super::args::{SearchArg, SynthArgs, SynthMethodArg, VerticesArg};
 use super::exit::{CliError, CliResult, ExitCode};
 use super::option_flag::option_error;
 use super::progress::SynthProgress;
@@ -9,8 +9,53 @@ use lmisyn::analysis::Spectrum;
 use lmisyn::problem::gain_file::write_gain;
 use lmisyn::report::synth_text::write_synth;
 use lmisyn::synth::{
-    synthesize, GammaSearch, Method, SynthOptions, SynthResult, SynthStatus, VertexStrategy,
+    synthesize_with_channel, GammaSearch, Method, Objective, Region, SynthOptions, SynthResult,
+    SynthStatus, VertexStrategy,
 };
+
+/// The objective of `--method` with its weights; the weights only go with `mixed`.
+fn objective(args: &SynthArgs) -> Result<Objective, CliError> {
+    let mixed_flags = [
+        ("--hinf-weight", args.hinf_weight.is_some()),
+        ("--h2-weight", args.h2_weight.is_some()),
+        ("--hinf-bound", args.hinf_bound.is_some()),
+    ];
+    if args.method != SynthMethodArg::Mixed {
+        if let Some((flag, _)) = mixed_flags.iter().find(|(_, given)| *given) {
+            return Err(CliError::bad_input(anyhow::anyhow!(
+                "{flag}: expected --method mixed (it weighs the two norms of a mixed design)"
+            )));
+        }
+    }
+    Ok(match args.method {
+        SynthMethodArg::H2 | SynthMethodArg::Hinf => Objective::Norm,
+        SynthMethodArg::Place => Objective::Place,
+        SynthMethodArg::Mixed => match args.hinf_bound {
+            Some(g0) => {
+                if args.hinf_weight.is_some() || args.h2_weight.is_some() {
+                    return Err(CliError::bad_input(anyhow::anyhow!(
+                        "--hinf-bound: expected without --hinf-weight/--h2-weight (it minimises the H2 bound under gamma <= G0)"
+                    )));
+                }
+                Objective::H2UnderHinfBound { hinf_bound: g0 }
+            }
+            None => Objective::Mixed {
+                hinf_weight: args.hinf_weight.unwrap_or(1.0),
+                h2_weight: args.h2_weight.unwrap_or(1.0),
+            },
+        },
+    })
+}
+
+/// The `--region` strings, parsed (exit 2 naming the flag and the text).
+fn regions(args: &SynthArgs) -> Result<Vec<Region>, CliError> {
+    args.regions
+        .iter()
+        .map(|s| {
+            Region::parse(s).map_err(|e| CliError::bad_input(anyhow::anyhow!("--region {s}: {e}")))
+        })
+        .collect()
+}
 
 /// Validated options from the raw flags.
 pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
@@ -21,9 +66,11 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         .map_err(|e| option_error::<SynthArgs>(&e))?;
     let o = SynthOptions {
         method: match args.method {
-            MethodArg::H2 => Method::H2,
-            MethodArg::Hinf => Method::Hinf,
+            SynthMethodArg::H2 => Method::H2,
+            SynthMethodArg::Hinf | SynthMethodArg::Mixed | SynthMethodArg::Place => Method::Hinf,
         },
+        objective: objective(args)?,
+        regions: regions(args)?,
         nominal: args.nominal,
         search: match args.search {
             SearchArg::Dual => GammaSearch::Dual,
@@ -59,7 +106,14 @@ pub fn exit_code(r: &SynthResult) -> ExitCode {
 
 pub fn run(args: SynthArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
-    let options = options(&args)?;
+    let mut options = options(&args)?;
+    // The file's regions first, then the command line's: all of them are imposed.
+    options.regions = problem
+        .regions
+        .iter()
+        .copied()
+        .chain(options.regions.iter().copied())
+        .collect();
     if let Some(dir) = &args.out {
         output::prepare_output_dir("--out", dir)?;
     }
@@ -68,7 +122,12 @@ pub fn run(args: SynthArgs) -> CliResult {
     }
     let mut progress = SynthProgress::new(args.quiet || args.json, args.dump_sdp.clone());
     progress.trace = args.trace;
-    let result = synthesize(&problem.plant, &options, &mut progress);
+    let result = synthesize_with_channel(
+        &problem.plant,
+        problem.h2_channel.as_ref(),
+        &options,
+        &mut progress,
+    );
     progress.finish();
     // A request the plant cannot serve (H2 with D11 ≠ 0, too many vertices, ...) is an input
     // error of the file: the message names it, as the loader's do.

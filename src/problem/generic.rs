@@ -11,8 +11,11 @@ use crate::twip::TwipSection;
 use nalgebra::DMatrix;
 use toml::{Table, Value};
 
-const PLANT_KEYS: &[&str] = &["A", "B1", "B2", "C1", "D11", "D12"];
-const UNCERTAINTY_KEYS: &[&str] = &["name", "range", "A", "B1", "B2", "C1", "D11", "D12"];
+const PLANT_KEYS: &[&str] = &["A", "B1", "B2", "C1", "D11", "D12", "C2", "D22"];
+const UNCERTAINTY_KEYS: &[&str] = &[
+    "name", "range", "A", "B1", "B2", "C1", "D11", "D12", "C2", "D22",
+];
+const REGION_KEYS: &[&str] = &["shape", "max_real", "center", "radius", "angle_deg", "max_imag"];
 
 /// Context for messages: the file name.
 pub(super) struct Ctx<'a> {
@@ -299,6 +302,162 @@ fn optional_string(ctx: &Ctx, table: &Table, key: &str) -> Result<Option<String>
     }
 }
 
+/// Parses the optional H2 channel `z2 = C2 x + D22 u` of a generic file (`plant.C2`,
+/// `plant.D22`, and per parameter `C2`, `D22` directions): the plant with `C1 := C2`,
+/// `D12 := D22`, `D11 := 0`; `None` without `plant.C2`.
+fn parse_h2_channel(
+    ctx: &Ctx,
+    plant: &UncertainPlant,
+    plant_value: &Value,
+    uncertainty: Option<&Value>,
+) -> Result<Option<UncertainPlant>, ProblemError> {
+    let table = plant_value.as_table().expect("parsed as a table before");
+    let c2 = optional_matrix(ctx, table, "plant.", "C2")?;
+    let d22 = optional_matrix(ctx, table, "plant.", "D22")?;
+    let Some(c2) = c2 else {
+        if d22.is_some() {
+            return Err(ctx.missing("plant.C2", "a matrix (D22 is given, C2 is not)"));
+        }
+        return Ok(None);
+    };
+    let nominal = &plant.nominal;
+    let (n, nu, nw) = (nominal.n_states(), nominal.n_inputs(), nominal.n_disturbances());
+    if c2.ncols() != n || c2.nrows() == 0 {
+        return Err(ctx.invalid(
+            "plant.C2",
+            &format!("{n} columns (the states of A) and at least one row"),
+            format!("{}x{}", c2.nrows(), c2.ncols()),
+        ));
+    }
+    let nz2 = c2.nrows();
+    let d22 = d22.unwrap_or_else(|| DMatrix::zeros(nz2, nu));
+    if d22.shape() != (nz2, nu) {
+        return Err(ctx.invalid(
+            "plant.D22",
+            &format!("{nz2}x{nu} (the rows of C2, the columns of B2)"),
+            format!("{}x{}", d22.nrows(), d22.ncols()),
+        ));
+    }
+    let mut channel = nominal.clone();
+    channel.c1 = c2;
+    channel.d12 = d22;
+    channel.d11 = DMatrix::zeros(nz2, nw);
+    let entries: Vec<&Table> = uncertainty
+        .and_then(|v| v.as_array())
+        .map(|a| a.iter().filter_map(|e| e.as_table()).collect())
+        .unwrap_or_default();
+    let mut params = Vec::with_capacity(plant.parameters.len());
+    for (p, table) in plant.parameters.iter().zip(entries) {
+        let prefix = format!("uncertainty \"{}\".", p.name);
+        let mut q = p.clone();
+        q.direction.c1 = optional_matrix(ctx, table, &prefix, "C2")?;
+        q.direction.d12 = optional_matrix(ctx, table, &prefix, "D22")?;
+        q.direction.d11 = None;
+        for (key, m, shape) in [
+            ("C2", &q.direction.c1, (nz2, n)),
+            ("D22", &q.direction.d12, (nz2, nu)),
+        ] {
+            if let Some(m) = m {
+                if m.shape() != shape {
+                    return Err(ctx.invalid(
+                        &format!("{prefix}{key}"),
+                        &format!("{}x{} (the shape of plant.{key})", shape.0, shape.1),
+                        format!("{}x{}", m.nrows(), m.ncols()),
+                    ));
+                }
+            }
+        }
+        params.push(q);
+    }
+    UncertainPlant::new(channel, params)
+        .map(Some)
+        .map_err(|e| dimension_error(ctx, "plant.", e))
+}
+
+/// Parses the `[[region]]` array: each table has `shape` (`half-plane`, `disk`, `sector`,
+/// `strip`) and that shape's numbers (`max_real`; `center`, `radius`; `angle_deg`;
+/// `max_imag`), as [`crate::synth::Region`] documents them.
+pub(super) fn parse_regions(
+    ctx: &Ctx,
+    v: Option<&Value>,
+) -> Result<Vec<crate::synth::Region>, ProblemError> {
+    use crate::synth::Region;
+    let Some(v) = v else {
+        return Ok(Vec::new());
+    };
+    let entries = v
+        .as_array()
+        .ok_or_else(|| ctx.invalid("region", "an array of tables [[region]]", type_name(v)))?;
+    let mut regions = Vec::with_capacity(entries.len());
+    for (i, entry) in entries.iter().enumerate() {
+        let label = format!("region[{}]", i + 1);
+        let table = entry
+            .as_table()
+            .ok_or_else(|| ctx.invalid(&label, "a table", type_name(entry)))?;
+        ctx.check_keys(table, &format!("{label}."), REGION_KEYS)?;
+        let num = |key: &str| -> Result<f64, ProblemError> {
+            let field = format!("{label}.{key}");
+            let v = table
+                .get(key)
+                .ok_or_else(|| ctx.missing(&field, "a number"))?;
+            number(ctx, &field, v)
+        };
+        let shape_field = format!("{label}.shape");
+        let region = match table.get("shape") {
+            Some(Value::String(s)) => match s.as_str() {
+                "half-plane" => Region::HalfPlane {
+                    max_real: num("max_real")?,
+                },
+                "disk" => Region::Disk {
+                    center: num("center")?,
+                    radius: num("radius")?,
+                },
+                "sector" => Region::Sector {
+                    half_angle_deg: num("angle_deg")?,
+                },
+                "strip" => Region::Strip {
+                    max_imag: num("max_imag")?,
+                },
+                other => {
+                    return Err(ctx.invalid(
+                        &shape_field,
+                        "\"half-plane\", \"disk\", \"sector\" or \"strip\"",
+                        format!("\"{other}\""),
+                    ))
+                }
+            },
+            Some(other) => return Err(ctx.invalid(&shape_field, "a string", type_name(other))),
+            None => {
+                return Err(ctx.missing(
+                    &shape_field,
+                    "\"half-plane\", \"disk\", \"sector\" or \"strip\"",
+                ))
+            }
+        };
+        if let Err(e) = region.validate() {
+            let (field, expected, value) = match &e {
+                crate::synth::RegionError::OutOfRange {
+                    field,
+                    expected,
+                    value,
+                    ..
+                } => (
+                    match *field {
+                        "angle_deg" => "angle_deg",
+                        other => other,
+                    },
+                    *expected,
+                    *value,
+                ),
+                _ => ("shape", "a valid region", f64::NAN),
+            };
+            return Err(ctx.invalid(&format!("{label}.{field}"), expected, format!("{value}")));
+        }
+        regions.push(region);
+    }
+    Ok(regions)
+}
+
 /// Parses a whole problem table.
 pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> {
     let ctx = Ctx { file };
@@ -306,6 +465,7 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
     let name = optional_string(&ctx, table, "name")?.unwrap_or_default();
     check_name(&ctx, "name", &name)?;
     let description = optional_string(&ctx, table, "description")?;
+    let mut h2_channel = None;
     let (plant, twip) = match (table.get("plant"), table.get("twip")) {
         (Some(_), Some(_)) => {
             return Err(ctx.invalid("twip", "either [plant] or [twip], not both", "both"));
@@ -318,10 +478,9 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
         }
         (Some(plant_value), None) => {
             let nominal = parse_plant(&ctx, plant_value)?;
-            (
-                parse_uncertainty(&ctx, nominal, table.get("uncertainty"))?,
-                None,
-            )
+            let plant = parse_uncertainty(&ctx, nominal, table.get("uncertainty"))?;
+            h2_channel = parse_h2_channel(&ctx, &plant, plant_value, table.get("uncertainty"))?;
+            (plant, None)
         }
         (None, Some(twip_value)) => {
             if table.contains_key("uncertainty") {
@@ -346,6 +505,7 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
         spec.validate(plant.nominal.n_states())
             .map_err(|e| ctx.invalid_section("specs", e))?;
     }
+    let regions = parse_regions(&ctx, table.get("region"))?;
     Ok(Problem {
         name,
         description,
@@ -353,6 +513,8 @@ pub(super) fn parse(table: &Table, file: &str) -> Result<Problem, ProblemError> 
         plant,
         twip,
         specs,
+        regions,
+        h2_channel,
     })
 }
 

@@ -36,6 +36,13 @@ pub struct Problem {
     pub twip: Option<TwipSection>,
     /// The `[specs]` section (time-domain verification), if given.
     pub specs: Option<SimSpec>,
+    /// The `[[region]]` tables: LMI regions for the closed-loop poles, imposed by `synth` and
+    /// `batch` besides any given on the command line.
+    pub regions: Vec<crate::synth::Region>,
+    /// The second (H2) performance channel `z2 = C2 x + D22 u` (`plant.C2`, `plant.D22`), as a
+    /// plant with `C1 := C2`, `D12 := D22`, `D11 := 0` over the same box; `None`: both norms of a
+    /// mixed design are taken on z.
+    pub h2_channel: Option<crate::plant::UncertainPlant>,
 }
 
 /// Top-level keys a problem file may have.
@@ -46,6 +53,7 @@ pub const TOP_LEVEL_KEYS: &[&str] = &[
     "uncertainty",
     "twip",
     "specs",
+    "region",
 ];
 
 impl Problem {

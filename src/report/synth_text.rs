@@ -17,9 +17,10 @@ pub fn write_synth(
     r: &SynthResult,
     eigenvalues: Option<&[num_complex::Complex64]>,
 ) -> io::Result<()> {
-    let method = match r.method {
-        Method::H2 => "H2",
-        Method::Hinf => "H-infinity",
+    let method = match (&r.multi_objective, r.method) {
+        (Some(m), method) => m.objective.describe(method),
+        (None, Method::H2) => "H2",
+        (None, Method::Hinf) => "H-infinity",
     };
     writeln!(
         w,
@@ -37,7 +38,37 @@ pub fn write_synth(
             writeln!(w, "offending vertex: {v}")?;
         }
     }
-    if r.k.is_some() {
+    if let (Some(m), Some(_)) = (&r.multi_objective, &r.k) {
+        writeln!(w, "H-infinity bound         {}", opt(m.hinf_bound, 8))?;
+        writeln!(w, "H2 bound                 {}", opt(m.h2_bound, 8))?;
+        if m.hinf_bound_best.is_some() || m.h2_bound_best.is_some() {
+            writeln!(
+                w,
+                "before the back-off      H-infinity {}, H2 {}",
+                opt(m.hinf_bound_best, 8),
+                opt(m.h2_bound_best, 8)
+            )?;
+        }
+        writeln!(
+            w,
+            "worst analysed norms     H-infinity {}, H2 {}",
+            opt(m.hinf_norm_worst, 8),
+            opt(m.h2_norm_worst, 8)
+        )?;
+        if !m.regions.is_empty() {
+            let regions: Vec<String> = m.regions.iter().map(|r| r.to_string()).collect();
+            writeln!(
+                w,
+                "pole regions             {} (worst pole {} at {}, excess {})",
+                regions.join(" and "),
+                m.region_worst_pole
+                    .map(|p| format!("{}{:+}j", real(p[0], 6), p[1]))
+                    .unwrap_or_else(|| "-".into()),
+                m.region_worst_at.as_deref().unwrap_or("-"),
+                opt(m.region_excess, 3)
+            )?;
+        }
+    } else if r.k.is_some() {
         match r.method {
             Method::Hinf => {
                 writeln!(w, "gamma (verified bound)   {}", opt(r.gamma, 8))?;

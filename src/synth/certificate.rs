@@ -116,7 +116,7 @@ pub fn certified_gamma(
 
 /// The exact H∞ level of `(X, Y)` at one plant (see [`certified_gamma`]); `None` when the
 /// Lyapunov block is not negative definite.
-fn schur_level(
+pub(super) fn schur_level(
     plant: &crate::plant::Plant,
     x: &DMatrix<f64>,
     y: &DMatrix<f64>,

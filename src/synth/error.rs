@@ -40,12 +40,24 @@ pub enum SynthError {
         /// The largest number allowed ([`crate::plant::MAX_ENUMERATED_PARAMETERS`]).
         max: usize,
     },
+    /// A pole region is malformed.
+    #[error("invalid pole region")]
+    Region(#[source] super::region::RegionError),
+    /// A second (H2) output channel does not fit the plant.
+    #[error("the H2 channel (C2, D22) does not fit the plant: {why}")]
+    ChannelMismatch {
+        /// What does not fit.
+        why: String,
+    },
     /// The solver settings are invalid.
     #[error("invalid solver settings")]
     SolverSettings(#[source] LmiError),
     /// An SDP could not be built (a programming error or malformed data the checks let through).
     #[error("building the SDP failed")]
     Formulation(#[from] FormulationError),
+    /// An SDP of the multi-objective driver could not be built.
+    #[error("building the SDP failed")]
+    Lmi(#[from] LmiError),
     /// Clarabel refused an SDP that was built (a setup error, not a numerical outcome: those are
     /// statuses).
     #[error("handing the SDP to Clarabel failed")]

@@ -25,10 +25,12 @@ pub(crate) mod hinf_dual;
 pub(crate) mod infeasibility_proof;
 pub(crate) mod lqr_lmi;
 pub(crate) mod margin;
+pub(crate) mod multi_objective;
 pub(crate) mod note;
 pub(crate) mod observer;
 pub(crate) mod options;
 pub(crate) mod prechecks;
+pub(crate) mod region;
 pub(crate) mod result;
 pub(crate) mod run;
 pub(crate) mod verification;
@@ -42,10 +44,13 @@ pub use h2::LQR_OPTIMALITY_GAP;
 pub use note::{BackoffFallback, Balancing, GainSource, LowerBoundSource, Note};
 pub use observer::{Silent, SynthObserver};
 pub use options::{
-    deadline_after, GammaSearch, Method, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
-    DEFAULT_MARGIN, DEFAULT_RTOL,
+    deadline_after, GammaSearch, Method, Objective, SynthOptions, VertexStrategy,
+    DEFAULT_BACKOFF, DEFAULT_MARGIN, DEFAULT_RTOL,
 };
-pub use result::{Infeasibility, SolverStats, SynthResult, SynthStatus, Verification};
+pub use region::{Region, RegionError};
+pub use result::{
+    Infeasibility, MultiObjectiveCheck, SolverStats, SynthResult, SynthStatus, Verification,
+};
 pub(crate) use vertex_set::DesignPoints;
 
 /// The driver and the SDP builders, for the benches (`benches/lmisyn.rs` enables the feature
@@ -89,7 +94,23 @@ pub fn synthesize(
     options: &SynthOptions,
     observer: &mut dyn SynthObserver,
 ) -> Result<SynthResult, SynthError> {
+    synthesize_with_channel(plant, None, options, observer)
+}
+
+/// [`synthesize`] with a second performance channel `z2 = C2 x + D22 u` for the H2 part of a
+/// mixed design ([`Objective::Mixed`], [`Objective::H2UnderHinfBound`]): `h2_channel` is the
+/// plant with `C1 := C2`, `D12 := D22` (same A, B1, B2 and the same parameters and ranges, as
+/// [`crate::problem::Problem::h2_channel`] builds it). `None`: both norms on z.
+pub fn synthesize_with_channel(
+    plant: &UncertainPlant,
+    h2_channel: Option<&UncertainPlant>,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
     options.validate()?;
+    if let Some(ch) = h2_channel {
+        check_channel(plant, ch)?;
+    }
     let parameters = plant.n_parameters();
     let max = crate::plant::MAX_ENUMERATED_PARAMETERS;
     if !options.nominal && parameters > max {
@@ -135,9 +156,13 @@ pub fn synthesize(
         deadline::settle(&mut r, options.deadline);
         return Ok(r);
     }
-    let outcome = match options.method {
-        Method::Hinf => hinf::synthesize_hinf(points, options, observer),
-        Method::H2 => h2::synthesize_h2(points, options, observer),
+    let outcome = if options.uses_multi_objective() {
+        multi_objective::synthesize_multi_objective(points, h2_channel, options, observer)
+    } else {
+        match options.method {
+            Method::Hinf => hinf::synthesize_hinf(points, options, observer),
+            Method::H2 => h2::synthesize_h2(points, options, observer),
+        }
     };
     let mut r = match outcome {
         // Every design point is finite (checked above), so a non-finite SDP coefficient is an
@@ -161,6 +186,41 @@ pub fn synthesize(
     };
     deadline::settle(&mut r, options.deadline);
     Ok(r)
+}
+
+/// The H2 channel must share the plant's A, B1, B2 and its parameters (names and ranges) and
+/// directions of those.
+fn check_channel(plant: &UncertainPlant, ch: &UncertainPlant) -> Result<(), SynthError> {
+    let (p, q) = (&plant.nominal, &ch.nominal);
+    let why = if p.a != q.a || p.b1 != q.b1 || p.b2 != q.b2 {
+        Some("A, B1 and B2 must be the plant's".to_string())
+    } else if plant.parameters.len() != ch.parameters.len() {
+        Some("the parameters must be the plant's".to_string())
+    } else if q.d12.ncols() != p.n_inputs() || q.c1.ncols() != p.n_states() {
+        Some(format!(
+            "C2 must have {} columns and D22 {} columns",
+            p.n_states(),
+            p.n_inputs()
+        ))
+    } else {
+        plant
+            .parameters
+            .iter()
+            .zip(&ch.parameters)
+            .find(|(a, b)| {
+                a.name != b.name
+                    || a.lo != b.lo
+                    || a.hi != b.hi
+                    || a.direction.a != b.direction.a
+                    || a.direction.b1 != b.direction.b1
+                    || a.direction.b2 != b.direction.b2
+            })
+            .map(|(a, _)| format!("parameter {} differs from the plant's", a.name))
+    };
+    match why {
+        Some(why) => Err(SynthError::ChannelMismatch { why }),
+        None => Ok(()),
+    }
 }
 
 /// A result without a gain.
@@ -191,6 +251,7 @@ pub(crate) fn empty_result(
         message,
         notes: Vec::new(),
         stats: SolverStats::default(),
+        multi_objective: None,
     }
 }
 

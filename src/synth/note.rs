@@ -17,6 +17,12 @@ use std::fmt;
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum Note {
+    /// The gain stage of a multi-objective design (minimum gain bound at the back-off) gave no
+    /// certificate: the first stage's gain is reported.
+    GainStageFailed {
+        /// Clarabel's status of the gain stage.
+        status: crate::lmi::SolveStatus,
+    },
     /// The time budget ran out while a verified gain existed: the gain is the best verified one
     /// found in time, and later notes about failed solves refer to SDPs that were not run.
     TimeBudgetRanOut {
@@ -352,6 +358,7 @@ impl Note {
     /// A stable snake_case name of the variant (the `code` of the note in JSON).
     pub fn code(&self) -> &'static str {
         match self {
+            Note::GainStageFailed { .. } => "gain_stage_failed",
             Note::TimeBudgetRanOut { .. } => "time_budget_ran_out",
             Note::DriverVerdict { .. } => "driver_verdict",
             Note::BalancedCoordinates { .. } => "balanced_coordinates",
@@ -408,6 +415,7 @@ impl fmt::Display for GainSource {
 impl fmt::Display for Note {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Note::GainStageFailed { status } => write!(f, "the gain stage (smallest gain bound at the back-off) ended {status:?} without a certificate at every point: the gain is the first stage's"),
             Note::TimeBudgetRanOut { seconds, hits } => write!(f, "the time budget ran out after {seconds:.1} s ({hits} SDP(s) cut short or not run): the gain is the best verified one found in time; later notes about failed solves refer to SDPs that were not run"),
             Note::DriverVerdict { message } => write!(f, "the driver's own verdict: {message}"),
             Note::BalancedCoordinates { reason } => match reason {

@@ -22,6 +22,45 @@ pub enum GammaSearch {
     Dual,
 }
 
+/// What the synthesis optimises (see `src/synth/multi_objective.rs` for all but `Norm` without
+/// regions).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Objective {
+    /// The norm of [`SynthOptions::method`] (default).
+    #[default]
+    Norm,
+    /// Mixed H2/H∞: minimise `hinf_weight·γ² + h2_weight·ν²`, γ the H∞ bound on the channel
+    /// `w → z` and ν the H2 bound on `w → z2` (`z` itself without a second channel).
+    Mixed {
+        /// Weight A of γ² (≥ 0).
+        hinf_weight: f64,
+        /// Weight B of ν² (≥ 0).
+        h2_weight: f64,
+    },
+    /// Minimise the H2 bound ν subject to the H∞ bound `γ ≤ hinf_bound`.
+    H2UnderHinfBound {
+        /// γ0 (> 0).
+        hinf_bound: f64,
+    },
+    /// No norm: the closed-loop poles in the regions (and stable) at every vertex, with the
+    /// smallest bound on ‖K‖₂ the LMIs give.
+    Place,
+}
+
+impl Objective {
+    /// A few words for the reports.
+    pub fn describe(&self, method: Method) -> &'static str {
+        match (self, method) {
+            (Objective::Norm, Method::Hinf) => "H-infinity with pole regions",
+            (Objective::Norm, Method::H2) => "H2 with pole regions",
+            (Objective::Mixed { .. }, _) => "mixed H2/H-infinity",
+            (Objective::H2UnderHinfBound { .. }, _) => "H2 under an H-infinity bound",
+            (Objective::Place, _) => "pole placement",
+        }
+    }
+}
+
 /// Which vertices enter the SDPs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -88,6 +127,12 @@ pub struct SynthOptions {
     /// instant is valid (one already past means that no SDP runs); build it from a number of
     /// seconds with [`deadline_after`], which validates that number.
     pub deadline: Option<Instant>,
+    /// LMI regions for the closed-loop poles at every vertex (their intersection; default none).
+    /// With regions, or an [`Objective`] other than [`Objective::Norm`], the design is one
+    /// multi-objective SDP (`src/synth/multi_objective.rs`) instead of the γ search.
+    pub regions: Vec<super::region::Region>,
+    /// What is optimised (default [`Objective::Norm`]: the norm of `method`).
+    pub objective: Objective,
     /// Clarabel's settings for every SDP.
     pub solver: SolverSettings,
 }
@@ -136,6 +181,8 @@ impl Default for SynthOptions {
             polish_tolerance: 1e-11,
             lqr_lmi: true,
             deadline: None,
+            regions: Vec::new(),
+            objective: Objective::Norm,
             solver: SolverSettings::default(),
         }
     }
@@ -203,8 +250,44 @@ impl SynthOptions {
             self.active_batch >= 1,
             ">= 1",
         )?;
+        for r in &self.regions {
+            r.validate().map_err(SynthError::Region)?;
+        }
+        match self.objective {
+            Objective::Mixed {
+                hinf_weight,
+                h2_weight,
+            } => {
+                check("hinf_weight", hinf_weight, hinf_weight >= 0.0, ">= 0")?;
+                check("h2_weight", h2_weight, h2_weight >= 0.0, ">= 0")?;
+                if hinf_weight == 0.0 && h2_weight == 0.0 {
+                    return Err(SynthError::InvalidOption {
+                        field: "h2_weight",
+                        value: 0.0,
+                        expected: "> 0 when hinf_weight is 0 (both weights zero leave nothing to minimise)",
+                    });
+                }
+            }
+            Objective::H2UnderHinfBound { hinf_bound } => {
+                check("hinf_bound", hinf_bound, hinf_bound > 0.0, "> 0")?
+            }
+            Objective::Norm | Objective::Place => {}
+        }
+        if self.uses_multi_objective() && self.max_gain.is_some() {
+            return Err(SynthError::InvalidOption {
+                field: "max_gain",
+                value: self.max_gain.unwrap_or(f64::NAN),
+                expected: "no pole regions and no mixed or place objective (not combined yet)",
+            });
+        }
         self.solver.validate().map_err(SynthError::SolverSettings)?;
         Ok(())
+    }
+
+    /// True when the design runs as one multi-objective SDP (regions, or an objective other
+    /// than the plain norm).
+    pub fn uses_multi_objective(&self) -> bool {
+        !self.regions.is_empty() || self.objective != Objective::Norm
     }
 }
 

@@ -185,6 +185,39 @@ pub struct SynthResult {
     pub notes: Vec<super::Note>,
     /// Work done by the solver.
     pub stats: SolverStats,
+    /// Multi-objective designs (pole regions, mixed, place): the objective, the regions and
+    /// what was verified of them; `null` for the plain γ search.
+    pub multi_objective: Option<MultiObjectiveCheck>,
+}
+
+/// What a multi-objective design (`src/synth/multi_objective.rs`) certified and verified.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MultiObjectiveCheck {
+    /// The objective (`{"kind": "norm" | "mixed" | "h2_under_hinf_bound" | "place", ...}`).
+    pub objective: super::options::Objective,
+    /// The pole regions (their command-line strings), all of them imposed.
+    pub regions: Vec<super::region::Region>,
+    /// The certified H∞ bound γ of the returned gain over the box (channel w → z).
+    pub hinf_bound: Option<f64>,
+    /// The first stage's H∞ bound (before the back-off).
+    pub hinf_bound_best: Option<f64>,
+    /// The certified H2 bound ν of the returned gain over the box (channel w → z2).
+    pub h2_bound: Option<f64>,
+    /// The first stage's H2 bound (before the back-off).
+    pub h2_bound_best: Option<f64>,
+    /// The largest analysed H∞ norm over the points checked.
+    pub hinf_norm_worst: Option<f64>,
+    /// The largest analysed H2 norm of w → z2 over the points checked.
+    pub h2_norm_worst: Option<f64>,
+    /// The analysed H2 norm of w → z2 at every point checked (nominal first, then the vertices).
+    pub per_point_h2_norm: Vec<f64>,
+    /// The largest excess of a closed-loop pole over the regions (< 0: all inside), over the
+    /// nominal point and every vertex.
+    pub region_excess: Option<f64>,
+    /// That pole, `[re, im]`.
+    pub region_worst_pole: Option<[f64; 2]>,
+    /// Where it is.
+    pub region_worst_at: Option<String>,
 }
 
 #[cfg(test)]

@@ -273,12 +273,24 @@ impl<'a, 'o> Run<'a, 'o> {
         &mut self,
         label: &str,
         mut build: impl FnMut(&[&Plant]) -> Result<(LmiProblem, B), SynthError>,
+        check: impl FnMut(&mut Self, &B, &Solution, &[&Plant]) -> Check<T>,
+    ) -> Result<Active<T>, SynthError> {
+        self.solve_active_at(label, |_, plants| build(plants), check)
+    }
+
+    /// [`Self::solve_active`] with the active points' indices passed to `build` beside their
+    /// plants (for SDPs that need more data of each point than its plant).
+    pub fn solve_active_at<B, T>(
+        &mut self,
+        label: &str,
+        mut build: impl FnMut(&[u64], &[&Plant]) -> Result<(LmiProblem, B), SynthError>,
         mut check: impl FnMut(&mut Self, &B, &Solution, &[&Plant]) -> Check<T>,
     ) -> Result<Active<T>, SynthError> {
         loop {
             let plants = self.active_plants();
             let refs: Vec<&Plant> = plants.iter().collect();
-            let (problem, handles) = build(&refs)?;
+            let indices = self.active.indices().to_vec();
+            let (problem, handles) = build(&indices, &refs)?;
             let sol = self.solve(label, &problem)?;
             if sol.status.is_infeasible() {
                 return Ok(Active::Infeasible(sol.status));
