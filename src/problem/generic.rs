@@ -15,7 +15,14 @@ const PLANT_KEYS: &[&str] = &["A", "B1", "B2", "C1", "D11", "D12", "C2", "D22"];
 const UNCERTAINTY_KEYS: &[&str] = &[
     "name", "range", "A", "B1", "B2", "C1", "D11", "D12", "C2", "D22",
 ];
-const REGION_KEYS: &[&str] = &["shape", "max_real", "center", "radius", "angle_deg", "max_imag"];
+const REGION_KEYS: &[&str] = &[
+    "shape",
+    "max_real",
+    "center",
+    "radius",
+    "angle_deg",
+    "max_imag",
+];
 
 /// Context for messages: the file name.
 pub(super) struct Ctx<'a> {
@@ -321,7 +328,11 @@ fn parse_h2_channel(
         return Ok(None);
     };
     let nominal = &plant.nominal;
-    let (n, nu, nw) = (nominal.n_states(), nominal.n_inputs(), nominal.n_disturbances());
+    let (n, nu, nw) = (
+        nominal.n_states(),
+        nominal.n_inputs(),
+        nominal.n_disturbances(),
+    );
     if c2.ncols() != n || c2.nrows() == 0 {
         return Err(ctx.invalid(
             "plant.C2",

@@ -44,8 +44,8 @@ pub use h2::LQR_OPTIMALITY_GAP;
 pub use note::{BackoffFallback, Balancing, GainSource, LowerBoundSource, Note};
 pub use observer::{Silent, SynthObserver};
 pub use options::{
-    deadline_after, GammaSearch, Method, Objective, SynthOptions, VertexStrategy,
-    DEFAULT_BACKOFF, DEFAULT_MARGIN, DEFAULT_RTOL,
+    deadline_after, GammaSearch, Method, Objective, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
+    DEFAULT_MARGIN, DEFAULT_RTOL,
 };
 pub use region::{Region, RegionError};
 pub use result::{

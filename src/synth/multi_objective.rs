@@ -44,8 +44,8 @@ use super::options::{Objective, SynthOptions};
 use super::region::{worst_excess, Region};
 use super::result::{Infeasibility, MultiObjectiveCheck, SynthResult, SynthStatus};
 use super::run::{Active, Check, Run};
-use super::vertex_set::DesignPoints;
 use super::verification::verify_gain;
+use super::vertex_set::DesignPoints;
 use crate::analysis::{h2_norm, Spectrum};
 use crate::lmi::{
     AffineForm, AffineMatrix, LmiError, LmiProblem, MatrixVar, ScalarVar, SymmetricVar, Variable,
@@ -56,8 +56,13 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// The trace bound `tr X ≤ TRACE_BOUND · n · x_floor` of the placement SDP (X ⪰ x_floor I).
-pub const TRACE_BOUND: f64 = 1e6;
+/// The trace bounds `tr X ≤ c · n · x_floor` of the placement SDP (`X ⪰ x_floor I`), tried in
+/// turn while the SDP is infeasible: c bounds cond(X) by `c · n`, which keeps that SDP compact
+/// and its solution away from the boundary (with 1e6 alone the solver's first iterates were
+/// scaled by it and solves of seeded random plants ended NumericalError; with 1e2 they end
+/// Solved, but a robust box may need a less well-conditioned certificate). The returned gain is
+/// the smallest under the first bound that admits one.
+pub const TRACE_BOUNDS: [f64; 3] = [1e2, 1e4, 1e6];
 
 /// The strictness of the LMIs relative to the floor of X, where the SDP fixes it.
 const STRICTNESS: f64 = 1e-6;
@@ -199,6 +204,7 @@ fn pose(
     points: &[Point],
     options: &SynthOptions,
     stage: Option<GainStage>,
+    trace_bound: f64,
 ) -> Result<Program, SynthError> {
     let first = &points[0].plant;
     let (n, nu) = (first.n_states(), first.n_inputs());
@@ -223,6 +229,7 @@ fn pose(
     let mu = gain_bound.then(|| problem.scalar());
     let one = |f: AffineForm| AffineMatrix::from_forms(1, 1, vec![f]);
     let mut h2_groups: Vec<(&DMatrix<f64>, &DMatrix<f64>)> = Vec::new();
+    let a_scale = first.a.clone().singular_values().max().max(1.0);
     for pt in points {
         let p = &pt.plant;
         if let Some(g) = g {
@@ -233,7 +240,15 @@ fn pose(
             };
             problem.add_negative(m, eps)?;
         } else {
-            let mut l = closed_loop_lyapunov(p, &xe, &ye, alpha)?;
+            // Placement: stability with the decay τ = REGION_TIGHTENING · max(1, ‖A‖₂) on top of
+            // α, so that the poles the smallest gain pushes towards the imaginary axis stay
+            // strictly stable after an inexact solve (the check asks for α alone).
+            let decay = if parts.place {
+                alpha + super::region::REGION_TIGHTENING * a_scale
+            } else {
+                alpha
+            };
+            let mut l = closed_loop_lyapunov(p, &xe, &ye, decay)?;
             if parts.h2 || parts.h2_report {
                 l = l.plus(&AffineMatrix::constant(&(&p.b1 * p.b1.transpose())))?;
             }
@@ -261,12 +276,18 @@ fn pose(
         (true, None) => 1.0,
         (false, None) => eps,
     };
-    problem.add_positive(xe.minus(&AffineMatrix::identity_times(n, &AffineForm::constant(x_floor)))?, 0.0)?;
+    problem.add_positive(
+        xe.minus(&AffineMatrix::identity_times(
+            n,
+            &AffineForm::constant(x_floor),
+        ))?,
+        0.0,
+    )?;
     if parts.place {
         // Placement alone has no norm to keep X from growing along directions the regions
         // allow: the trace bound keeps that SDP bounded.
-        let bound = AffineForm::constant(TRACE_BOUND * n as f64 * x_floor)
-            .plus(&xe.trace().scaled(-1.0));
+        let bound =
+            AffineForm::constant(trace_bound * n as f64 * x_floor).plus(&xe.trace().scaled(-1.0));
         problem.add_positive(one(bound), 0.0)?;
     }
     if let Some(mu) = mu {
@@ -299,11 +320,17 @@ fn pose(
         Some(s) => {
             for (cap, form) in [(s.g_max, &g_form), (s.q_max, &q_form)] {
                 if let (Some(cap), Some(f)) = (cap, form) {
-                    problem.add_positive(one(AffineForm::constant(cap).plus(&f.scaled(-1.0))), 0.0)?;
+                    problem
+                        .add_positive(one(AffineForm::constant(cap).plus(&f.scaled(-1.0))), 0.0)?;
                 }
             }
-            if let (Some(cap), Objective::Mixed { hinf_weight, h2_weight }) =
-                (s.weighted_max, options.objective)
+            if let (
+                Some(cap),
+                Objective::Mixed {
+                    hinf_weight,
+                    h2_weight,
+                },
+            ) = (s.weighted_max, options.objective)
             {
                 let f = weighted(hinf_weight, h2_weight);
                 problem.add_positive(one(AffineForm::constant(cap).plus(&f.scaled(-1.0))), 0.0)?;
@@ -414,7 +441,8 @@ fn hinf_level(p: &Plant, x: &DMatrix<f64>, y: &DMatrix<f64>, l: &DMatrix<f64>) -
     let mut nmat = DMatrix::zeros(n + nw, n + nw);
     nmat.view_mut((0, 0), (n, n)).copy_from(&(-l));
     nmat.view_mut((0, n), (n, nw)).copy_from(&(-&p.b1));
-    nmat.view_mut((n, 0), (nw, n)).copy_from(&(-p.b1.transpose()));
+    nmat.view_mut((n, 0), (nw, n))
+        .copy_from(&(-p.b1.transpose()));
     nmat.view_mut((n, n), (nw, nw))
         .copy_from(&DMatrix::identity(nw, nw));
     let Some(chol) = ((&nmat + nmat.transpose()) * 0.5).cholesky() else {
@@ -456,6 +484,7 @@ impl Driver<'_> {
         run: &mut Run,
         label: &str,
         stage: Option<GainStage>,
+        trace_bound: f64,
     ) -> Result<Active<Candidate>, SynthError> {
         let options = run.options;
         let parts = parts(options);
@@ -482,7 +511,7 @@ impl Driver<'_> {
                         }
                     })
                     .collect();
-                let mut prog = pose(&pts, options, stage)?;
+                let mut prog = pose(&pts, options, stage, trace_bound)?;
                 Ok((std::mem::take(&mut prog.problem), prog))
             },
             |run, prog, sol, _| {
@@ -512,14 +541,29 @@ impl Driver<'_> {
                         (i, levels(&self.point(points, i), &x, &y, options))
                     })
                     .collect();
-                // A point is violated when an LMI fails there or its level exceeds the solver's.
+                // The reference levels: the solver's, or the exact ones of the active points if
+                // higher (an inaccurate solve certifies its active points at their exact levels,
+                // which are what is reported).
+                let active_max = |f: fn(&Levels) -> f64| {
+                    all.iter()
+                        .filter(|(i, _)| run.active.contains(*i))
+                        .map(|(_, lv)| f(lv))
+                        .fold(0.0, f64::max)
+                };
+                let g_ref = g_sol.max(active_max(|lv| lv.g)).max(f64::MIN_POSITIVE);
+                let q_ref = q_sol.max(active_max(|lv| lv.h2)).max(f64::MIN_POSITIVE);
+                // A point is violated when an LMI fails there (its Lyapunov or region LMI, or
+                // an infinite level), or its level exceeds the reference.
                 let excess = |lv: &Levels| -> f64 {
                     let mut e = lv.lyapunov.max(lv.region);
+                    if !lv.g.is_finite() || !lv.h2.is_finite() {
+                        return f64::INFINITY;
+                    }
                     if parts.hinf {
-                        e = e.max(lv.g / g_sol.max(f64::MIN_POSITIVE) - 1.0 - LEVEL_SLACK);
+                        e = e.max(lv.g / g_ref - 1.0 - LEVEL_SLACK);
                     }
                     if parts.h2 {
-                        e = e.max(lv.h2 / q_sol.max(f64::MIN_POSITIVE) - 1.0 - LEVEL_SLACK);
+                        e = e.max(lv.h2 / q_ref - 1.0 - LEVEL_SLACK);
                     }
                     if e.is_nan() {
                         f64::INFINITY
@@ -527,14 +571,12 @@ impl Driver<'_> {
                         e
                     }
                 };
-                let residuals: Vec<(u64, f64)> = all.iter().map(|(i, lv)| (*i, excess(lv))).collect();
+                let residuals: Vec<(u64, f64)> =
+                    all.iter().map(|(i, lv)| (*i, excess(lv))).collect();
                 let violated = super::certificate::violations(&residuals);
-                // A failed LMI (not just a level above the solver's) must not be accepted even
-                // at an active point.
-                let hard = all.iter().any(|(_, lv)| {
-                    lv.lyapunov >= 0.0 || lv.region >= 0.0 || !lv.g.is_finite() || !lv.h2.is_finite()
-                });
-                if hard || violated.iter().any(|(i, _)| !run.active.contains(*i)) {
+                // Any violation rejects the candidate; the loop adds the violated points that
+                // are not active yet (none: the solve itself was not accurate enough).
+                if !violated.is_empty() {
                     return Check::Violated(violated);
                 }
                 let g = all.iter().map(|(_, lv)| lv.g).fold(0.0, f64::max);
@@ -628,7 +670,16 @@ pub fn synthesize_multi_objective(
 fn design(driver: &Driver, run: &mut Run) -> Result<SynthResult, SynthError> {
     let options = run.options;
     let parts = parts(options);
-    let first = match driver.solve(run, "multi-objective", None)? {
+    let mut outcome = driver.solve(run, "multi-objective", None, TRACE_BOUNDS[0])?;
+    if parts.place {
+        for &c in &TRACE_BOUNDS[1..] {
+            if !matches!(outcome, Active::Infeasible(_)) {
+                break;
+            }
+            outcome = driver.solve(run, &format!("placement, cond(X) <= {c:e} n"), None, c)?;
+        }
+    }
+    let first = match outcome {
         Active::Done(c) => c,
         Active::Infeasible(status) => {
             return Ok(failure(
@@ -662,15 +713,22 @@ fn design(driver: &Driver, run: &mut Run) -> Result<SynthResult, SynthError> {
             _ => None,
         };
         let stage = GainStage {
-            g_max: parts
-                .hinf
-                .then_some(if parts.gamma_form { best_g * (1.0 + backoff) } else { best_g * f }),
+            g_max: parts.hinf.then_some(if parts.gamma_form {
+                best_g * (1.0 + backoff)
+            } else {
+                best_g * f
+            }),
             q_max: parts.h2.then_some(best_h2 * f),
             weighted_max,
             x_floor,
         };
         if x_floor > 0.0 {
-            match driver.solve(run, "back-off: min ||K X K'||", Some(stage))? {
+            match driver.solve(
+                run,
+                "back-off: min ||K X K'||",
+                Some(stage),
+                TRACE_BOUNDS[0],
+            )? {
                 Active::Done(c) => {
                     chosen = c;
                     used_backoff = backoff;
@@ -700,10 +758,19 @@ fn finish(
     let options = run.options;
     let parts = parts(options);
     let Ok(k) = gain_from_xy(&c.x, &c.y) else {
-        return Ok(failure(run, "the certificate's X is not positive definite".into()));
+        return Ok(failure(
+            run,
+            "the certificate's X is not positive definite".into(),
+        ));
     };
     // γ: the exact level raised by 1e-9 relative, confirmed by the eigenvalue test everywhere.
-    let to_gamma = |level: f64| if parts.gamma_form { level } else { level.sqrt() };
+    let to_gamma = |level: f64| {
+        if parts.gamma_form {
+            level
+        } else {
+            level.sqrt()
+        }
+    };
     let gamma = if parts.hinf_report {
         let g = c.g * (1.0 + 1e-9) + f64::MIN_POSITIVE;
         let points = &run.points;
@@ -719,14 +786,29 @@ fn finish(
                     options.decay_rate,
                 )
             } else {
-                hinf_matrix(&pt.plant, &xc, &yc, &AffineForm::constant(g), options.decay_rate)
+                hinf_matrix(
+                    &pt.plant,
+                    &xc,
+                    &yc,
+                    &AffineForm::constant(g),
+                    options.decay_rate,
+                )
             };
-            m.map(|m| lambda_max(&m.constant_part()) < 0.0).unwrap_or(false)
+            m.map(|m| lambda_max(&m.constant_part()) < 0.0)
+                .unwrap_or(false)
         });
-        if !holds {
-            return Ok(failure(run, "the H-infinity certificate does not hold at every design point on re-check".into()));
+        if holds {
+            Some(to_gamma(g))
+        } else if parts.hinf {
+            return Ok(failure(
+                run,
+                "the H-infinity certificate does not hold at every design point on re-check".into(),
+            ));
+        } else {
+            // The H∞ part had weight 0: its level (often huge and ill-conditioned) is reported
+            // only when the eigenvalue test confirms it.
+            None
         }
-        Some(to_gamma(g))
     } else {
         None
     };
@@ -778,7 +860,9 @@ fn finish(
                 Some(i) => (driver.point(points, i), points.describe(i)),
             };
             let cl = pt.plant.closed_loop(&k);
-            let poles = Spectrum::of(&cl.a).map(|s| s.eigenvalues).unwrap_or_default();
+            let poles = Spectrum::of(&cl.a)
+                .map(|s| s.eigenvalues)
+                .unwrap_or_default();
             let h2 = parts.h2_report.then(|| {
                 let c = &pt.c2 - &pt.d22 * &k;
                 let sys = StateSpace {
@@ -858,17 +942,37 @@ fn finish(
     r.message = format!(
         "{} {}: verified at {} point(s){}{}{}; ||K||_2 = {:.4}, fastest pole {:.4e}",
         options.objective.describe(options.method),
-        if run.points.is_nominal() { "nominal" } else { "robust" },
+        if run.points.is_nominal() {
+            "nominal"
+        } else {
+            "robust"
+        },
         verified.points_checked,
-        if parts.hinf_report { format!("; H-infinity bound {}", describe(gamma)) } else { String::new() },
-        if parts.h2_report { format!("; H2 bound {}", describe(h2_bound)) } else { String::new() },
+        if parts.hinf_report {
+            format!("; H-infinity bound {}", describe(gamma))
+        } else {
+            String::new()
+        },
+        if parts.h2_report {
+            format!("; H2 bound {}", describe(h2_bound))
+        } else {
+            String::new()
+        },
         if options.regions.is_empty() {
             String::new()
         } else {
             format!(
                 "; every pole in {} (worst margin {:.3e})",
-                options.regions.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(" and "),
-                -r.multi_objective.as_ref().and_then(|m| m.region_excess).unwrap_or(0.0)
+                options
+                    .regions
+                    .iter()
+                    .map(|r| r.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" and "),
+                -r.multi_objective
+                    .as_ref()
+                    .and_then(|m| m.region_excess)
+                    .unwrap_or(0.0)
             )
         },
         verified.gain_norm,
@@ -878,4 +982,266 @@ fn finish(
     r.k = Some(k);
     r.x = Some(c.x);
     Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Spectrum;
+    use crate::plant::examples::scalar_plant;
+    use crate::plant::{PlantDirection, UncertainParameter};
+    use crate::synth::{synthesize, Method, Silent, SynthStatus};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn options(objective: Objective, regions: Vec<Region>) -> SynthOptions {
+        SynthOptions {
+            objective,
+            regions,
+            backoff: 0.0,
+            ..SynthOptions::default()
+        }
+    }
+
+    /// Golden-section minimum of a unimodal `f` on `[lo, hi]`.
+    fn golden(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> (f64, f64) {
+        let r = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut c, mut d) = (hi - r * (hi - lo), lo + r * (hi - lo));
+        for _ in 0..200 {
+            if f(c) < f(d) {
+                hi = d;
+            } else {
+                lo = c;
+            }
+            c = hi - r * (hi - lo);
+            d = lo + r * (hi - lo);
+        }
+        let x = 0.5 * (lo + hi);
+        (x, f(x))
+    }
+
+    /// The mixed LMI optimum of the scalar plant `x' = a x + w + b u`, `z = z2 = [x; u]`, by a
+    /// second method: for `u = −k x` (closed loop `−σ`, `σ = b k − a > 0`, `m = 1 + k²`) and a
+    /// common `X = x`, the H∞ LMI in the `g` form is `−2σx + 1 + m x²/g < 0` and the H2 one
+    /// `Q > m x` with `x > 1/(2σ)`, so the objective is
+    /// `J(k, x) = w∞ m x²/(2σx − 1) + w₂ m x` — convex in x, minimised by golden section in x
+    /// inside a golden section in k.
+    fn scalar_mixed_reference(a: f64, b: f64, w_inf: f64, w_2: f64) -> f64 {
+        let inner = |k: f64| {
+            let sigma = b * k - a;
+            if sigma <= 0.0 {
+                return f64::INFINITY;
+            }
+            let m = 1.0 + k * k;
+            let j = |x: f64| w_inf * m * x * x / (2.0 * sigma * x - 1.0) + w_2 * m * x;
+            let lo = 1.0 / (2.0 * sigma) * (1.0 + 1e-12);
+            golden(j, lo, 50.0 / sigma).1
+        };
+        let k_min = a / b + 1e-9;
+        golden(inner, k_min, k_min + 50.0).1
+    }
+
+    #[test]
+    fn mixed_scalar_optimum_matches_the_second_method_to_1e6() {
+        for (a, b) in [(-1.0, 1.0), (0.5, 2.0)] {
+            for (w_inf, w_2) in [(1.0, 1.0), (1.0, 0.3), (0.2, 1.0)] {
+                let plant = UncertainPlant::certain(scalar_plant(a, b));
+                let o = options(
+                    Objective::Mixed {
+                        hinf_weight: w_inf,
+                        h2_weight: w_2,
+                    },
+                    vec![],
+                );
+                let r = synthesize(&plant, &o, &mut Silent).unwrap();
+                assert!(r.k.is_some(), "a={a} b={b}: {}", r.message);
+                let m = r.multi_objective.unwrap();
+                let (g, nu) = (m.hinf_bound_best.unwrap(), m.h2_bound_best.unwrap());
+                let j = w_inf * g * g + w_2 * nu * nu;
+                let reference = scalar_mixed_reference(a, b, w_inf, w_2);
+                let rel = j / reference - 1.0;
+                assert!(
+                    (-1e-9..=1e-6).contains(&rel),
+                    "a={a} b={b} w=({w_inf},{w_2}): J = {j}, reference {reference} ({rel:e})"
+                );
+                // The verified norms of the returned gain sit below the bounds.
+                assert!(m.hinf_norm_worst.unwrap() <= m.hinf_bound.unwrap());
+                assert!(m.h2_norm_worst.unwrap() <= m.h2_bound.unwrap() * (1.0 + 1e-9));
+            }
+        }
+    }
+
+    /// With one weight zero the mixed design is the pure one: the scalar plant's H2 optimum is
+    /// `√P`, `P = (a + √(a² + b²))/b²` (the LQR Riccati equation `2aP − b²P² + 1 = 0`), and its
+    /// H∞ optimum for a < 0 is `1/√(a² + b²)`.
+    #[test]
+    fn mixed_with_one_weight_zero_is_the_pure_design() {
+        let (a, b) = (-1.0f64, 1.0f64);
+        let plant = UncertainPlant::certain(scalar_plant(a, b));
+        let h2_star = ((a + (a * a + b * b).sqrt()) / (b * b)).sqrt();
+        let hinf_star = 1.0 / (a * a + b * b).sqrt();
+        let only_h2 = Objective::Mixed {
+            hinf_weight: 0.0,
+            h2_weight: 1.0,
+        };
+        let r = synthesize(&plant, &options(only_h2, vec![]), &mut Silent).unwrap();
+        assert!(r.multi_objective.is_some(), "{}", r.message);
+        let nu = r.multi_objective.unwrap().h2_bound_best.unwrap();
+        assert!(
+            (nu / h2_star - 1.0).abs() < 1e-6,
+            "ν = {nu}, √P = {h2_star}"
+        );
+        let only_hinf = Objective::Mixed {
+            hinf_weight: 1.0,
+            h2_weight: 0.0,
+        };
+        let r = synthesize(&plant, &options(only_hinf, vec![]), &mut Silent).unwrap();
+        assert!(r.multi_objective.is_some(), "{}", r.message);
+        let g = r.multi_objective.unwrap().hinf_bound_best.unwrap();
+        assert!(
+            (g / hinf_star - 1.0).abs() < 1e-6,
+            "γ = {g}, γ* = {hinf_star}"
+        );
+        // H2 under an H∞ bound above γ*: the bound is met and ν lies between the pure optima.
+        let bounded = Objective::H2UnderHinfBound {
+            hinf_bound: 1.1 * hinf_star,
+        };
+        let r = synthesize(&plant, &options(bounded, vec![]), &mut Silent).unwrap();
+        let m = r.multi_objective.unwrap();
+        assert!(m.hinf_bound.unwrap() <= 1.1 * hinf_star * (1.0 + 1e-7));
+        assert!(m.h2_bound.unwrap() >= h2_star * (1.0 - 1e-9));
+    }
+
+    fn random_box(seed: u64) -> UncertainPlant {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (n, nu) = (4, 2);
+        let mut m = |r: usize, c: usize, s: f64| {
+            DMatrix::from_fn(r, c, |_, _| s * rng.gen_range(-1.0..1.0))
+        };
+        let a = m(n, n, 2.0);
+        let b2 = m(n, nu, 1.0);
+        let b1 = m(n, 1, 1.0);
+        let da = m(n, n, 0.05);
+        let db = m(n, nu, 0.02);
+        let mut c1 = DMatrix::zeros(n + nu, n);
+        let mut d12 = DMatrix::zeros(n + nu, nu);
+        for i in 0..n {
+            c1[(i, i)] = 1.0;
+        }
+        for i in 0..nu {
+            d12[(n + i, i)] = 1.0;
+        }
+        let nominal = Plant::new(a, b1, b2, c1, None, d12).unwrap();
+        let params = vec![
+            UncertainParameter {
+                name: "p".into(),
+                lo: -1.0,
+                hi: 1.0,
+                direction: PlantDirection {
+                    a: Some(da),
+                    ..Default::default()
+                },
+            },
+            UncertainParameter {
+                name: "q".into(),
+                lo: -1.0,
+                hi: 1.0,
+                direction: PlantDirection {
+                    b2: Some(db),
+                    ..Default::default()
+                },
+            },
+        ];
+        UncertainPlant::new(nominal, params).unwrap()
+    }
+
+    /// The closed-loop poles at the nominal point and every vertex, computed from K alone.
+    fn all_poles(plant: &UncertainPlant, k: &DMatrix<f64>) -> Vec<Complex64> {
+        let mut poles = Spectrum::of(&plant.nominal.closed_loop(k).a)
+            .unwrap()
+            .eigenvalues;
+        for v in plant.vertices() {
+            poles.extend(Spectrum::of(&v.plant.closed_loop(k).a).unwrap().eigenvalues);
+        }
+        poles
+    }
+
+    #[test]
+    fn every_region_alone_and_their_intersection_hold_at_every_vertex_of_random_boxes() {
+        let regions = [
+            vec![Region::parse("re<-1").unwrap()],
+            vec![Region::parse("disk:-4,3").unwrap()],
+            vec![Region::parse("sector:40").unwrap()],
+            vec![Region::parse("imag<1.5").unwrap()],
+            vec![
+                Region::parse("re<-0.5").unwrap(),
+                Region::parse("disk:-5,4.5").unwrap(),
+                Region::parse("sector:45").unwrap(),
+            ],
+        ];
+        for seed in [1, 2, 3] {
+            let plant = random_box(seed);
+            for set in &regions {
+                for objective in [Objective::Place, Objective::Norm] {
+                    for method in [Method::H2, Method::Hinf] {
+                        if objective == Objective::Place && method == Method::H2 {
+                            continue;
+                        }
+                        let o = SynthOptions {
+                            method,
+                            ..options(objective, set.clone())
+                        };
+                        let r = synthesize(&plant, &o, &mut Silent).unwrap();
+                        let label = format!("seed {seed} {objective:?} {method:?} {set:?}");
+                        assert!(
+                            matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible),
+                            "{label}: {:?} {} {:?}",
+                            r.status,
+                            r.message,
+                            r.stats.statuses
+                        );
+                        let k = r.k.unwrap();
+                        for p in all_poles(&plant, &k) {
+                            for region in set {
+                                assert!(region.contains(p), "{label}: pole {p} outside {region}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// `x1' = −x1`, `x2' = 2 x2 + u`: the mode −1 is uncontrollable, so a region without −1
+    /// cannot be met (infeasible, with the reason), and one containing it can.
+    #[test]
+    fn a_region_excluding_an_uncontrollable_mode_is_infeasible() {
+        let a = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, 2.0]);
+        let b2 = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let b1 = DMatrix::identity(2, 2);
+        let c1 = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+        let d12 = DMatrix::from_row_slice(3, 1, &[0.0, 0.0, 1.0]);
+        let plant = UncertainPlant::certain(Plant::new(a, b1, b2, c1, None, d12).unwrap());
+        let r = synthesize(
+            &plant,
+            &options(Objective::Place, vec![Region::parse("disk:-10,5").unwrap()]),
+            &mut Silent,
+        )
+        .unwrap();
+        assert_eq!(r.status, SynthStatus::Infeasible, "{}", r.message);
+        assert!(r.message.contains("uncontrollable mode"), "{}", r.message);
+        let r = synthesize(
+            &plant,
+            &options(
+                Objective::Place,
+                vec![Region::parse("disk:-3,2.5").unwrap()],
+            ),
+            &mut Silent,
+        )
+        .unwrap();
+        assert!(r.k.is_some(), "{}", r.message);
+        for p in all_poles(&plant, r.k.as_ref().unwrap()) {
+            assert!((p + 3.0).norm() < 2.5, "{p}");
+        }
+    }
 }

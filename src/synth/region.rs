@@ -31,7 +31,7 @@ use serde::{Serialize, Serializer};
 use std::fmt;
 
 /// The relative tightening of the regions in the SDPs (see [`Region::sdp_shift`]).
-pub const REGION_TIGHTENING: f64 = 1e-4;
+pub const REGION_TIGHTENING: f64 = 1e-3;
 
 /// One LMI region for the closed-loop poles.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +65,9 @@ pub enum Region {
 #[non_exhaustive]
 pub enum RegionError {
     /// Not of the form `re<-A`, `disk:C,R`, `sector:DEG` or `imag<B`.
-    #[error("'{spec}' is not a region: expected re<-A, disk:CENTER,RADIUS, sector:ANGLE_DEG or imag<B")]
+    #[error(
+        "'{spec}' is not a region: expected re<-A, disk:CENTER,RADIUS, sector:ANGLE_DEG or imag<B"
+    )]
     Syntax {
         /// The text given.
         spec: String,
@@ -155,7 +157,9 @@ impl Region {
                 )
             }
             Region::Sector { half_angle_deg }
-                if !(half_angle_deg.is_finite() && half_angle_deg > 0.0 && half_angle_deg < 90.0) =>
+                if !(half_angle_deg.is_finite()
+                    && half_angle_deg > 0.0
+                    && half_angle_deg < 90.0) =>
             {
                 bad("sector", "angle_deg", half_angle_deg, "in (0, 90) degrees")
             }
