@@ -445,6 +445,19 @@ pub(super) fn parse_regions(
                 ))
             }
         };
+        let own: &[&str] = match region {
+            Region::HalfPlane { .. } => &["shape", "max_real"],
+            Region::Disk { .. } => &["shape", "center", "radius"],
+            Region::Sector { .. } => &["shape", "angle_deg"],
+            Region::Strip { .. } => &["shape", "max_imag"],
+        };
+        if let Some(extra) = table.keys().find(|k| !own.contains(&k.as_str())) {
+            return Err(ctx.invalid(
+                &format!("{label}.{extra}"),
+                &format!("only {} for this shape", own.join(", ")),
+                format!("{extra} given"),
+            ));
+        }
         if let Err(e) = region.validate() {
             let (field, expected, value) = match &e {
                 crate::synth::RegionError::OutOfRange {
