@@ -50,4 +50,7 @@ pub enum SynthError {
     /// statuses).
     #[error("handing the SDP to Clarabel failed")]
     Solve(#[source] LmiError),
+    /// The observer cancelled the run ([`super::SynthObserver::cancelled`]): no result.
+    #[error("the synthesis was cancelled")]
+    Cancelled,
 }

@@ -68,7 +68,9 @@ pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
 
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
 /// `options.nominal`), verified at every design point, within `options.deadline` if given
-/// (see `src/synth/deadline.rs` for what a result means when the budget ran out).
+/// (see `src/synth/deadline.rs` for what a result means when the budget ran out). An observer
+/// whose [`SynthObserver::cancelled`] answers `true` stops the run: the result is then
+/// [`SynthError::Cancelled`].
 ///
 /// ```
 /// use lmisyn::prelude::*;
@@ -85,6 +87,20 @@ pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
 /// # Ok::<(), lmisyn::SynthError>(())
 /// ```
 pub fn synthesize(
+    plant: &UncertainPlant,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
+    let mut observer = observer::Cancellable::new(observer);
+    let outcome = synthesize_observed(plant, options, &mut observer);
+    if observer.cancelled {
+        return Err(SynthError::Cancelled);
+    }
+    outcome
+}
+
+/// [`synthesize`] with the caller's observer wrapped in a [`observer::Cancellable`].
+fn synthesize_observed(
     plant: &UncertainPlant,
     options: &SynthOptions,
     observer: &mut dyn SynthObserver,

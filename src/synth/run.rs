@@ -186,6 +186,10 @@ impl<'a, 'o> Run<'a, 'o> {
         problem: &LmiProblem,
         settings: SolverSettings,
     ) -> Result<Solution, SynthError> {
+        // A cancelled run (`SynthObserver::cancelled`) calls Clarabel no more.
+        if self.observer.cancelled() {
+            return Ok(problem.not_solved(SolveStatus::NotSolved));
+        }
         let mut settings = settings;
         let mut budget_binds = false;
         if let Some(deadline) = self.options.deadline {
