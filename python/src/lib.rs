@@ -948,9 +948,12 @@ fn verify(
         Ok(r) => r,
         Err(VerifyError::Sink(_)) if poll.raised.is_some() => return Err(poll.error()),
         Err(e) => {
-            return Err(PyValueError::new_err(
-                lmisyn::report::format::error_chain(&e).replace("--model", "model="),
-            ))
+            let text = lmisyn::report::format::error_chain(&e).replace("--model", "model=");
+            let field = match e {
+                VerifyError::GainShape { .. } | VerifyError::NonFiniteGain { .. } => "K: ",
+                _ => "",
+            };
+            return Err(PyValueError::new_err(format!("{field}{text}")));
         }
     };
     let a = &report.aggregates;
