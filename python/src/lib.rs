@@ -149,7 +149,11 @@ fn choice<T: Copy>(field: &str, value: &str, options: &[(&str, T)]) -> PyResult<
 }
 
 fn method(value: &str) -> PyResult<Method> {
-    choice("method", value, &[("hinf", Method::Hinf), ("h2", Method::H2)])
+    choice(
+        "method",
+        value,
+        &[("hinf", Method::Hinf), ("h2", Method::H2)],
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -462,10 +466,16 @@ impl Problem {
             inner: self.inner.plant.clone(),
         }
     }
-    /// The `[specs]` section as JSON text (`None` when absent).
+    /// The specs `verify` judges the runs against, as a dict: the `[specs]` section, or the
+    /// seed paper's defaults for a `[twip]` problem without one; `None` when there are none.
     #[getter]
-    fn specs_json(&self) -> PyResult<Option<String>> {
-        self.inner.specs.as_ref().map(json).transpose()
+    fn specs<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match lmisyn::verify::resolve_spec(&self.inner) {
+            Ok(spec) => Ok(Some(
+                py.import("json")?.call_method1("loads", (json(&spec)?,))?,
+            )),
+            Err(_) => Ok(None),
+        }
     }
     /// True when the plant was built from a `[twip]` section (the nonlinear model is available).
     #[getter]
@@ -636,7 +646,10 @@ fn synth_options(
         decay_rate: alpha,
         margin,
         lqr_lmi,
-        deadline: time_limit.map(deadline_after).transpose().map_err(synth_error)?,
+        deadline: time_limit
+            .map(deadline_after)
+            .transpose()
+            .map_err(synth_error)?,
         ..SynthOptions::default()
     };
     options.validate().map_err(synth_error)?;
@@ -806,7 +819,7 @@ fn analysis_error(e: AnalysisError) -> PyErr {
         AnalysisError::TooManyVertices { .. }
         | AnalysisError::WrongGainShape { .. }
         | AnalysisError::NonFiniteGain { .. }
-        | AnalysisError::NonFinitePlant => PyValueError::new_err(format!("{text}")),
+        | AnalysisError::NonFinitePlant => PyValueError::new_err(text),
         _ => NumericalFailure::new_err(text),
     }
 }
@@ -912,8 +925,8 @@ fn verify(
         }
     };
     if let Some(text) = specs_json {
-        let spec: SimSpec = serde_json::from_str(text)
-            .map_err(|e| PyValueError::new_err(format!("specs: {e}")))?;
+        let spec: SimSpec =
+            serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("specs: {e}")))?;
         spec.validate(problem.plant.nominal.n_states())
             .map_err(|e| PyValueError::new_err(format!("specs: {e}")))?;
         problem.specs = Some(spec);
