@@ -279,36 +279,110 @@ class Verified:
 
 class SynthResult:
     """The result of :func:`synth`: the object ``lmisyn synth --json`` prints, with NumPy
-    attributes. ``K`` is ``None`` when no verified gain was found (``status`` says why)."""
+    attributes. ``K`` is ``None`` when no verified gain was found (``status`` says why).
 
-    def __init__(self, d: Mapping[str, Any], plant: UncertainPlant):
-        self.raw: Dict[str, Any] = dict(d)
-        self.status: str = d["status"]
+    The attributes are read from the library's result when first accessed (and then kept):
+    a call that only looks at ``K`` and ``gamma`` converts nothing else."""
+
+    def __init__(self, d: Union[Mapping[str, Any], "_lmisyn.SynthOutput"], plant: AnyPlant):
+        if isinstance(d, _lmisyn.SynthOutput):
+            self._native: Optional[_lmisyn.SynthOutput] = d
+        else:
+            self._native = None
+            self.raw = dict(d)
+        self._plant = plant
+
+    @cached_property
+    def raw(self) -> Dict[str, Any]:
+        """The ``lmisyn synth --json`` object as parsed JSON."""
+        assert self._native is not None
+        return json.loads(self._native.to_json())
+
+    @cached_property
+    def status(self) -> str:
         """``optimal`` | ``feasible`` | ``infeasible`` | ``numerical_failure`` | ``time_limit``."""
-        self.method: str = d["method"]
-        self.robust: bool = d["robust"]
-        self.search: str = d["search"]
-        self.vertex_strategy: str = d["vertex_strategy"]
-        self.K: Optional[np.ndarray] = _matrix(d["K"])
-        self.X: Optional[np.ndarray] = _matrix(d["X"])
-        self.gamma: Optional[float] = d["gamma"]
-        self.gamma_lower: Optional[float] = d["gamma_lower"]
-        self.gamma_lower_gain_limit: Optional[float] = d["gamma_lower_gain_limit"]
-        self.certified_gap: Optional[float] = d["certified_gap"]
-        self.gamma_certificate: Optional[float] = d["gamma_certificate"]
-        self.gamma_best: Optional[float] = d["gamma_best"]
-        self.backoff: Optional[float] = d["backoff"]
-        self.alpha: float = d["alpha"]
+        return self._native.status if self._native is not None else self.raw["status"]
+
+    @cached_property
+    def method(self) -> str:
+        return self.raw["method"]
+
+    @cached_property
+    def robust(self) -> bool:
+        return self._native.robust if self._native is not None else self.raw["robust"]
+
+    @cached_property
+    def search(self) -> str:
+        return self.raw["search"]
+
+    @cached_property
+    def vertex_strategy(self) -> str:
+        return self.raw["vertex_strategy"]
+
+    @cached_property
+    def K(self) -> Optional[np.ndarray]:
+        return self._native.K if self._native is not None else _matrix(self.raw["K"])
+
+    @cached_property
+    def X(self) -> Optional[np.ndarray]:
+        return self._native.X if self._native is not None else _matrix(self.raw["X"])
+
+    @cached_property
+    def gamma(self) -> Optional[float]:
+        return self._native.gamma if self._native is not None else self.raw["gamma"]
+
+    @cached_property
+    def gamma_lower(self) -> Optional[float]:
+        return self.raw["gamma_lower"]
+
+    @cached_property
+    def gamma_lower_gain_limit(self) -> Optional[float]:
+        return self.raw["gamma_lower_gain_limit"]
+
+    @cached_property
+    def certified_gap(self) -> Optional[float]:
+        return self.raw["certified_gap"]
+
+    @cached_property
+    def gamma_certificate(self) -> Optional[float]:
+        return self.raw["gamma_certificate"]
+
+    @cached_property
+    def gamma_best(self) -> Optional[float]:
+        return self.raw["gamma_best"]
+
+    @cached_property
+    def backoff(self) -> Optional[float]:
+        return self.raw["backoff"]
+
+    @cached_property
+    def alpha(self) -> float:
+        return self.raw["alpha"]
+
+    @cached_property
+    def verified(self) -> Optional[Verified]:
+        d = self.raw["verified"]
+        if d is None or self.K is None:
+            return None
+        plant = _design_plant(self._plant)
         design = plant if self.robust else UncertainPlant(plant.nominal)
-        self.verified: Optional[Verified] = (
-            Verified(d["verified"], design, self.K)
-            if d["verified"] is not None and self.K is not None
-            else None
-        )
-        self.infeasibility: Optional[Dict[str, Any]] = d["infeasibility"]
-        self.message: str = d["message"]
-        self.notes: List[Note] = [Note(n["code"], n["text"]) for n in d["notes"]]
-        self.stats: SolverStats = SolverStats._from(d["stats"])
+        return Verified(d, design, self.K)
+
+    @cached_property
+    def infeasibility(self) -> Optional[Dict[str, Any]]:
+        return self.raw["infeasibility"]
+
+    @cached_property
+    def message(self) -> str:
+        return self.raw["message"]
+
+    @cached_property
+    def notes(self) -> List[Note]:
+        return [Note(n["code"], n["text"]) for n in self.raw["notes"]]
+
+    @cached_property
+    def stats(self) -> SolverStats:
+        return SolverStats._from(self.raw["stats"])
 
     @property
     def ok(self) -> bool:
@@ -521,7 +595,7 @@ def synth(
     ``check=False`` the result is returned and ``result.status`` tells. Bad options or a plant
     the method cannot serve (e.g. H2 with ``D11 != 0``) raise ``ValueError``.
     """
-    text = _lmisyn.synth(
+    native = _lmisyn.synth(
         plant,
         method=method,
         nominal=nominal,
@@ -535,7 +609,7 @@ def synth(
         lqr_lmi=lqr_lmi,
         time_limit=time_limit,
     )
-    result = SynthResult(json.loads(text), _design_plant(plant))
+    result = SynthResult(native, plant)
     if check and not result.ok:
         error_type = Infeasible if result.status == "infeasible" else NumericalFailure
         error = error_type(f"{result.status}: {result.message}")

@@ -3,8 +3,10 @@
 //! The Rust library is the single implementation: this module converts Python values to the
 //! library's types (checking them, naming the field on a bad one), calls the library with the
 //! GIL released, and hands back the library's own result objects serialised to JSON — the
-//! objects the commands print with `--json` (`docs/contracts.md`). The Python layer
-//! (`python/lmisyn/__init__.py`) turns them into typed result classes.
+//! objects the commands print with `--json` (`docs/contracts.md`) — except `synth`, whose
+//! result stays the library's struct ([`SynthOutput`]) until a field is read, so that a call
+//! costs what the library's does. The Python layer (`python/lmisyn/__init__.py`) turns them
+//! into typed result classes.
 //!
 //! Errors: bad input raises `ValueError` (`TypeError` for a wrong type) naming the field;
 //! a Riccati design or an analysis that cannot be carried out raises `lmisyn.Infeasible` or
@@ -656,7 +658,7 @@ fn synth_options(
     Ok(options)
 }
 
-/// `lmisyn synth`: the LMI design; the result is the command's `--json` object (as text).
+/// `lmisyn synth`: the LMI design; the result is the library's, unconverted ([`SynthOutput`]).
 #[pyfunction]
 #[pyo3(signature = (plant, method="hinf", nominal=false, search="bisect", rtol=DEFAULT_RTOL,
     backoff=DEFAULT_BACKOFF, vertices="active", alpha=0.0, max_gain=None, margin=DEFAULT_MARGIN,
@@ -676,7 +678,7 @@ fn synth(
     margin: f64,
     lqr_lmi: bool,
     time_limit: Option<f64>,
-) -> PyResult<String> {
+) -> PyResult<SynthOutput> {
     let (plant, _) = design_plant(plant)?;
     let options = synth_options(
         method, nominal, search, rtol, backoff, vertices, alpha, max_gain, margin, lqr_lmi,
@@ -685,9 +687,61 @@ fn synth(
     let mut poll = SignalPoll::new(py)?;
     let outcome = without_gil(py, || synthesize(&plant, &options, &mut poll))?;
     match outcome {
-        Ok(r) => json(&r),
+        Ok(r) => Ok(SynthOutput { inner: r }),
         Err(SynthError::Cancelled) => Err(poll.error()),
         Err(e) => Err(synth_error(e)),
+    }
+}
+
+/// The library's result of one `synth` call, kept as it is: nothing is converted until asked
+/// for. The fields read on almost every call (`status`, `robust`, `gamma`, `K`, `X`) are getters
+/// returning the same values the JSON carries; `to_json()` is the command's `--json` object,
+/// from which `lmisyn.SynthResult` takes everything else on first access.
+#[pyclass(module = "lmisyn._lmisyn", name = "SynthOutput", frozen)]
+struct SynthOutput {
+    inner: lmisyn::SynthResult,
+}
+
+/// A matrix as the JSON round trip gives it: every entry as is, non-finite ones (JSON `null`)
+/// as NaN.
+fn json_numpy<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    numpy::ndarray::Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| {
+        let v = m[(i, j)];
+        if v.is_finite() {
+            v
+        } else {
+            f64::NAN
+        }
+    })
+    .into_pyarray(py)
+}
+
+#[pymethods]
+impl SynthOutput {
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.inner.status.as_str()
+    }
+    #[getter]
+    fn robust(&self) -> bool {
+        self.inner.robust
+    }
+    /// `None` where the JSON has `null` (no gain, or a non-finite value).
+    #[getter]
+    fn gamma(&self) -> Option<f64> {
+        self.inner.gamma.filter(|g| g.is_finite())
+    }
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.inner.k.as_ref().map(|m| json_numpy(py, m))
+    }
+    #[getter(X)]
+    fn x<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.inner.x.as_ref().map(|m| json_numpy(py, m))
+    }
+    /// The object `lmisyn synth --json` prints, as JSON text.
+    fn to_json(&self) -> PyResult<String> {
+        json(&self.inner)
     }
 }
 
@@ -1009,6 +1063,7 @@ fn _lmisyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Parameter>()?;
     m.add_class::<UncertainPlant>()?;
     m.add_class::<Problem>()?;
+    m.add_class::<SynthOutput>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(loads, m)?)?;
     m.add_function(wrap_pyfunction!(synth, m)?)?;
