@@ -541,6 +541,28 @@ fn loads(text: &str, name: &str) -> PyResult<Problem> {
 /// How often a run on the main thread asks the interpreter for pending signals.
 const SIGNAL_POLL: Duration = Duration::from_millis(10);
 
+thread_local! {
+    /// Whether this thread is the interpreter's main thread, with the process id it was found
+    /// in (after a fork the forking thread is the child's main thread).
+    static MAIN_THREAD: std::cell::Cell<Option<(u32, bool)>> = const { std::cell::Cell::new(None) };
+}
+
+/// True on the interpreter's main thread; asks `threading` once per thread (and process), not
+/// on every call.
+fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
+    let pid = std::process::id();
+    if let Some((p, main)) = MAIN_THREAD.get() {
+        if p == pid {
+            return Ok(main);
+        }
+    }
+    let threading = py.import("threading")?;
+    let current = threading.call_method0("current_thread")?;
+    let main = current.is(&threading.call_method0("main_thread")?);
+    MAIN_THREAD.set(Some((pid, main)));
+    Ok(main)
+}
+
 /// Polls `PyErr_CheckSignals` (briefly taking the GIL) at most every [`SIGNAL_POLL`], on the
 /// interpreter's main thread only (where Python delivers signals); keeps the error a handler
 /// raised (`KeyboardInterrupt` for Ctrl-C).
@@ -552,11 +574,8 @@ struct SignalPoll {
 
 impl SignalPoll {
     fn new(py: Python<'_>) -> PyResult<Self> {
-        let threading = py.import("threading")?;
-        let current = threading.call_method0("current_thread")?;
-        let main = threading.call_method0("main_thread")?;
         Ok(SignalPoll {
-            enabled: current.is(&main),
+            enabled: on_main_thread(py)?,
             last: Instant::now(),
             raised: None,
         })
