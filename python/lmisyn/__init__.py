@@ -118,6 +118,28 @@ def _design_plant(plant: AnyPlant) -> UncertainPlant:
     return plant
 
 
+class _lazy:
+    """A read-only attribute computed on first access and then kept in the instance's
+    ``__dict__`` (later reads are plain attribute reads). Lighter than
+    ``functools.cached_property``, whose lock (Python 3.11) costs more than the fields it
+    guards here."""
+
+    def __init__(self, func: Any):
+        self.func = func
+        self.name = func.__name__
+        self.__doc__ = func.__doc__
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj: Any, cls: Optional[type] = None) -> Any:
+        if obj is None:
+            return self
+        value = self.func(obj)
+        obj.__dict__[self.name] = value
+        return value
+
+
 # ---------------------------------------------------------------------------------------------
 # Result types
 
@@ -287,79 +309,77 @@ class SynthResult:
     def __init__(self, d: Union[Mapping[str, Any], "_lmisyn.SynthOutput"], plant: AnyPlant):
         if isinstance(d, _lmisyn.SynthOutput):
             self._native: Optional[_lmisyn.SynthOutput] = d
+            self.status: str = d.status
         else:
             self._native = None
             self.raw = dict(d)
+            self.status = d["status"]
+        """``optimal`` | ``feasible`` | ``infeasible`` | ``numerical_failure`` | ``time_limit``."""
         self._plant = plant
 
-    @cached_property
+    @_lazy
     def raw(self) -> Dict[str, Any]:
         """The ``lmisyn synth --json`` object as parsed JSON."""
         assert self._native is not None
         return json.loads(self._native.to_json())
 
-    @cached_property
-    def status(self) -> str:
-        """``optimal`` | ``feasible`` | ``infeasible`` | ``numerical_failure`` | ``time_limit``."""
-        return self._native.status if self._native is not None else self.raw["status"]
-
-    @cached_property
+    @_lazy
     def method(self) -> str:
         return self.raw["method"]
 
-    @cached_property
+    @_lazy
     def robust(self) -> bool:
         return self._native.robust if self._native is not None else self.raw["robust"]
 
-    @cached_property
+    @_lazy
     def search(self) -> str:
         return self.raw["search"]
 
-    @cached_property
+    @_lazy
     def vertex_strategy(self) -> str:
         return self.raw["vertex_strategy"]
 
-    @cached_property
+    @_lazy
     def K(self) -> Optional[np.ndarray]:
         return self._native.K if self._native is not None else _matrix(self.raw["K"])
 
-    @cached_property
+    @_lazy
     def X(self) -> Optional[np.ndarray]:
         return self._native.X if self._native is not None else _matrix(self.raw["X"])
 
-    @cached_property
+    @_lazy
     def gamma(self) -> Optional[float]:
         return self._native.gamma if self._native is not None else self.raw["gamma"]
 
-    @cached_property
+    @_lazy
     def gamma_lower(self) -> Optional[float]:
         return self.raw["gamma_lower"]
 
-    @cached_property
+    @_lazy
     def gamma_lower_gain_limit(self) -> Optional[float]:
         return self.raw["gamma_lower_gain_limit"]
 
-    @cached_property
+    @_lazy
     def certified_gap(self) -> Optional[float]:
         return self.raw["certified_gap"]
 
-    @cached_property
+    @_lazy
     def gamma_certificate(self) -> Optional[float]:
         return self.raw["gamma_certificate"]
 
-    @cached_property
+    @_lazy
     def gamma_best(self) -> Optional[float]:
         return self.raw["gamma_best"]
 
-    @cached_property
+    @_lazy
     def backoff(self) -> Optional[float]:
         return self.raw["backoff"]
 
-    @cached_property
+    @_lazy
     def alpha(self) -> float:
         return self.raw["alpha"]
 
-    @cached_property
+    @_lazy
     def verified(self) -> Optional[Verified]:
         d = self.raw["verified"]
         if d is None or self.K is None:
@@ -368,19 +388,19 @@ class SynthResult:
         design = plant if self.robust else UncertainPlant(plant.nominal)
         return Verified(d, design, self.K)
 
-    @cached_property
+    @_lazy
     def infeasibility(self) -> Optional[Dict[str, Any]]:
         return self.raw["infeasibility"]
 
-    @cached_property
+    @_lazy
     def message(self) -> str:
         return self.raw["message"]
 
-    @cached_property
+    @_lazy
     def notes(self) -> List[Note]:
         return [Note(n["code"], n["text"]) for n in self.raw["notes"]]
 
-    @cached_property
+    @_lazy
     def stats(self) -> SolverStats:
         return SolverStats._from(self.raw["stats"])
 
@@ -595,19 +615,10 @@ def synth(
     ``check=False`` the result is returned and ``result.status`` tells. Bad options or a plant
     the method cannot serve (e.g. H2 with ``D11 != 0``) raise ``ValueError``.
     """
+    # Positional: the native signature's order (python/src/lib.rs).
     native = _lmisyn.synth(
-        plant,
-        method=method,
-        nominal=nominal,
-        search=search,
-        rtol=rtol,
-        backoff=backoff,
-        vertices=vertices,
-        alpha=alpha,
-        max_gain=max_gain,
-        margin=margin,
-        lqr_lmi=lqr_lmi,
-        time_limit=time_limit,
+        plant, method, nominal, search, rtol, backoff, vertices, alpha, max_gain, margin,
+        lqr_lmi, time_limit,
     )
     result = SynthResult(native, plant)
     if check and not result.ok:
