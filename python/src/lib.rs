@@ -766,7 +766,8 @@ impl SynthOutput {
 
 /// The same synthesis `repeats` times through the Rust library alone (no Python in the loop,
 /// no conversion of the results): the reference of `python/bench/bench_overhead.py`. Returns
-/// the wall-clock seconds of each call.
+/// `(wall, cpu)` seconds of each call, timed around `synthesize` alone: wall-clock, and the
+/// process's CPU time (all threads, as Python's `time.process_time`; NaN where unavailable).
 #[pyfunction]
 #[pyo3(signature = (plant, repeats, method="hinf", nominal=true))]
 fn _bench_rust_synth(
@@ -775,7 +776,7 @@ fn _bench_rust_synth(
     repeats: usize,
     method: &str,
     nominal: bool,
-) -> PyResult<Vec<f64>> {
+) -> PyResult<Vec<(f64, f64)>> {
     let (plant, _) = design_plant(plant)?;
     let options = synth_options(
         method,
@@ -793,13 +794,33 @@ fn _bench_rust_synth(
     without_gil(py, || {
         (0..repeats)
             .map(|_| {
+                let c = process_cpu_seconds();
                 let t = Instant::now();
                 let r = synthesize(&plant, &options, &mut lmisyn::Silent);
+                let wall = t.elapsed().as_secs_f64();
+                let cpu = process_cpu_seconds() - c;
                 std::hint::black_box(&r);
-                t.elapsed().as_secs_f64()
+                (wall, cpu)
             })
             .collect()
     })
+}
+
+/// The process's CPU time in seconds (`CLOCK_PROCESS_CPUTIME_ID`, the clock of Python's
+/// `time.process_time` on Unix); NaN elsewhere.
+fn process_cpu_seconds() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: clock_gettime writes the timespec it is given and nothing else.
+        if unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) } == 0 {
+            return ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9;
+        }
+    }
+    f64::NAN
 }
 
 fn baseline_error(e: BaselineError) -> PyErr {
