@@ -73,7 +73,9 @@ pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
 
 /// Designs a state-feedback gain `u = −K x` for `plant` (robust over its box unless
 /// `options.nominal`), verified at every design point, within `options.deadline` if given
-/// (see `src/synth/deadline.rs` for what a result means when the budget ran out).
+/// (see `src/synth/deadline.rs` for what a result means when the budget ran out). An observer
+/// whose [`SynthObserver::cancelled`] answers `true` stops the run: the result is then
+/// [`SynthError::Cancelled`].
 ///
 /// ```
 /// use lmisyn::prelude::*;
@@ -102,6 +104,22 @@ pub fn synthesize(
 /// plant with `C1 := C2`, `D12 := D22` (same A, B1, B2 and the same parameters and ranges, as
 /// [`crate::problem::Problem::h2_channel`] builds it). `None`: both norms on z.
 pub fn synthesize_with_channel(
+    plant: &UncertainPlant,
+    h2_channel: Option<&UncertainPlant>,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
+    let mut observer = observer::Cancellable::new(observer);
+    let outcome = synthesize_observed(plant, h2_channel, options, &mut observer);
+    if observer.cancelled {
+        return Err(SynthError::Cancelled);
+    }
+    outcome
+}
+
+/// [`synthesize_with_channel`] with the caller's observer wrapped in a
+/// [`observer::Cancellable`].
+fn synthesize_observed(
     plant: &UncertainPlant,
     h2_channel: Option<&UncertainPlant>,
     options: &SynthOptions,
