@@ -698,13 +698,24 @@ fn synth(
     lqr_lmi: bool,
     time_limit: Option<f64>,
 ) -> PyResult<SynthOutput> {
+    // A problem file's pole regions and second (H2) channel apply, as in `lmisyn synth`.
+    let (regions, channel) = match plant.downcast::<Problem>() {
+        Ok(p) => {
+            let p = &p.get().inner;
+            (p.regions.clone(), p.h2_channel.clone())
+        }
+        Err(_) => (Vec::new(), None),
+    };
     let (plant, _) = design_plant(plant)?;
-    let options = synth_options(
+    let mut options = synth_options(
         method, nominal, search, rtol, backoff, vertices, alpha, max_gain, margin, lqr_lmi,
         time_limit,
     )?;
+    options.regions = regions;
     let mut poll = SignalPoll::new(py)?;
-    let outcome = without_gil(py, || synthesize(&plant, &options, &mut poll))?;
+    let outcome = without_gil(py, || {
+        lmisyn::synth::synthesize_with_channel(&plant, channel.as_ref(), &options, &mut poll)
+    })?;
     match outcome {
         Ok(r) => Ok(SynthOutput { inner: r }),
         Err(SynthError::Cancelled) => Err(poll.error()),
@@ -1016,6 +1027,8 @@ fn verify(
             plant,
             twip: None,
             specs: None,
+            regions: Vec::new(),
+            h2_channel: None,
         }
     };
     if let Some(text) = specs_json {
