@@ -12,7 +12,7 @@ use super::error::BatchError;
 use super::row::{BatchRow, RowStatus};
 use crate::problem::Problem;
 use crate::report::format::error_chain;
-use crate::synth::{synthesize, Silent, SynthOptions, SynthResult};
+use crate::synth::{Silent, SynthOptions, SynthResult};
 use crate::verify::{verify, VerifyOptions};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -184,7 +184,14 @@ pub fn run_one(
     if let Some(budget) = options.time_per_problem {
         synth.deadline = Instant::now().checked_add(budget);
     }
-    let result = match synthesize(plant, &synth, &mut Silent) {
+    // The file's pole regions (and its second channel, for mixed designs) apply, as in synth.
+    synth.regions.extend(problem.regions.iter().copied());
+    let result = match crate::synth::synthesize_with_channel(
+        plant,
+        problem.h2_channel.as_ref(),
+        &synth,
+        &mut Silent,
+    ) {
         Ok(r) => r,
         Err(e) => {
             let mut row = BatchRow::bad_input(

@@ -47,7 +47,7 @@ pub use options::{
     deadline_after, GammaSearch, Method, Objective, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
     DEFAULT_MARGIN, DEFAULT_RTOL,
 };
-pub use region::{Region, RegionError};
+pub use region::{Region, RegionError, REGION_TIGHTENING};
 pub use result::{
     Infeasibility, MultiObjectiveCheck, SolverStats, SynthResult, SynthStatus, Verification,
 };
