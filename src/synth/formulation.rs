@@ -379,12 +379,26 @@ pub fn bounded_real_matrix(
     gamma: &AffineForm,
     decay_rate: f64,
 ) -> Result<AffineMatrix, LmiError> {
+    bounded_real_matrix_with(plant, x, y, gamma, gamma, decay_rate)
+}
+
+/// `[[L, B1, Z'], [B1', −s_w I, D11'], [Z, D11, −s_z I]]`: the bounded-real matrix with its own
+/// scalars on the disturbance and output blocks (`s_w = s_z = γ`: [`bounded_real_matrix`];
+/// `s_w = 1, s_z = γ²`: the form of the mixed designs, `src/synth/multi_objective.rs`).
+pub fn bounded_real_matrix_with(
+    plant: &Plant,
+    x: &AffineMatrix,
+    y: &AffineMatrix,
+    s_w: &AffineForm,
+    s_z: &AffineForm,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
     let l = closed_loop_lyapunov(plant, x, y, decay_rate)?;
     let z = performance_output(plant, x, y)?;
     let b1 = AffineMatrix::constant(&plant.b1);
     let d11 = AffineMatrix::constant(&plant.d11);
-    let gw = AffineMatrix::identity_times(plant.n_disturbances(), gamma).scaled(-1.0);
-    let gz = AffineMatrix::identity_times(plant.n_outputs(), gamma).scaled(-1.0);
+    let gw = AffineMatrix::identity_times(plant.n_disturbances(), s_w).scaled(-1.0);
+    let gz = AffineMatrix::identity_times(plant.n_outputs(), s_z).scaled(-1.0);
     let (b1t, zt, d11t) = (b1.transpose(), z.transpose(), d11.transpose());
     AffineMatrix::blocks(&[
         vec![Some(&l), Some(&b1), Some(&zt)],

@@ -36,7 +36,7 @@
 
 use super::certificate::worst;
 use super::error::SynthError;
-use super::formulation::{closed_loop_lyapunov, gain_from_xy, performance_output};
+use super::formulation::{closed_loop_lyapunov, gain_from_xy};
 use super::hinf::failure;
 use super::note::Note;
 use super::observer::SynthObserver;
@@ -157,19 +157,7 @@ fn hinf_matrix(
     g: &AffineForm,
     alpha: f64,
 ) -> Result<AffineMatrix, LmiError> {
-    let l = closed_loop_lyapunov(p, x, y, alpha)?;
-    let z = performance_output(p, x, y)?;
-    let b1 = AffineMatrix::constant(&p.b1);
-    let d11 = AffineMatrix::constant(&p.d11);
-    let nw = p.n_disturbances();
-    let minus_i = AffineMatrix::constant(&(-DMatrix::<f64>::identity(nw, nw)));
-    let gz = AffineMatrix::identity_times(p.n_outputs(), g).scaled(-1.0);
-    let (b1t, zt, d11t) = (b1.transpose(), z.transpose(), d11.transpose());
-    AffineMatrix::blocks(&[
-        vec![Some(&l), Some(&b1), Some(&zt)],
-        vec![Some(&b1t), Some(&minus_i), Some(&d11t)],
-        vec![Some(&z), Some(&d11), Some(&gz)],
-    ])
+    super::formulation::bounded_real_matrix_with(p, x, y, &AffineForm::constant(1.0), g, alpha)
 }
 
 /// `W = A X + B2 Y` (= `A_cl X`).
