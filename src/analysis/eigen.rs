@@ -29,7 +29,7 @@
 
 use crate::linalg::norm::frobenius;
 use crate::linalg::LinalgError;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use serde::Serialize;
 
@@ -184,6 +184,34 @@ pub fn eigenvalues_with_conditions(a: &DMatrix<f64>) -> Result<Vec<(Complex64, f
         }
     }
     Ok(out)
+}
+
+/// The rightmost eigenvalue λ (largest real part; for a conjugate pair the one with `Im λ ≥ 0`)
+/// with its right and left eigenvectors `x`, `y` (`A x = λ x`, `yᴴ A = λ yᴴ`), by LAPACK `dgeev`.
+/// `None` for an empty matrix.
+pub fn rightmost_mode(
+    a: &DMatrix<f64>,
+) -> Result<Option<(Complex64, DVector<Complex64>, DVector<Complex64>)>, LinalgError> {
+    let d = dgeev(a, true)?;
+    let n = d.wr.len();
+    let Some(j) = (0..n).max_by(|&i, &k| {
+        d.wr[i]
+            .total_cmp(&d.wr[k])
+            .then(d.wi[i].total_cmp(&d.wi[k]))
+    }) else {
+        return Ok(None);
+    };
+    let lambda = Complex64::new(d.wr[j], d.wi[j]);
+    // Ties in Re λ go to the larger Im λ, so a conjugate pair is represented by its first
+    // member (Im λ > 0): dgeev stores its vectors as v_j + i v_{j+1} in columns j, j+1.
+    let pair = d.wi[j] > 0.0 && j + 1 < n;
+    let column = |m: &DMatrix<f64>| {
+        DVector::from_fn(n, |r, _| {
+            Complex64::new(m[(r, j)], if pair { m[(r, j + 1)] } else { 0.0 })
+        })
+    };
+    let (x, y) = (column(&d.vr), column(&d.vl));
+    Ok(Some((lambda, x, y)))
 }
 
 /// `‖x‖ ‖y‖ / |yᴴx|`, +∞ for a vanishing (or non-finite) denominator.

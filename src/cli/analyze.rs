@@ -1,9 +1,15 @@
-//! `lmisyn analyze PROBLEM [--gain K.csv] [--json]`.
+//! `lmisyn analyze PROBLEM [--gain K.csv [--worst-case [--starts N] [--seed S]]] [--json]`.
+//!
+//! Exit 0 when the analysis ran, whatever it found (the worst-case verdict is in the output); 2
+//! bad input; 3 numerical failure.
 
 use super::args::AnalyzeArgs;
 use super::exit::{CliError, CliResult, ExitCode};
 use super::{load, output};
-use lmisyn::analysis::{analyze_gain, analyze_open_loop, GainAnalysis, OpenLoopAnalysis};
+use lmisyn::analysis::{
+    analyze_gain, analyze_open_loop, analyze_worst_case, GainAnalysis, OpenLoopAnalysis,
+    WorstCaseAnalysis, WorstCaseError, WorstCaseOptions,
+};
 use lmisyn::plant::UncertainPlant;
 use lmisyn::report::analysis_text;
 use serde::Serialize;
@@ -25,6 +31,8 @@ struct AnalyzeJson<'a> {
     gain: Option<Vec<Vec<f64>>>,
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     closed: Option<&'a GainAnalysis>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    worst_case: Option<&'a WorstCaseAnalysis>,
 }
 
 /// A box too large to enumerate is bad input (exit 2); any other analysis error is numerical.
@@ -33,6 +41,26 @@ fn analysis_error(e: lmisyn::analysis::AnalysisError) -> CliError {
         lmisyn::analysis::AnalysisError::TooManyVertices { .. } => CliError::bad_input(e),
         e => CliError::numerical(e),
     }
+}
+
+/// A box too large to enumerate or a bad option is bad input (exit 2); any other failure is
+/// numerical.
+pub fn worst_case_error(e: WorstCaseError) -> CliError {
+    match e {
+        WorstCaseError::Analysis(e) => analysis_error(e),
+        e @ WorstCaseError::InvalidOption { .. } => CliError::bad_input(e),
+        e => CliError::numerical(e),
+    }
+}
+
+/// The instant `seconds` from now; a budget that is not positive and finite is bad input.
+pub fn deadline_after(seconds: f64) -> Result<std::time::Instant, CliError> {
+    if !(seconds > 0.0 && seconds.is_finite() && seconds < 1e9) {
+        return Err(CliError::bad_input(anyhow::anyhow!(
+            "--time-limit must be a positive number of seconds, found {seconds}"
+        )));
+    }
+    Ok(std::time::Instant::now() + std::time::Duration::from_secs_f64(seconds))
 }
 
 pub fn run(args: AnalyzeArgs) -> CliResult {
@@ -49,6 +77,18 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
         .map(|k| analyze_gain(plant, k))
         .transpose()
         .map_err(analysis_error)?;
+    let worst_case = match (&gain, args.worst_case) {
+        (Some(k), true) => {
+            let options = WorstCaseOptions {
+                quasi_random_starts: args.starts,
+                seed: args.seed,
+                deadline: Some(deadline_after(args.time_limit)?),
+                ..WorstCaseOptions::default()
+            };
+            Some(analyze_worst_case(plant, k, &options).map_err(worst_case_error)?)
+        }
+        _ => None,
+    };
     if args.json {
         output::print_json(&AnalyzeJson {
             problem: &problem.name,
@@ -63,6 +103,7 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
                 .as_ref()
                 .map(|k| k.row_iter().map(|r| r.iter().copied().collect()).collect()),
             closed: closed.as_ref(),
+            worst_case: worst_case.as_ref(),
         })?;
     } else {
         let mut w = std::io::stdout().lock();
@@ -73,6 +114,7 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
             &open_loop,
             closed.as_ref(),
             args.gain.as_deref(),
+            worst_case.as_ref(),
         ))?;
     }
     Ok(ExitCode::Success)
@@ -85,6 +127,7 @@ fn render_text(
     open_loop: &OpenLoopAnalysis,
     closed: Option<&GainAnalysis>,
     gain_path: Option<&Path>,
+    worst_case: Option<&WorstCaseAnalysis>,
 ) -> std::io::Result<()> {
     analysis_text::write_header(w, name, plant)?;
     match (closed, gain_path) {
@@ -95,7 +138,11 @@ fn render_text(
                 "open-loop eigenvalues: {}",
                 lmisyn::report::format::complex_list(&open_loop.open_loop_eigenvalues, 5)
             )?;
-            analysis_text::write_gain_analysis(w, plant, ga)
+            analysis_text::write_gain_analysis(w, plant, ga)?;
+            match worst_case {
+                Some(wc) => analysis_text::write_worst_case(w, plant, wc),
+                None => Ok(()),
+            }
         }
         _ => analysis_text::write_open_loop(w, plant, open_loop),
     }

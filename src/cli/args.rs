@@ -46,6 +46,27 @@ pub struct AnalyzeArgs {
     /// Gain file (CSV, nu rows x n columns, u = -K x).
     #[arg(long)]
     pub gain: Option<PathBuf>,
+    /// With --gain: the worst case over the whole box, not only its vertices: lower bounds on
+    /// the worst spectral abscissa and H-infinity norm by a seeded multi-start search, upper
+    /// bounds certified by analysis LMIs (common and vertex-dependent Lyapunov matrices), the
+    /// worst delta and the verdict.
+    #[arg(long, requires = "gain")]
+    pub worst_case: bool,
+    /// --worst-case: number of quasi-random (Halton) starting points of the searches.
+    #[arg(long, value_name = "N", default_value_t = 64, requires = "worst_case")]
+    pub starts: usize,
+    /// --worst-case: seed of the quasi-random starts.
+    #[arg(long, value_name = "S", default_value_t = 0, requires = "worst_case")]
+    pub seed: u64,
+    /// --worst-case: wall-clock budget in seconds; no search step or SDP starts after it and the
+    /// bounds found by then are reported (the vertex-P SDPs of a 256-vertex box take ~15 s each).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 30.0,
+        requires = "worst_case"
+    )]
+    pub time_limit: f64,
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
@@ -157,6 +178,9 @@ pub struct VerifyArgs {
     /// Write runs.csv (one row per run), verify.json and SVG plots into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Leave out the worst-case analysis over the whole box (search and analysis LMIs).
+    #[arg(long)]
+    pub no_worst_case: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

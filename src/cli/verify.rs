@@ -1,8 +1,10 @@
 //! `lmisyn verify PROBLEM (--gain K.csv | --result R.json) [--samples N] [--seed S]
-//! [--model linear|nonlinear] [--json] [--out DIR]`.
+//! [--model linear|nonlinear] [--no-worst-case] [--json] [--out DIR]`.
 //!
 //! Exit 0 when every run meets every spec, 1 when some run fails a spec or diverges (the report
-//! is still printed), 2 on bad input. With `--out DIR`: `runs.csv` streamed while the runs
+//! is still printed), 2 on bad input. The report ends with the worst-case analysis over the whole
+//! box (as `analyze --worst-case`, seeded with `--seed`); its verdict does not change the exit
+//! code. With `--out DIR`: `runs.csv` streamed while the runs
 //! complete (to a temp file renamed at the end), `verify.json` (the `--json` object) and one SVG
 //! per plotted signal (`position.svg`, `yaw.svg`, `pitch.svg`, `T1.svg`, `T2.svg` for the TWIP).
 
@@ -47,6 +49,9 @@ struct VerifyJson<'a> {
     /// The first failing runs, in run order.
     failed_runs: &'a [RunRecord],
     spec: &'a lmisyn::sim::SimSpec,
+    /// The worst case over the whole box (`analyze --worst-case`); absent with --no-worst-case.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    worst_case: Option<&'a lmisyn::analysis::WorstCaseAnalysis>,
 }
 
 /// Reads the gain `K` (array of rows) from a synthesis result JSON.
@@ -116,6 +121,7 @@ fn to_json<'a>(
     source: &str,
     k: &DMatrix<f64>,
     report: &'a VerifyReport,
+    worst_case: Option<&'a lmisyn::analysis::WorstCaseAnalysis>,
 ) -> VerifyJson<'a> {
     let a: &Aggregates = &report.aggregates;
     VerifyJson {
@@ -137,8 +143,12 @@ fn to_json<'a>(
         nominal: &report.nominal,
         failed_runs: &report.failed_runs,
         spec: &report.spec,
+        worst_case,
     }
 }
+
+/// Wall-clock budget of the worst-case section (as `analyze --worst-case`'s default).
+const WORST_CASE_SECONDS: f64 = 30.0;
 
 pub fn run(args: VerifyArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
@@ -220,7 +230,23 @@ pub fn run(args: VerifyArgs) -> CliResult {
     };
     bar.finish_and_clear();
 
-    let json = to_json(&problem, &names, &source, &k, &report);
+    let worst_case = if args.no_worst_case {
+        None
+    } else {
+        Some(
+            lmisyn::analysis::analyze_worst_case(
+                &problem.plant,
+                &k,
+                &lmisyn::analysis::WorstCaseOptions {
+                    seed: args.seed,
+                    deadline: Some(super::analyze::deadline_after(WORST_CASE_SECONDS)?),
+                    ..Default::default()
+                },
+            )
+            .map_err(super::analyze::worst_case_error)?,
+        )
+    };
+    let json = to_json(&problem, &names, &source, &k, &report, worst_case.as_ref());
     if let Some(dir) = &args.out {
         output::write_json(&dir.join("verify.json"), &json)?;
         for fig in plots::figures(&report, &names) {
@@ -235,6 +261,12 @@ pub fn run(args: VerifyArgs) -> CliResult {
         let mut w = std::io::stdout().lock();
         output::stdout_result(
             text::write_summary(&mut w, &problem.name, &source, &names, &report)
+                .and_then(|_| match &worst_case {
+                    Some(wc) => {
+                        lmisyn::report::analysis_text::write_worst_case(&mut w, &problem.plant, wc)
+                    }
+                    None => Ok(()),
+                })
                 .and_then(|_| w.flush()),
         )?;
     }

@@ -1,7 +1,10 @@
 //! Human-readable tables for `lmisyn analyze`.
 
 use super::format::{complex_list, matrix, real};
-use crate::analysis::{GainAnalysis, HinfNorm, Norm, OpenLoopAnalysis, PointAnalysis};
+use crate::analysis::{
+    CertificateKind, GainAnalysis, HinfNorm, Norm, OpenLoopAnalysis, ParameterVariation,
+    PointAnalysis, Verdict, WorstCaseAnalysis,
+};
 use crate::plant::UncertainPlant;
 use std::io::{self, Write};
 
@@ -158,4 +161,97 @@ pub fn write_gain_analysis(
         )?;
     }
     Ok(())
+}
+
+fn certificate_text(kind: Option<CertificateKind>) -> &'static str {
+    match kind {
+        Some(CertificateKind::Common) => "common Lyapunov matrix",
+        Some(CertificateKind::Vertex) => "vertex-dependent Lyapunov matrices with slack",
+        None => "",
+    }
+}
+
+fn bound_text(upper: Option<f64>, kind: Option<CertificateKind>, digits: usize) -> String {
+    match upper {
+        Some(u) => format!("{} ({})", real(u, digits), certificate_text(kind)),
+        None => "none certified".into(),
+    }
+}
+
+fn optional(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |v| real(v, 8))
+}
+
+/// The worst case over the whole box: bounds, worst δ by parameter name, verdict, and which
+/// parameter variation the certificate covers.
+pub fn write_worst_case(
+    w: &mut dyn Write,
+    plant: &UncertainPlant,
+    wc: &WorstCaseAnalysis,
+) -> io::Result<()> {
+    let a = &wc.spectral_abscissa;
+    writeln!(w)?;
+    writeln!(
+        w,
+        "worst case over the whole box (multi-start search: lower bounds; analysis LMIs: certified upper bounds)"
+    )?;
+    writeln!(
+        w,
+        "  max Re(eig):  lower {} at {} (the vertices alone: {})",
+        real(a.lower, 8),
+        plant.describe_delta(&a.delta),
+        real(a.vertex_max, 8)
+    )?;
+    writeln!(
+        w,
+        "                upper {}  [common {}, vertex {}]",
+        bound_text(a.upper, a.upper_from, 8),
+        optional(a.common_upper),
+        optional(a.vertex_upper)
+    )?;
+    if let Some(h) = &wc.hinf_norm {
+        writeln!(
+            w,
+            "  H-inf norm:   lower {} at {}",
+            norm_text(&h.lower),
+            plant.describe_delta(&h.delta)
+        )?;
+        writeln!(
+            w,
+            "                upper {}  [common {}, vertex {}]",
+            bound_text(h.upper, h.upper_from, 8),
+            optional(h.common_upper),
+            optional(h.vertex_upper)
+        )?;
+    }
+    let verdict = match (wc.verdict, wc.parameter_variation) {
+        (Verdict::RobustlyStable, Some(ParameterVariation::TimeVarying)) => "robustly stable over the whole box, for constant and for time-varying parameters (common Lyapunov matrix)".to_string(),
+        (Verdict::RobustlyStable, _) => "robustly stable over the whole box for constant parameters (vertex-dependent certificate); time-varying parameters are not covered (no common Lyapunov matrix found)".to_string(),
+        (Verdict::NotRobustlyStable, _) => format!(
+            "NOT robustly stable: the closed loop at {} is {} (rightmost eigenvalue {})",
+            plant.describe_delta(&a.delta),
+            format!("{:?}", a.stability).to_lowercase(),
+            complex_list(std::slice::from_ref(&a.eigenvalue), 8)
+        ),
+        (Verdict::Undecided, _) => "undecided: no destabilising point found and no certificate below 0 (the gap between the bounds contains 0)".to_string(),
+    };
+    writeln!(w, "  verdict: {verdict}")?;
+    let st = &wc.stats;
+    writeln!(
+        w,
+        "  ({} starts, {} local ascents, {} evaluations, {} SDPs, {:.2} s{}{})",
+        st.starts,
+        st.ascents,
+        st.evaluations,
+        st.sdp_solves,
+        st.seconds,
+        if st.deadline_hit {
+            ", cut short by the time budget"
+        } else {
+            ""
+        },
+        st.skipped
+            .as_ref()
+            .map_or(String::new(), |s| format!("; {s}"))
+    )
 }

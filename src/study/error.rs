@@ -55,6 +55,9 @@ pub enum StudyError {
         /// The design's error message.
         message: String,
     },
+    /// The worst-case analysis of a gain over the box could not run.
+    #[error(transparent)]
+    WorstCase(Box<WorstCaseStageError>),
     /// The largest-box sweep could not run.
     #[error("{model}, largest box: {source}")]
     Sweep {
@@ -89,6 +92,18 @@ pub enum StudyError {
         /// The verification error.
         source: VerifyError,
     },
+}
+
+/// The worst-case analysis of a gain over the box could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{model}, worst case of {gain}: {source}")]
+pub struct WorstCaseStageError {
+    /// Key of the model.
+    pub model: String,
+    /// Key of the gain.
+    pub gain: String,
+    /// The analysis error.
+    pub source: crate::analysis::WorstCaseError,
 }
 
 impl StudyError {

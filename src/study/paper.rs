@@ -15,7 +15,15 @@
 //!    position step from rest (tracking), on the linear and the nonlinear model at the nominal
 //!    point ([`simulate`]);
 //! 7. **verification** — every simulated gain across the box (nominal, 256 vertices, N seeded
-//!    samples), linear and nonlinear ([`verify`]), with the envelope figures.
+//!    samples), linear and nonlinear ([`verify`]), with the envelope figures;
+//! 8. **worst case over the box** — the paper's gains, the Riccati gains and our designs: the
+//!    worst spectral abscissa and H∞ norm over the whole shipped box, not only its vertices
+//!    ([`analyze_worst_case`]: search lower bounds, common-P certified upper bounds, verdict),
+//!    and the largest box each really covers ([`covered_box`]: the largest scale a common
+//!    Lyapunov matrix certifies, and the smallest scale at which a destabilising δ was found),
+//!    up to ±[`WORST_CASE_MAX_RELATIVE`]. The vertex-dependent LMIs are left out here: on the
+//!    256-vertex boxes each of their SDPs takes about 15 s (`lmisyn analyze --worst-case` runs
+//!    them).
 //!
 //! **Settling** of a response: the 2 % criterion of [`RunMetrics`] (band 2 % of the initial
 //! deviation or of the reference step, floor 1e-4). A channel with neither (pitch during
@@ -30,7 +38,10 @@
 use super::error::StudyError;
 use super::reference;
 use crate::analysis::json::complex_pairs;
-use crate::analysis::{analyze_gain, analyze_open_loop, GainAnalysis, Spectrum};
+use crate::analysis::{
+    analyze_gain, analyze_open_loop, analyze_worst_case, covered_box, CoveredBox,
+    CoveredBoxOptions, GainAnalysis, Spectrum, WorstCaseAnalysis, WorstCaseOptions,
+};
 use crate::batch::{sweep, ScaleGrid, SweepOptions, SweepReport};
 use crate::compare::{compare, Comparison};
 use crate::plant::UncertainPlant;
@@ -185,6 +196,26 @@ pub struct BoxLimit {
     pub seconds: f64,
 }
 
+/// The largest relative box of the worst-case stage's coverage search (±20 %).
+pub const WORST_CASE_MAX_RELATIVE: f64 = 0.2;
+
+/// One gain's worst case over the whole box and the largest box it covers.
+#[derive(Debug, Clone, Serialize)]
+pub struct GainWorstCase {
+    /// Key of the gain (`paper_h2`, `riccati_h2`, `h2_robust`, …).
+    pub key: String,
+    /// Label for tables.
+    pub label: String,
+    /// The worst case over the shipped box.
+    pub shipped_box: WorstCaseAnalysis,
+    /// The largest box it covers (scales of the shipped box).
+    pub covered: CoveredBox,
+    /// `covered.certified_scale` as a relative range.
+    pub certified_relative: Option<f64>,
+    /// `covered.unstable_scale` as a relative range.
+    pub unstable_relative: Option<f64>,
+}
+
 /// Which run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -251,6 +282,8 @@ pub struct ModelStudy {
     pub simulated: Vec<(String, String)>,
     pub responses: Vec<Response>,
     pub verification: Vec<BoxVerification>,
+    /// Every gain's worst case over the whole box (stage 8).
+    pub worst_case: Vec<GainWorstCase>,
     /// Seconds per stage, in order.
     pub stage_seconds: Vec<(String, f64)>,
 }
@@ -731,6 +764,38 @@ fn study_model(
         Ok::<_, StudyError>(out)
     })?;
 
+    let mut gains: Vec<(String, String, DMatrix<f64>)> = paper
+        .iter()
+        .map(|g| (g.key.clone(), g.label.clone(), g.k.clone()))
+        .collect();
+    for c in &comparisons {
+        if let Some(r) = &c.riccati {
+            let (k, l) = match c.method {
+                Method::H2 => ("riccati_h2", "Riccati LQR (nominal)"),
+                Method::Hinf => ("riccati_hinf", "Riccati H∞ (nominal)"),
+            };
+            gains.push((k.into(), l.into(), r.k.clone()));
+        }
+    }
+    for d in &designs {
+        if let Some(k) = d.gain() {
+            gains.push((d.key.clone(), d.label.clone(), k.clone()));
+        }
+    }
+    let max_scale = if base_relative > 0.0 {
+        WORST_CASE_MAX_RELATIVE / base_relative
+    } else {
+        1.0
+    };
+    let worst_case = st.time("worst case over the box", || {
+        gains
+            .par_iter()
+            .map(|(gk, label, k)| {
+                worst_case_of(&key, plant, (gk, label, k), base_relative, max_scale)
+            })
+            .collect::<Result<Vec<_>, _>>()
+    })?;
+
     Ok(ModelStudy {
         key: input.key.clone(),
         label: input.label.clone(),
@@ -745,7 +810,57 @@ fn study_model(
         simulated: simulated.into_iter().map(|(k, l, _)| (k, l)).collect(),
         responses,
         verification,
+        worst_case,
         stage_seconds: st.seconds,
+    })
+}
+
+/// Stage 8 for one gain: common-P certificates only (see the module docs), the searches with
+/// 32 quasi-random starts and 16 ascents (H∞: 4), coverage bisected to 1e-2.
+fn worst_case_of(
+    model: &str,
+    plant: &UncertainPlant,
+    (key, label, k): (&String, &String, &DMatrix<f64>),
+    base_relative: f64,
+    max_scale: f64,
+) -> Result<GainWorstCase, StudyError> {
+    let err = |source| {
+        StudyError::WorstCase(Box::new(super::error::WorstCaseStageError {
+            model: model.to_string(),
+            gain: key.clone(),
+            source,
+        }))
+    };
+    let search = WorstCaseOptions {
+        quasi_random_starts: 32,
+        ascents: 16,
+        hinf_ascents: 4,
+        vertex_certificate: false,
+        tolerance: 1e-6,
+        ..WorstCaseOptions::default()
+    };
+    let shipped_box = analyze_worst_case(plant, k, &search).map_err(err)?;
+    let covered = covered_box(
+        plant,
+        k,
+        &CoveredBoxOptions {
+            max_scale,
+            rtol: 1e-2,
+            vertex_certificate: false,
+            search: WorstCaseOptions {
+                hinf: false,
+                ..search
+            },
+        },
+    )
+    .map_err(err)?;
+    Ok(GainWorstCase {
+        key: key.clone(),
+        label: label.clone(),
+        certified_relative: covered.certified_scale.map(|s| s * base_relative),
+        unstable_relative: covered.unstable_scale.map(|s| s * base_relative),
+        shipped_box,
+        covered,
     })
 }
 

@@ -681,6 +681,60 @@ fn limit(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     writeln!(w)
 }
 
+fn verdict_cell(g: &super::paper::GainWorstCase) -> String {
+    use crate::analysis::{ParameterVariation, Verdict};
+    let wc = &g.shipped_box;
+    match (wc.verdict, wc.parameter_variation) {
+        (Verdict::RobustlyStable, Some(ParameterVariation::TimeVarying)) => {
+            "robustly stable (common P: time-varying too)".into()
+        }
+        (Verdict::RobustlyStable, _) => "robustly stable (constant parameters)".into(),
+        (Verdict::NotRobustlyStable, _) => "**not robustly stable**".into(),
+        (Verdict::Undecided, _) => "undecided (gap)".into(),
+    }
+}
+
+fn worst_case(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
+    writeln!(
+        w,
+        "## Worst case over the whole box, not only its vertices
+"
+    )?;
+    writeln!(w, "For every gain: the worst closed-loop spectral abscissa and H∞ norm over the shipped box — lower bound from a seeded multi-start search over the box (vertices, centre, faces, Halton points, local ascent), upper bound certified by a common Lyapunov matrix at all 256 vertices (checked in rounding-aware arithmetic) — and the largest box the gain really covers: the largest scale of the box a common Lyapunov matrix certifies (bisection to 1e-2; covers time-varying parameters too) against the smallest box in which the search found a destabilising δ (cut at the exact stability crossing on the segment from δ = 0), searched up to ±{}. The vertex-dependent certificate (`lmisyn analyze --worst-case`) can only move the certified end up; it is left out here because each of its SDPs takes about 15 s on 256 vertices.\n", pct(super::paper::WORST_CASE_MAX_RELATIVE))?;
+    writeln!(w, "| model | gain | verdict on the shipped box | worst max Re λ: vertices / search / certified | worst H∞: search / certified | covered (certified) | destabilising δ found at | time [s] |")?;
+    writeln!(w, "| --- | --- | --- | --- | --- | --- | --- | --- |")?;
+    for m in &s.models {
+        for g in &m.worst_case {
+            let a = &g.shipped_box.spectral_abscissa;
+            let h = g.shipped_box.hinf_norm.as_ref();
+            let hinf_lower = h.map_or("–".into(), |h| match h.lower.value() {
+                Some(v) => real(v, 5),
+                None => "∞".into(),
+            });
+            let box_cell = |v: Option<f64>| v.map_or("–".into(), |x| format!("±{}", pct(x)));
+            writeln!(
+                w,
+                "| {} | {} | {} | {} / {} / {} | {} / {} | {} | {} | {:.1} |",
+                m.label,
+                g.label,
+                verdict_cell(g),
+                real(a.vertex_max, 5),
+                real(a.lower, 5),
+                num(a.upper, 5),
+                hinf_lower,
+                num(h.and_then(|h| h.upper), 5),
+                box_cell(g.certified_relative),
+                g.unstable_relative.map_or(
+                    format!("none up to ±{}", pct(super::paper::WORST_CASE_MAX_RELATIVE)),
+                    |x| format!("±{}", pct(x))
+                ),
+                g.shipped_box.stats.seconds + g.covered.stats.seconds
+            )?;
+        }
+    }
+    writeln!(w)
+}
+
 /// Writes `summary.md`; `figures` are the file names of the figures written beside it.
 pub fn write_summary(w: &mut dyn Write, s: &PaperStudy, figures: &[String]) -> io::Result<()> {
     writeln!(
@@ -704,6 +758,7 @@ pub fn write_summary(w: &mut dyn Write, s: &PaperStudy, figures: &[String]) -> i
     riccati(w, s)?;
     designs(w, s)?;
     limit(w, s)?;
+    worst_case(w, s)?;
     responses(w, s)?;
     verification(w, s)?;
     writeln!(w, "## Files\n")?;
