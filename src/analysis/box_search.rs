@@ -112,7 +112,7 @@ pub fn start_points(p: usize, quasi_random: usize, seed: u64) -> Vec<Vec<f64>> {
     if count <= MAX_VERTEX_STARTS {
         out.extend((0..count).map(vertex));
     } else {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_7e57);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005e_ed0f_7e57);
         out.extend((0..MAX_VERTEX_STARTS).map(|_| vertex(rng.gen_range(0..count))));
     }
     out.push(vec![0.5; p]);
@@ -123,7 +123,7 @@ pub fn start_points(p: usize, quasi_random: usize, seed: u64) -> Vec<Vec<f64>> {
             out.push(t);
         }
     }
-    if p >= 2 && p <= MAX_EDGE_MIDPOINT_PARAMETERS {
+    if (2..=MAX_EDGE_MIDPOINT_PARAMETERS).contains(&p) {
         for j in 0..p {
             for i in 0..count {
                 if (i >> j) & 1 == 0 {

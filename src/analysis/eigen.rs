@@ -186,12 +186,13 @@ pub fn eigenvalues_with_conditions(a: &DMatrix<f64>) -> Result<Vec<(Complex64, f
     Ok(out)
 }
 
+/// An eigenvalue λ with its right and left eigenvectors `(λ, x, y)`.
+pub type RightmostMode = (Complex64, DVector<Complex64>, DVector<Complex64>);
+
 /// The rightmost eigenvalue λ (largest real part; for a conjugate pair the one with `Im λ ≥ 0`)
 /// with its right and left eigenvectors `x`, `y` (`A x = λ x`, `yᴴ A = λ yᴴ`), by LAPACK `dgeev`.
 /// `None` for an empty matrix.
-pub fn rightmost_mode(
-    a: &DMatrix<f64>,
-) -> Result<Option<(Complex64, DVector<Complex64>, DVector<Complex64>)>, LinalgError> {
+pub fn rightmost_mode(a: &DMatrix<f64>) -> Result<Option<RightmostMode>, LinalgError> {
     let d = dgeev(a, true)?;
     let n = d.wr.len();
     let Some(j) = (0..n).max_by(|&i, &k| {

@@ -649,7 +649,7 @@ mod tests {
         let v = VertexLoops::of(&family);
         for kind in [CertificateKind::Common, CertificateKind::Vertex] {
             let g = v.hinf_bound(kind, None).unwrap().unwrap();
-            assert!(g >= 2.0 && g < 2.0 + 1e-6, "{kind:?}: {g}");
+            assert!((2.0..2.0 + 1e-6).contains(&g), "{kind:?}: {g}");
         }
     }
 
@@ -665,7 +665,7 @@ mod tests {
                 .abscissa_bound(kind, -0.5, None, 1e-8, None, &mut solves)
                 .unwrap()
                 .unwrap();
-            assert!(u >= -0.5 && u < -0.5 + 1e-6, "{kind:?}: {u}");
+            assert!((-0.5..-0.5 + 1e-6).contains(&u), "{kind:?}: {u}");
         }
     }
 }

@@ -732,7 +732,7 @@ mod tests {
         let a = &r.spectral_abscissa;
         assert!((a.lower + 0.1).abs() < 1e-9, "{a:?}");
         let u = a.upper.unwrap();
-        assert!(u >= -0.1 && u < -0.1 + 1e-6, "{u}");
+        assert!((-0.1..-0.1 + 1e-6).contains(&u), "{u}");
         let h = r.hinf_norm.unwrap();
         let lower = h.lower.value().unwrap();
         assert!((lower - 10.0).abs() < 1e-8, "{h:?}");
@@ -774,7 +774,7 @@ mod tests {
         assert!((a.lower + 0.1).abs() < 1e-12, "{a:?}");
         assert!(a.common_upper.is_none_or(|c| c > -0.1 + 1e-2), "{a:?}");
         let v = a.vertex_upper.unwrap();
-        assert!(v >= -0.1 && v < -0.1 + 1e-6, "{v}");
+        assert!((-0.1..-0.1 + 1e-6).contains(&v), "{v}");
         assert_eq!(r.verdict, Verdict::RobustlyStable);
         assert_eq!(r.parameter_variation, Some(ParameterVariation::Constant));
         let h = r.hinf_norm.unwrap();
