@@ -229,6 +229,11 @@ fn cli_result_json_gain_equals_the_csv_gain() {
         let mut v: serde_json::Value =
             serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {err}"));
         v.as_object_mut().unwrap().remove("gain_source");
+        // The worst-case section's wall-clock time is the one figure that differs by run.
+        v["worst_case"]["stats"]
+            .as_object_mut()
+            .unwrap()
+            .remove("seconds");
         (code, v)
     };
     let from_json = args(&["--result", result.to_str().unwrap()]);

@@ -351,7 +351,7 @@ impl VertexLoops {
             CertificateKind::Common => Some(top),
             CertificateKind::Vertex => None,
         };
-        let mut top = top;
+        let (mut top, bracket_top) = (top, top);
         let mut lo = if lower.is_finite() && lower < top {
             lower
         } else {
@@ -369,6 +369,20 @@ impl VertexLoops {
                     certified = Some(certified.map_or(c, |b| b.min(c)));
                 }
                 None => lo = mid,
+            }
+        }
+        if certified.is_none() && kind == CertificateKind::Vertex {
+            // Nothing inside the bracket verified (the common bound may be tight): ask at its top,
+            // a little higher until an answer verifies.
+            for step in [0.0, 1e-9, 1e-7] {
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    break;
+                }
+                let u = bracket_top + step * bracket_top.abs().max(1e-6 * self.scale);
+                if let Some(c) = probe(u, solves)? {
+                    certified = Some(c);
+                    break;
+                }
             }
         }
         Ok(certified)
@@ -660,9 +674,13 @@ mod tests {
         let family = scalar_family((-1.0, 1.0), (1.0, 0.0), (1.0, 0.0), 0.5);
         let v = VertexLoops::of(&family);
         let mut solves = 0;
-        for kind in [CertificateKind::Common, CertificateKind::Vertex] {
+        // The vertex SDPs are asked strictly inside the bracket: give it a weaker lower end.
+        for (kind, lower) in [
+            (CertificateKind::Common, -0.5),
+            (CertificateKind::Vertex, -0.6),
+        ] {
             let u = v
-                .abscissa_bound(kind, -0.5, None, 1e-8, None, &mut solves)
+                .abscissa_bound(kind, lower, None, 1e-8, None, &mut solves)
                 .unwrap()
                 .unwrap();
             assert!((-0.5..-0.5 + 1e-6).contains(&u), "{kind:?}: {u}");

@@ -3,8 +3,9 @@
 //!
 //! Exit 0 when every run meets every spec, 1 when some run fails a spec or diverges (the report
 //! is still printed), 2 on bad input. The report ends with the worst-case analysis over the whole
-//! box (as `analyze --worst-case`, seeded with `--seed`); its verdict does not change the exit
-//! code. With `--out DIR`: `runs.csv` streamed while the runs
+//! box (as `analyze --worst-case`, seeded with `--seed`, but with the common-P certificate only,
+//! bisected to 1e-3 and without a time budget, so that the report is reproducible); its verdict
+//! does not change the exit code. With `--out DIR`: `runs.csv` streamed while the runs
 //! complete (to a temp file renamed at the end), `verify.json` (the `--json` object) and one SVG
 //! per plotted signal (`position.svg`, `yaw.svg`, `pitch.svg`, `T1.svg`, `T2.svg` for the TWIP).
 
@@ -147,9 +148,6 @@ fn to_json<'a>(
     }
 }
 
-/// Wall-clock budget of the worst-case section (as `analyze --worst-case`'s default).
-const WORST_CASE_SECONDS: f64 = 30.0;
-
 pub fn run(args: VerifyArgs) -> CliResult {
     let problem = load::problem(&args.problem)?;
     let nominal = &problem.plant.nominal;
@@ -239,7 +237,8 @@ pub fn run(args: VerifyArgs) -> CliResult {
                 &k,
                 &lmisyn::analysis::WorstCaseOptions {
                     seed: args.seed,
-                    deadline: Some(super::analyze::deadline_after(WORST_CASE_SECONDS)?),
+                    vertex_certificate: false,
+                    tolerance: 1e-3,
                     ..Default::default()
                 },
             )

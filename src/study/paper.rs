@@ -816,7 +816,8 @@ fn study_model(
 }
 
 /// Stage 8 for one gain: common-P certificates only (see the module docs), the searches with
-/// 32 quasi-random starts and 16 ascents (H∞: 4), coverage bisected to 1e-2.
+/// 16 quasi-random starts and 8 ascents (H∞: 2), the abscissa bound bisected to 1e-3 relative,
+/// coverage to 1e-2.
 fn worst_case_of(
     model: &str,
     plant: &UncertainPlant,
@@ -832,11 +833,11 @@ fn worst_case_of(
         }))
     };
     let search = WorstCaseOptions {
-        quasi_random_starts: 32,
-        ascents: 16,
-        hinf_ascents: 4,
+        quasi_random_starts: 16,
+        ascents: 8,
+        hinf_ascents: 2,
         vertex_certificate: false,
-        tolerance: 1e-6,
+        tolerance: 1e-3,
         ..WorstCaseOptions::default()
     };
     let shipped_box = analyze_worst_case(plant, k, &search).map_err(err)?;
