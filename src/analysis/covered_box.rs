@@ -18,7 +18,9 @@
 use super::affine_loop::AffineLoop;
 use super::crossing::first_crossing;
 use super::eigen::Spectrum;
-use super::robust_lmi::{CertificateKind, VertexLoops, MAX_COMMON_VERTICES, MAX_SLACK_VERTICES};
+use super::robust_lmi::{
+    AnalysisCoordinates, CertificateKind, VertexLoops, MAX_COMMON_VERTICES, MAX_SLACK_VERTICES,
+};
 use super::worst_case::{search_abscissa, WorstCaseError, WorstCaseOptions, WorstCaseStats};
 use crate::plant::UncertainPlant;
 use nalgebra::DMatrix;
@@ -158,13 +160,25 @@ pub fn covered_box(
     let vertices = 1u64 << plant.n_parameters();
     let (mut common_scale, mut vertex_scale) = (None, None);
     if nominal_stable && vertices <= MAX_COMMON_VERTICES && family.n_states() > 0 {
-        let holds = |kind: CertificateKind, s: f64, stats: &mut WorstCaseStats| {
+        // Every probe is posed in coordinates recentred at the last common certificate found
+        // (at first, at the nominal closed loop's Lyapunov matrix, the same for every scale).
+        let mut coordinates = AnalysisCoordinates::recentred(&family);
+        let mut holds = |kind: CertificateKind, s: f64, stats: &mut WorstCaseStats| {
             if expired() {
                 return Ok(false);
             }
             stats.sdp_solves += 1;
-            let loops = VertexLoops::of(&family.scaled(s));
-            loops.stable_at_zero(kind, deadline)
+            let loops = VertexLoops::in_coordinates(&family.scaled(s), coordinates.clone());
+            match kind {
+                CertificateKind::Common => match loops.common_certificate_at_zero(deadline)? {
+                    Some(c) => {
+                        coordinates = c;
+                        Ok(true)
+                    }
+                    None => Ok(false),
+                },
+                CertificateKind::Vertex => loops.stable_at_zero(kind, deadline),
+            }
         };
         common_scale = bisect(0.0, top, options.rtol, &mut |s| {
             holds(CertificateKind::Common, s, &mut stats)
@@ -235,8 +249,8 @@ fn bisect<E>(
     }
     let (mut good, mut bad) = (lo, hi);
     if good <= 0.0 {
-        // Find a holding scale below hi by halving.
-        let mut s = hi * 0.5;
+        // Find a holding scale below hi by halving, from the box's own scale 1 when it is below.
+        let mut s = if hi > 1.0 { 1.0 } else { hi * 0.5 };
         loop {
             if s < hi * 1e-6 {
                 return Ok(None);

@@ -69,6 +69,20 @@ pub const MAX_COMMON_VERTICES: u64 = 4096;
 /// Most vertices for the vertex-P LMIs (a Lyapunov matrix per vertex).
 pub const MAX_SLACK_VERTICES: u64 = 1024;
 
+/// How a common-P stability SDP ended.
+enum Attempt {
+    /// A verified level with its P̃.
+    Certified(f64, DMatrix<f64>),
+    /// No verified level; the solved P̃ when it is positive definite.
+    Missed(Option<DMatrix<f64>>),
+}
+
+/// Times a missed common-P stability SDP is solved again, recentred at its own P̃.
+const RECENTRE_RETRIES: usize = 3;
+
+/// Vertices added to the active set of a common-P stability SDP at a time.
+const ACTIVE_BATCH: usize = 16;
+
 /// Relative steps by which a computed level is raised until its certificate verifies.
 const LEVEL_STEPS: [f64; 5] = [1e-12, 1e-10, 1e-9, 1e-8, 1e-6];
 
@@ -92,23 +106,128 @@ impl CertificateKind {
     }
 }
 
-/// The vertex closed loops with rounding bounds.
+/// State coordinates `x̃ = T x` in which the analysis LMIs are posed (module docs,
+/// "Coordinates"). `t_inv` is a computed approximation of `T⁻¹`; nothing relies on it being exact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalysisCoordinates {
+    t: DMatrix<f64>,
+    t_inv: DMatrix<f64>,
+}
+
+impl AnalysisCoordinates {
+    /// The plant's own coordinates (`T = I`).
+    pub fn identity(n: usize) -> Self {
+        AnalysisCoordinates {
+            t: DMatrix::identity(n, n),
+            t_inv: DMatrix::identity(n, n),
+        }
+    }
+
+    /// Recentred at the nominal closed loop: `T = P₀^{1/2}` for the solution of
+    /// `A₀ᵀ P₀ + P₀ A₀ + I = 0` at δ = 0, scaled to unit determinant, so that `P₀` becomes the
+    /// identity. The plant's own coordinates when `A₀` is not stable or the solve fails.
+    pub fn recentred(family: &AffineLoop) -> Self {
+        let n = family.n_states();
+        let a0 = family.a_at(&vec![0.0; family.n_parameters()]);
+        let p0 = crate::linalg::solve_lyapunov(&a0.transpose(), &DMatrix::identity(n, n));
+        p0.ok()
+            .and_then(|p0| Self::identity(n).recentred_at(&p0))
+            .unwrap_or_else(|| Self::identity(n))
+    }
+
+    /// The coordinates in which the quadratic form `P̃` of these coordinates becomes the identity:
+    /// `T' = P̃^{1/2} T` (scaled to unit determinant), `P = Tᵀ P̃ T = c T'ᵀ T'`. `None` unless `P̃`
+    /// is positive definite with a finite result.
+    pub fn recentred_at(&self, p_t: &DMatrix<f64>) -> Option<Self> {
+        let n = p_t.nrows();
+        let eig = ((p_t + p_t.transpose()) * 0.5).symmetric_eigen();
+        if eig.eigenvalues.iter().any(|&l| !(l > 0.0 && l.is_finite())) {
+            return None;
+        }
+        // Unit determinant: the geometric mean of the eigenvalues becomes 1, so that `T B` and
+        // `C T⁻¹` keep the size of B and C on average.
+        let mean_log = eig.eigenvalues.iter().map(|l| l.ln()).sum::<f64>() / n as f64;
+        let root = eig.eigenvalues.map(|l| (0.5 * (l.ln() - mean_log)).exp());
+        let q = &eig.eigenvectors;
+        let sqrt = q * DMatrix::from_diagonal(&root) * q.transpose();
+        let inv_sqrt = q * DMatrix::from_diagonal(&root.map(|r| 1.0 / r)) * q.transpose();
+        let out = AnalysisCoordinates {
+            t: sqrt * &self.t,
+            t_inv: &self.t_inv * inv_sqrt,
+        };
+        out.t
+            .iter()
+            .chain(out.t_inv.iter())
+            .all(|v| v.is_finite())
+            .then_some(out)
+    }
+
+    /// `T X T⁻¹`-type products with rounding bounds: `(T A T⁻¹, T B, C T⁻¹, D)` of a loop.
+    fn transform(&self, l: &BoundedLoop) -> BoundedLoop {
+        let (t, ti) = (Bounded::exact(&self.t), Bounded::exact(&self.t_inv));
+        BoundedLoop {
+            a: t.mul(&l.a).mul(&ti),
+            b: t.mul(&l.b),
+            c: l.c.mul(&ti),
+            d: l.d.clone(),
+        }
+    }
+}
+
+/// The vertex closed loops with rounding bounds, in the coordinates `x̃ = T x`.
 pub struct VertexLoops {
+    /// The vertex loops in the plant's coordinates.
+    original: Vec<BoundedLoop>,
+    /// The same in the analysis coordinates: `(T A_i T⁻¹, T B_i, C_i T⁻¹, D_i)`.
     loops: Vec<BoundedLoop>,
-    /// `max(1, max_i ‖A_i‖_F)`: the scale of the levels.
+    /// `E = T T⁻¹` (≈ I) with rounding bounds: the congruences of the module docs use it.
+    e: Bounded,
+    coordinates: AnalysisCoordinates,
+    /// `max(1, max_i ‖A_i‖_F)` (plant coordinates): the scale of the levels.
     scale: f64,
 }
 
 impl VertexLoops {
-    /// Every vertex of `family` (the caller checks the count against the caps above).
+    /// Every vertex of `family` (the caller checks the count against the caps above), in
+    /// coordinates recentred at the nominal closed loop ([`AnalysisCoordinates::recentred`]).
     pub fn of(family: &AffineLoop) -> Self {
+        Self::in_coordinates(family, AnalysisCoordinates::recentred(family))
+    }
+
+    /// Every vertex of `family` in the given coordinates.
+    pub fn in_coordinates(family: &AffineLoop, coordinates: AnalysisCoordinates) -> Self {
         let count = 1u64 << family.n_parameters();
-        let loops: Vec<BoundedLoop> = (0..count)
+        let original: Vec<BoundedLoop> = (0..count)
             .into_par_iter()
             .map(|i| family.vertex_bounded(i))
             .collect();
-        let scale = loops.iter().map(|l| l.a.value.norm()).fold(1.0, f64::max);
-        VertexLoops { loops, scale }
+        Self::from_original(original, coordinates)
+    }
+
+    fn from_original(original: Vec<BoundedLoop>, coordinates: AnalysisCoordinates) -> Self {
+        let loops: Vec<BoundedLoop> = original
+            .par_iter()
+            .map(|l| coordinates.transform(l))
+            .collect();
+        let e = Bounded::exact(&coordinates.t).mul(&Bounded::exact(&coordinates.t_inv));
+        let scale = original
+            .iter()
+            .map(|l| l.a.value.norm())
+            .fold(1.0, f64::max);
+        VertexLoops {
+            original,
+            loops,
+            e,
+            coordinates,
+            scale,
+        }
+    }
+
+    /// The same vertices in coordinates where the quadratic form `p_t` (of the current
+    /// coordinates) is the identity; `None` unless `p_t` is positive definite.
+    pub fn recentred_at(&self, p_t: &DMatrix<f64>) -> Option<Self> {
+        let coordinates = self.coordinates.recentred_at(p_t)?;
+        Some(Self::from_original(self.original.clone(), coordinates))
     }
 
     /// Number of vertices.
@@ -120,7 +239,8 @@ impl VertexLoops {
         self.loops[0].a.value.nrows()
     }
 
-    /// The free common-P bound of `P = I`: `max_i λ_max((A_i + A_iᵀ)/2)`, verified.
+    /// The free common-P bound of `P̃ = I` (in the analysis coordinates, i.e. `P = TᵀT`):
+    /// `max_i λ_max((Ã_i + Ã_iᵀ)/2)`, verified.
     pub fn identity_level(&self) -> Option<f64> {
         let n = self.n();
         let level = self
@@ -136,19 +256,25 @@ impl VertexLoops {
         self.verify_common_stability(&DMatrix::identity(n, n), level)
     }
 
-    /// The smallest `u' ≥ u` (stepping as [`LEVEL_STEPS`]) at which `P` verifiably proves
-    /// `Re λ < u'` at every vertex.
+    /// `Eᵀ X̃ E` for a form `X̃` of the analysis coordinates: `T⁻ᵀ X T⁻¹` for `X = Tᵀ X̃ T`.
+    fn congruent(&self, x: &Bounded) -> Bounded {
+        self.e.transpose().mul(x).mul(&self.e)
+    }
+
+    /// The smallest `u' ≥ u` (stepping as [`LEVEL_STEPS`]) at which `P = Tᵀ P̃ T` verifiably
+    /// proves `Re λ < u'` at every vertex: `Eᵀ P̃ E ≻ 0` and `He(Eᵀ P̃ (Ã_i − u'E)) ≺ 0`, the
+    /// congruences by `T⁻¹` of `P ≻ 0` and `He(P (A_i − u'I)) ≺ 0` (module docs).
     fn verify_common_stability(&self, p: &DMatrix<f64>, u: f64) -> Option<f64> {
-        if !u.is_finite() || Bounded::exact(p).lambda_min_bound() <= 0.0 {
+        let pb = Bounded::exact(p);
+        if !u.is_finite() || self.congruent(&pb).lambda_min_bound() <= 0.0 {
             return None;
         }
-        let pb = Bounded::exact(p);
-        let n = self.n();
+        let ep = self.e.transpose().mul(&pb);
         LEVEL_STEPS.iter().find_map(|&step| {
             let level = u + step * self.scale;
-            let shift = Bounded::exact(&(DMatrix::identity(n, n) * level));
+            let shift = self.e.scaled(level);
             let ok = self.loops.par_iter().all(|l| {
-                let m = pb.mul(&l.a.minus(&shift)).plus_transpose();
+                let m = ep.mul(&l.a.minus(&shift)).plus_transpose();
                 m.lambda_max_bound() < 0.0
             });
             ok.then_some(level)
@@ -166,16 +292,18 @@ impl VertexLoops {
     ) -> bool {
         let n = self.n();
         let (fb, hb) = (Bounded::exact(f), Bounded::exact(h));
-        let shift = Bounded::exact(&(DMatrix::identity(n, n) * u));
-        let neg_he_h = hb.plus_transpose().scaled(-1.0);
+        let shift = self.e.scaled(u);
+        let et = self.e.transpose();
+        let (ef, eh) = (et.mul(&fb), et.mul(&hb));
+        let neg_he_h = eh.mul(&self.e).plus_transpose().scaled(-1.0);
         self.loops.par_iter().zip(p).all(|(l, pi)| {
             let pb = Bounded::exact(pi);
-            if pb.lambda_min_bound() <= 0.0 {
+            if self.congruent(&pb).lambda_min_bound() <= 0.0 {
                 return false;
             }
             let a = l.a.minus(&shift);
-            let m11 = fb.mul(&a).plus_transpose();
-            let m12 = pb.minus(&fb).plus(&hb.mul(&a).transpose());
+            let m11 = ef.mul(&a).plus_transpose();
+            let m12 = self.congruent(&pb.minus(&fb)).plus(&eh.mul(&a).transpose());
             let m = Bounded::blocks(
                 &[n, n],
                 &[n, n],
@@ -200,49 +328,130 @@ impl VertexLoops {
         Some(s)
     }
 
-    /// The common-P SDP at level u: `min s` s.t. `He(P(A_i − uI)) ⪯ sI`, `P ⪰ 0`, `tr P = n`.
-    /// Returns the level its P verifiably proves, when `s < 0`.
+    /// The common-P SDP at level u in the analysis coordinates: `min s` s.t.
+    /// `He(P̃(Ã_i − uI)) ⪯ sI`, `P̃ ⪰ 0`, `tr P̃ = n`, over an active set of vertices: first the
+    /// [`ACTIVE_BATCH`] with the largest level of `P̃ = I`, then, while the solved P̃ misses u at
+    /// some vertex, the batch of those with the largest level of that P̃ is added and the SDP
+    /// solved again (the certificate is checked at every vertex in any case). Returns the level
+    /// its P̃ verifiably proves at every vertex, with P̃ in these coordinates, when `s < 0`.
+    ///
+    /// When the SDP misses (`s ≥ 0` or no verified level below u) with a positive definite P̃,
+    /// it is solved again in coordinates recentred at that P̃, up to [`RECENTRE_RETRIES`] times:
+    /// on stiff loops (poles from −1 to −10⁴) the certificate is far from the nominal Lyapunov
+    /// matrix, and each recentring moves the SDP's geometry towards it.
     fn common_stability_at(
         &self,
         u: f64,
         deadline: Option<Instant>,
-    ) -> Result<Option<f64>, LmiError> {
-        let Some(settings) = Self::settings(deadline) else {
-            return Ok(None);
-        };
-        let n = self.n();
-        let mut prob = LmiProblem::new();
-        let p = prob.symmetric(n);
-        let s = prob.scalar();
-        let s_eye = AffineMatrix::identity_times(n, &s.form());
-        for l in &self.loops {
-            let a = &l.a.value - DMatrix::identity(n, n) * u;
-            let he = p.expr().right_mul(&a)?.plus_transpose()?;
-            prob.add_negative(he.minus(&s_eye)?, 0.0)?;
+    ) -> Result<Option<(f64, DMatrix<f64>)>, LmiError> {
+        let mut recentred: Option<VertexLoops> = None;
+        for _ in 0..=RECENTRE_RETRIES {
+            let current = recentred.as_ref().unwrap_or(self);
+            match current.common_stability_once(u, deadline)? {
+                Attempt::Certified(level, p) => {
+                    // P̃ of `current`'s coordinates as a form of ours: P = T_cᵀ P̃ T_c = Tᵀ P' T.
+                    let p_here = if recentred.is_some() {
+                        self.form_of(current, &p)
+                    } else {
+                        Some(p)
+                    };
+                    return Ok(p_here.map(|p| (level, p)));
+                }
+                Attempt::Missed(Some(p)) => match current.recentred_at(&p) {
+                    Some(next) => recentred = Some(next),
+                    None => return Ok(None),
+                },
+                Attempt::Missed(None) => return Ok(None),
+            }
         }
-        prob.add_positive(p.expr(), 0.0)?;
-        prob.add_equality(p.expr().trace().plus(&AffineForm::constant(-(n as f64))))?;
-        prob.minimize(s.form())?;
-        let sol = prob.solve(&settings)?;
-        if !sol.status.has_solution() || !(sol.scalar(&s) < 0.0) {
-            return Ok(None);
-        }
-        let pm = sol.value(&p);
-        let pm = (&pm + pm.transpose()) * 0.5;
-        Ok(self
-            .common_level_of(&pm)
-            .and_then(|lv| self.verify_common_stability(&pm, lv.min(u))))
+        Ok(None)
     }
 
-    /// `u(P) = max_i λ_max(L⁻¹ He(P A_i) L⁻ᵀ)/2` with `P = LLᵀ` (floating point; verified by the
-    /// caller).
-    fn common_level_of(&self, p: &DMatrix<f64>) -> Option<f64> {
+    /// A form `P̃_c` of `other`'s coordinates (the same vertices) as a form of these:
+    /// `P' = T_c' P̃_c T_c'` with `T_c' = T_c T⁻¹`, `None` unless finite. Only used to recentre
+    /// (the certificate itself was verified in `other`'s coordinates).
+    fn form_of(&self, other: &VertexLoops, p: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+        let t = &other.coordinates.t * &self.coordinates.t_inv;
+        let out = t.transpose() * p * &t;
+        let out = (&out + out.transpose()) * 0.5;
+        out.iter().all(|v| v.is_finite()).then_some(out)
+    }
+
+    fn common_stability_once(
+        &self,
+        u: f64,
+        deadline: Option<Instant>,
+    ) -> Result<Attempt, LmiError> {
+        let n = self.n();
+        let mut active = vec![false; self.len()];
+        let add = |levels: &[f64], active: &mut Vec<bool>| {
+            let mut order: Vec<usize> = (0..levels.len())
+                .filter(|&i| !active[i] && !(levels[i] < u))
+                .collect();
+            order.sort_by(|&a, &b| levels[b].total_cmp(&levels[a]));
+            order.truncate(ACTIVE_BATCH);
+            order.iter().for_each(|&i| active[i] = true);
+            !order.is_empty()
+        };
+        let identity = DMatrix::identity(n, n);
+        let first = self
+            .vertex_levels(&identity)
+            .unwrap_or_else(|| vec![0.0; self.len()]);
+        // The first batch: the largest levels of P̃ = I, whatever u.
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_by(|&a, &b| first[b].total_cmp(&first[a]));
+        order
+            .iter()
+            .take(ACTIVE_BATCH)
+            .for_each(|&i| active[i] = true);
+        loop {
+            let Some(settings) = Self::settings(deadline) else {
+                return Ok(Attempt::Missed(None));
+            };
+            let mut prob = LmiProblem::new();
+            let p = prob.symmetric(n);
+            let s = prob.scalar();
+            let s_eye = AffineMatrix::identity_times(n, &s.form());
+            for (l, _) in self.loops.iter().zip(&active).filter(|(_, &on)| on) {
+                let a = &l.a.value - &identity * u;
+                let he = p.expr().right_mul(&a)?.plus_transpose()?;
+                prob.add_negative(he.minus(&s_eye)?, 0.0)?;
+            }
+            prob.add_positive(p.expr(), 0.0)?;
+            prob.add_equality(p.expr().trace().plus(&AffineForm::constant(-(n as f64))))?;
+            prob.minimize(s.form())?;
+            let sol = prob.solve(&settings)?;
+            if !sol.status.has_solution() {
+                return Ok(Attempt::Missed(None));
+            }
+            let pm = sol.value(&p);
+            let pm = (&pm + pm.transpose()) * 0.5;
+            let Some(levels) = self.vertex_levels(&pm) else {
+                return Ok(Attempt::Missed(None));
+            };
+            if !(sol.scalar(&s) < 0.0) {
+                return Ok(Attempt::Missed(Some(pm)));
+            }
+            let level = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if !(level < u) && add(&levels, &mut active) {
+                continue;
+            }
+            return Ok(match self.verify_common_stability(&pm, level.min(u)) {
+                Some(level) => Attempt::Certified(level, pm),
+                None => Attempt::Missed(Some(pm)),
+            });
+        }
+    }
+
+    /// `u_i(P) = λ_max(L⁻¹ He(P Ã_i) L⁻ᵀ)/2` at every vertex, `P = LLᵀ` (floating point; the
+    /// level of P is their maximum, verified by the caller).
+    fn vertex_levels(&self, p: &DMatrix<f64>) -> Option<Vec<f64>> {
         let chol = p.clone().cholesky()?;
         let l = chol.l();
         let l_inv = l.clone().try_inverse()?;
-        let level = self
+        let levels: Vec<f64> = self
             .loops
-            .iter()
+            .par_iter()
             .map(|lp| {
                 let he = p * &lp.a.value + lp.a.value.transpose() * p;
                 let m = &l_inv * he * l_inv.transpose();
@@ -251,8 +460,8 @@ impl VertexLoops {
                     .eigenvalues
                     .max()
             })
-            .fold(f64::NEG_INFINITY, f64::max);
-        level.is_finite().then_some(level)
+            .collect();
+        levels.iter().all(|v| v.is_finite()).then_some(levels)
     }
 
     /// The vertex-P SDP at level u: `min s` s.t. the stability LMIs `⪯ sI`, `P_i ⪰ 0`,
@@ -310,11 +519,25 @@ impl VertexLoops {
         deadline: Option<Instant>,
     ) -> Result<bool, LmiError> {
         match kind {
-            CertificateKind::Common => Ok(self
-                .common_stability_at(0.0, deadline)?
-                .is_some_and(|level| level < 0.0)),
+            CertificateKind::Common => Ok(self.common_certificate_at_zero(deadline)?.is_some()),
             CertificateKind::Vertex => self.vertex_stability_at(0.0, deadline),
         }
+    }
+
+    /// A verified common-P certificate of stability (level below 0), as the coordinates in which
+    /// it is the identity (to recentre the next problem at it); `None` without one.
+    pub fn common_certificate_at_zero(
+        &self,
+        deadline: Option<Instant>,
+    ) -> Result<Option<AnalysisCoordinates>, LmiError> {
+        Ok(self
+            .common_stability_at(0.0, deadline)?
+            .filter(|(level, _)| *level < 0.0)
+            .map(|(_, p)| {
+                self.coordinates
+                    .recentred_at(&p)
+                    .unwrap_or_else(|| self.coordinates.clone())
+            }))
     }
 
     /// The smallest certified upper bound on the worst spectral abscissa by the given
@@ -337,10 +560,22 @@ impl VertexLoops {
             (None, Some(b)) => b,
             (None, None) => return Ok(None),
         };
-        let probe = |u: f64, solves: &mut usize| -> Result<Option<f64>, LmiError> {
+        // The common probes are posed in coordinates recentred at the last verified certificate
+        // (the next level's certificate is near it).
+        let mut recentred: Option<VertexLoops> = None;
+        let mut probe = |u: f64, solves: &mut usize| -> Result<Option<f64>, LmiError> {
             *solves += 1;
+            let current = recentred.as_ref().unwrap_or(self);
             match kind {
-                CertificateKind::Common => self.common_stability_at(u, deadline),
+                CertificateKind::Common => {
+                    let Some((level, p)) = current.common_stability_at(u, deadline)? else {
+                        return Ok(None);
+                    };
+                    if let Some(next) = current.recentred_at(&p) {
+                        recentred = Some(next);
+                    }
+                    Ok(Some(level))
+                }
                 CertificateKind::Vertex => Ok(self.vertex_stability_at(u, deadline)?.then_some(u)),
             }
         };
@@ -357,12 +592,24 @@ impl VertexLoops {
         } else {
             top - 1.0
         };
-        let tol = tolerance * lo.abs().max(top.abs()).max(1e-6 * self.scale);
-        while top - lo > tol {
+        // The width is relative to the bracket as it shrinks (the free bound of the first top can
+        // be orders of magnitude above the worst abscissa). The first probe is at 0 when the
+        // bracket holds it: the verdict on stability is decided first. While the bracket is wide
+        // against the size of its lower end, the probes bisect the gap `u − lo` geometrically.
+        let floor = 1e-6 * self.scale;
+        let mut first = lo < 0.0 && top > 0.0;
+        while top - lo > tolerance * lo.abs().max(top.abs()).max(floor) {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 break;
             }
-            let mid = 0.5 * (lo + top);
+            let (gap, base) = (top - lo, lo.abs().max(floor));
+            let mid = if std::mem::take(&mut first) {
+                0.0
+            } else if gap > 16.0 * base {
+                lo + (gap * base).sqrt()
+            } else {
+                0.5 * (lo + top)
+            };
             match probe(mid, solves)? {
                 Some(c) => {
                     top = c.min(mid).max(lo);
@@ -497,6 +744,7 @@ impl VertexLoops {
         let n = self.n();
         let (nw, nz) = (l.b.value.ncols(), l.c.value.nrows());
         let pb = Bounded::exact(p);
+        let et = self.e.transpose();
         let ct = l.c.transpose();
         let s0 = Bounded::blocks(
             &[nw, nz],
@@ -505,16 +753,19 @@ impl VertexLoops {
         );
         match slack {
             None => {
-                let q = pb.mul(&l.a).plus_transpose();
-                let pbm = pb.mul(&l.b);
+                let ep = et.mul(&pb);
+                let q = ep.mul(&l.a).plus_transpose();
+                let pbm = ep.mul(&l.b);
                 let r = Bounded::blocks(&[n], &[nw, nz], &[vec![Some(&pbm), Some(&ct)]]);
                 (q, r, s0)
             }
             Some((f, h)) => {
-                let (fb, hb) = (Bounded::exact(f), Bounded::exact(h));
-                let m11 = fb.mul(&l.a).plus_transpose();
-                let m12 = pb.minus(&fb).plus(&hb.mul(&l.a).transpose());
-                let m22 = hb.plus_transpose().scaled(-1.0);
+                let (ef, eh) = (et.mul(&Bounded::exact(f)), et.mul(&Bounded::exact(h)));
+                let m11 = ef.mul(&l.a).plus_transpose();
+                let m12 = self
+                    .congruent(&pb.minus(&Bounded::exact(f)))
+                    .plus(&eh.mul(&l.a).transpose());
+                let m22 = eh.mul(&self.e).plus_transpose().scaled(-1.0);
                 let q = Bounded::blocks(
                     &[n, n],
                     &[n, n],
@@ -523,8 +774,8 @@ impl VertexLoops {
                         vec![Some(&m12.transpose()), Some(&m22)],
                     ],
                 );
-                let fbm = fb.mul(&l.b);
-                let hbm = hb.mul(&l.b);
+                let fbm = ef.mul(&l.b);
+                let hbm = eh.mul(&l.b);
                 let r = Bounded::blocks(
                     &[n, n],
                     &[nw, nz],
@@ -544,7 +795,7 @@ impl VertexLoops {
         slack: Option<(&DMatrix<f64>, &DMatrix<f64>)>,
     ) -> Option<f64> {
         if p.iter()
-            .any(|pi| Bounded::exact(pi).lambda_min_bound() <= 0.0)
+            .any(|pi| self.congruent(&Bounded::exact(pi)).lambda_min_bound() <= 0.0)
         {
             return None;
         }

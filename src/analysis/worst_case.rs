@@ -75,6 +75,10 @@ pub struct WorstCaseOptions {
     pub hinf_ascents: usize,
     /// Bracket the worst H∞ norm too (default true).
     pub hinf: bool,
+    /// With `hinf`: solve the bounded-real LMIs for a certified upper bound too (default true;
+    /// on the 256-vertex TWIP boxes the common-P one takes ~20 s); without, the H∞ norm has its
+    /// search lower bound only.
+    pub hinf_certificate: bool,
     /// Solve the vertex-P (slack) LMIs besides the common-P ones (default true).
     pub vertex_certificate: bool,
     /// Relative width at which the bisection of the certified abscissa bound stops
@@ -93,6 +97,7 @@ impl Default for WorstCaseOptions {
             ascents: 32,
             hinf_ascents: 8,
             hinf: true,
+            hinf_certificate: true,
             vertex_certificate: true,
             tolerance: 1e-7,
             deadline: None,
@@ -565,7 +570,7 @@ fn hinf_bounds(
             vertex_upper: None,
         }
     };
-    if let Some(l) = loops {
+    if let Some(l) = loops.filter(|_| options.hinf_certificate) {
         if common_stable {
             stats.sdp_solves += 1;
             bounds.common_upper = l.hinf_bound(CertificateKind::Common, options.deadline)?;

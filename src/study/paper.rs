@@ -18,7 +18,8 @@
 //!    samples), linear and nonlinear ([`verify`]), with the envelope figures;
 //! 8. **worst case over the box** — the paper's gains, the Riccati gains and our designs: the
 //!    worst spectral abscissa and H∞ norm over the whole shipped box, not only its vertices
-//!    ([`analyze_worst_case`]: search lower bounds, common-P certified upper bounds, verdict),
+//!    ([`analyze_worst_case`]: search lower bounds, the common-P certified upper bound on the
+//!    abscissa, verdict; the H∞ norm's search lower bound only),
 //!    and the largest box each really covers ([`covered_box`]: the largest scale a common
 //!    Lyapunov matrix certifies, and the smallest scale at which a destabilising δ was found),
 //!    up to ±[`WORST_CASE_MAX_RELATIVE`]. The vertex-dependent LMIs are left out here: on the
@@ -815,7 +816,8 @@ fn study_model(
     })
 }
 
-/// Stage 8 for one gain: common-P certificates only (see the module docs), the searches with
+/// Stage 8 for one gain: common-P stability certificates only, no bounded-real LMI (see the
+/// module docs; on 256 vertices its SDP takes ~20 s a gain), the searches with
 /// 16 quasi-random starts and 8 ascents (H∞: 2), the abscissa bound bisected to 1e-3 relative,
 /// coverage to 1e-2.
 fn worst_case_of(
@@ -836,6 +838,7 @@ fn worst_case_of(
         quasi_random_starts: 16,
         ascents: 8,
         hinf_ascents: 2,
+        hinf_certificate: false,
         vertex_certificate: false,
         tolerance: 1e-3,
         ..WorstCaseOptions::default()

@@ -700,8 +700,8 @@ fn worst_case(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
         "## Worst case over the whole box, not only its vertices
 "
     )?;
-    writeln!(w, "For every gain: the worst closed-loop spectral abscissa and H∞ norm over the shipped box — lower bound from a seeded multi-start search over the box (vertices, centre, faces, Halton points, local ascent), upper bound certified by a common Lyapunov matrix at all 256 vertices (checked in rounding-aware arithmetic) — and the largest box the gain really covers: the largest scale of the box a common Lyapunov matrix certifies (bisection to 1e-2; covers time-varying parameters too) against the smallest box in which the search found a destabilising δ (cut at the exact stability crossing on the segment from δ = 0), searched up to ±{}. The vertex-dependent certificate (`lmisyn analyze --worst-case`) can only move the certified end up; it is left out here because each of its SDPs takes about 15 s on 256 vertices.\n", pct(super::paper::WORST_CASE_MAX_RELATIVE))?;
-    writeln!(w, "| model | gain | verdict on the shipped box | worst max Re λ: vertices / search / certified | worst H∞: search / certified | covered (certified) | destabilising δ found at | time [s] |")?;
+    writeln!(w, "For every gain: the worst closed-loop spectral abscissa and H∞ norm over the shipped box — lower bound from a seeded multi-start search over the box (vertices, centre, faces, Halton points, local ascent), the abscissa's upper bound certified by a common Lyapunov matrix at all 256 vertices (checked in rounding-aware arithmetic; the H∞ norm has its search lower bound only here, `lmisyn analyze --worst-case` certifies an upper bound) — and the largest box the gain really covers: the largest scale of the box a common Lyapunov matrix certifies (bisection to 1e-2; covers time-varying parameters too) against the smallest box in which the search found a destabilising δ (cut at the exact stability crossing on the segment from δ = 0), searched up to ±{}. The vertex-dependent certificate (`lmisyn analyze --worst-case`) can only move the certified end up; it is left out here because each of its SDPs takes about 15 s on 256 vertices.\n", pct(super::paper::WORST_CASE_MAX_RELATIVE))?;
+    writeln!(w, "| model | gain | verdict on the shipped box | worst max Re λ: vertices / search / certified | worst H∞ (search) | covered (certified) | destabilising δ found at | time [s] |")?;
     writeln!(w, "| --- | --- | --- | --- | --- | --- | --- | --- |")?;
     for m in &s.models {
         for g in &m.worst_case {
@@ -714,7 +714,7 @@ fn worst_case(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             let box_cell = |v: Option<f64>| v.map_or("–".into(), |x| format!("±{}", pct(x)));
             writeln!(
                 w,
-                "| {} | {} | {} | {} / {} / {} | {} / {} | {} | {} | {:.1} |",
+                "| {} | {} | {} | {} / {} / {} | {} | {} | {} | {:.1} |",
                 m.label,
                 g.label,
                 verdict_cell(g),
@@ -722,7 +722,6 @@ fn worst_case(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                 real(a.lower, 5),
                 num(a.upper, 5),
                 hinf_lower,
-                num(h.and_then(|h| h.upper), 5),
                 box_cell(g.certified_relative),
                 g.unstable_relative.map_or(
                     format!("none up to ±{}", pct(super::paper::WORST_CASE_MAX_RELATIVE)),
