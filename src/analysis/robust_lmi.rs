@@ -46,6 +46,17 @@
 //! matrices by the Schur complement of the `−γI` block: `γ(P…) = max_i λ_max(S₀ + Rᵀ(−Q)⁻¹R)` for
 //! `M_i = [[Q, R], [Rᵀ, S₀ − γI]]`.
 //!
+//! **Coordinates.** Everything above is posed in state coordinates `x̃ = T x`
+//! ([`AnalysisCoordinates`], by default recentred at the nominal closed loop's Lyapunov matrix):
+//! the vertex data `Ã_i = T A_i T⁻¹`, `B̃_i = T B_i`, `C̃_i = C_i T⁻¹`, and a certificate `P̃`
+//! stands for `P = Tᵀ P̃ T`. With `E = T T⁻¹` for the *computed* `T⁻¹` (≈ I, with rounding
+//! bounds), the congruence by `T⁻¹` maps `He(P A_i)` to `He(Eᵀ P̃ Ã_i)`, `P` to `Eᵀ P̃ E`, the
+//! H∞ blocks `P B_i`, `C_iᵀ` to `Eᵀ P̃ B̃_i`, `C̃_iᵀ`, and the slack blocks with `F = Tᵀ F̃ T`,
+//! `H = Tᵀ H̃ T` to `Eᵀ F̃ Ã_i`, `Eᵀ(P̃_i − F̃)E + Ã_iᵀ H̃ᵀ E`, `−He(Eᵀ H̃ E)`, `Eᵀ F̃ B̃_i`,
+//! `Eᵀ H̃ B̃_i`. A congruent `Sᵀ M S` that is strictly definite forces S to be nonsingular, so
+//! its check proves the original inequality for the exact real matrix P, whether or not the
+//! computed `T⁻¹` is an exact inverse. The SDPs themselves use `E = I`.
+//!
 //! **Verification.** No bound is reported on the solver's word: every certificate is assembled
 //! again from the solved numbers and the vertex data with rounding bounds
 //! (`src/analysis/rounding.rs`: `Bounded`), and counts only when the rounding-aware
