@@ -512,13 +512,7 @@ impl VertexLoops {
         if !sol.status.has_solution() || !(sol.scalar(&s) < 0.0) {
             return Ok(false);
         }
-        let pv: Vec<DMatrix<f64>> = ps
-            .iter()
-            .map(|p| {
-                let m = sol.value(p);
-                (&m + m.transpose()) * 0.5
-            })
-            .collect();
+        let pv = symmetric_values(&sol, &ps);
         Ok(self.verify_vertex_stability(&pv, &sol.value(&f), &sol.value(&h), u))
     }
 
@@ -732,13 +726,7 @@ impl VertexLoops {
                 if !sol.status.has_solution() {
                     return Ok(None);
                 }
-                let pv: Vec<DMatrix<f64>> = ps
-                    .iter()
-                    .map(|p| {
-                        let m = sol.value(p);
-                        (&m + m.transpose()) * 0.5
-                    })
-                    .collect();
+                let pv = symmetric_values(&sol, &ps);
                 Ok(self.verify_hinf(kind, &pv, Some((&sol.value(&f), &sol.value(&h)))))
             }
         }
@@ -855,6 +843,19 @@ impl VertexLoops {
             ok.then_some(gamma)
         })
     }
+}
+
+/// The solved values of the per-vertex matrices `P_i`, symmetrised.
+fn symmetric_values(
+    sol: &crate::lmi::Solution,
+    ps: &[crate::lmi::SymmetricVar],
+) -> Vec<DMatrix<f64>> {
+    ps.iter()
+        .map(|p| {
+            let m = sol.value(p);
+            (&m + m.transpose()) * 0.5
+        })
+        .collect()
 }
 
 #[cfg(test)]
