@@ -97,6 +97,16 @@ pub enum SearchArg {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LyapunovArg {
+    /// One Lyapunov matrix for the whole box (quadratic stability; covers time-varying
+    /// parameters).
+    Common,
+    /// One Lyapunov matrix per vertex with a common slack (extended LMIs; never worse than
+    /// common; constant parameters only).
+    Vertex,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum VerticesArg {
     Active,
     All,
@@ -137,6 +147,10 @@ pub struct SynthArgs {
     /// Active-vertex strategy (exact), or every vertex in one SDP.
     #[arg(long, value_enum, default_value = "active")]
     pub vertices: VerticesArg,
+    /// Robust designs: one Lyapunov matrix for the box, or one per vertex (H2 and H-infinity;
+    /// a certificate for constant parameters only, never a worse level than common).
+    #[arg(long, value_enum, default_value = "common")]
+    pub lyapunov: LyapunovArg,
     /// Relative back-off of the returned H-infinity gain above the best gamma (trades gamma for a
     /// smaller, better-conditioned gain; 0 = the best level's own gain).
     #[arg(long, default_value_t = lmisyn::synth::DEFAULT_BACKOFF)]

@@ -1,6 +1,6 @@
 //! `lmisyn synth PROBLEM --method h2|hinf ...`.
 
-use super::args::{SearchArg, SynthArgs, SynthMethodArg, VerticesArg};
+use super::args::{LyapunovArg, SearchArg, SynthArgs, SynthMethodArg, VerticesArg};
 use super::exit::{CliError, CliResult, ExitCode};
 use super::option_flag::option_error;
 use super::progress::SynthProgress;
@@ -9,7 +9,7 @@ use lmisyn::analysis::Spectrum;
 use lmisyn::problem::gain_file::write_gain;
 use lmisyn::report::synth_text::write_synth;
 use lmisyn::synth::{
-    synthesize_with_channel, GammaSearch, Method, Objective, Region, SynthOptions, SynthResult,
+    synthesize_with_channel, GammaSearch, Lyapunov, Method, Objective, Region, SynthOptions, SynthResult,
     SynthStatus, VertexStrategy,
 };
 
@@ -81,6 +81,10 @@ pub fn options(args: &SynthArgs) -> Result<SynthOptions, CliError> {
         vertices: match args.vertices {
             VerticesArg::Active => VertexStrategy::Active,
             VerticesArg::All => VertexStrategy::All,
+        },
+        lyapunov: match args.lyapunov {
+            LyapunovArg::Common => Lyapunov::Common,
+            LyapunovArg::Vertex => Lyapunov::Vertex,
         },
         backoff: args.backoff,
         max_gain: args.max_gain,

@@ -40,6 +40,16 @@ pub enum SynthError {
         /// The largest number allowed ([`crate::plant::MAX_ENUMERATED_PARAMETERS`]).
         max: usize,
     },
+    /// Two options that do not combine.
+    #[error("{option} cannot be combined with {with}: {why}")]
+    IncompatibleOptions {
+        /// The option asked for.
+        option: &'static str,
+        /// The option it conflicts with.
+        with: &'static str,
+        /// Why, in words.
+        why: &'static str,
+    },
     /// A pole region is malformed.
     #[error("invalid pole region")]
     Region(#[source] super::region::RegionError),

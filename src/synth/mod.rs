@@ -17,6 +17,7 @@ pub(crate) mod coordinates;
 pub(crate) mod deadline;
 pub(crate) mod dual_bound;
 pub(crate) mod error;
+pub(crate) mod extended_lmi;
 pub(crate) mod formulation;
 pub(crate) mod h2;
 pub(crate) mod h2_nominal;
@@ -34,6 +35,7 @@ pub(crate) mod region;
 pub(crate) mod result;
 pub(crate) mod run;
 pub(crate) mod verification;
+pub(crate) mod vertex_lyapunov;
 pub(crate) mod vertex_set;
 pub(crate) mod zero_transfer;
 
@@ -44,12 +46,13 @@ pub use h2::LQR_OPTIMALITY_GAP;
 pub use note::{BackoffFallback, Balancing, GainSource, LowerBoundSource, Note};
 pub use observer::{Silent, SynthObserver};
 pub use options::{
-    deadline_after, GammaSearch, Method, Objective, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
+    deadline_after, GammaSearch, Lyapunov, Method, Objective, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
     DEFAULT_MARGIN, DEFAULT_RTOL,
 };
 pub use region::{Region, RegionError, REGION_TIGHTENING};
 pub use result::{
-    Infeasibility, MultiObjectiveCheck, SolverStats, SynthResult, SynthStatus, Verification,
+    EpsilonTrial, Infeasibility, MultiObjectiveCheck, SolverStats, SynthResult, SynthStatus,
+    Verification, VertexLyapunovCheck,
 };
 pub(crate) use vertex_set::DesignPoints;
 
@@ -174,7 +177,9 @@ fn synthesize_observed(
         deadline::settle(&mut r, options.deadline);
         return Ok(r);
     }
-    let outcome = if options.uses_multi_objective() {
+    let outcome = if options.lyapunov == Lyapunov::Vertex {
+        vertex_lyapunov::synthesize_vertex_lyapunov(points, options, observer)
+    } else if options.uses_multi_objective() {
         multi_objective::synthesize_multi_objective(points, h2_channel, options, observer)
     } else {
         match options.method {
@@ -270,6 +275,8 @@ pub(crate) fn empty_result(
         notes: Vec::new(),
         stats: SolverStats::default(),
         multi_objective: None,
+        lyapunov: options::Lyapunov::Common,
+        vertex_lyapunov: None,
     }
 }
 

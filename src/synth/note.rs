@@ -23,6 +23,21 @@ pub enum Note {
         /// Clarabel's status of the gain stage.
         status: crate::lmi::SolveStatus,
     },
+    /// A vertex-dependent design (`lyapunov = vertex`): its certificate covers constant
+    /// parameters only (time-varying ones would add `dP/dt` to the LMIs).
+    ConstantParametersOnly {
+        /// Design points the certificate was checked at (every vertex).
+        points: u64,
+    },
+    /// The vertex-dependent search certified no better level than the common-Lyapunov design,
+    /// which is returned (it is a vertex-dependent certificate with `P_i = X`, and covers
+    /// time-varying parameters too).
+    VertexNotBetter {
+        /// The common design's level.
+        common: f64,
+        /// The best certified vertex-dependent level (`None`: none certified).
+        vertex: Option<f64>,
+    },
     /// The time budget ran out while a verified gain existed: the gain is the best verified one
     /// found in time, and later notes about failed solves refer to SDPs that were not run.
     TimeBudgetRanOut {
@@ -359,6 +374,8 @@ impl Note {
     pub fn code(&self) -> &'static str {
         match self {
             Note::GainStageFailed { .. } => "gain_stage_failed",
+            Note::ConstantParametersOnly { .. } => "constant_parameters_only",
+            Note::VertexNotBetter { .. } => "vertex_not_better",
             Note::TimeBudgetRanOut { .. } => "time_budget_ran_out",
             Note::DriverVerdict { .. } => "driver_verdict",
             Note::BalancedCoordinates { .. } => "balanced_coordinates",
@@ -416,6 +433,11 @@ impl fmt::Display for Note {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Note::GainStageFailed { status } => write!(f, "the gain stage (smallest gain bound at the back-off) ended {status:?} without a certificate at every point: the gain is the first stage's"),
+            Note::ConstantParametersOnly { points } => write!(f, "the certificate has one Lyapunov matrix per vertex (checked at all {points} design points): it proves the bound for every constant parameter value in the box, not for parameters that vary in time (--lyapunov common covers those)"),
+            Note::VertexNotBetter { common, vertex } => match vertex {
+                Some(v) => write!(f, "the vertex-dependent search certified {v:.6e}, not below the common-Lyapunov design's {common:.6e}: the common design is returned (it covers time-varying parameters too)"),
+                None => write!(f, "the vertex-dependent search certified no level at any scalar it tried: the common-Lyapunov design ({common:.6e}) is returned"),
+            },
             Note::TimeBudgetRanOut { seconds, hits } => write!(f, "the time budget ran out after {seconds:.1} s ({hits} SDP(s) cut short or not run): the gain is the best verified one found in time; later notes about failed solves refer to SDPs that were not run"),
             Note::DriverVerdict { message } => write!(f, "the driver's own verdict: {message}"),
             Note::BalancedCoordinates { reason } => match reason {

@@ -22,6 +22,29 @@ pub enum GammaSearch {
     Dual,
 }
 
+/// The Lyapunov certificate of a robust design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Lyapunov {
+    /// One Lyapunov matrix for the whole box (quadratic stability; default): the certificate
+    /// also covers time-varying parameters.
+    #[default]
+    Common,
+    /// One Lyapunov matrix per vertex with a common slack (extended LMIs,
+    /// `src/synth/vertex_lyapunov.rs`): never worse than `Common`, valid for constant
+    /// (time-invariant) parameters only.
+    Vertex,
+}
+
+impl Lyapunov {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Lyapunov::Common => "common",
+            Lyapunov::Vertex => "vertex",
+        }
+    }
+}
+
 /// What the synthesis optimises (see `src/synth/multi_objective.rs` for all but `Norm` without
 /// regions).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
@@ -133,6 +156,8 @@ pub struct SynthOptions {
     pub regions: Vec<super::region::Region>,
     /// What is optimised (default [`Objective::Norm`]: the norm of `method`).
     pub objective: Objective,
+    /// The Lyapunov certificate of robust designs (default [`Lyapunov::Common`]).
+    pub lyapunov: Lyapunov,
     /// Clarabel's settings for every SDP.
     pub solver: SolverSettings,
 }
@@ -183,6 +208,7 @@ impl Default for SynthOptions {
             deadline: None,
             regions: Vec::new(),
             objective: Objective::Norm,
+            lyapunov: Lyapunov::Common,
             solver: SolverSettings::default(),
         }
     }
@@ -278,6 +304,20 @@ impl SynthOptions {
                 field: "max_gain",
                 value: self.max_gain.unwrap_or(f64::NAN),
                 expected: "no pole regions and no mixed or place objective (not combined yet)",
+            });
+        }
+        if self.lyapunov == Lyapunov::Vertex && self.uses_multi_objective() {
+            return Err(SynthError::IncompatibleOptions {
+                option: "lyapunov = vertex",
+                with: "pole regions or a mixed or place objective",
+                why: "the vertex-dependent design covers the H2 and H-infinity norms only",
+            });
+        }
+        if self.lyapunov == Lyapunov::Vertex && self.max_gain.is_some() {
+            return Err(SynthError::IncompatibleOptions {
+                option: "lyapunov = vertex",
+                with: "max_gain",
+                why: "the vertex-dependent design bounds its gain at the back-off instead",
             });
         }
         self.solver.validate().map_err(SynthError::SolverSettings)?;

@@ -1,7 +1,7 @@
 //! The result of a synthesis run (JSON keys per docs/contracts.md#synth: `status`, `gamma`, `gamma_lower`, `K`,
 //! `verified` with `max_real_eig`, `hinf_norm` / `h2_norm`).
 
-use super::options::{GammaSearch, Method, VertexStrategy};
+use super::options::{GammaSearch, Lyapunov, Method, VertexStrategy};
 use crate::linalg::rows::serialize_optional_rows;
 use crate::lmi::SolveStatus;
 use nalgebra::DMatrix;
@@ -188,6 +188,39 @@ pub struct SynthResult {
     /// Multi-objective designs (pole regions, mixed, place): the objective, the regions and
     /// what was verified of them; `null` for the plain γ search.
     pub multi_objective: Option<MultiObjectiveCheck>,
+    /// The certificate the result carries: one Lyapunov matrix for the box (`common`), or one
+    /// per vertex (`vertex`, constant parameters only).
+    pub lyapunov: Lyapunov,
+    /// What the vertex-dependent design did (`--lyapunov vertex`; `None` otherwise).
+    pub vertex_lyapunov: Option<VertexLyapunovCheck>,
+}
+
+/// One scalar ε of the vertex-dependent search: the level its SDP reached on the active points
+/// (γ for H∞, the H2 bound for H2; `None`: no solution), in the SDP's coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EpsilonTrial {
+    pub epsilon: f64,
+    pub level: Option<f64>,
+}
+
+/// The vertex-dependent design's facts (`src/synth/vertex_lyapunov.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VertexLyapunovCheck {
+    /// The common-Lyapunov design's status and level (γ or H2 bound) that the search started from.
+    pub common_status: SynthStatus,
+    pub common_level: Option<f64>,
+    /// `ε*` of the common certificate (below it the common certificate satisfies the extended
+    /// LMIs; `None` without one), and the ε of the returned certificate (SDP coordinates).
+    pub epsilon_star: Option<f64>,
+    pub epsilon: Option<f64>,
+    /// Every ε tried, in order.
+    pub search: Vec<EpsilonTrial>,
+    /// The best level the search certified at every design point, before the back-off.
+    pub vertex_level_best: Option<f64>,
+    /// Design points the returned certificate was checked at (all vertices).
+    pub points_certified: u64,
+    /// `constant` (vertex certificate) or `time_varying` (the common one was returned).
+    pub parameters_covered: &'static str,
 }
 
 /// What a multi-objective design (`src/synth/multi_objective.rs`) certified and verified.

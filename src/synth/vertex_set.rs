@@ -116,6 +116,21 @@ impl ActiveSet {
         ActiveSet { indices }
     }
 
+    /// These points (an earlier run's active set), the duplicates left out; the initial set
+    /// when `indices` holds none of the points.
+    pub fn from_indices(points: &DesignPoints, indices: &[u64]) -> Self {
+        let mut kept: Vec<u64> = Vec::new();
+        for &i in indices {
+            if i < points.len() && !kept.contains(&i) {
+                kept.push(i);
+            }
+        }
+        if kept.is_empty() {
+            return Self::initial(points);
+        }
+        ActiveSet { indices: kept }
+    }
+
     pub fn indices(&self) -> &[u64] {
         &self.indices
     }

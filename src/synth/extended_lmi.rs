@@ -1,0 +1,526 @@
+//! Extended (slack-variable) LMIs with one Lyapunov matrix per vertex and a common slack G
+//! (vertex-dependent Lyapunov functions; the form of de Oliveira, Bernussou & Geromel and of
+//! Apkarian, Tuan & Bernussou), for a fixed scalar ε > 0.
+//!
+//! The code's sign: `A_cl = A + B2 K̂` with `K̂ = Z G⁻¹` (the contract's `u = −K x` has
+//! `K = −Z G⁻¹`). At vertex i, with `M_i = (A_i + αI) G + B2_i Z = (A_cl,i + αI) G` and
+//! `N_i = C1_i G + D12_i Z = C_cl,i G`:
+//!
+//! ```text
+//!   stability:  S_i = [[He(M_i),          P_i − Gᵀ + ε M_i],
+//!                      [P_i − G + ε M_iᵀ, −ε He(G)        ]]                ≺ 0
+//!   H∞:         [[He(M_i),  P_i − Gᵀ + ε M_i,  B1_i,  N_iᵀ ],
+//!                [·,        −ε He(G),          0,     ε N_iᵀ],
+//!                [·,        ·,                 −γI,   D11ᵀ ],                ≺ 0
+//!                [·,        ·,                 ·,     −γI  ]]
+//!   H2 (D11 = 0): [[He(M_i), P_i − Gᵀ + ε M_i, B1_i], [·, −ε He(G), 0], [·, ·, −I]] ≺ 0,
+//!                 [[Q_i, N_i], [N_iᵀ, He(G) − P_i]] ≻ 0,   trace Q_i ≤ μ
+//! ```
+//!
+//! **Why they certify** (checked here, by the projection lemma). The stability matrix is
+//! `Φ + He(U G V)` with `Φ = [[0, P], [P, 0]]`, `U = [A_cl + αI; −I]`, `V = [I, εI]`. Its
+//! restriction to `ker Uᵀ` (vectors `(x, (A_cl + αI)ᵀx)`) is `(A_cl + αI)P + P(A_cl + αI)ᵀ`, and to
+//! `ker V` (vectors `(−εy, y)`) it is `−2εP`: the LMI holds for some G iff P ≻ 0 and the Lyapunov
+//! inequality hold (for one plant, any ε > 0). The H∞ matrix is the same construction on the
+//! dual bounded-real inequality `[[A_cl P + P A_clᵀ, B1, P C_clᵀ], [·, −γI, D11ᵀ], [·, ·, −γI]] ≺ 0`
+//! with `U = [A_cl; −I; 0; C_cl]`, `V = [I, εI, 0, 0]`: `ker Uᵀ` gives that inequality, `ker V`
+//! the extra condition `[[−2εP, −εB1, 0], [·, −γI, D11ᵀ], [·, ·, −γI]] ≺ 0`, which vanishes as
+//! ε → 0 — so the LMI is sufficient for `‖T‖∞ < γ`. The H2 pair gives
+//! `A_cl P + P A_clᵀ + B1 B1ᵀ ≺ 0` and, since `Gᵀ P⁻¹ G ⪰ He(G) − P` (expand
+//! `(G − P)ᵀ P⁻¹ (G − P) ⪰ 0`), `Q ⪰ N (He(G) − P)⁻¹ Nᵀ ⪰ C_cl P C_clᵀ`: `‖T‖₂² < trace Q ≤ μ`.
+//!
+//! **Robust.** For fixed (G, Z) every matrix is affine in `(P_i, Q_i, A_i, B1_i, B2_i, C1_i,
+//! D11_i, D12_i)`: the vertex LMIs give the LMIs at every convex combination of the vertex data
+//! with `P(λ) = Σ λ_i P_i`, `Q(λ) = Σ λ_i Q_i`. The plant is affine in δ, and the multilinear
+//! weights `λ_v(δ) = Π_j (1 ± δ_j)/2` (normalised δ) reproduce affine data, so every *constant* δ
+//! in the box is certified with the gain `K̂ = Z G⁻¹` — not time-varying δ(t), for which
+//! `dP/dt` would enter (the common-X design covers those).
+//!
+//! **Contains the common-X design.** With `G = P_i = X`, `Z = Y` the stability matrix is
+//! `[[He(M), εM], [εMᵀ, −2εX]]`, whose Schur complement is `He(M) + (ε/2) M X⁻¹ Mᵀ`; likewise
+//! for H∞ the bounded-real matrix `L` plus `(ε/2) u X⁻¹ uᵀ`, `u = [M; 0; N]`, and for H2 the
+//! Lyapunov block plus `(ε/2)[M; 0] X⁻¹ [Mᵀ, 0]` (the Q block is unchanged, `He(X) − X = X`).
+//! A strict common certificate (`L ≺ 0`) therefore satisfies the extended LMIs for
+//! `ε < ε* = min_i 2 / λ_max((−L_i)^{-1/2} u_i X⁻¹ u_iᵀ (−L_i)^{-1/2})` ([`epsilon_star`]).
+
+use super::options::Method;
+use crate::analysis::rounding::Bounded;
+use crate::lmi::{
+    AffineForm, AffineMatrix, LmiError, LmiProblem, MatrixVar, ScalarVar, SymmetricVar, Variable,
+};
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+
+/// The variables of an extended SDP: the common slack G, `Z = K̂ G`, the per-point Lyapunov
+/// matrices `P_i` (and `Q_i` for H2), the level (γ for H∞, μ ≥ ‖T‖₂² for H2) and, in the gain
+/// stage, the bound `ν ≥ ‖Z‖₂²`.
+pub struct ExtendedProgram {
+    pub problem: LmiProblem,
+    pub g: MatrixVar,
+    pub z: MatrixVar,
+    pub p: Vec<SymmetricVar>,
+    pub q: Vec<SymmetricVar>,
+    pub level: ScalarVar,
+    pub gain_bound: Option<ScalarVar>,
+}
+
+/// What the second (gain) stage holds: the level at most `level_cap` and `He(G) ⪰ 2 g_floor I`,
+/// then `min ν` with `‖Z‖₂² ≤ ν`, so `‖K‖₂ ≤ ‖Z‖₂ ‖G⁻¹‖₂ ≤ √ν / g_floor` (from `xᵀGx ≥ g_floor|x|²`,
+/// `‖Gx‖ ≥ g_floor‖x‖`).
+#[derive(Debug, Clone, Copy)]
+pub struct GainStage {
+    pub level_cap: f64,
+    pub g_floor: f64,
+}
+
+/// The blocks common to all three forms at one plant: `(He(M), P − Gᵀ + εM, −εHe(G), N)`.
+fn slack_blocks(
+    plant: &Plant,
+    g: &AffineMatrix,
+    z: &AffineMatrix,
+    p: &AffineMatrix,
+    eps: f64,
+    decay_rate: f64,
+) -> Result<[AffineMatrix; 4], LmiError> {
+    let n = plant.n_states();
+    let a = &plant.a + DMatrix::identity(n, n) * decay_rate;
+    let m = g.left_mul(&a)?.plus(&z.left_mul(&plant.b2)?)?;
+    let nn = g.left_mul(&plant.c1)?.plus(&z.left_mul(&plant.d12)?)?;
+    let he_m = m.plus_transpose()?;
+    let m12 = p.minus(&g.transpose())?.plus_scaled(eps, &m)?;
+    let m22 = g.plus_transpose()?.scaled(-eps);
+    Ok([he_m, m12, m22, nn])
+}
+
+/// The extended stability matrix `S` (module docs).
+pub fn stability_matrix(
+    plant: &Plant,
+    g: &AffineMatrix,
+    z: &AffineMatrix,
+    p: &AffineMatrix,
+    eps: f64,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let [he_m, m12, m22, _] = slack_blocks(plant, g, z, p, eps, decay_rate)?;
+    let m21 = m12.transpose();
+    AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])
+}
+
+/// The extended H∞ matrix at level `gamma` (module docs).
+pub fn hinf_matrix(
+    plant: &Plant,
+    (g, z, p): (&AffineMatrix, &AffineMatrix, &AffineMatrix),
+    gamma: &AffineForm,
+    eps: f64,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let [he_m, m12, m22, nn] = slack_blocks(plant, g, z, p, eps, decay_rate)?;
+    let b1 = AffineMatrix::constant(&plant.b1);
+    let d11 = AffineMatrix::constant(&plant.d11);
+    let gw = AffineMatrix::identity_times(plant.n_disturbances(), gamma).scaled(-1.0);
+    let gz = AffineMatrix::identity_times(plant.n_outputs(), gamma).scaled(-1.0);
+    let (m21, b1t, nt, d11t) = (m12.transpose(), b1.transpose(), nn.transpose(), d11.transpose());
+    let (ent, en) = (nt.scaled(eps), nn.scaled(eps));
+    AffineMatrix::blocks(&[
+        vec![Some(&he_m), Some(&m12), Some(&b1), Some(&nt)],
+        vec![Some(&m21), Some(&m22), None, Some(&ent)],
+        vec![Some(&b1t), None, Some(&gw), Some(&d11t)],
+        vec![Some(&nn), Some(&en), Some(&d11), Some(&gz)],
+    ])
+}
+
+/// The two extended H2 matrices `(Lyapunov block ≺ 0, [[Q, N], [Nᵀ, He(G) − P]] ≻ 0)`.
+pub fn h2_matrices(
+    plant: &Plant,
+    (g, z, p): (&AffineMatrix, &AffineMatrix, &AffineMatrix),
+    q: &AffineMatrix,
+    eps: f64,
+    decay_rate: f64,
+) -> Result<(AffineMatrix, AffineMatrix), LmiError> {
+    let [he_m, m12, m22, nn] = slack_blocks(plant, g, z, p, eps, decay_rate)?;
+    let b1 = AffineMatrix::constant(&plant.b1);
+    let minus_i = AffineMatrix::constant(&-DMatrix::identity(plant.n_disturbances(), plant.n_disturbances()));
+    let (m21, b1t) = (m12.transpose(), b1.transpose());
+    let lyap = AffineMatrix::blocks(&[
+        vec![Some(&he_m), Some(&m12), Some(&b1)],
+        vec![Some(&m21), Some(&m22), None],
+        vec![Some(&b1t), None, Some(&minus_i)],
+    ])?;
+    let corner = g.plus_transpose()?.minus(p)?;
+    let nt = nn.transpose();
+    let cost = AffineMatrix::blocks(&[vec![Some(q), Some(&nn)], vec![Some(&nt), Some(&corner)]])?;
+    Ok((lyap, cost))
+}
+
+/// The extended SDP over `plants` (in the SDP's coordinates) at a fixed ε: `min γ` (H∞) or
+/// `min μ` (H2), every LMI strict by `margin`; with `stage`, the gain stage instead
+/// ([`GainStage`]). The slack is kept bounded, `He(G) ⪯ 2 g_max I`, so that the SDP has an
+/// optimum (in coordinates where the common-X certificate is the identity, `g_max` is a large
+/// multiple of it).
+pub fn extended_program(
+    plants: &[&Plant],
+    method: Method,
+    eps: f64,
+    decay_rate: f64,
+    margin: f64,
+    g_max: f64,
+    stage: Option<GainStage>,
+) -> Result<ExtendedProgram, LmiError> {
+    let first = plants[0];
+    let (n, nu, nz) = (first.n_states(), first.n_inputs(), first.n_outputs());
+    let mut problem = LmiProblem::new();
+    let g = problem.matrix(n, n);
+    let z = problem.matrix(nu, n);
+    let level = problem.scalar();
+    let (ge, ze) = (g.expr(), z.expr());
+    let mut p = Vec::with_capacity(plants.len());
+    let mut q = Vec::new();
+    for plant in plants {
+        let pi = problem.symmetric(n);
+        let pe = pi.expr();
+        match method {
+            Method::Hinf => {
+                let m = hinf_matrix(plant, (&ge, &ze, &pe), &level.form(), eps, decay_rate)?;
+                problem.add_negative(m, margin)?;
+            }
+            Method::H2 => {
+                let qi = problem.symmetric(nz);
+                let (lyap, cost) =
+                    h2_matrices(plant, (&ge, &ze, &pe), &qi.expr(), eps, decay_rate)?;
+                problem.add_negative(lyap, margin)?;
+                problem.add_positive(cost, margin)?;
+                let slack = AffineForm::combination([(1.0, &level.form()), (-1.0, &qi.expr().trace())]);
+                problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
+                q.push(qi);
+            }
+        }
+        p.push(pi);
+    }
+    let he_g = ge.plus_transpose()?;
+    let cap = AffineMatrix::identity_times(n, &AffineForm::constant(2.0 * g_max)).minus(&he_g)?;
+    problem.add_positive(cap, 0.0)?;
+    let gain_bound = match stage {
+        None => {
+            problem.minimize(level.form())?;
+            None
+        }
+        Some(s) => {
+            let nu_var = problem.scalar();
+            let cap = AffineForm::constant(s.level_cap).plus(&level.form().scaled(-1.0));
+            problem.add_positive(AffineMatrix::from_forms(1, 1, vec![cap]), 0.0)?;
+            let floor = he_g.minus(&AffineMatrix::identity_times(
+                n,
+                &AffineForm::constant(2.0 * s.g_floor),
+            ))?;
+            problem.add_positive(floor, 0.0)?;
+            let top = AffineMatrix::identity_times(nu, &nu_var.form());
+            let zt = ze.transpose();
+            let id = AffineMatrix::constant(&DMatrix::identity(n, n));
+            problem.add_positive(
+                AffineMatrix::blocks(&[vec![Some(&top), Some(&ze)], vec![Some(&zt), Some(&id)]])?,
+                0.0,
+            )?;
+            problem.minimize(nu_var.form())?;
+            Some(nu_var)
+        }
+    };
+    Ok(ExtendedProgram {
+        problem,
+        g,
+        z,
+        p,
+        q,
+        level,
+        gain_bound,
+    })
+}
+
+/// One point's SDP with the slack and the gain fixed (`G`, `Z` constants): `min γ` over `P`
+/// (H∞), or `min trace Q` over `(P, Q)` (H2) — the check of a point the main SDP did not carry.
+/// Returns the problem and the variables `(P, Q?, level)`.
+pub fn point_program(
+    plant: &Plant,
+    method: Method,
+    (g, z): (&DMatrix<f64>, &DMatrix<f64>),
+    eps: f64,
+    decay_rate: f64,
+    margin: f64,
+) -> Result<(LmiProblem, SymmetricVar, ScalarVar), LmiError> {
+    let (n, nz) = (plant.n_states(), plant.n_outputs());
+    let mut problem = LmiProblem::new();
+    let p = problem.symmetric(n);
+    let level = problem.scalar();
+    let (ge, ze, pe) = (AffineMatrix::constant(g), AffineMatrix::constant(z), p.expr());
+    match method {
+        Method::Hinf => {
+            let m = hinf_matrix(plant, (&ge, &ze, &pe), &level.form(), eps, decay_rate)?;
+            problem.add_negative(m, margin)?;
+        }
+        Method::H2 => {
+            let q = problem.symmetric(nz);
+            let (lyap, cost) = h2_matrices(plant, (&ge, &ze, &pe), &q.expr(), eps, decay_rate)?;
+            problem.add_negative(lyap, margin)?;
+            problem.add_positive(cost, margin)?;
+            let slack = AffineForm::combination([(1.0, &level.form()), (-1.0, &q.expr().trace())]);
+            problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
+        }
+    }
+    problem.minimize(level.form())?;
+    Ok((problem, p, level))
+}
+
+/// `ε*` of the module docs for a common certificate `(X, Y)` at level `gamma` over `plants`:
+/// the extended LMIs hold with `G = P_i = X`, `Z = Y` for every `ε < ε*`. `None` when the common
+/// certificate is not strict at some point (or the data are not finite).
+pub fn epsilon_star(
+    plants: &[&Plant],
+    method: Method,
+    (x, y): (&DMatrix<f64>, &DMatrix<f64>),
+    gamma: f64,
+    decay_rate: f64,
+) -> Option<f64> {
+    let x_inv = x.clone().try_inverse()?;
+    let mut star = f64::INFINITY;
+    for plant in plants {
+        let n = plant.n_states();
+        let a = &plant.a + DMatrix::identity(n, n) * decay_rate;
+        let m = &a * x + &plant.b2 * y;
+        let nn = &plant.c1 * x + &plant.d12 * y;
+        let (nw, nz) = (plant.n_disturbances(), plant.n_outputs());
+        let (l, u) = match method {
+            Method::Hinf => {
+                let size = n + nw + nz;
+                let mut l = DMatrix::zeros(size, size);
+                l.view_mut((0, 0), (n, n)).copy_from(&(&m + m.transpose()));
+                l.view_mut((0, n), (n, nw)).copy_from(&plant.b1);
+                l.view_mut((n, 0), (nw, n)).copy_from(&plant.b1.transpose());
+                l.view_mut((0, n + nw), (n, nz)).copy_from(&nn.transpose());
+                l.view_mut((n + nw, 0), (nz, n)).copy_from(&nn);
+                l.view_mut((n, n + nw), (nw, nz)).copy_from(&plant.d11.transpose());
+                l.view_mut((n + nw, n), (nz, nw)).copy_from(&plant.d11);
+                for i in n..size {
+                    l[(i, i)] = -gamma;
+                }
+                let mut u = DMatrix::zeros(size, n);
+                u.view_mut((0, 0), (n, n)).copy_from(&m);
+                u.view_mut((n + nw, 0), (nz, n)).copy_from(&nn);
+                (l, u)
+            }
+            Method::H2 => {
+                let size = n + nw;
+                let mut l = DMatrix::zeros(size, size);
+                l.view_mut((0, 0), (n, n)).copy_from(&(&m + m.transpose()));
+                l.view_mut((0, n), (n, nw)).copy_from(&plant.b1);
+                l.view_mut((n, 0), (nw, n)).copy_from(&plant.b1.transpose());
+                for i in n..size {
+                    l[(i, i)] = -1.0;
+                }
+                let mut u = DMatrix::zeros(size, n);
+                u.view_mut((0, 0), (n, n)).copy_from(&m);
+                (l, u)
+            }
+        };
+        let neg = (&l + l.transpose()) * -0.5;
+        let chol = neg.cholesky()?;
+        // λ_max((−L)^{-1/2} u X⁻¹ uᵀ (−L)^{-1/2}) = λ_max(W X⁻¹ Wᵀ), W = L_c⁻¹ u, −L = L_c L_cᵀ.
+        let w = chol.l().solve_lower_triangular(&u)?;
+        let s = &w * &x_inv * w.transpose();
+        let top = ((&s + s.transpose()) * 0.5).symmetric_eigen().eigenvalues.max();
+        if !top.is_finite() {
+            return None;
+        }
+        if top > 0.0 {
+            star = star.min(2.0 / top);
+        }
+    }
+    Some(star)
+}
+
+/// The common part of a fixed vertex-dependent certificate in the original coordinates: the
+/// slack G, the gain K of `u = −K x` and ε (each point adds its own `P_i`).
+#[derive(Debug, Clone)]
+pub struct VertexCertificate {
+    pub g: DMatrix<f64>,
+    pub k: DMatrix<f64>,
+    pub eps: f64,
+}
+
+/// Relative steps by which a computed level is raised until its rounding-aware check passes.
+const LEVEL_STEPS: [f64; 5] = [1e-12, 1e-10, 1e-9, 1e-8, 1e-6];
+
+/// The closed-loop blocks of one point with rounding bounds: `M = (A + αI − B2 K) G`,
+/// `N = (C1 − D12 K) G` and the blocks `Q = [[He(M), P − Gᵀ + εM], [·, −εHe(G)]]`.
+fn bounded_blocks(
+    plant: &Plant,
+    c: &VertexCertificate,
+    p: &DMatrix<f64>,
+    decay_rate: f64,
+) -> (Bounded, Bounded, Bounded) {
+    let n = plant.n_states();
+    let kb = Bounded::exact(&c.k);
+    let a = Bounded::exact(&plant.a).plus(&Bounded::exact(&(DMatrix::identity(n, n) * decay_rate)));
+    let a_cl = a.minus(&Bounded::exact(&plant.b2).mul(&kb));
+    let c_cl = Bounded::exact(&plant.c1).minus(&Bounded::exact(&plant.d12).mul(&kb));
+    let gb = Bounded::exact(&c.g);
+    let m = a_cl.mul(&gb);
+    let nn = c_cl.mul(&gb);
+    let m12 = Bounded::exact(p)
+        .minus(&gb.transpose())
+        .plus(&m.scaled(c.eps));
+    let m22 = gb.plus_transpose().scaled(-c.eps);
+    let q = Bounded::blocks(
+        &[n, n],
+        &[n, n],
+        &[
+            vec![Some(&m.plus_transpose()), Some(&m12)],
+            vec![Some(&m12.transpose()), Some(&m22)],
+        ],
+    );
+    (q, m, nn)
+}
+
+/// The certified H∞ level of the certificate at one point: the smallest γ (raised by the
+/// [`LEVEL_STEPS`]) at which the rounding-aware `λ_max` of the extended H∞ matrix, assembled from
+/// the stored data, gain, G and `P_i`, is negative (`None`: no level; `P_i` is then not positive
+/// definite or the stability block fails). The level before rounding is the Schur complement
+/// `λ_max(S₀ + Rᵀ(−Q)⁻¹R)` of the `−γI` blocks (`S₀ = [[0, D11ᵀ], [D11, 0]]`,
+/// `R = [[B1, Nᵀ], [0, εNᵀ]]`).
+pub fn certified_hinf_level(
+    plant: &Plant,
+    c: &VertexCertificate,
+    p: &DMatrix<f64>,
+    decay_rate: f64,
+) -> Option<f64> {
+    let (n, nw, nz) = (plant.n_states(), plant.n_disturbances(), plant.n_outputs());
+    if Bounded::exact(p).lambda_min_bound() <= 0.0 {
+        return None;
+    }
+    let (q, _, nn) = bounded_blocks(plant, c, p, decay_rate);
+    let nt = nn.transpose();
+    let r = Bounded::blocks(
+        &[n, n],
+        &[nw, nz],
+        &[
+            vec![Some(&Bounded::exact(&plant.b1)), Some(&nt)],
+            vec![None, Some(&nt.scaled(c.eps))],
+        ],
+    );
+    let d11 = Bounded::exact(&plant.d11);
+    let s0 = Bounded::blocks(
+        &[nw, nz],
+        &[nw, nz],
+        &[vec![None, Some(&d11.transpose())], vec![Some(&d11), None]],
+    );
+    let neg_q = (&q.value + q.value.transpose()) * -0.5;
+    let chol = neg_q.cholesky()?;
+    let s = r.value.transpose() * chol.solve(&r.value) + &s0.value;
+    let level = ((&s + s.transpose()) * 0.5).symmetric_eigen().eigenvalues.max().max(0.0);
+    if !level.is_finite() {
+        return None;
+    }
+    let scale = level.max(1e-300);
+    LEVEL_STEPS.iter().find_map(|&step| {
+        let gamma = level + step * scale.max(1e-12);
+        let minus_g = s0.minus(&Bounded::exact(&(DMatrix::identity(nw + nz, nw + nz) * gamma)));
+        let m = Bounded::blocks(
+            &[2 * n, nw + nz],
+            &[2 * n, nw + nz],
+            &[vec![Some(&q), Some(&r)], vec![Some(&r.transpose()), Some(&minus_g)]],
+        );
+        (m.lambda_max_bound() < 0.0).then_some(gamma)
+    })
+}
+
+/// The certified H2 level (a bound on `‖T‖₂²`) of the certificate at one point: the Lyapunov
+/// block checked negative, and `trace Q` for `Q = N (He(G) − P)⁻¹ Nᵀ + τ I`, the smallest Q the
+/// second LMI allows, raised by τ until its rounding-aware check passes. `None`: no level.
+pub fn certified_h2_level(
+    plant: &Plant,
+    c: &VertexCertificate,
+    p: &DMatrix<f64>,
+    decay_rate: f64,
+) -> Option<f64> {
+    let (n, nw, nz) = (plant.n_states(), plant.n_disturbances(), plant.n_outputs());
+    let (q, _, nn) = bounded_blocks(plant, c, p, decay_rate);
+    let b1 = Bounded::exact(&plant.b1);
+    let minus_i = Bounded::exact(&-DMatrix::identity(nw, nw));
+    let r = Bounded::blocks(&[n, n], &[nw], &[vec![Some(&b1)], vec![None]]);
+    let lyap = Bounded::blocks(
+        &[2 * n, nw],
+        &[2 * n, nw],
+        &[vec![Some(&q), Some(&r)], vec![Some(&r.transpose()), Some(&minus_i)]],
+    );
+    if lyap.lambda_max_bound() >= 0.0 {
+        return None;
+    }
+    let gb = Bounded::exact(&c.g);
+    let corner = gb.plus_transpose().minus(&Bounded::exact(p));
+    let cv = (&corner.value + corner.value.transpose()) * 0.5;
+    let chol = cv.cholesky()?;
+    let q0 = &nn.value * chol.solve(&nn.value.transpose());
+    let q0 = (&q0 + q0.transpose()) * 0.5;
+    let base = q0.trace().max(1e-300);
+    LEVEL_STEPS.iter().find_map(|&step| {
+        let tau = step * base / nz.max(1) as f64;
+        let qm = Bounded::exact(&(&q0 + DMatrix::identity(nz, nz) * tau));
+        let m = Bounded::blocks(
+            &[nz, n],
+            &[nz, n],
+            &[vec![Some(&qm), Some(&nn)], vec![Some(&nn.transpose()), Some(&corner)]],
+        );
+        (m.scaled(-1.0).lambda_max_bound() < 0.0)
+            .then(|| qm.value.trace() * (1.0 + 4.0 * nz as f64 * f64::EPSILON))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lmi::{SolverSettings, Variable};
+    use crate::plant::examples::scalar_plant;
+
+    fn solve(p: &LmiProblem) -> crate::lmi::Solution {
+        p.solve(&SolverSettings::default()).unwrap()
+    }
+
+    /// For one plant the extended H∞ LMI at small ε reaches the common optimum: on the scalar
+    /// plant `x' = −x + w + u`, `z = [x; u]`, γ* = 1/√2 (the closed form of `src/synth/mod.rs`).
+    #[test]
+    fn scalar_hinf_reaches_the_closed_form() {
+        let plant = scalar_plant(-1.0, 1.0);
+        let prog = extended_program(&[&plant], Method::Hinf, 1e-3, 0.0, 1e-9, 1e4, None).unwrap();
+        let sol = solve(&prog.problem);
+        assert!(sol.status.has_solution(), "{:?}", sol.status);
+        let gamma = sol.scalar(&prog.level);
+        let star = 0.5f64.sqrt();
+        assert!(gamma >= star * (1.0 - 1e-6) && gamma <= star * (1.0 + 1e-2), "γ = {gamma}");
+        // The certificate re-checked in rounding-aware arithmetic proves a level ≥ γ*.
+        let g = sol.value(&prog.g);
+        let z = sol.value(&prog.z);
+        let k = -&z * g.clone().try_inverse().unwrap();
+        let c = VertexCertificate { g, k, eps: 1e-3 };
+        let p = sol.value(&prog.p[0]);
+        let level = certified_hinf_level(&plant, &c, &p, 0.0).unwrap();
+        assert!(level >= star * (1.0 - 1e-9) && level <= gamma * (1.0 + 1e-6), "{level}");
+    }
+
+    /// ε* is where the common certificate stops satisfying the extended LMI: just below it the
+    /// extended matrix at `G = P = X`, `Z = Y` is negative definite, just above it not.
+    #[test]
+    fn epsilon_star_is_the_exact_threshold() {
+        let plant = scalar_plant(-1.0, 1.0);
+        // X = 1, Y = −1 (K = 1): A_cl = −2; the common bounded-real matrix at γ = 1 holds.
+        let (x, y) = (DMatrix::from_element(1, 1, 1.0), DMatrix::from_element(1, 1, -1.0));
+        let star = epsilon_star(&[&plant], Method::Hinf, (&x, &y), 1.0, 0.0).unwrap();
+        assert!(star.is_finite() && star > 0.0);
+        let lmax = |eps: f64| {
+            let (xe, ye) = (AffineMatrix::constant(&x), AffineMatrix::constant(&y));
+            let m = hinf_matrix(&plant, (&xe, &ye, &xe), &AffineForm::constant(1.0), eps, 0.0)
+                .unwrap()
+                .constant_part();
+            ((&m + m.transpose()) * 0.5).symmetric_eigen().eigenvalues.max()
+        };
+        assert!(lmax(star * (1.0 - 1e-6)) < 0.0);
+        assert!(lmax(star * (1.0 + 1e-6)) > 0.0);
+    }
+}

@@ -1,0 +1,562 @@
+//! `--lyapunov vertex`: robust H∞ or H2 state feedback with one Lyapunov matrix per vertex and a
+//! common slack (the extended LMIs of `src/synth/extended_lmi.rs`), checked at every vertex.
+//!
+//! 1. The common-Lyapunov design runs first (the default drivers). Its certificate (X, Y) is a
+//!    vertex-dependent one with `G = P_i = X`, `Z = Y` for every `ε < ε*`; the extended SDPs are
+//!    posed in the coordinates centred at X (`x̃ = X^{-1/2} x`), where that certificate is the
+//!    identity. Without a common certificate (a box beyond quadratic stabilisability) the
+//!    coordinates are centred at the nominal design's X.
+//! 2. **The scalar ε** (one SDP `min level` over `(G, Z, P_i)` on the active vertices per ε; the
+//!    LMIs are jointly convex for fixed ε only): the grid `ε_k = ε₀·10^{k/2}`, k = 0…12, with
+//!    `ε₀ = ε*/2` (so the first SDP contains the common solution and the search never ends above
+//!    it) or `ε₀ = 10⁻²/max(1, ‖Ã‖₂)` without a common certificate; then a golden-section search
+//!    on log ε between the neighbours of the best grid point, to `|Δ log₁₀ ε| < 0.05`. The level
+//!    need not be unimodal in ε: the grid finds the basin, the golden section refines it.
+//! 3. **Every vertex.** At the best ε, each vertex the SDP did not carry is checked with G and
+//!    Z fixed by its own small SDP in `P_j` (`min γ_j`, or `min trace Q_j`); the worst of those
+//!    whose level exceeds the SDP's by more than `rtol` join the active set and the SDP is
+//!    solved again, until every vertex passes (the exact active-vertex strategy of the common
+//!    design, with the LMI check replaced by this SDP, since a fixed gain needs its own `P_j`).
+//! 4. **The gain** at the back-off: level ≤ (1 + backoff)·best, `He(G) ⪰ 2g₀I` with g₀ half the
+//!    best solution's, `min ‖Z‖₂²` (so `‖K‖₂ ≤ ‖Z‖₂/g₀`), checked at every vertex the same way;
+//!    if that fails, the best solution's gain.
+//! 5. **Certificate.** `G`, `P_i` and the gain are mapped to the original coordinates and the
+//!    extended LMIs re-assembled from the stored data with rounding bounds at every vertex; the
+//!    reported level is the largest certified vertex level. The gain is analysed at every vertex
+//!    (`verify_gain`) like any other.
+//! 6. If that level is not below the common design's, the common design is returned (note
+//!    `vertex_not_better`): `--lyapunov vertex` never reports a worse level than `common`.
+
+use super::error::SynthError;
+use super::extended_lmi::{
+    certified_h2_level, certified_hinf_level, epsilon_star, extended_program, point_program,
+    GainStage, VertexCertificate,
+};
+use super::coordinates::Coordinates;
+use super::note::Note;
+use super::observer::SynthObserver;
+use super::options::{Lyapunov, Method, SynthOptions};
+use super::result::{EpsilonTrial, SynthResult, SynthStatus, VertexLyapunovCheck};
+use super::run::Run;
+use super::verification::verify_gain;
+use super::vertex_set::{ActiveSet, DesignPoints};
+use crate::lmi::SolveStatus;
+use crate::plant::Plant;
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Grid of the ε search: `ε₀·10^{k/2}`, k = 0 … `GRID_STEPS − 1`.
+const GRID_STEPS: i32 = 13;
+/// The golden-section search stops when the bracket is this narrow in log₁₀ ε.
+const GOLDEN_WIDTH: f64 = 0.05;
+/// Bound on the slack in the centred coordinates (`He(G) ⪯ 2·G_MAX·I`; the common certificate
+/// is `G = I` there).
+const G_MAX: f64 = 1e6;
+
+/// The common design, the vertex-dependent search, the comparison (module docs).
+pub fn synthesize_vertex_lyapunov(
+    points: DesignPoints,
+    options: &SynthOptions,
+    observer: &mut dyn SynthObserver,
+) -> Result<SynthResult, SynthError> {
+    let started = Instant::now();
+    let common_options = SynthOptions {
+        lyapunov: Lyapunov::Common,
+        ..options.clone()
+    };
+    let common = match options.method {
+        Method::Hinf => super::hinf::synthesize_hinf(points, &common_options, observer)?,
+        Method::H2 => super::h2::synthesize_h2(points, &common_options, observer)?,
+    };
+    // One design point: a Lyapunov matrix per vertex is the common one.
+    if points.is_nominal() {
+        return Ok(common);
+    }
+    let common_cert = match (&common.k, &common.x, common.gamma) {
+        (Some(k), Some(x), Some(level))
+            if matches!(common.status, SynthStatus::Optimal | SynthStatus::Feasible) =>
+        {
+            Some((x.clone(), -(k * x), level))
+        }
+        _ => None,
+    };
+    let centre = match &common_cert {
+        Some((x, _, _)) => Some(x.clone()),
+        None => {
+            let nominal = SynthOptions {
+                nominal: true,
+                lyapunov: Lyapunov::Common,
+                ..options.clone()
+            };
+            let r = match options.method {
+                Method::Hinf => super::hinf::synthesize_hinf(points_nominal(points), &nominal, observer)?,
+                Method::H2 => super::h2::synthesize_h2(points_nominal(points), &nominal, observer)?,
+            };
+            r.x
+        }
+    };
+    let mut run = Run::new(points, options, observer);
+    run.active = ActiveSet::from_indices(&run.points, &common.stats.active_vertices);
+    if let Some(c) = centre.as_ref().and_then(Coordinates::centered_at) {
+        run.coords = c;
+    }
+    let mut search = Search::new(&run, options);
+    let common_level = common_cert.as_ref().map(|c| c.2);
+    let eps_star = common_cert.as_ref().and_then(|(x, y, level)| {
+        let plants = run.active_plants();
+        let refs: Vec<&Plant> = plants.iter().collect();
+        let (xt, yt) = (
+            &run.coords.t * x * run.coords.t.transpose(),
+            y * run.coords.t.transpose(),
+        );
+        let sdp_level = match options.method {
+            Method::Hinf => *level,
+            Method::H2 => level * level,
+        };
+        epsilon_star(&refs, options.method, (&xt, &yt), sdp_level, options.decay_rate)
+    });
+    let eps0 = match eps_star {
+        Some(s) if s.is_finite() && s > 0.0 => 0.5 * s,
+        _ => {
+            let a = run.coords.plant(&run.points.uncertain_plant().nominal).a;
+            1e-2 / a.singular_values().max().max(1.0)
+        }
+    };
+    let best_eps = search.epsilon(&mut run, eps0)?;
+    let outcome = match best_eps {
+        Some(eps) => search.certify(&mut run, eps)?,
+        None => None,
+    };
+    let common_status = common.status;
+    let check = |search: &Search, level_best: Option<f64>, eps: Option<f64>, covered| VertexLyapunovCheck {
+        common_status,
+        common_level,
+        epsilon_star: eps_star,
+        epsilon: eps,
+        search: search.trials.clone(),
+        vertex_level_best: level_best,
+        points_certified: run_points(&points),
+        parameters_covered: covered,
+    };
+    let vertex_better = match (&outcome, common_level) {
+        (Some(o), Some(c)) => o.level <= c,
+        (Some(_), None) => true,
+        (None, _) => false,
+    };
+    if !vertex_better {
+        let mut r = common;
+        let stats = std::mem::take(&mut run.stats);
+        merge_stats(&mut r, stats);
+        if let Some(c) = common_level {
+            r.notes.push(Note::VertexNotBetter {
+                common: c,
+                vertex: outcome.as_ref().map(|o| o.level),
+            });
+        } else if !matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible) {
+            r.message = format!(
+                "{} The vertex-dependent search found no certificate either (ε from {:.3e}, {} SDPs); the search over ε is not convex, so this is no proof that none exists.",
+                r.message,
+                eps0,
+                search.trials.len()
+            );
+        }
+        r.vertex_lyapunov = Some(check(&search, outcome.as_ref().map(|o| o.best), best_eps, "time_varying"));
+        r.stats.total_seconds = started.elapsed().as_secs_f64();
+        return Ok(r);
+    }
+    let o = outcome.expect("vertex_better implies an outcome");
+    let verified = match verify_gain(&run.points, &o.k, -1.0, &o.g_sym) {
+        Ok(v) => v,
+        Err(e) => {
+            let mut r = super::hinf::failure(&run, format!("verification failed: {e}"));
+            r.vertex_lyapunov = Some(check(&search, Some(o.best), Some(o.eps), "constant"));
+            return Ok(super::run::with_run_facts(r, run, started));
+        }
+    };
+    let mut r = super::empty_result(options, &run.points, SynthStatus::Feasible, String::new());
+    let norm = match options.method {
+        Method::Hinf => verified.hinf_norm,
+        Method::H2 => verified.h2_norm,
+    };
+    if !verified.all_stable || norm.is_none_or(|v| v > o.level) {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "the vertex-dependent certificate claims level {:.6e}, but the analysis finds max Re(eig) = {:e} and norm {:?} at the vertices: not reported",
+            o.level, verified.max_real_eig, norm
+        );
+        r.verified = Some(verified);
+        r.vertex_lyapunov = Some(check(&search, Some(o.best), Some(o.eps), "constant"));
+        return Ok(super::run::with_run_facts(r, run, started));
+    }
+    r.lyapunov = Lyapunov::Vertex;
+    r.gamma = Some(o.level);
+    r.gamma_best = Some(o.best);
+    r.gamma_certificate = Some(o.level);
+    r.backoff = Some(o.backoff);
+    r.k = Some(o.k.clone());
+    r.verified = Some(verified);
+    r.message = format!(
+        "vertex-dependent Lyapunov certificate at ε = {:.3e} (SDP coordinates), checked at all {} vertices; common-Lyapunov level {}",
+        o.eps,
+        run.points.len(),
+        common_level.map_or("none".to_string(), |c| format!("{c:.6e}"))
+    );
+    r.notes.push(Note::ConstantParametersOnly {
+        points: run.points.len(),
+    });
+    r.vertex_lyapunov = Some(check(&search, Some(o.best), Some(o.eps), "constant"));
+    let common_stats = common.stats;
+    let mut r = super::run::with_run_facts(r, run, started);
+    r.stats.sdp_solves += common_stats.sdp_solves;
+    r.stats.iterations += common_stats.iterations;
+    r.stats.solve_seconds += common_stats.solve_seconds;
+    r.stats.bisection_steps += common_stats.bisection_steps;
+    for (k, v) in common_stats.statuses {
+        *r.stats.statuses.entry(k).or_default() += v;
+    }
+    Ok(r)
+}
+
+fn run_points(points: &DesignPoints) -> u64 {
+    points.len()
+}
+
+fn points_nominal(points: DesignPoints) -> DesignPoints {
+    DesignPoints::new(points.uncertain_plant(), true).with_deadline(points.check_deadline())
+}
+
+/// Adds the vertex search's solver statistics to the (returned) common result's.
+fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
+    r.stats.sdp_solves += s.sdp_solves;
+    r.stats.iterations += s.iterations;
+    r.stats.solve_seconds += s.solve_seconds;
+    r.stats.deadline_hits += s.deadline_hits;
+    for (k, v) in s.statuses {
+        *r.stats.statuses.entry(k).or_default() += v;
+    }
+}
+
+/// A solution of the extended SDP in the SDP's coordinates.
+struct Solved {
+    g: DMatrix<f64>,
+    z: DMatrix<f64>,
+    /// `P_i` of the active points, in the active set's order.
+    p: Vec<DMatrix<f64>>,
+    /// The SDP's level variable (γ, or μ ≥ ‖T‖₂²).
+    level: f64,
+}
+
+/// The certified outcome in the original coordinates.
+struct Outcome {
+    k: DMatrix<f64>,
+    g_sym: DMatrix<f64>,
+    eps: f64,
+    /// The returned gain's certified level (γ or H2 bound).
+    level: f64,
+    /// The best solution's certified level, before the back-off.
+    best: f64,
+    backoff: f64,
+}
+
+struct Search {
+    method: Method,
+    decay: f64,
+    margin: f64,
+    rtol: f64,
+    backoff: f64,
+    trials: Vec<EpsilonTrial>,
+}
+
+impl Search {
+    fn new(run: &Run, options: &SynthOptions) -> Self {
+        let _ = run;
+        Search {
+            method: options.method,
+            decay: options.decay_rate,
+            margin: options.margin,
+            rtol: options.rtol,
+            backoff: options.backoff,
+            trials: Vec::new(),
+        }
+    }
+
+    /// The natural level (γ, or the H2 bound √μ) of the SDP's level variable.
+    fn natural(&self, level: f64) -> f64 {
+        match self.method {
+            Method::Hinf => level,
+            Method::H2 => level.max(0.0).sqrt(),
+        }
+    }
+
+    /// One extended SDP on the active points at `eps` (or its gain stage).
+    fn solve(
+        &self,
+        run: &mut Run,
+        eps: f64,
+        stage: Option<GainStage>,
+    ) -> Result<Option<Solved>, SynthError> {
+        let plants = run.active_plants();
+        let refs: Vec<&Plant> = plants.iter().collect();
+        let prog = extended_program(&refs, self.method, eps, self.decay, self.margin, G_MAX, stage)?;
+        let label = match stage {
+            None => format!("vertex-dependent, eps = {eps:.3e}"),
+            Some(_) => format!("vertex-dependent back-off: min ||Z||, eps = {eps:.3e}"),
+        };
+        let sol = run.solve(&label, &prog.problem)?;
+        if !sol.status.has_solution() {
+            return Ok(None);
+        }
+        let p = prog
+            .p
+            .iter()
+            .map(|v| {
+                let m = sol.value(v);
+                (&m + m.transpose()) * 0.5
+            })
+            .collect();
+        Ok(Some(Solved {
+            g: sol.value(&prog.g),
+            z: sol.value(&prog.z),
+            p,
+            level: sol.scalar(&prog.level),
+        }))
+    }
+
+    /// Step 2 of the module docs: the ε of the smallest level on the active points.
+    fn epsilon(&mut self, run: &mut Run, eps0: f64) -> Result<Option<f64>, SynthError> {
+        let mut best: Option<(f64, f64)> = None;
+        let mut grid = Vec::new();
+        for k in 0..GRID_STEPS {
+            if run.points.expired() || run.observer.cancelled() {
+                break;
+            }
+            let eps = eps0 * 10f64.powf(k as f64 / 2.0);
+            let level = self.trial(run, eps)?;
+            grid.push((eps, level));
+            if let Some(l) = level {
+                if best.is_none_or(|(_, b)| l < b) {
+                    best = Some((eps, l));
+                }
+            }
+        }
+        let Some((e_best, _)) = best else {
+            return Ok(None);
+        };
+        // Golden section on log ε between the neighbours of the best grid point.
+        let step = 0.5f64;
+        let (mut lo, mut hi) = (e_best.log10() - step, e_best.log10() + step);
+        let phi = (5f64.sqrt() - 1.0) / 2.0;
+        let value = |s: &mut Self, run: &mut Run, x: f64| -> Result<f64, SynthError> {
+            Ok(s.trial(run, 10f64.powf(x))?.unwrap_or(f64::INFINITY))
+        };
+        let mut x1 = hi - phi * (hi - lo);
+        let mut x2 = lo + phi * (hi - lo);
+        let mut f1 = value(self, run, x1)?;
+        let mut f2 = value(self, run, x2)?;
+        while hi - lo > GOLDEN_WIDTH && !run.points.expired() && !run.observer.cancelled() {
+            if f1 <= f2 {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - phi * (hi - lo);
+                f1 = value(self, run, x1)?;
+            } else {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + phi * (hi - lo);
+                f2 = value(self, run, x2)?;
+            }
+        }
+        Ok(self
+            .trials
+            .iter()
+            .filter_map(|t| t.level.map(|l| (t.epsilon, l)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(e, _)| e))
+    }
+
+    fn trial(&mut self, run: &mut Run, eps: f64) -> Result<Option<f64>, SynthError> {
+        let level = self.solve(run, eps, None)?.map(|s| self.natural(s.level));
+        self.trials.push(EpsilonTrial {
+            epsilon: eps,
+            level,
+        });
+        Ok(level)
+    }
+
+    /// Levels of the points the SDP did not carry, with `(G, Z)` fixed (one SDP each, in
+    /// parallel): `(index, level variable, P_j)`; `None` where the SDP has no solution.
+    fn point_levels(
+        &self,
+        run: &mut Run,
+        eps: f64,
+        s: &Solved,
+    ) -> Result<Vec<(u64, Option<(f64, DMatrix<f64>)>)>, SynthError> {
+        let others: Vec<u64> = (0..run.points.len())
+            .filter(|i| !run.active.contains(*i))
+            .collect();
+        let settings = run.solver.clone();
+        let (coords, points) = (&run.coords, &run.points);
+        let solved: Vec<(u64, Result<(Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64), SynthError>)> = others
+            .par_iter()
+            .map(|&i| {
+                let plant = coords.plant(&points.plant(i));
+                let out = point_program(&plant, self.method, (&s.g, &s.z), eps, self.decay, self.margin)
+                    .map_err(SynthError::Lmi)
+                    .and_then(|(prob, p, level)| {
+                        let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
+                        let value = sol.status.has_solution().then(|| {
+                            let m = sol.value(&p);
+                            (sol.scalar(&level), (&m + m.transpose()) * 0.5)
+                        });
+                        Ok((value, sol.status, sol.iterations, sol.solve_time))
+                    });
+                (i, out)
+            })
+            .collect();
+        let mut out = Vec::with_capacity(solved.len());
+        for (i, r) in solved {
+            let (value, status, iterations, seconds) = r?;
+            run.stats.record(status, iterations, seconds);
+            out.push((i, value));
+        }
+        if !out.is_empty() {
+            run.observer.after_solve(
+                &format!("vertex-dependent check of {} vertices (fixed G, Z; one SDP each)", out.len()),
+                SolveStatus::Solved,
+                0,
+                0.0,
+            );
+        }
+        Ok(out)
+    }
+
+    /// Steps 3–5 of the module docs at `eps`: `None` when no certificate holds at every vertex.
+    fn certify(&mut self, run: &mut Run, eps: f64) -> Result<Option<Outcome>, SynthError> {
+        let Some((best_sol, best_p)) = self.carried(run, eps, None)? else {
+            return Ok(None);
+        };
+        let Some(best) = self.certified(run, eps, &best_sol, &best_p) else {
+            return Ok(None);
+        };
+        let mut chosen = (best.clone(), 0.0);
+        if self.backoff > 0.0 && !run.points.expired() {
+            let he_g = &best_sol.g + best_sol.g.transpose();
+            let floor = 0.25 * he_g.symmetric_eigen().eigenvalues.min();
+            let f = 1.0 + self.backoff;
+            let cap = match self.method {
+                Method::Hinf => best_sol.level * f,
+                Method::H2 => best_sol.level * f * f,
+            };
+            if floor > 0.0 {
+                let stage = GainStage {
+                    level_cap: cap,
+                    g_floor: floor,
+                };
+                if let Some((sol, p)) = self.carried(run, eps, Some(stage))? {
+                    if let Some(c) = self.certified(run, eps, &sol, &p) {
+                        if c.0 <= best.0 * (1.0 + self.backoff) * (1.0 + self.rtol) {
+                            chosen = (c, self.backoff);
+                        }
+                    }
+                }
+            }
+        }
+        let ((level, k, g_sym), backoff) = chosen;
+        Ok(Some(Outcome {
+            k,
+            g_sym,
+            eps,
+            level,
+            best: best.0,
+            backoff,
+        }))
+    }
+
+    /// Solves at `eps` on the active points, grows the active set until every other vertex
+    /// passes its fixed-(G, Z) check; the solution and every point's `P_i` (indexed by point).
+    #[allow(clippy::type_complexity)]
+    fn carried(
+        &mut self,
+        run: &mut Run,
+        eps: f64,
+        stage: Option<GainStage>,
+    ) -> Result<Option<(Solved, Vec<Option<DMatrix<f64>>>)>, SynthError> {
+        loop {
+            let Some(sol) = self.solve(run, eps, stage)? else {
+                return Ok(None);
+            };
+            let target = match stage {
+                None => sol.level,
+                Some(s) => s.level_cap,
+            };
+            let levels = self.point_levels(run, eps, &sol)?;
+            let tol = match self.method {
+                Method::Hinf => 1.0 + self.rtol,
+                Method::H2 => (1.0 + self.rtol) * (1.0 + self.rtol),
+            };
+            let violated: Vec<(u64, f64)> = levels
+                .iter()
+                .filter_map(|(i, v)| match v {
+                    Some((l, _)) if *l <= target * tol => None,
+                    Some((l, _)) => Some((*i, *l)),
+                    None => Some((*i, f64::INFINITY)),
+                })
+                .collect();
+            if violated.is_empty() {
+                let mut p: Vec<Option<DMatrix<f64>>> = vec![None; run.points.len() as usize];
+                for (j, &i) in run.active.indices().iter().enumerate() {
+                    p[i as usize] = Some(sol.p[j].clone());
+                }
+                for (i, v) in levels {
+                    p[i as usize] = v.map(|(_, m)| m);
+                }
+                return Ok(Some((sol, p)));
+            }
+            if run.points.expired() || !run.grow(&violated) {
+                return Ok(None);
+            }
+        }
+    }
+
+    /// The certificate in the original coordinates, checked at every point: `(level, K,
+    /// sym(G))` with the largest certified vertex level (γ, or the H2 bound).
+    fn certified(
+        &self,
+        run: &Run,
+        eps: f64,
+        sol: &Solved,
+        p: &[Option<DMatrix<f64>>],
+    ) -> Option<(f64, DMatrix<f64>, DMatrix<f64>)> {
+        let t_inv = &run.coords.t_inv;
+        let g = t_inv * &sol.g * t_inv.transpose();
+        let z = &sol.z * t_inv.transpose();
+        let k = -(z * g.clone().try_inverse()?);
+        if !k.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let cert = VertexCertificate {
+            g: g.clone(),
+            k: k.clone(),
+            eps,
+        };
+        let points = &run.points;
+        let levels: Option<Vec<f64>> = (0..points.len())
+            .into_par_iter()
+            .map(|i| {
+                let pt = p[i as usize].as_ref()?;
+                let pi = t_inv * pt * t_inv.transpose();
+                let pi = (&pi + pi.transpose()) * 0.5;
+                let plant = points.plant(i);
+                match self.method {
+                    Method::Hinf => certified_hinf_level(&plant, &cert, &pi, self.decay),
+                    Method::H2 => certified_h2_level(&plant, &cert, &pi, self.decay).map(f64::sqrt),
+                }
+            })
+            .collect();
+        let level = levels?.into_iter().fold(0.0, f64::max);
+        Some((level, k, (&g + g.transpose()) * 0.5))
+    }
+}
