@@ -154,16 +154,16 @@ pub fn h2_matrices(
 
 /// The extended SDP over `plants` (in the SDP's coordinates) at a fixed ε: `min γ` (H∞) or
 /// `min μ` (H2), every LMI strict by `margin`; with `stage`, the gain stage instead
-/// ([`GainStage`]). The slack is kept bounded, `He(G) ⪯ 2 g_max I`, so that the SDP has an
-/// optimum (in coordinates where the common-X certificate is the identity, `g_max` is a large
-/// multiple of it).
+/// ([`GainStage`]). The slack and the gain part are kept bounded, `He(G) ⪯ 2 g_max I` and
+/// `‖Z‖₂ ≤ z_max`, so that the feasible set is bounded and the SDP has an optimum (the LMIs
+/// then bound every `P_i` too: the 2×2 leading block forces `P_i ≺ He(G)`-sized entries).
 pub fn extended_program(
     plants: &[&Plant],
     method: Method,
     eps: f64,
     decay_rate: f64,
     margin: f64,
-    g_max: f64,
+    (g_max, z_max): (f64, f64),
     stage: Option<GainStage>,
 ) -> Result<ExtendedProgram, LmiError> {
     let first = plants[0];
@@ -199,6 +199,15 @@ pub fn extended_program(
     let he_g = ge.plus_transpose()?;
     let cap = AffineMatrix::identity_times(n, &AffineForm::constant(2.0 * g_max)).minus(&he_g)?;
     problem.add_positive(cap, 0.0)?;
+    let (zt, zi) = (
+        ze.transpose(),
+        AffineMatrix::constant(&(DMatrix::identity(nu, nu) * z_max)),
+    );
+    let ni = AffineMatrix::constant(&(DMatrix::identity(n, n) * z_max));
+    problem.add_positive(
+        AffineMatrix::blocks(&[vec![Some(&zi), Some(&ze)], vec![Some(&zt), Some(&ni)]])?,
+        0.0,
+    )?;
     let gain_bound = match stage {
         None => {
             problem.minimize(level.form())?;
@@ -336,20 +345,39 @@ pub fn epsilon_star(
     Some(star)
 }
 
-/// The common part of a fixed vertex-dependent certificate in the original coordinates: the
-/// slack G, the gain K of `u = −K x` and ε (each point adds its own `P_i`).
+/// The common part of a fixed vertex-dependent certificate: the gain K of `u = −K x` (original
+/// coordinates), the slack `G̃` in the SDP's coordinates `x̃ = T x` (`T`, and the computed
+/// `T_inv ≈ T⁻¹`), and ε; each point adds its own `P̃_i`.
+///
+/// The certificate it stands for is `G = T_inv G̃ T_invᵀ`, `P_i = T_inv P̃_i T_invᵀ` in the
+/// original coordinates (exact real matrices, never formed). The check assembles the extended
+/// matrix congruent to the original one by `S = diag(T, T, I, I)` from the stored data, K, T and
+/// `T_inv` with rounding bounds (`src/analysis/rounding.rs`): with `E = T T_inv`,
+/// `Â = T (A + αI − B2 K) T_inv`, `Ĉ = (C1 − D12 K) T_inv`,
+///
+/// ```text
+///   T (A_cl G) Tᵀ = Â G̃ Eᵀ,   T P Tᵀ = E P̃ Eᵀ,   T G Tᵀ = E G̃ Eᵀ,   T Gᵀ C_clᵀ = E G̃ᵀ Ĉᵀ,
+/// ```
+/// so `S M Sᵀ` is assembled without forming G or P. A strictly negative `S M Sᵀ` forces S (and
+/// T) to be nonsingular and proves `M ≺ 0` for the exact data, gain and certificate — whether or
+/// not `T_inv` is an exact inverse. In these coordinates the certificate is well conditioned
+/// (the TWIP: eigenvalues of `P̃_i` in [0.1, 6] against [2e-4, 60] for `P_i`), which is what lets
+/// the rounding-aware check pass at a level within 1e-6 of the computed one.
 #[derive(Debug, Clone)]
 pub struct VertexCertificate {
-    pub g: DMatrix<f64>,
     pub k: DMatrix<f64>,
+    pub g: DMatrix<f64>,
+    pub t: DMatrix<f64>,
+    pub t_inv: DMatrix<f64>,
     pub eps: f64,
 }
 
 /// Relative steps by which a computed level is raised until its rounding-aware check passes.
-const LEVEL_STEPS: [f64; 5] = [1e-12, 1e-10, 1e-9, 1e-8, 1e-6];
+const LEVEL_STEPS: [f64; 9] = [1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
 
-/// The closed-loop blocks of one point with rounding bounds: `M = (A + αI − B2 K) G`,
-/// `N = (C1 − D12 K) G` and the blocks `Q = [[He(M), P − Gᵀ + εM], [·, −εHe(G)]]`.
+/// The blocks of one point with rounding bounds (see [`VertexCertificate`]): the stability block
+/// `Q = [[He(Â G̃ Eᵀ), E P̃ Eᵀ − E G̃ᵀ Eᵀ + ε Â G̃ Eᵀ], [·, −ε He(E G̃ Eᵀ)]]`, `T B1` and
+/// `N̂ᵀ = T Gᵀ C_clᵀ = E G̃ᵀ Ĉᵀ`.
 fn bounded_blocks(
     plant: &Plant,
     c: &VertexCertificate,
@@ -358,16 +386,21 @@ fn bounded_blocks(
 ) -> (Bounded, Bounded, Bounded) {
     let n = plant.n_states();
     let kb = Bounded::exact(&c.k);
+    let (t, t_inv) = (Bounded::exact(&c.t), Bounded::exact(&c.t_inv));
     let a = Bounded::exact(&plant.a).plus(&Bounded::exact(&(DMatrix::identity(n, n) * decay_rate)));
     let a_cl = a.minus(&Bounded::exact(&plant.b2).mul(&kb));
     let c_cl = Bounded::exact(&plant.c1).minus(&Bounded::exact(&plant.d12).mul(&kb));
-    let gb = Bounded::exact(&c.g);
-    let m = a_cl.mul(&gb);
-    let nn = c_cl.mul(&gb);
-    let m12 = Bounded::exact(p)
-        .minus(&gb.transpose())
-        .plus(&m.scaled(c.eps));
-    let m22 = gb.plus_transpose().scaled(-c.eps);
+    let a_hat = t.mul(&a_cl).mul(&t_inv);
+    let c_hat = c_cl.mul(&t_inv);
+    let e = t.mul(&t_inv);
+    let et = e.transpose();
+    let g = Bounded::exact(&c.g);
+    let g_e = g.mul(&et);
+    let m = a_hat.mul(&g_e);
+    let e_g_e = e.mul(&g_e);
+    let e_p_e = e.mul(&Bounded::exact(p)).mul(&et);
+    let m12 = e_p_e.minus(&e_g_e.transpose()).plus(&m.scaled(c.eps));
+    let m22 = e_g_e.plus_transpose().scaled(-c.eps);
     let q = Bounded::blocks(
         &[n, n],
         &[n, n],
@@ -376,15 +409,15 @@ fn bounded_blocks(
             vec![Some(&m12.transpose()), Some(&m22)],
         ],
     );
-    (q, m, nn)
+    let n_t = e.mul(&g.transpose().mul(&c_hat.transpose()));
+    (q, t.mul(&Bounded::exact(&plant.b1)), n_t)
 }
 
-/// The certified H∞ level of the certificate at one point: the smallest γ (raised by the
-/// [`LEVEL_STEPS`]) at which the rounding-aware `λ_max` of the extended H∞ matrix, assembled from
-/// the stored data, gain, G and `P_i`, is negative (`None`: no level; `P_i` is then not positive
-/// definite or the stability block fails). The level before rounding is the Schur complement
-/// `λ_max(S₀ + Rᵀ(−Q)⁻¹R)` of the `−γI` blocks (`S₀ = [[0, D11ᵀ], [D11, 0]]`,
-/// `R = [[B1, Nᵀ], [0, εNᵀ]]`).
+/// The certified H∞ level of the certificate at one point (`p` = `P̃_i`): the smallest γ (the
+/// computed level raised by the [`LEVEL_STEPS`]) at which the rounding-aware `λ_max` of the
+/// extended H∞ matrix is negative; `None`: no level (the stability block fails, or no step
+/// passes). The computed level is the Schur complement `λ_max(S₀ + Rᵀ(−Q)⁻¹R)` of the `−γI`
+/// blocks (`S₀ = [[0, D11ᵀ], [D11, 0]]`, `R = [[T B1, N̂ᵀ], [0, εN̂ᵀ]]`).
 pub fn certified_hinf_level(
     plant: &Plant,
     c: &VertexCertificate,
@@ -392,18 +425,11 @@ pub fn certified_hinf_level(
     decay_rate: f64,
 ) -> Option<f64> {
     let (n, nw, nz) = (plant.n_states(), plant.n_disturbances(), plant.n_outputs());
-    if Bounded::exact(p).lambda_min_bound() <= 0.0 {
-        return None;
-    }
-    let (q, _, nn) = bounded_blocks(plant, c, p, decay_rate);
-    let nt = nn.transpose();
+    let (q, tb1, n_t) = bounded_blocks(plant, c, p, decay_rate);
     let r = Bounded::blocks(
         &[n, n],
         &[nw, nz],
-        &[
-            vec![Some(&Bounded::exact(&plant.b1)), Some(&nt)],
-            vec![None, Some(&nt.scaled(c.eps))],
-        ],
+        &[vec![Some(&tb1), Some(&n_t)], vec![None, Some(&n_t.scaled(c.eps))]],
     );
     let d11 = Bounded::exact(&plant.d11);
     let s0 = Bounded::blocks(
@@ -418,9 +444,8 @@ pub fn certified_hinf_level(
     if !level.is_finite() {
         return None;
     }
-    let scale = level.max(1e-300);
     LEVEL_STEPS.iter().find_map(|&step| {
-        let gamma = level + step * scale.max(1e-12);
+        let gamma = level + step * level.max(1e-12);
         let minus_g = s0.minus(&Bounded::exact(&(DMatrix::identity(nw + nz, nw + nz) * gamma)));
         let m = Bounded::blocks(
             &[2 * n, nw + nz],
@@ -431,9 +456,11 @@ pub fn certified_hinf_level(
     })
 }
 
-/// The certified H2 level (a bound on `‖T‖₂²`) of the certificate at one point: the Lyapunov
-/// block checked negative, and `trace Q` for `Q = N (He(G) − P)⁻¹ Nᵀ + τ I`, the smallest Q the
-/// second LMI allows, raised by τ until its rounding-aware check passes. `None`: no level.
+/// The certified H2 level (a bound on `‖T‖₂²`) of the certificate at one point (`p` = `P̃_i`):
+/// the Lyapunov block checked negative, and `trace Q` for `Q = N̂ (He(E G̃ Eᵀ) − E P̃ Eᵀ)⁻¹ N̂ᵀ + τI`
+/// (the smallest Q the second LMI allows, in the congruent form; Q is not transformed, since
+/// the congruence acts on the state blocks only), raised by τ until its rounding-aware check
+/// passes. `None`: no level.
 pub fn certified_h2_level(
     plant: &Plant,
     c: &VertexCertificate,
@@ -441,10 +468,9 @@ pub fn certified_h2_level(
     decay_rate: f64,
 ) -> Option<f64> {
     let (n, nw, nz) = (plant.n_states(), plant.n_disturbances(), plant.n_outputs());
-    let (q, _, nn) = bounded_blocks(plant, c, p, decay_rate);
-    let b1 = Bounded::exact(&plant.b1);
+    let (q, tb1, n_t) = bounded_blocks(plant, c, p, decay_rate);
     let minus_i = Bounded::exact(&-DMatrix::identity(nw, nw));
-    let r = Bounded::blocks(&[n, n], &[nw], &[vec![Some(&b1)], vec![None]]);
+    let r = Bounded::blocks(&[n, n], &[nw], &[vec![Some(&tb1)], vec![None]]);
     let lyap = Bounded::blocks(
         &[2 * n, nw],
         &[2 * n, nw],
@@ -453,11 +479,15 @@ pub fn certified_h2_level(
     if lyap.lambda_max_bound() >= 0.0 {
         return None;
     }
-    let gb = Bounded::exact(&c.g);
-    let corner = gb.plus_transpose().minus(&Bounded::exact(p));
+    let (t, t_inv) = (Bounded::exact(&c.t), Bounded::exact(&c.t_inv));
+    let e = t.mul(&t_inv);
+    let et = e.transpose();
+    let e_g_e = e.mul(&Bounded::exact(&c.g)).mul(&et);
+    let corner = e_g_e.plus_transpose().minus(&e.mul(&Bounded::exact(p)).mul(&et));
+    let nn = n_t.transpose();
     let cv = (&corner.value + corner.value.transpose()) * 0.5;
     let chol = cv.cholesky()?;
-    let q0 = &nn.value * chol.solve(&nn.value.transpose());
+    let q0 = &nn.value * chol.solve(&n_t.value);
     let q0 = (&q0 + q0.transpose()) * 0.5;
     let base = q0.trace().max(1e-300);
     LEVEL_STEPS.iter().find_map(|&step| {
@@ -466,7 +496,7 @@ pub fn certified_h2_level(
         let m = Bounded::blocks(
             &[nz, n],
             &[nz, n],
-            &[vec![Some(&qm), Some(&nn)], vec![Some(&nn.transpose()), Some(&corner)]],
+            &[vec![Some(&qm), Some(&nn)], vec![Some(&n_t), Some(&corner)]],
         );
         (m.scaled(-1.0).lambda_max_bound() < 0.0)
             .then(|| qm.value.trace() * (1.0 + 4.0 * nz as f64 * f64::EPSILON))
@@ -488,7 +518,8 @@ mod tests {
     #[test]
     fn scalar_hinf_reaches_the_closed_form() {
         let plant = scalar_plant(-1.0, 1.0);
-        let prog = extended_program(&[&plant], Method::Hinf, 1e-3, 0.0, 1e-9, 1e4, None).unwrap();
+        let prog =
+            extended_program(&[&plant], Method::Hinf, 1e-3, 0.0, 1e-9, (1e4, 1e4), None).unwrap();
         let sol = solve(&prog.problem);
         assert!(sol.status.has_solution(), "{:?}", sol.status);
         let gamma = sol.scalar(&prog.level);
@@ -498,7 +529,8 @@ mod tests {
         let g = sol.value(&prog.g);
         let z = sol.value(&prog.z);
         let k = -&z * g.clone().try_inverse().unwrap();
-        let c = VertexCertificate { g, k, eps: 1e-3 };
+        let id = DMatrix::identity(1, 1);
+        let c = VertexCertificate { k, g, t: id.clone(), t_inv: id, eps: 1e-3 };
         let p = sol.value(&prog.p[0]);
         let level = certified_hinf_level(&plant, &c, &p, 0.0).unwrap();
         assert!(level >= star * (1.0 - 1e-9) && level <= gamma * (1.0 + 1e-6), "{level}");

@@ -46,13 +46,14 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Grid of the ε search: `ε₀·10^{k/2}`, k = 0 … `GRID_STEPS − 1`.
-const GRID_STEPS: i32 = 13;
 /// The golden-section search stops when the bracket is this narrow in log₁₀ ε.
-const GOLDEN_WIDTH: f64 = 0.05;
-/// Bound on the slack in the centred coordinates (`He(G) ⪯ 2·G_MAX·I`; the common certificate
-/// is `G = I` there).
-const G_MAX: f64 = 1e6;
+const GOLDEN_WIDTH: f64 = 0.1;
+/// Bounds on the slack and on Z in the SDP's coordinates, relative to the reference
+/// certificate's (`He(G) ⪯ 2·BOUND·g_ref·I`, `‖Z‖₂ ≤ BOUND·z_ref`).
+const BOUND: f64 = 1e3;
+const Z_BOUND: f64 = 1e2;
+/// The back-off of the reference certificate (module docs).
+const REFERENCE_BACKOFF: f64 = 2e-2;
 
 /// The common design, the vertex-dependent search, the comparison (module docs).
 pub fn synthesize_vertex_lyapunov(
@@ -81,7 +82,25 @@ pub fn synthesize_vertex_lyapunov(
         }
         _ => None,
     };
-    let centre = match &common_cert {
+    // The reference certificate the SDPs are centred at: the common design's, or — when its
+    // back-off is small, so that its X is nearly singular (the TWIP: cond(X) = 7e6 and a pole
+    // at −2.6e4 at the default back-off) — the common design at REFERENCE_BACKOFF.
+    let reference = match &common_cert {
+        Some(c) if options.method == Method::Hinf && options.backoff < REFERENCE_BACKOFF => {
+            let o = SynthOptions {
+                backoff: REFERENCE_BACKOFF,
+                ..common_options.clone()
+            };
+            let r = super::hinf::synthesize_hinf(points, &o, observer)?;
+            match (&r.k, &r.x, r.gamma) {
+                (Some(k), Some(x), Some(level)) => Some((x.clone(), -(k * x), level)),
+                _ => Some(c.clone()),
+            }
+        }
+        Some(c) => Some(c.clone()),
+        None => None,
+    };
+    let centre = match &reference {
         Some((x, _, _)) => Some(x.clone()),
         None => {
             let nominal = SynthOptions {
@@ -103,7 +122,7 @@ pub fn synthesize_vertex_lyapunov(
     }
     let mut search = Search::new(&run, options);
     let common_level = common_cert.as_ref().map(|c| c.2);
-    let eps_star = common_cert.as_ref().and_then(|(x, y, level)| {
+    let eps_star = reference.as_ref().and_then(|(x, y, level)| {
         let plants = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
         let (xt, yt) = (
@@ -116,14 +135,27 @@ pub fn synthesize_vertex_lyapunov(
         };
         epsilon_star(&refs, options.method, (&xt, &yt), sdp_level, options.decay_rate)
     });
-    let eps0 = match eps_star {
-        Some(s) if s.is_finite() && s > 0.0 => 0.5 * s,
-        _ => {
-            let a = run.coords.plant(&run.points.uncertain_plant().nominal).a;
-            1e-2 / a.singular_values().max().max(1.0)
+    // The time scale of the closed loop in the SDP's coordinates: ε is searched around 1/ρ.
+    let nominal_t = run.coords.plant(&run.points.uncertain_plant().nominal);
+    let a_cl = match &reference {
+        Some((x, y, _)) => {
+            let k = -(y * x.clone().try_inverse().unwrap_or_else(|| x.clone()));
+            &nominal_t.a - &nominal_t.b2 * (k * &run.coords.t_inv)
         }
+        None => nominal_t.a.clone(),
     };
-    let best_eps = search.epsilon(&mut run, eps0)?;
+    let rho = a_cl.singular_values().max().max(1e-12);
+    search.z_max = Z_BOUND
+        * reference
+            .as_ref()
+            .map_or(1.0, |(_, y, _)| (y * run.coords.t.transpose()).singular_values().max())
+            .max(1.0);
+    let mut grid: Vec<f64> = (-4..=2).map(|k| 10f64.powi(k) / rho).collect();
+    if let Some(s) = eps_star.filter(|s| s.is_finite() && *s > 0.0) {
+        grid.insert(0, 0.5 * s);
+    }
+    let eps0 = grid[0];
+    let best_eps = search.epsilon(&mut run, &grid)?;
     let outcome = match best_eps {
         Some(eps) => search.certify(&mut run, eps)?,
         None => None,
@@ -241,8 +273,6 @@ fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
 struct Solved {
     g: DMatrix<f64>,
     z: DMatrix<f64>,
-    /// `P_i` of the active points, in the active set's order.
-    p: Vec<DMatrix<f64>>,
     /// The SDP's level variable (γ, or μ ≥ ‖T‖₂²).
     level: f64,
 }
@@ -265,6 +295,7 @@ struct Search {
     margin: f64,
     rtol: f64,
     backoff: f64,
+    z_max: f64,
     trials: Vec<EpsilonTrial>,
 }
 
@@ -277,8 +308,15 @@ impl Search {
             margin: options.margin,
             rtol: options.rtol,
             backoff: options.backoff,
+            z_max: BOUND,
             trials: Vec::new(),
         }
+    }
+
+    /// The strictness margin at ε: below the slack block's own size `2ε` (G ≈ I in the
+    /// centred coordinates), which a fixed margin would otherwise force up.
+    fn margin(&self, eps: f64) -> f64 {
+        self.margin.min(1e-3 * eps)
     }
 
     /// The natural level (γ, or the H2 bound √μ) of the SDP's level variable.
@@ -298,7 +336,15 @@ impl Search {
     ) -> Result<Option<Solved>, SynthError> {
         let plants = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
-        let prog = extended_program(&refs, self.method, eps, self.decay, self.margin, G_MAX, stage)?;
+        let prog = extended_program(
+            &refs,
+            self.method,
+            eps,
+            self.decay,
+            self.margin(eps),
+            (BOUND, self.z_max),
+            stage,
+        )?;
         let label = match stage {
             None => format!("vertex-dependent, eps = {eps:.3e}"),
             Some(_) => format!("vertex-dependent back-off: min ||Z||, eps = {eps:.3e}"),
@@ -307,33 +353,21 @@ impl Search {
         if !sol.status.has_solution() {
             return Ok(None);
         }
-        let p = prog
-            .p
-            .iter()
-            .map(|v| {
-                let m = sol.value(v);
-                (&m + m.transpose()) * 0.5
-            })
-            .collect();
         Ok(Some(Solved {
             g: sol.value(&prog.g),
             z: sol.value(&prog.z),
-            p,
             level: sol.scalar(&prog.level),
         }))
     }
 
     /// Step 2 of the module docs: the ε of the smallest level on the active points.
-    fn epsilon(&mut self, run: &mut Run, eps0: f64) -> Result<Option<f64>, SynthError> {
+    fn epsilon(&mut self, run: &mut Run, grid: &[f64]) -> Result<Option<f64>, SynthError> {
         let mut best: Option<(f64, f64)> = None;
-        let mut grid = Vec::new();
-        for k in 0..GRID_STEPS {
+        for &eps in grid {
             if run.points.expired() || run.observer.cancelled() {
                 break;
             }
-            let eps = eps0 * 10f64.powf(k as f64 / 2.0);
             let level = self.trial(run, eps)?;
-            grid.push((eps, level));
             if let Some(l) = level {
                 if best.is_none_or(|(_, b)| l < b) {
                     best = Some((eps, l));
@@ -344,7 +378,7 @@ impl Search {
             return Ok(None);
         };
         // Golden section on log ε between the neighbours of the best grid point.
-        let step = 0.5f64;
+        let step = 1.0f64;
         let (mut lo, mut hi) = (e_best.log10() - step, e_best.log10() + step);
         let phi = (5f64.sqrt() - 1.0) / 2.0;
         let value = |s: &mut Self, run: &mut Run, x: f64| -> Result<f64, SynthError> {
@@ -386,24 +420,24 @@ impl Search {
         Ok(level)
     }
 
-    /// Levels of the points the SDP did not carry, with `(G, Z)` fixed (one SDP each, in
-    /// parallel): `(index, level variable, P_j)`; `None` where the SDP has no solution.
+    /// Levels of every point with `(G, Z)` fixed (one small SDP each, in parallel; also for the
+    /// points the main SDP carried, whose own `P_i` come from a larger, less accurate solve):
+    /// `(index, level variable, P_j)`; `None` where the SDP has no solution.
     fn point_levels(
         &self,
         run: &mut Run,
         eps: f64,
         s: &Solved,
     ) -> Result<Vec<(u64, Option<(f64, DMatrix<f64>)>)>, SynthError> {
-        let others: Vec<u64> = (0..run.points.len())
-            .filter(|i| !run.active.contains(*i))
-            .collect();
+        let others: Vec<u64> = (0..run.points.len()).collect();
+        let t0 = Instant::now();
         let settings = run.solver.clone();
         let (coords, points) = (&run.coords, &run.points);
         let solved: Vec<(u64, Result<(Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64), SynthError>)> = others
             .par_iter()
             .map(|&i| {
                 let plant = coords.plant(&points.plant(i));
-                let out = point_program(&plant, self.method, (&s.g, &s.z), eps, self.decay, self.margin)
+                let out = point_program(&plant, self.method, (&s.g, &s.z), eps, self.decay, self.margin(eps))
                     .map_err(SynthError::Lmi)
                     .and_then(|(prob, p, level)| {
                         let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
@@ -417,19 +451,25 @@ impl Search {
             })
             .collect();
         let mut out = Vec::with_capacity(solved.len());
+        let (mut iterations_total, mut worst) = (0u32, SolveStatus::Solved);
         for (i, r) in solved {
             let (value, status, iterations, seconds) = r?;
             run.stats.record(status, iterations, seconds);
+            iterations_total += iterations;
+            if !status.has_solution() || (status != SolveStatus::Solved && worst == SolveStatus::Solved) {
+                worst = status;
+            }
             out.push((i, value));
         }
-        if !out.is_empty() {
-            run.observer.after_solve(
-                &format!("vertex-dependent check of {} vertices (fixed G, Z; one SDP each)", out.len()),
-                SolveStatus::Solved,
-                0,
-                0.0,
-            );
-        }
+        run.observer.after_solve(
+            &format!(
+                "vertex-dependent check of all {} vertices (fixed G, Z; one SDP each, worst status shown)",
+                out.len()
+            ),
+            worst,
+            iterations_total,
+            t0.elapsed().as_secs_f64(),
+        );
         Ok(out)
     }
 
@@ -499,6 +539,7 @@ impl Search {
             };
             let violated: Vec<(u64, f64)> = levels
                 .iter()
+                .filter(|(i, _)| !run.active.contains(*i))
                 .filter_map(|(i, v)| match v {
                     Some((l, _)) if *l <= target * tol => None,
                     Some((l, _)) => Some((*i, *l)),
@@ -507,9 +548,6 @@ impl Search {
                 .collect();
             if violated.is_empty() {
                 let mut p: Vec<Option<DMatrix<f64>>> = vec![None; run.points.len() as usize];
-                for (j, &i) in run.active.indices().iter().enumerate() {
-                    p[i as usize] = Some(sol.p[j].clone());
-                }
                 for (i, v) in levels {
                     p[i as usize] = v.map(|(_, m)| m);
                 }
@@ -538,8 +576,10 @@ impl Search {
             return None;
         }
         let cert = VertexCertificate {
-            g: g.clone(),
             k: k.clone(),
+            g: sol.g.clone(),
+            t: run.coords.t.clone(),
+            t_inv: t_inv.clone(),
             eps,
         };
         let points = &run.points;
@@ -547,12 +587,10 @@ impl Search {
             .into_par_iter()
             .map(|i| {
                 let pt = p[i as usize].as_ref()?;
-                let pi = t_inv * pt * t_inv.transpose();
-                let pi = (&pi + pi.transpose()) * 0.5;
                 let plant = points.plant(i);
                 match self.method {
-                    Method::Hinf => certified_hinf_level(&plant, &cert, &pi, self.decay),
-                    Method::H2 => certified_h2_level(&plant, &cert, &pi, self.decay).map(f64::sqrt),
+                    Method::Hinf => certified_hinf_level(&plant, &cert, pt, self.decay),
+                    Method::H2 => certified_h2_level(&plant, &cert, pt, self.decay).map(f64::sqrt),
                 }
             })
             .collect();
