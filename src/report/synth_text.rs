@@ -38,6 +38,18 @@ pub fn write_synth(
             writeln!(w, "offending vertex: {v}")?;
         }
     }
+    if let Some(v) = &r.vertex_lyapunov {
+        writeln!(
+            w,
+            "Lyapunov certificate     {} (covers {} parameters); common design {}, vertex-dependent best {}, eps {} ({} tried)",
+            r.lyapunov.as_str(),
+            v.parameters_covered.replace('_', "-"),
+            opt(v.common_level, 8),
+            opt(v.vertex_level_best, 8),
+            opt(v.epsilon, 3),
+            v.search.len()
+        )?;
+    }
     if let (Some(m), Some(_)) = (&r.multi_objective, &r.k) {
         writeln!(w, "H-infinity bound         {}", opt(m.hinf_bound, 8))?;
         writeln!(w, "H2 bound                 {}", opt(m.h2_bound, 8))?;

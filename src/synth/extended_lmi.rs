@@ -51,17 +51,14 @@ use crate::lmi::{
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 
-/// The variables of an extended SDP: the common slack G, `Z = K̂ G`, the per-point Lyapunov
-/// matrices `P_i` (and `Q_i` for H2), the level (γ for H∞, μ ≥ ‖T‖₂² for H2) and, in the gain
-/// stage, the bound `ν ≥ ‖Z‖₂²`.
+/// An extended SDP and the variables its callers read: the common slack G, `Z = K̂ G` and the
+/// level (γ for H∞, μ ≥ ‖T‖₂² for H2). The per-point `P_i` (and `Q_i`) are variables too; the
+/// final certificate takes them from [`point_program`] instead, one accurate small SDP a point.
 pub struct ExtendedProgram {
     pub problem: LmiProblem,
     pub g: MatrixVar,
     pub z: MatrixVar,
-    pub p: Vec<SymmetricVar>,
-    pub q: Vec<SymmetricVar>,
     pub level: ScalarVar,
-    pub gain_bound: Option<ScalarVar>,
 }
 
 /// What the second (gain) stage holds: the level at most `level_cap` and `He(G) ⪰ 2 g_floor I`,
@@ -90,20 +87,6 @@ fn slack_blocks(
     let m12 = p.minus(&g.transpose())?.plus_scaled(eps, &m)?;
     let m22 = g.plus_transpose()?.scaled(-eps);
     Ok([he_m, m12, m22, nn])
-}
-
-/// The extended stability matrix `S` (module docs).
-pub fn stability_matrix(
-    plant: &Plant,
-    g: &AffineMatrix,
-    z: &AffineMatrix,
-    p: &AffineMatrix,
-    eps: f64,
-    decay_rate: f64,
-) -> Result<AffineMatrix, LmiError> {
-    let [he_m, m12, m22, _] = slack_blocks(plant, g, z, p, eps, decay_rate)?;
-    let m21 = m12.transpose();
-    AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])
 }
 
 /// The extended H∞ matrix at level `gamma` (module docs).
@@ -173,8 +156,6 @@ pub fn extended_program(
     let z = problem.matrix(nu, n);
     let level = problem.scalar();
     let (ge, ze) = (g.expr(), z.expr());
-    let mut p = Vec::with_capacity(plants.len());
-    let mut q = Vec::new();
     for plant in plants {
         let pi = problem.symmetric(n);
         let pe = pi.expr();
@@ -191,10 +172,8 @@ pub fn extended_program(
                 problem.add_positive(cost, margin)?;
                 let slack = AffineForm::combination([(1.0, &level.form()), (-1.0, &qi.expr().trace())]);
                 problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
-                q.push(qi);
             }
         }
-        p.push(pi);
     }
     let he_g = ge.plus_transpose()?;
     let cap = AffineMatrix::identity_times(n, &AffineForm::constant(2.0 * g_max)).minus(&he_g)?;
@@ -208,11 +187,8 @@ pub fn extended_program(
         AffineMatrix::blocks(&[vec![Some(&zi), Some(&ze)], vec![Some(&zt), Some(&ni)]])?,
         0.0,
     )?;
-    let gain_bound = match stage {
-        None => {
-            problem.minimize(level.form())?;
-            None
-        }
+    match stage {
+        None => problem.minimize(level.form())?,
         Some(s) => {
             let nu_var = problem.scalar();
             let cap = AffineForm::constant(s.level_cap).plus(&level.form().scaled(-1.0));
@@ -230,17 +206,13 @@ pub fn extended_program(
                 0.0,
             )?;
             problem.minimize(nu_var.form())?;
-            Some(nu_var)
         }
-    };
+    }
     Ok(ExtendedProgram {
         problem,
         g,
         z,
-        p,
-        q,
         level,
-        gain_bound,
     })
 }
 
@@ -372,6 +344,14 @@ pub struct VertexCertificate {
     pub eps: f64,
 }
 
+/// A point's certified level and the rounding-aware bound on the largest eigenvalue of its LMIs
+/// there (negative; for the H2 pair, of the Lyapunov block and of minus the cost block).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Certified {
+    pub level: f64,
+    pub residual: f64,
+}
+
 /// Relative steps by which a computed level is raised until its rounding-aware check passes.
 const LEVEL_STEPS: [f64; 9] = [1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
 
@@ -423,7 +403,7 @@ pub fn certified_hinf_level(
     c: &VertexCertificate,
     p: &DMatrix<f64>,
     decay_rate: f64,
-) -> Option<f64> {
+) -> Option<Certified> {
     let (n, nw, nz) = (plant.n_states(), plant.n_disturbances(), plant.n_outputs());
     let (q, tb1, n_t) = bounded_blocks(plant, c, p, decay_rate);
     let r = Bounded::blocks(
@@ -452,7 +432,11 @@ pub fn certified_hinf_level(
             &[2 * n, nw + nz],
             &[vec![Some(&q), Some(&r)], vec![Some(&r.transpose()), Some(&minus_g)]],
         );
-        (m.lambda_max_bound() < 0.0).then_some(gamma)
+        let bound = m.lambda_max_bound();
+        (bound < 0.0).then_some(Certified {
+            level: gamma,
+            residual: bound,
+        })
     })
 }
 
@@ -466,7 +450,7 @@ pub fn certified_h2_level(
     c: &VertexCertificate,
     p: &DMatrix<f64>,
     decay_rate: f64,
-) -> Option<f64> {
+) -> Option<Certified> {
     let (n, nw, nz) = (plant.n_states(), plant.n_disturbances(), plant.n_outputs());
     let (q, tb1, n_t) = bounded_blocks(plant, c, p, decay_rate);
     let minus_i = Bounded::exact(&-DMatrix::identity(nw, nw));
@@ -476,7 +460,8 @@ pub fn certified_h2_level(
         &[2 * n, nw],
         &[vec![Some(&q), Some(&r)], vec![Some(&r.transpose()), Some(&minus_i)]],
     );
-    if lyap.lambda_max_bound() >= 0.0 {
+    let lyap_bound = lyap.lambda_max_bound();
+    if lyap_bound >= 0.0 {
         return None;
     }
     let (t, t_inv) = (Bounded::exact(&c.t), Bounded::exact(&c.t_inv));
@@ -498,8 +483,11 @@ pub fn certified_h2_level(
             &[nz, n],
             &[vec![Some(&qm), Some(&nn)], vec![Some(&n_t), Some(&corner)]],
         );
-        (m.scaled(-1.0).lambda_max_bound() < 0.0)
-            .then(|| qm.value.trace() * (1.0 + 4.0 * nz as f64 * f64::EPSILON))
+        let bound = m.scaled(-1.0).lambda_max_bound();
+        (bound < 0.0).then(|| Certified {
+            level: qm.value.trace() * (1.0 + 4.0 * nz as f64 * f64::EPSILON),
+            residual: bound.max(lyap_bound),
+        })
     })
 }
 
@@ -528,11 +516,17 @@ mod tests {
         // The certificate re-checked in rounding-aware arithmetic proves a level ≥ γ*.
         let g = sol.value(&prog.g);
         let z = sol.value(&prog.z);
+        // The point SDP with (G, Z) fixed reaches the same level, and its P certifies it.
+        let (point, p, point_level) =
+            point_program(&plant, Method::Hinf, (&g, &z), 1e-3, 0.0, 1e-9).unwrap();
+        let psol = solve(&point);
+        assert!((psol.scalar(&point_level) - gamma).abs() < 1e-5 * gamma);
         let k = -&z * g.clone().try_inverse().unwrap();
         let id = DMatrix::identity(1, 1);
         let c = VertexCertificate { k, g, t: id.clone(), t_inv: id, eps: 1e-3 };
-        let p = sol.value(&prog.p[0]);
-        let level = certified_hinf_level(&plant, &c, &p, 0.0).unwrap();
+        let level = certified_hinf_level(&plant, &c, &psol.value(&p), 0.0)
+            .unwrap()
+            .level;
         assert!(level >= star * (1.0 - 1e-9) && level <= gamma * (1.0 + 1e-6), "{level}");
     }
 

@@ -37,6 +37,7 @@ pub enum Lyapunov {
 }
 
 impl Lyapunov {
+    /// The JSON and command-line value.
     pub fn as_str(self) -> &'static str {
         match self {
             Lyapunov::Common => "common",

@@ -199,7 +199,9 @@ pub struct SynthResult {
 /// (γ for H∞, the H2 bound for H2; `None`: no solution), in the SDP's coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct EpsilonTrial {
+    /// The scalar of the extended LMIs.
     pub epsilon: f64,
+    /// The level the SDP reached (`None`: no solution).
     pub level: Option<f64>,
 }
 
@@ -208,10 +210,12 @@ pub struct EpsilonTrial {
 pub struct VertexLyapunovCheck {
     /// The common-Lyapunov design's status and level (γ or H2 bound) that the search started from.
     pub common_status: SynthStatus,
+    /// The common design's level (`None` without a gain).
     pub common_level: Option<f64>,
     /// `ε*` of the common certificate (below it the common certificate satisfies the extended
     /// LMIs; `None` without one), and the ε of the returned certificate (SDP coordinates).
     pub epsilon_star: Option<f64>,
+    /// The ε of the returned (or best) certificate.
     pub epsilon: Option<f64>,
     /// Every ε tried, in order.
     pub search: Vec<EpsilonTrial>,

@@ -30,7 +30,7 @@
 use super::error::SynthError;
 use super::extended_lmi::{
     certified_h2_level, certified_hinf_level, epsilon_star, extended_program, point_program,
-    GainStage, VertexCertificate,
+    Certified, GainStage, VertexCertificate,
 };
 use super::coordinates::Coordinates;
 use super::note::Note;
@@ -145,6 +145,7 @@ pub fn synthesize_vertex_lyapunov(
         None => nominal_t.a.clone(),
     };
     let rho = a_cl.singular_values().max().max(1e-12);
+    search.rho = rho;
     search.z_max = Z_BOUND
         * reference
             .as_ref()
@@ -198,7 +199,7 @@ pub fn synthesize_vertex_lyapunov(
         return Ok(r);
     }
     let o = outcome.expect("vertex_better implies an outcome");
-    let verified = match verify_gain(&run.points, &o.k, -1.0, &o.g_sym) {
+    let verified = match verify_gain(&run.points, &o.k, o.residual, &o.g_sym) {
         Ok(v) => v,
         Err(e) => {
             let mut r = super::hinf::failure(&run, format!("verification failed: {e}"));
@@ -277,10 +278,21 @@ struct Solved {
     level: f64,
 }
 
+/// A gain with its certificate checked at every point: the largest certified level, the worst
+/// rounding-aware LMI eigenvalue bound, and `sym(G)` in the original coordinates.
+#[derive(Clone)]
+struct CertifiedGain {
+    level: f64,
+    residual: f64,
+    k: DMatrix<f64>,
+    g_sym: DMatrix<f64>,
+}
+
 /// The certified outcome in the original coordinates.
 struct Outcome {
     k: DMatrix<f64>,
     g_sym: DMatrix<f64>,
+    residual: f64,
     eps: f64,
     /// The returned gain's certified level (γ or H2 bound).
     level: f64,
@@ -296,6 +308,7 @@ struct Search {
     rtol: f64,
     backoff: f64,
     z_max: f64,
+    rho: f64,
     trials: Vec<EpsilonTrial>,
 }
 
@@ -309,14 +322,17 @@ impl Search {
             rtol: options.rtol,
             backoff: options.backoff,
             z_max: BOUND,
+            rho: 1.0,
             trials: Vec::new(),
         }
     }
 
-    /// The strictness margin at ε: below the slack block's own size `2ε` (G ≈ I in the
-    /// centred coordinates), which a fixed margin would otherwise force up.
+    /// The strictness margin at ε: the option's margin relative to the closed loop's scale ρ
+    /// (the He(M) blocks are of size ρ in the centred coordinates, and a solve is accurate
+    /// relative to its data), but below the slack block's own size `2ε` (G ≈ I there), which a
+    /// larger margin would force up.
     fn margin(&self, eps: f64) -> f64 {
-        self.margin.min(1e-3 * eps)
+        (self.margin * self.rho.max(1.0)).min(1e-3 * eps)
     }
 
     /// The natural level (γ, or the H2 bound √μ) of the SDP's level variable.
@@ -497,20 +513,21 @@ impl Search {
                 };
                 if let Some((sol, p)) = self.carried(run, eps, Some(stage))? {
                     if let Some(c) = self.certified(run, eps, &sol, &p) {
-                        if c.0 <= best.0 * (1.0 + self.backoff) * (1.0 + self.rtol) {
+                        if c.level <= best.level * (1.0 + self.backoff) * (1.0 + self.rtol) {
                             chosen = (c, self.backoff);
                         }
                     }
                 }
             }
         }
-        let ((level, k, g_sym), backoff) = chosen;
+        let (c, backoff) = chosen;
         Ok(Some(Outcome {
-            k,
-            g_sym,
+            k: c.k,
+            g_sym: c.g_sym,
+            residual: c.residual,
             eps,
-            level,
-            best: best.0,
+            level: c.level,
+            best: best.level,
             backoff,
         }))
     }
@@ -567,7 +584,7 @@ impl Search {
         eps: f64,
         sol: &Solved,
         p: &[Option<DMatrix<f64>>],
-    ) -> Option<(f64, DMatrix<f64>, DMatrix<f64>)> {
+    ) -> Option<CertifiedGain> {
         let t_inv = &run.coords.t_inv;
         let g = t_inv * &sol.g * t_inv.transpose();
         let z = &sol.z * t_inv.transpose();
@@ -583,18 +600,26 @@ impl Search {
             eps,
         };
         let points = &run.points;
-        let levels: Option<Vec<f64>> = (0..points.len())
+        let levels: Option<Vec<Certified>> = (0..points.len())
             .into_par_iter()
             .map(|i| {
                 let pt = p[i as usize].as_ref()?;
                 let plant = points.plant(i);
                 match self.method {
                     Method::Hinf => certified_hinf_level(&plant, &cert, pt, self.decay),
-                    Method::H2 => certified_h2_level(&plant, &cert, pt, self.decay).map(f64::sqrt),
+                    Method::H2 => certified_h2_level(&plant, &cert, pt, self.decay).map(|c| Certified {
+                        level: c.level.sqrt(),
+                        ..c
+                    }),
                 }
             })
             .collect();
-        let level = levels?.into_iter().fold(0.0, f64::max);
-        Some((level, k, (&g + g.transpose()) * 0.5))
+        let levels = levels?;
+        Some(CertifiedGain {
+            level: levels.iter().map(|c| c.level).fold(0.0, f64::max),
+            residual: levels.iter().map(|c| c.residual).fold(f64::NEG_INFINITY, f64::max),
+            k,
+            g_sym: (&g + g.transpose()) * 0.5,
+        })
     }
 }
