@@ -317,6 +317,10 @@ pub struct SweepArgs {
     /// Norm to minimise.
     #[arg(long, value_enum, default_value = "hinf")]
     pub method: MethodArg,
+    /// One Lyapunov matrix for the box at every scale, or one per vertex (constant parameters;
+    /// the limit is then the largest box with a verified vertex-dependent design).
+    #[arg(long, value_enum, default_value = "common")]
+    pub lyapunov: LyapunovArg,
     /// Write sweep.csv, sweep.svg and sweep.json into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,

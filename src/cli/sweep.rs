@@ -9,13 +9,13 @@
 //! Exit 0 when the sweep ran (infeasible scales are a result, not an error); 2 on bad input
 //! (unreadable problem, no uncertainty to scale, bad grid, H2 with D11 ≠ 0).
 
-use super::args::{MethodArg, SweepArgs};
+use super::args::{LyapunovArg, MethodArg, SweepArgs};
 use super::exit::{CliError, CliResult, ExitCode};
 use super::{load, output};
 use anyhow::anyhow;
 use indicatif::{ProgressBar, ProgressStyle};
 use lmisyn::batch::{sweep, sweep_output, ScaleGrid, SweepOptions, SweepPoint, SweepReport};
-use lmisyn::synth::{Method, SynthOptions};
+use lmisyn::synth::{Lyapunov, Method, SynthOptions};
 use serde::Serialize;
 use std::io::{IsTerminal, Write};
 
@@ -24,6 +24,8 @@ struct SweepJson<'a> {
     problem: &'a str,
     file: String,
     grid: Vec<f64>,
+    /// The Lyapunov certificate of every design (`common` or `vertex`).
+    lyapunov: &'static str,
     /// The largest scale at which robust synthesis was found feasible (the bisected limit, or the
     /// largest grid scale when all are feasible; `null` when none is).
     feasibility_limit: Option<f64>,
@@ -52,6 +54,10 @@ pub fn run(args: SweepArgs) -> CliResult {
     let options = SweepOptions {
         synth: SynthOptions {
             method,
+            lyapunov: match args.lyapunov {
+                LyapunovArg::Common => Lyapunov::Common,
+                LyapunovArg::Vertex => Lyapunov::Vertex,
+            },
             ..SynthOptions::default()
         },
         ..SweepOptions::default()
@@ -86,6 +92,7 @@ pub fn run(args: SweepArgs) -> CliResult {
         problem: &problem.name,
         file: file.clone(),
         grid: grid.scales(),
+        lyapunov: options.synth.lyapunov.as_str(),
         feasibility_limit: report.limit.largest_feasible,
         report: &report,
     };

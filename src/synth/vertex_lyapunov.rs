@@ -47,11 +47,16 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// The golden-section search stops when the bracket is this narrow in log₁₀ ε.
-const GOLDEN_WIDTH: f64 = 0.1;
+const GOLDEN_WIDTH: f64 = 0.25;
 /// Bounds on the slack and on Z in the SDP's coordinates, relative to the reference
 /// certificate's (`He(G) ⪯ 2·BOUND·g_ref·I`, `‖Z‖₂ ≤ BOUND·z_ref`).
 const BOUND: f64 = 1e3;
 const Z_BOUND: f64 = 1e2;
+/// Shrink factors of the box whose common design centres the SDPs when the box itself has no
+/// common certificate.
+const SHRINK_FACTORS: [f64; 3] = [0.8, 0.6, 0.4];
+/// The largest active set taken over from a common design that found no certificate.
+const MAX_INHERITED_ACTIVE: usize = 32;
 /// The back-off of the reference certificate (module docs).
 const REFERENCE_BACKOFF: f64 = 2e-2;
 
@@ -85,44 +90,66 @@ pub fn synthesize_vertex_lyapunov(
     // The reference certificate the SDPs are centred at: the common design's, or — when its
     // back-off is small, so that its X is nearly singular (the TWIP: cond(X) = 7e6 and a pole
     // at −2.6e4 at the default back-off) — the common design at REFERENCE_BACKOFF.
+    // The reference certificate the SDPs are centred at (and whose closed loop sets the scale
+    // of ε and the bound on Z): the common design's, or — when its back-off is small, so that
+    // its X is nearly singular (the TWIP: cond(X) = 7e6 and a pole at −2.6e4 at the default
+    // back-off) — the common design at REFERENCE_BACKOFF. A box beyond quadratic
+    // stabilisability has none: the common design of the box shrunk by SHRINK_FACTORS gives
+    // the coordinates then (a nearby certificate, used for scaling only, not for ε*).
+    let reference_options = SynthOptions {
+        backoff: options.backoff.max(REFERENCE_BACKOFF),
+        ..common_options.clone()
+    };
+    let certificate_of = |r: &SynthResult| match (&r.k, &r.x, r.gamma) {
+        (Some(k), Some(x), Some(level))
+            if matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible) =>
+        {
+            Some((x.clone(), -(k * x), level))
+        }
+        _ => None,
+    };
+    let common_driver = |p: DesignPoints, o: &SynthOptions, obs: &mut dyn SynthObserver| match o
+        .method
+    {
+        Method::Hinf => super::hinf::synthesize_hinf(p, o, obs),
+        Method::H2 => super::h2::synthesize_h2(p, o, obs),
+    };
+    let mut reference_is_exact = true;
     let reference = match &common_cert {
         Some(c) if options.method == Method::Hinf && options.backoff < REFERENCE_BACKOFF => {
-            let o = SynthOptions {
-                backoff: REFERENCE_BACKOFF,
-                ..common_options.clone()
-            };
-            let r = super::hinf::synthesize_hinf(points, &o, observer)?;
-            match (&r.k, &r.x, r.gamma) {
-                (Some(k), Some(x), Some(level)) => Some((x.clone(), -(k * x), level)),
-                _ => Some(c.clone()),
-            }
+            let r = common_driver(points, &reference_options, observer)?;
+            certificate_of(&r).or_else(|| Some(c.clone()))
         }
         Some(c) => Some(c.clone()),
-        None => None,
-    };
-    let centre = match &reference {
-        Some((x, _, _)) => Some(x.clone()),
         None => {
-            let nominal = SynthOptions {
-                nominal: true,
-                lyapunov: Lyapunov::Common,
-                ..options.clone()
-            };
-            let r = match options.method {
-                Method::Hinf => super::hinf::synthesize_hinf(points_nominal(points), &nominal, observer)?,
-                Method::H2 => super::h2::synthesize_h2(points_nominal(points), &nominal, observer)?,
-            };
-            r.x
+            reference_is_exact = false;
+            let mut found = None;
+            for f in SHRINK_FACTORS {
+                let shrunk = points.uncertain_plant().scaled_box(f);
+                let p = DesignPoints::new(&shrunk, false).with_deadline(points.check_deadline());
+                let r = common_driver(p, &reference_options, observer)?;
+                found = certificate_of(&r);
+                if found.is_some() || points.expired() {
+                    break;
+                }
+            }
+            found
         }
     };
+    let centre = reference.as_ref().map(|(x, _, _)| x.clone());
     let mut run = Run::new(points, options, observer);
-    run.active = ActiveSet::from_indices(&run.points, &common.stats.active_vertices);
+    // The common design's active vertices, unless it ended without a certificate on a large
+    // set (its stabilisability tests may carry every vertex): then the two opposite corners.
+    let carried = &common.stats.active_vertices;
+    if common_cert.is_some() || carried.len() <= MAX_INHERITED_ACTIVE {
+        run.active = ActiveSet::from_indices(&run.points, carried);
+    }
     if let Some(c) = centre.as_ref().and_then(Coordinates::centered_at) {
         run.coords = c;
     }
     let mut search = Search::new(&run, options);
     let common_level = common_cert.as_ref().map(|c| c.2);
-    let eps_star = reference.as_ref().and_then(|(x, y, level)| {
+    let eps_star = reference.as_ref().filter(|_| reference_is_exact).and_then(|(x, y, level)| {
         let plants = run.active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
         let (xt, yt) = (
@@ -151,7 +178,7 @@ pub fn synthesize_vertex_lyapunov(
             .as_ref()
             .map_or(1.0, |(_, y, _)| (y * run.coords.t.transpose()).singular_values().max())
             .max(1.0);
-    let mut grid: Vec<f64> = (-4..=2).map(|k| 10f64.powi(k) / rho).collect();
+    let mut grid: Vec<f64> = (-3..=1).map(|k| 10f64.powi(k) / rho).collect();
     if let Some(s) = eps_star.filter(|s| s.is_finite() && *s > 0.0) {
         grid.insert(0, 0.5 * s);
     }
@@ -253,10 +280,6 @@ pub fn synthesize_vertex_lyapunov(
 
 fn run_points(points: &DesignPoints) -> u64 {
     points.len()
-}
-
-fn points_nominal(points: DesignPoints) -> DesignPoints {
-    DesignPoints::new(points.uncertain_plant(), true).with_deadline(points.check_deadline())
 }
 
 /// Adds the vertex search's solver statistics to the (returned) common result's.
