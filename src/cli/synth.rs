@@ -9,8 +9,8 @@ use lmisyn::analysis::Spectrum;
 use lmisyn::problem::gain_file::write_gain;
 use lmisyn::report::synth_text::write_synth;
 use lmisyn::synth::{
-    synthesize_with_channel, GammaSearch, Lyapunov, Method, Objective, Region, SynthOptions, SynthResult,
-    SynthStatus, VertexStrategy,
+    synthesize_with_channel, GammaSearch, Lyapunov, Method, Objective, Region, SynthOptions,
+    SynthResult, SynthStatus, VertexStrategy,
 };
 
 /// The objective of `--method` with its weights; the weights only go with `mixed`.

@@ -102,7 +102,12 @@ pub fn hinf_matrix(
     let d11 = AffineMatrix::constant(&plant.d11);
     let gw = AffineMatrix::identity_times(plant.n_disturbances(), gamma).scaled(-1.0);
     let gz = AffineMatrix::identity_times(plant.n_outputs(), gamma).scaled(-1.0);
-    let (m21, b1t, nt, d11t) = (m12.transpose(), b1.transpose(), nn.transpose(), d11.transpose());
+    let (m21, b1t, nt, d11t) = (
+        m12.transpose(),
+        b1.transpose(),
+        nn.transpose(),
+        d11.transpose(),
+    );
     let (ent, en) = (nt.scaled(eps), nn.scaled(eps));
     AffineMatrix::blocks(&[
         vec![Some(&he_m), Some(&m12), Some(&b1), Some(&nt)],
@@ -122,7 +127,10 @@ pub fn h2_matrices(
 ) -> Result<(AffineMatrix, AffineMatrix), LmiError> {
     let [he_m, m12, m22, nn] = slack_blocks(plant, g, z, p, eps, decay_rate)?;
     let b1 = AffineMatrix::constant(&plant.b1);
-    let minus_i = AffineMatrix::constant(&-DMatrix::identity(plant.n_disturbances(), plant.n_disturbances()));
+    let minus_i = AffineMatrix::constant(&-DMatrix::identity(
+        plant.n_disturbances(),
+        plant.n_disturbances(),
+    ));
     let (m21, b1t) = (m12.transpose(), b1.transpose());
     let lyap = AffineMatrix::blocks(&[
         vec![Some(&he_m), Some(&m12), Some(&b1)],
@@ -170,7 +178,8 @@ pub fn extended_program(
                     h2_matrices(plant, (&ge, &ze, &pe), &qi.expr(), eps, decay_rate)?;
                 problem.add_negative(lyap, margin)?;
                 problem.add_positive(cost, margin)?;
-                let slack = AffineForm::combination([(1.0, &level.form()), (-1.0, &qi.expr().trace())]);
+                let slack =
+                    AffineForm::combination([(1.0, &level.form()), (-1.0, &qi.expr().trace())]);
                 problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
             }
         }
@@ -231,7 +240,11 @@ pub fn point_program(
     let mut problem = LmiProblem::new();
     let p = problem.symmetric(n);
     let level = problem.scalar();
-    let (ge, ze, pe) = (AffineMatrix::constant(g), AffineMatrix::constant(z), p.expr());
+    let (ge, ze, pe) = (
+        AffineMatrix::constant(g),
+        AffineMatrix::constant(z),
+        p.expr(),
+    );
     match method {
         Method::Hinf => {
             let m = hinf_matrix(plant, (&ge, &ze, &pe), &level.form(), eps, decay_rate)?;
@@ -277,7 +290,8 @@ pub fn epsilon_star(
                 l.view_mut((n, 0), (nw, n)).copy_from(&plant.b1.transpose());
                 l.view_mut((0, n + nw), (n, nz)).copy_from(&nn.transpose());
                 l.view_mut((n + nw, 0), (nz, n)).copy_from(&nn);
-                l.view_mut((n, n + nw), (nw, nz)).copy_from(&plant.d11.transpose());
+                l.view_mut((n, n + nw), (nw, nz))
+                    .copy_from(&plant.d11.transpose());
                 l.view_mut((n + nw, n), (nz, nw)).copy_from(&plant.d11);
                 for i in n..size {
                     l[(i, i)] = -gamma;
@@ -306,7 +320,10 @@ pub fn epsilon_star(
         // λ_max((−L)^{-1/2} u X⁻¹ uᵀ (−L)^{-1/2}) = λ_max(W X⁻¹ Wᵀ), W = L_c⁻¹ u, −L = L_c L_cᵀ.
         let w = chol.l().solve_lower_triangular(&u)?;
         let s = &w * &x_inv * w.transpose();
-        let top = ((&s + s.transpose()) * 0.5).symmetric_eigen().eigenvalues.max();
+        let top = ((&s + s.transpose()) * 0.5)
+            .symmetric_eigen()
+            .eigenvalues
+            .max();
         if !top.is_finite() {
             return None;
         }
@@ -409,7 +426,10 @@ pub fn certified_hinf_level(
     let r = Bounded::blocks(
         &[n, n],
         &[nw, nz],
-        &[vec![Some(&tb1), Some(&n_t)], vec![None, Some(&n_t.scaled(c.eps))]],
+        &[
+            vec![Some(&tb1), Some(&n_t)],
+            vec![None, Some(&n_t.scaled(c.eps))],
+        ],
     );
     let d11 = Bounded::exact(&plant.d11);
     let s0 = Bounded::blocks(
@@ -420,17 +440,26 @@ pub fn certified_hinf_level(
     let neg_q = (&q.value + q.value.transpose()) * -0.5;
     let chol = neg_q.cholesky()?;
     let s = r.value.transpose() * chol.solve(&r.value) + &s0.value;
-    let level = ((&s + s.transpose()) * 0.5).symmetric_eigen().eigenvalues.max().max(0.0);
+    let level = ((&s + s.transpose()) * 0.5)
+        .symmetric_eigen()
+        .eigenvalues
+        .max()
+        .max(0.0);
     if !level.is_finite() {
         return None;
     }
     LEVEL_STEPS.iter().find_map(|&step| {
         let gamma = level + step * level.max(1e-12);
-        let minus_g = s0.minus(&Bounded::exact(&(DMatrix::identity(nw + nz, nw + nz) * gamma)));
+        let minus_g = s0.minus(&Bounded::exact(
+            &(DMatrix::identity(nw + nz, nw + nz) * gamma),
+        ));
         let m = Bounded::blocks(
             &[2 * n, nw + nz],
             &[2 * n, nw + nz],
-            &[vec![Some(&q), Some(&r)], vec![Some(&r.transpose()), Some(&minus_g)]],
+            &[
+                vec![Some(&q), Some(&r)],
+                vec![Some(&r.transpose()), Some(&minus_g)],
+            ],
         );
         let bound = m.lambda_max_bound();
         (bound < 0.0).then_some(Certified {
@@ -458,7 +487,10 @@ pub fn certified_h2_level(
     let lyap = Bounded::blocks(
         &[2 * n, nw],
         &[2 * n, nw],
-        &[vec![Some(&q), Some(&r)], vec![Some(&r.transpose()), Some(&minus_i)]],
+        &[
+            vec![Some(&q), Some(&r)],
+            vec![Some(&r.transpose()), Some(&minus_i)],
+        ],
     );
     let lyap_bound = lyap.lambda_max_bound();
     if lyap_bound >= 0.0 {
@@ -468,7 +500,9 @@ pub fn certified_h2_level(
     let e = t.mul(&t_inv);
     let et = e.transpose();
     let e_g_e = e.mul(&Bounded::exact(&c.g)).mul(&et);
-    let corner = e_g_e.plus_transpose().minus(&e.mul(&Bounded::exact(p)).mul(&et));
+    let corner = e_g_e
+        .plus_transpose()
+        .minus(&e.mul(&Bounded::exact(p)).mul(&et));
     let nn = n_t.transpose();
     let cv = (&corner.value + corner.value.transpose()) * 0.5;
     let chol = cv.cholesky()?;
@@ -512,7 +546,10 @@ mod tests {
         assert!(sol.status.has_solution(), "{:?}", sol.status);
         let gamma = sol.scalar(&prog.level);
         let star = 0.5f64.sqrt();
-        assert!(gamma >= star * (1.0 - 1e-6) && gamma <= star * (1.0 + 1e-2), "γ = {gamma}");
+        assert!(
+            gamma >= star * (1.0 - 1e-6) && gamma <= star * (1.0 + 1e-2),
+            "γ = {gamma}"
+        );
         // The certificate re-checked in rounding-aware arithmetic proves a level ≥ γ*.
         let g = sol.value(&prog.g);
         let z = sol.value(&prog.z);
@@ -523,11 +560,83 @@ mod tests {
         assert!((psol.scalar(&point_level) - gamma).abs() < 1e-5 * gamma);
         let k = -&z * g.clone().try_inverse().unwrap();
         let id = DMatrix::identity(1, 1);
-        let c = VertexCertificate { k, g, t: id.clone(), t_inv: id, eps: 1e-3 };
+        let c = VertexCertificate {
+            k,
+            g,
+            t: id.clone(),
+            t_inv: id,
+            eps: 1e-3,
+        };
         let level = certified_hinf_level(&plant, &c, &psol.value(&p), 0.0)
             .unwrap()
             .level;
-        assert!(level >= star * (1.0 - 1e-9) && level <= gamma * (1.0 + 1e-6), "{level}");
+        assert!(
+            level >= star * (1.0 - 1e-9) && level <= gamma * (1.0 + 1e-6),
+            "{level}"
+        );
+    }
+
+    /// A seeded random plant (3 states, 2 inputs) in random coordinates `x̃ = T x`: the
+    /// rounding-aware level of the certificate, assembled in the congruent form from the
+    /// original data, K, T and T⁻¹ (a second computation), equals the level the point SDP found
+    /// for the same (G̃, Z̃) in the transformed data (a non-symmetric G̃ exercises the transposes).
+    #[test]
+    fn congruent_certificate_matches_the_sdp_level() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut m = |r: usize, c: usize| DMatrix::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0));
+        let (a, b1, b2, c1, d12) = (m(3, 3), m(3, 2), m(3, 2), m(4, 3), m(4, 2));
+        let t = m(3, 3) + DMatrix::identity(3, 3) * 2.0;
+        let t_inv = t.clone().try_inverse().unwrap();
+        for method in [Method::Hinf, Method::H2] {
+            let plant = Plant::new(
+                a.clone(),
+                b1.clone(),
+                b2.clone(),
+                c1.clone(),
+                None,
+                d12.clone(),
+            )
+            .unwrap();
+            let sdp_plant = plant.in_coordinates(&t, &t_inv);
+            let eps = 0.1;
+            let prog =
+                extended_program(&[&sdp_plant], method, eps, 0.0, 1e-8, (1e3, 1e3), None).unwrap();
+            let sol = solve(&prog.problem);
+            assert!(sol.status.has_solution(), "{method:?}: {:?}", sol.status);
+            let (g, z) = (sol.value(&prog.g), sol.value(&prog.z));
+            assert!(
+                (&g - g.transpose()).norm() > 1e-6 * g.norm(),
+                "G̃ is symmetric"
+            );
+            let (point, p, level) =
+                point_program(&sdp_plant, method, (&g, &z), eps, 0.0, 1e-8).unwrap();
+            let psol = solve(&point);
+            assert!(psol.status.has_solution(), "{method:?}: {:?}", psol.status);
+            let sdp_level = psol.scalar(&level);
+            let k = -(&z * g.clone().try_inverse().unwrap()) * &t;
+            let c = VertexCertificate {
+                k,
+                g,
+                t: t.clone(),
+                t_inv: t_inv.clone(),
+                eps,
+            };
+            let pt = psol.value(&p);
+            let pt = (&pt + pt.transpose()) * 0.5;
+            let certified = match method {
+                Method::Hinf => certified_hinf_level(&plant, &c, &pt, 0.0),
+                Method::H2 => certified_h2_level(&plant, &c, &pt, 0.0),
+            }
+            .unwrap();
+            assert!(certified.residual < 0.0);
+            let rel = (certified.level - sdp_level) / sdp_level;
+            assert!(
+                rel > -1e-6 && rel < 1e-4,
+                "{method:?}: {} vs {sdp_level}",
+                certified.level
+            );
+        }
     }
 
     /// ε* is where the common certificate stops satisfying the extended LMI: just below it the
@@ -536,15 +645,27 @@ mod tests {
     fn epsilon_star_is_the_exact_threshold() {
         let plant = scalar_plant(-1.0, 1.0);
         // X = 1, Y = −1 (K = 1): A_cl = −2; the common bounded-real matrix at γ = 1 holds.
-        let (x, y) = (DMatrix::from_element(1, 1, 1.0), DMatrix::from_element(1, 1, -1.0));
+        let (x, y) = (
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, -1.0),
+        );
         let star = epsilon_star(&[&plant], Method::Hinf, (&x, &y), 1.0, 0.0).unwrap();
         assert!(star.is_finite() && star > 0.0);
         let lmax = |eps: f64| {
             let (xe, ye) = (AffineMatrix::constant(&x), AffineMatrix::constant(&y));
-            let m = hinf_matrix(&plant, (&xe, &ye, &xe), &AffineForm::constant(1.0), eps, 0.0)
-                .unwrap()
-                .constant_part();
-            ((&m + m.transpose()) * 0.5).symmetric_eigen().eigenvalues.max()
+            let m = hinf_matrix(
+                &plant,
+                (&xe, &ye, &xe),
+                &AffineForm::constant(1.0),
+                eps,
+                0.0,
+            )
+            .unwrap()
+            .constant_part();
+            ((&m + m.transpose()) * 0.5)
+                .symmetric_eigen()
+                .eigenvalues
+                .max()
         };
         assert!(lmax(star * (1.0 - 1e-6)) < 0.0);
         assert!(lmax(star * (1.0 + 1e-6)) > 0.0);

@@ -46,8 +46,8 @@ pub use h2::LQR_OPTIMALITY_GAP;
 pub use note::{BackoffFallback, Balancing, GainSource, LowerBoundSource, Note};
 pub use observer::{Silent, SynthObserver};
 pub use options::{
-    deadline_after, GammaSearch, Lyapunov, Method, Objective, SynthOptions, VertexStrategy, DEFAULT_BACKOFF,
-    DEFAULT_MARGIN, DEFAULT_RTOL,
+    deadline_after, GammaSearch, Lyapunov, Method, Objective, SynthOptions, VertexStrategy,
+    DEFAULT_BACKOFF, DEFAULT_MARGIN, DEFAULT_RTOL,
 };
 pub use region::{Region, RegionError, REGION_TIGHTENING};
 pub use result::{

@@ -27,12 +27,12 @@
 //! 6. If that level is not below the common design's, the common design is returned (note
 //!    `vertex_not_better`): `--lyapunov vertex` never reports a worse level than `common`.
 
+use super::coordinates::Coordinates;
 use super::error::SynthError;
 use super::extended_lmi::{
     certified_h2_level, certified_hinf_level, epsilon_star, extended_program, point_program,
     Certified, GainStage, VertexCertificate,
 };
-use super::coordinates::Coordinates;
 use super::note::Note;
 use super::observer::SynthObserver;
 use super::options::{Lyapunov, Method, SynthOptions};
@@ -108,12 +108,11 @@ pub fn synthesize_vertex_lyapunov(
         }
         _ => None,
     };
-    let common_driver = |p: DesignPoints, o: &SynthOptions, obs: &mut dyn SynthObserver| match o
-        .method
-    {
-        Method::Hinf => super::hinf::synthesize_hinf(p, o, obs),
-        Method::H2 => super::h2::synthesize_h2(p, o, obs),
-    };
+    let common_driver =
+        |p: DesignPoints, o: &SynthOptions, obs: &mut dyn SynthObserver| match o.method {
+            Method::Hinf => super::hinf::synthesize_hinf(p, o, obs),
+            Method::H2 => super::h2::synthesize_h2(p, o, obs),
+        };
     let mut reference_is_exact = true;
     let reference = match &common_cert {
         Some(c) if options.method == Method::Hinf && options.backoff < REFERENCE_BACKOFF => {
@@ -149,19 +148,28 @@ pub fn synthesize_vertex_lyapunov(
     }
     let mut search = Search::new(&run, options);
     let common_level = common_cert.as_ref().map(|c| c.2);
-    let eps_star = reference.as_ref().filter(|_| reference_is_exact).and_then(|(x, y, level)| {
-        let plants = run.active_plants();
-        let refs: Vec<&Plant> = plants.iter().collect();
-        let (xt, yt) = (
-            &run.coords.t * x * run.coords.t.transpose(),
-            y * run.coords.t.transpose(),
-        );
-        let sdp_level = match options.method {
-            Method::Hinf => *level,
-            Method::H2 => level * level,
-        };
-        epsilon_star(&refs, options.method, (&xt, &yt), sdp_level, options.decay_rate)
-    });
+    let eps_star = reference
+        .as_ref()
+        .filter(|_| reference_is_exact)
+        .and_then(|(x, y, level)| {
+            let plants = run.active_plants();
+            let refs: Vec<&Plant> = plants.iter().collect();
+            let (xt, yt) = (
+                &run.coords.t * x * run.coords.t.transpose(),
+                y * run.coords.t.transpose(),
+            );
+            let sdp_level = match options.method {
+                Method::Hinf => *level,
+                Method::H2 => level * level,
+            };
+            epsilon_star(
+                &refs,
+                options.method,
+                (&xt, &yt),
+                sdp_level,
+                options.decay_rate,
+            )
+        });
     // The time scale of the closed loop in the SDP's coordinates: ε is searched around 1/ρ.
     let nominal_t = run.coords.plant(&run.points.uncertain_plant().nominal);
     let a_cl = match &reference {
@@ -176,7 +184,9 @@ pub fn synthesize_vertex_lyapunov(
     search.z_max = Z_BOUND
         * reference
             .as_ref()
-            .map_or(1.0, |(_, y, _)| (y * run.coords.t.transpose()).singular_values().max())
+            .map_or(1.0, |(_, y, _)| {
+                (y * run.coords.t.transpose()).singular_values().max()
+            })
             .max(1.0);
     let mut grid: Vec<f64> = (-3..=1).map(|k| 10f64.powi(k) / rho).collect();
     if let Some(s) = eps_star.filter(|s| s.is_finite() && *s > 0.0) {
@@ -189,16 +199,17 @@ pub fn synthesize_vertex_lyapunov(
         None => None,
     };
     let common_status = common.status;
-    let check = |search: &Search, level_best: Option<f64>, eps: Option<f64>, covered| VertexLyapunovCheck {
-        common_status,
-        common_level,
-        epsilon_star: eps_star,
-        epsilon: eps,
-        search: search.trials.clone(),
-        vertex_level_best: level_best,
-        points_certified: run_points(&points),
-        parameters_covered: covered,
-    };
+    let check =
+        |search: &Search, level_best: Option<f64>, eps: Option<f64>, covered| VertexLyapunovCheck {
+            common_status,
+            common_level,
+            epsilon_star: eps_star,
+            epsilon: eps,
+            search: search.trials.clone(),
+            vertex_level_best: level_best,
+            points_certified: run_points(&points),
+            parameters_covered: covered,
+        };
     let vertex_better = match (&outcome, common_level) {
         (Some(o), Some(c)) => o.level <= c,
         (Some(_), None) => true,
@@ -221,7 +232,12 @@ pub fn synthesize_vertex_lyapunov(
                 search.trials.len()
             );
         }
-        r.vertex_lyapunov = Some(check(&search, outcome.as_ref().map(|o| o.best), best_eps, "time_varying"));
+        r.vertex_lyapunov = Some(check(
+            &search,
+            outcome.as_ref().map(|o| o.best),
+            best_eps,
+            "time_varying",
+        ));
         r.stats.total_seconds = started.elapsed().as_secs_f64();
         return Ok(r);
     }
@@ -472,20 +488,30 @@ impl Search {
         let t0 = Instant::now();
         let settings = run.solver.clone();
         let (coords, points) = (&run.coords, &run.points);
-        let solved: Vec<(u64, Result<(Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64), SynthError>)> = others
+        let solved: Vec<(
+            u64,
+            Result<(Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64), SynthError>,
+        )> = others
             .par_iter()
             .map(|&i| {
                 let plant = coords.plant(&points.plant(i));
-                let out = point_program(&plant, self.method, (&s.g, &s.z), eps, self.decay, self.margin(eps))
-                    .map_err(SynthError::Lmi)
-                    .and_then(|(prob, p, level)| {
-                        let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
-                        let value = sol.status.has_solution().then(|| {
-                            let m = sol.value(&p);
-                            (sol.scalar(&level), (&m + m.transpose()) * 0.5)
-                        });
-                        Ok((value, sol.status, sol.iterations, sol.solve_time))
+                let out = point_program(
+                    &plant,
+                    self.method,
+                    (&s.g, &s.z),
+                    eps,
+                    self.decay,
+                    self.margin(eps),
+                )
+                .map_err(SynthError::Lmi)
+                .and_then(|(prob, p, level)| {
+                    let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
+                    let value = sol.status.has_solution().then(|| {
+                        let m = sol.value(&p);
+                        (sol.scalar(&level), (&m + m.transpose()) * 0.5)
                     });
+                    Ok((value, sol.status, sol.iterations, sol.solve_time))
+                });
                 (i, out)
             })
             .collect();
@@ -495,7 +521,9 @@ impl Search {
             let (value, status, iterations, seconds) = r?;
             run.stats.record(status, iterations, seconds);
             iterations_total += iterations;
-            if !status.has_solution() || (status != SolveStatus::Solved && worst == SolveStatus::Solved) {
+            if !status.has_solution()
+                || (status != SolveStatus::Solved && worst == SolveStatus::Solved)
+            {
                 worst = status;
             }
             out.push((i, value));
@@ -630,19 +658,194 @@ impl Search {
                 let plant = points.plant(i);
                 match self.method {
                     Method::Hinf => certified_hinf_level(&plant, &cert, pt, self.decay),
-                    Method::H2 => certified_h2_level(&plant, &cert, pt, self.decay).map(|c| Certified {
-                        level: c.level.sqrt(),
-                        ..c
-                    }),
+                    Method::H2 => {
+                        certified_h2_level(&plant, &cert, pt, self.decay).map(|c| Certified {
+                            level: c.level.sqrt(),
+                            ..c
+                        })
+                    }
                 }
             })
             .collect();
         let levels = levels?;
         Some(CertifiedGain {
             level: levels.iter().map(|c| c.level).fold(0.0, f64::max),
-            residual: levels.iter().map(|c| c.residual).fold(f64::NEG_INFINITY, f64::max),
+            residual: levels
+                .iter()
+                .map(|c| c.residual)
+                .fold(f64::NEG_INFINITY, f64::max),
             k,
             g_sym: (&g + g.transpose()) * 0.5,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::analysis::{analyze_worst_case, WorstCaseOptions};
+    use crate::plant::{Plant, PlantDirection, UncertainParameter, UncertainPlant};
+    use crate::synth::{synthesize, Lyapunov, Method, Note, Silent, SynthOptions, SynthStatus};
+    use nalgebra::DMatrix;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A seeded random 3-state, 1-input plant with two parameters that move A and B2 by a
+    /// fifth of their size: a box where one Lyapunov matrix for all vertices is conservative.
+    fn random_box(seed: u64) -> UncertainPlant {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = 3;
+        let mut m = |r: usize, c: usize, s: f64| {
+            DMatrix::from_fn(r, c, |_, _| s * rng.gen_range(-1.0..1.0))
+        };
+        let a = m(n, n, 1.5);
+        let b2 = m(n, 1, 1.0);
+        let b1 = m(n, 1, 1.0);
+        let da = m(n, n, 0.4);
+        let db = m(n, 1, 0.2);
+        let mut c1 = DMatrix::zeros(n + 1, n);
+        for i in 0..n {
+            c1[(i, i)] = 1.0;
+        }
+        let mut d12 = DMatrix::zeros(n + 1, 1);
+        d12[(n, 0)] = 1.0;
+        let nominal = Plant::new(a, b1, b2, c1, None, d12).unwrap();
+        let parameter = |name: &str, direction| UncertainParameter {
+            name: name.into(),
+            lo: -1.0,
+            hi: 1.0,
+            direction,
+        };
+        let params = vec![
+            parameter(
+                "p",
+                PlantDirection {
+                    a: Some(da),
+                    ..Default::default()
+                },
+            ),
+            parameter(
+                "q",
+                PlantDirection {
+                    b2: Some(db),
+                    ..Default::default()
+                },
+            ),
+        ];
+        UncertainPlant::new(nominal, params).unwrap()
+    }
+
+    /// On seeded random boxes, H∞ and H2: the vertex-dependent level is never above the common
+    /// design's (the second method, run by the same call), the returned gain's norms at every
+    /// vertex stay below it, and the worst case over the whole box found from K alone by the
+    /// analysis code (`src/analysis/worst_case.rs`: a multi-start search in δ and its own
+    /// vertex-dependent analysis LMI) contradicts neither the level nor stability.
+    #[test]
+    fn never_worse_than_common_and_not_contradicted() {
+        let mut improved = 0;
+        for seed in [3, 4, 7, 13] {
+            let plant = random_box(seed);
+            for method in [Method::Hinf, Method::H2] {
+                let options = SynthOptions {
+                    method,
+                    lyapunov: Lyapunov::Vertex,
+                    ..SynthOptions::default()
+                };
+                let r = synthesize(&plant, &options, &mut Silent).unwrap();
+                assert!(
+                    matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible),
+                    "seed {seed} {method:?}: {}",
+                    r.message
+                );
+                let v = r.vertex_lyapunov.as_ref().unwrap();
+                let (level, common) = (r.gamma.unwrap(), v.common_level.unwrap());
+                assert!(
+                    level <= common,
+                    "seed {seed} {method:?}: {level} > {common}"
+                );
+                let verified = r.verified.as_ref().unwrap();
+                let norm = match method {
+                    Method::Hinf => verified.hinf_norm,
+                    Method::H2 => verified.h2_norm,
+                }
+                .unwrap();
+                assert!(verified.all_stable && norm <= level);
+                if r.lyapunov == Lyapunov::Vertex {
+                    assert!(r
+                        .notes
+                        .iter()
+                        .any(|n| matches!(n, Note::ConstantParametersOnly { points: 4 })));
+                    assert_eq!(v.parameters_covered, "constant");
+                    if level < common * (1.0 - 1e-3) {
+                        improved += 1;
+                    }
+                    let wc = analyze_worst_case(
+                        &plant,
+                        r.k.as_ref().unwrap(),
+                        &WorstCaseOptions {
+                            tolerance: 1e-4,
+                            ..WorstCaseOptions::default()
+                        },
+                    )
+                    .unwrap();
+                    assert!(wc.spectral_abscissa.lower < 0.0, "seed {seed} {method:?}");
+                    if method == Method::Hinf {
+                        let h = wc.hinf_norm.unwrap();
+                        let lower = h.lower.value().unwrap();
+                        assert!(
+                            lower <= level,
+                            "seed {seed}: worst norm {lower} > γ {level}"
+                        );
+                        if let Some(upper) = h.upper {
+                            assert!(upper >= lower);
+                        }
+                    }
+                } else {
+                    assert!(r
+                        .notes
+                        .iter()
+                        .any(|n| matches!(n, Note::VertexNotBetter { .. })));
+                }
+            }
+        }
+        assert!(
+            improved >= 5,
+            "the vertex-dependent design improved only {improved} designs"
+        );
+    }
+
+    /// Seed 6 is a box without a common Lyapunov matrix (the common design proves it not
+    /// quadratically stabilisable) that a vertex-dependent certificate covers: the design is
+    /// verified at every vertex, and the worst case over the whole box from K alone finds it
+    /// stable with no norm above the level.
+    #[test]
+    fn covers_a_box_beyond_quadratic_stabilisability() {
+        let plant = random_box(6);
+        for method in [Method::Hinf, Method::H2] {
+            let options = SynthOptions {
+                method,
+                lyapunov: Lyapunov::Vertex,
+                ..SynthOptions::default()
+            };
+            let r = synthesize(&plant, &options, &mut Silent).unwrap();
+            let v = r.vertex_lyapunov.as_ref().unwrap();
+            assert_eq!(v.common_status, SynthStatus::Infeasible, "{method:?}");
+            assert_eq!(r.status, SynthStatus::Feasible, "{method:?}: {}", r.message);
+            assert_eq!(r.lyapunov, Lyapunov::Vertex);
+            let level = r.gamma.unwrap();
+            let wc = analyze_worst_case(
+                &plant,
+                r.k.as_ref().unwrap(),
+                &WorstCaseOptions {
+                    tolerance: 1e-4,
+                    ..WorstCaseOptions::default()
+                },
+            )
+            .unwrap();
+            assert!(wc.spectral_abscissa.lower < 0.0, "{method:?}");
+            if method == Method::Hinf {
+                let lower = wc.hinf_norm.unwrap().lower.value().unwrap();
+                assert!(lower <= level, "worst norm {lower} > γ {level}");
+            }
+        }
     }
 }
