@@ -2,7 +2,10 @@
 //! models (see [`lmisyn::study`]).
 //!
 //! Reads `PROBLEMS/twip_paper.toml` (fitted coefficients, ±5 %), `PROBLEMS/twip_table21.toml`
-//! (Table 2.1, ±3 %) and the printed gains `PROBLEMS/paper/K_h2.csv`, `K_hinf.csv`; writes into
+//! (Table 2.1, ±3 %), the printed gains `PROBLEMS/paper/K_h2.csv`, `K_hinf.csv`, and the set-up of
+//! each model's robust design for the paper's specs, `PROBLEMS/paper/twip_paper_specs.toml` and
+//! `twip_table21_specs.toml` (same plant and box, the weights and regions chosen for the specs;
+//! synthesised by [`SPEC_METHOD`]); writes into
 //! DIR (default `results/paper`), each file atomically: `summary.md`, `study.json`,
 //! `metrics.csv`, `verification.csv`, `gains/K_<model>_<design>.csv` (`u = −K x`) and the SVG
 //! figures. One line per finished stage on stderr, with its time. The two models run in parallel.
@@ -17,23 +20,40 @@ use lmisyn::problem::gain_file::write_gain;
 use lmisyn::study::figures::study_figures;
 use lmisyn::study::summary::write_summary;
 use lmisyn::study::tables::{write_metrics_csv, write_verification_csv};
-use lmisyn::study::{run_study, GainInput, ModelInput, StudyOptions};
+use lmisyn::study::{run_study, GainInput, ModelInput, SpecDesignInput, StudyOptions};
 use lmisyn::synth::Method;
 use std::time::Instant;
+
+/// The method of the spec designs (`problems/paper/*_specs.toml` say why).
+pub const SPEC_METHOD: Method = Method::H2;
 
 pub fn run(args: PaperArgs) -> CliResult {
     let started = Instant::now();
     let dir = &args.problems;
     let models = [
-        ("fitted", "fitted model", "twip_paper.toml"),
-        ("table21", "Table 2.1 model", "twip_table21.toml"),
+        (
+            "fitted",
+            "fitted model",
+            "twip_paper.toml",
+            "twip_paper_specs.toml",
+        ),
+        (
+            "table21",
+            "Table 2.1 model",
+            "twip_table21.toml",
+            "twip_table21_specs.toml",
+        ),
     ]
     .into_iter()
-    .map(|(key, label, file)| {
+    .map(|(key, label, file, spec_file)| {
         Ok(ModelInput {
             key: key.into(),
             label: label.into(),
             problem: load::problem(&dir.join(file))?,
+            spec_design: Some(SpecDesignInput {
+                problem: load::problem(&dir.join("paper").join(spec_file))?,
+                method: SPEC_METHOD,
+            }),
         })
     })
     .collect::<Result<Vec<_>, CliError>>()?;

@@ -84,6 +84,16 @@ pub enum StudyError {
         /// The TWIP error.
         source: TwipError,
     },
+    /// The spec design's problem file is not the model's plant and box with other weights.
+    #[error("{model}: the spec design's problem {problem} must have the model's coefficients and box ({what} differ)")]
+    SpecDesignMismatch {
+        /// Key of the model.
+        model: String,
+        /// Name of the spec design's problem.
+        problem: String,
+        /// What differs: `coefficients` or `box`.
+        what: &'static str,
+    },
     /// The verification spec could not be resolved, or a verification across the box failed.
     #[error("{model}, verification across the box: {source}")]
     Verify {
@@ -109,6 +119,11 @@ pub struct WorstCaseStageError {
 impl StudyError {
     /// True when the input (problem files, gains) is to blame rather than the numerics.
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, StudyError::NotTwip(_) | StudyError::GainShape { .. })
+        matches!(
+            self,
+            StudyError::NotTwip(_)
+                | StudyError::GainShape { .. }
+                | StudyError::SpecDesignMismatch { .. }
+        )
     }
 }

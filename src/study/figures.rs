@@ -8,7 +8,7 @@
 //!   response over the min/max envelope of every run across the box (pitch and position of the
 //!   robust designs).
 
-use super::paper::{ModelStudy, PaperStudy, RunKind, ROBUST_KEYS};
+use super::paper::{ModelStudy, PaperStudy, RunKind, ROBUST_KEYS, SPEC_KEY};
 use crate::report::plot::{Line, LinePlot};
 use crate::verify::plots::Figure;
 use crate::verify::Model;
@@ -34,6 +34,7 @@ pub fn color(gain: &str) -> &'static str {
         "paper_hinf" => "#d55e00",
         "h2_robust" => "#56b4e9",
         "hinf_robust" => "#0072b2",
+        "spec_robust" => "#009e73",
         _ => "#555555",
     }
 }
@@ -122,7 +123,7 @@ pub fn study_figures(study: &PaperStudy) -> Vec<Figure> {
                 out.extend(response_figures(m, kind, model, study.tracking_step));
             }
         }
-        for gain in ROBUST_KEYS {
+        for gain in ROBUST_KEYS.into_iter().chain([SPEC_KEY]) {
             for model in [Model::Linear, Model::Nonlinear] {
                 let Some(v) = m.verification(gain, model) else {
                     continue;

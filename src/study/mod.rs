@@ -17,4 +17,6 @@ pub mod summary;
 pub mod tables;
 
 pub use error::StudyError;
-pub use paper::{run_study, GainInput, ModelInput, PaperStudy, StudyOptions};
+pub use paper::{
+    run_study, GainInput, ModelInput, PaperStudy, SpecDesignInput, StudyOptions, SPEC_KEY,
+};

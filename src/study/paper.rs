@@ -7,7 +7,11 @@
 //!    ([`analyze_gain`]);
 //! 3. **LMI vs Riccati** — nominal H2 and H∞ designs both ways ([`compare`]); the LMI ones are
 //!    the study's nominal designs;
-//! 4. **robust designs** — H2 and H∞ over every vertex of the shipped box ([`synthesize`]);
+//! 4. **robust designs** — H2 and H∞ over every vertex of the shipped box ([`synthesize`]),
+//!    and, when the model has a [`SpecDesignInput`], the design for the paper's time-domain specs:
+//!    the same plant and box with that file's weights, H2 channel and pole regions
+//!    ([`synthesize_with_channel`]), simulated, verified and analysed like the other robust
+//!    designs (key [`SPEC_KEY`]);
 //! 5. **largest box** — the largest scale of the shipped box with a common-Lyapunov H2 design
 //!    ([`sweep`] on the grid {1, 2}, limit bisected to `limit_rtol`); H2 and H∞ feasibility are
 //!    the same question (quadratic stabilisability), and H2 probes are one SDP each;
@@ -52,7 +56,9 @@ use crate::sim::{
     settling_time, simulate, LinearDynamics, Reference, ReferenceShape, RunMetrics, Scenario,
     SimSpec, Trajectory,
 };
-use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, SynthStatus};
+use crate::synth::{
+    synthesize, synthesize_with_channel, Method, Silent, SynthOptions, SynthResult, SynthStatus,
+};
 use crate::verify::plots::{figures, Figure};
 use crate::verify::{resolve_spec, verify, Aggregates, Model, Names, TwipDynamics, VerifyOptions};
 use nalgebra::DMatrix;
@@ -70,6 +76,20 @@ pub struct ModelInput {
     pub label: String,
     /// The loaded `[twip]` problem.
     pub problem: Problem,
+    /// The design for the paper's specs, if the study is to add one.
+    pub spec_design: Option<SpecDesignInput>,
+}
+
+/// The design for the paper's time-domain specs on one model: a problem file with the model's
+/// coefficients and box (checked) but weights, disturbance directions, H2 channel and
+/// `[[region]]` tables chosen for the specs, and the method it is synthesised with. It is
+/// verified against the model's own problem (its `[specs]`, or the paper's defaults).
+#[derive(Debug, Clone)]
+pub struct SpecDesignInput {
+    /// The design's problem (`problems/paper/<model>_specs.toml`).
+    pub problem: Problem,
+    /// The synthesis method (robust, over every vertex, the file's regions imposed).
+    pub method: Method,
 }
 
 /// A gain given to the study (the paper's printed ones).
@@ -285,6 +305,8 @@ pub struct ModelStudy {
     pub verification: Vec<BoxVerification>,
     /// Every gain's worst case over the whole box (stage 8).
     pub worst_case: Vec<GainWorstCase>,
+    /// The spec design's set-up, when the model has one (the design is `designs[SPEC_KEY]`).
+    pub spec_design: Option<SpecDesignSetup>,
     /// Seconds per stage, in order.
     pub stage_seconds: Vec<(String, f64)>,
 }
@@ -327,6 +349,26 @@ pub struct PaperStudy {
 
 /// The gain keys the study simulates besides the paper's: the robust designs.
 pub const ROBUST_KEYS: [&str; 2] = ["h2_robust", "hinf_robust"];
+
+/// The key of the robust design for the paper's specs (see [`SpecDesignInput`]).
+pub const SPEC_KEY: &str = "spec_robust";
+
+/// What the spec design was asked for, for the summary: its file, method, weights and regions.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpecDesignSetup {
+    /// The design's problem name and file.
+    pub problem: String,
+    pub file: Option<String>,
+    pub method: Method,
+    /// `[twip.weights]`: entries of `C1` (states) and `D12` (inputs), the disturbance rows of `B1`.
+    pub q: Vec<f64>,
+    pub r: Vec<f64>,
+    pub disturbance: Vec<String>,
+    /// The file has a second (H2) channel `C2`, `D22`.
+    pub h2_channel: bool,
+    /// The imposed regions (command-line strings).
+    pub regions: Vec<String>,
+}
 
 /// Largest relative distance between `computed` and `expected` eigenvalues, matching each
 /// expected one greedily to its nearest unused computed one (`None` if the counts differ).
@@ -634,6 +676,10 @@ fn study_model(
             seconds: t.elapsed().as_secs_f64(),
         });
     }
+    let spec_design = match &input.spec_design {
+        Some(sd) => Some(spec_design(input, sd, &synth, &mut st, &mut designs)?),
+        None => None,
+    };
 
     let t = Instant::now();
     let sweep_options = SweepOptions {
@@ -702,7 +748,7 @@ fn study_model(
         .iter()
         .map(|g| (g.key.clone(), g.label.clone(), g.k.clone()))
         .collect();
-    for k in ROBUST_KEYS {
+    for k in ROBUST_KEYS.into_iter().chain([SPEC_KEY]) {
         if let Some(d) = designs.iter().find(|d| d.key == k) {
             if let Some(gain) = d.gain() {
                 simulated.push((d.key.clone(), d.label.clone(), gain.clone()));
@@ -812,7 +858,85 @@ fn study_model(
         responses,
         verification,
         worst_case,
+        spec_design,
         stage_seconds: st.seconds,
+    })
+}
+
+/// Stage 4's spec design: checks that its problem is the model's plant and box, synthesises it
+/// robustly with the file's H2 channel and regions, and appends it to `designs`.
+fn spec_design(
+    input: &ModelInput,
+    sd: &SpecDesignInput,
+    synth: &SynthOptions,
+    st: &mut Stages<'_>,
+    designs: &mut Vec<Design>,
+) -> Result<SpecDesignSetup, StudyError> {
+    let key = input.key.clone();
+    let mismatch = |what| StudyError::SpecDesignMismatch {
+        model: key.clone(),
+        problem: sd.problem.name.clone(),
+        what,
+    };
+    let (Some(model), Some(design)) = (input.problem.twip.as_ref(), sd.problem.twip.as_ref())
+    else {
+        return Err(StudyError::NotTwip(sd.problem.name.clone()));
+    };
+    let coefficients = |t: &crate::twip::TwipSection| {
+        t.nominal_coefficients().map_err(|source| StudyError::Twip {
+            model: key.clone(),
+            source,
+        })
+    };
+    if coefficients(model)? != coefficients(design)? {
+        return Err(mismatch("coefficients"));
+    }
+    if model.relative_ranges() != design.relative_ranges() {
+        return Err(mismatch("box"));
+    }
+    let opts = SynthOptions {
+        method: sd.method,
+        nominal: false,
+        regions: sd.problem.regions.clone(),
+        ..synth.clone()
+    };
+    let label = "our robust design for the paper's specs (LMI)";
+    let t = Instant::now();
+    let result = st
+        .time(&format!("{label} design"), || {
+            synthesize_with_channel(
+                &sd.problem.plant,
+                sd.problem.h2_channel.as_ref(),
+                &opts,
+                &mut Silent,
+            )
+        })
+        .map_err(|source| StudyError::Synth {
+            model: key.clone(),
+            stage: "spec design",
+            source,
+        })?;
+    let nominal_eigenvalues = result
+        .k
+        .as_ref()
+        .map(|k| eigenvalues_of(&input.problem.plant, k))
+        .unwrap_or_default();
+    designs.push(Design {
+        key: SPEC_KEY.into(),
+        label: label.into(),
+        result,
+        nominal_eigenvalues,
+        seconds: t.elapsed().as_secs_f64(),
+    });
+    Ok(SpecDesignSetup {
+        problem: sd.problem.name.clone(),
+        file: sd.problem.source.as_ref().map(|p| p.display().to_string()),
+        method: sd.method,
+        q: design.weights.q.clone(),
+        r: design.weights.r.clone(),
+        disturbance: design.weights.disturbance.clone(),
+        h2_channel: sd.problem.h2_channel.is_some(),
+        regions: sd.problem.regions.iter().map(|r| r.to_string()).collect(),
     })
 }
 

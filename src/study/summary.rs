@@ -5,7 +5,9 @@
 //! is not in a "paper" column comes from the run.
 
 use super::figures::{kind_key, model_key};
-use super::paper::{ModelStudy, PaperStudy, Response, RunKind, ROBUST_KEYS};
+use super::paper::{
+    BoxVerification, ModelStudy, PaperStudy, Response, RunKind, ROBUST_KEYS, SPEC_KEY,
+};
 use super::reference::{self, PaperRun};
 use super::tables::{worst_peak, worst_pitch_deg, worst_settling};
 use crate::report::format::{complex, real};
@@ -563,6 +565,143 @@ fn designs(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     writeln!(w)
 }
 
+/// One spec's verdict over the box: `pass`, or `fail` with the violation counts of its keys
+/// (a run can miss several channels, so the counts of different keys may overlap).
+fn spec_verdict(v: &BoxVerification, kinds: &[&str]) -> String {
+    let hits: Vec<String> = v
+        .aggregates
+        .violations
+        .iter()
+        .filter(|(k, _)| kinds.iter().any(|kind| k.split('(').next() == Some(*kind)))
+        .map(|(k, n)| format!("{k}: {n}"))
+        .collect();
+    if hits.is_empty() && v.aggregates.diverged == 0 {
+        "pass".into()
+    } else if hits.is_empty() {
+        format!("fail ({} diverged)", v.aggregates.diverged)
+    } else {
+        format!("**fail** ({})", hits.join(", "))
+    }
+}
+
+/// The robust designs for the paper's specs: set-up, norms, and the verification against each
+/// spec over the box, with an honest verdict.
+fn spec_designs(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
+    if s.models.iter().all(|m| m.spec_design.is_none()) {
+        return Ok(());
+    }
+    writeln!(
+        w,
+        "## A robust design for the paper's specs
+"
+    )?;
+    writeln!(w, "The paper's specs from its x0 (every channel settled into 2 % within 5 s, \\|φ\\| ≤ 1°, demanded \\|T\\| ≤ the torque limit {}), asked of one gain at every vertex and every seeded sample of the shipped box. Each model's design uses its own problem file (same coefficients and box as the model's, checked), whose comments say how the weights and regions were chosen; it is synthesised robustly over every vertex (one Lyapunov matrix) and verified by simulation like the other designs.\n", s.torque_limit)?;
+    writeln!(w, "| model | file | method | q (C1) / r (D12) / B1 rows | regions | bound (whole box) | ‖K‖₂ | nominal poles | worst max Re λ (vertices) |")?;
+    writeln!(w, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |")?;
+    for m in &s.models {
+        let (Some(setup), Some(d)) = (&m.spec_design, m.design(SPEC_KEY)) else {
+            continue;
+        };
+        let v = d.result.verified.as_ref();
+        let list = |x: &[f64]| {
+            x.iter()
+                .map(|v| format!("{v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        writeln!(
+            w,
+            "| {} | `{}` | {:?} robust ({:?}) | [{}] / [{}] / {} | {} | {} | {} | {} | {} |",
+            m.label,
+            setup.file.as_deref().unwrap_or(&setup.problem),
+            setup.method,
+            d.result.status,
+            list(&setup.q),
+            list(&setup.r),
+            setup.disturbance.join(", "),
+            if setup.regions.is_empty() {
+                "none".into()
+            } else {
+                setup.regions.join(" ∩ ")
+            },
+            num(d.result.gamma, 4),
+            num(v.map(|v| v.gain_norm), 4),
+            poles(&d.nominal_eigenvalues),
+            num(v.map(|v| v.max_real_eig), 4),
+        )?;
+    }
+    writeln!(w)?;
+    writeln!(w, "| model | dynamics | runs | passed | worst \\|φ\\| [deg] | worst settling x / ψ / φ [s] | worst peak \\|T1\\|, \\|T2\\| | \\|φ\\| ≤ 1° | settling ≤ 5 s | \\|T\\| ≤ limit |")?;
+    writeln!(
+        w,
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    )?;
+    let mut verdicts = Vec::new();
+    for m in &s.models {
+        for model in [Model::Linear, Model::Nonlinear] {
+            let Some(v) = m.verification(SPEC_KEY, model) else {
+                continue;
+            };
+            let st = |i| match worst_settling(v, i) {
+                None => "–".to_string(),
+                Some(None) => "never".into(),
+                Some(Some(t)) => format!("{t:.2}"),
+            };
+            let (pmin, pmax) = worst_pitch_deg(v);
+            let phi = match (pmin, pmax) {
+                (Some(a), Some(b)) => Some(a.abs().max(b.abs())),
+                _ => None,
+            };
+            let a = &v.aggregates;
+            writeln!(
+                w,
+                "| {} | {} | {} | {} | {} | {} / {} / {} | {}, {} | {} | {} | {} |",
+                m.label,
+                model_key(model),
+                a.runs,
+                a.passed,
+                num(phi, 3),
+                st(0),
+                st(2),
+                st(4),
+                num(worst_peak(v, 0), 3),
+                num(worst_peak(v, 1), 3),
+                spec_verdict(v, &["pitch_exceeded"]),
+                spec_verdict(v, &["settled_late", "never_settled"]),
+                spec_verdict(v, &["torque_exceeded"]),
+            )?;
+            verdicts.push((m.label.clone(), model, a.passed == a.runs, v));
+        }
+    }
+    writeln!(w)?;
+    for (label, model, pass, v) in verdicts {
+        let a = &v.aggregates;
+        if pass {
+            writeln!(
+                w,
+                "- {label}, {}: the design meets the paper's specs at all {} runs.",
+                model_key(model),
+                a.runs
+            )?;
+        } else {
+            let missed: Vec<&str> = [
+                ("|φ| ≤ 1°", &["pitch_exceeded"][..]),
+                (
+                    "settling within 5 s",
+                    &["settled_late", "never_settled"][..],
+                ),
+                ("the torque limit", &["torque_exceeded"][..]),
+            ]
+            .into_iter()
+            .filter(|(_, kinds)| spec_verdict(v, kinds) != "pass")
+            .map(|(name, _)| name)
+            .collect();
+            writeln!(w, "- {label}, {}: **not met** — {} of {} runs pass; missed: {} (the closest design found; the worst figures are in the table above).", model_key(model), a.passed, a.runs, missed.join(", "))?;
+        }
+    }
+    writeln!(w)
+}
+
 fn responses(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     writeln!(w, "## All responses at the nominal point\n")?;
     writeln!(w, "Stabilisation from x0 = [0.1 m, 0, 2.865°, 0, 0.573°, 0]; tracking: {} m position step from rest. Settling: position / yaw / pitch in s.\n", s.tracking_step)?;
@@ -756,6 +895,7 @@ pub fn write_summary(w: &mut dyn Write, s: &PaperStudy, figures: &[String]) -> i
     why(w, s)?;
     riccati(w, s)?;
     designs(w, s)?;
+    spec_designs(w, s)?;
     limit(w, s)?;
     worst_case(w, s)?;
     responses(w, s)?;
