@@ -68,11 +68,13 @@ fn writes_every_file() {
         "verification.csv",
         "gains/K_fitted_h2_robust.csv",
         "gains/K_fitted_hinf_robust.csv",
+        "gains/K_table21_spec_robust.csv",
         "gains/K_table21_hinf_nominal.csv",
         "figures/stabilise_fitted_linear_pitch.svg",
         "figures/stabilise_fitted_nonlinear_T1.svg",
         "figures/track_table21_linear_position.svg",
         "figures/envelope_fitted_hinf_robust_linear_pitch.svg",
+        "figures/envelope_table21_spec_robust_nonlinear_pitch.svg",
     ] {
         assert!(r.out.join(f).is_file(), "missing {f}");
     }
@@ -195,6 +197,44 @@ fn robust_gains_written_are_stable_over_the_box_by_analyze() {
             assert_eq!(code, 0, "{stderr}");
             let a: Value = serde_json::from_str(&stdout).unwrap();
             assert!(a["worst"]["max_real_eig"]["value"].as_f64().unwrap() < 0.0);
+        }
+    }
+}
+
+#[test]
+fn spec_design_verdicts_in_the_summary_are_those_of_its_verification() {
+    // The robust design for the paper's specs: written, verified on both dynamics, and the
+    // summary's verdict line says what study.json's verification counts say.
+    let r = run();
+    for (key, label) in [("fitted", "fitted model"), ("table21", "Table 2.1 model")] {
+        assert!(r
+            .out
+            .join(format!("gains/K_{key}_spec_robust.csv"))
+            .is_file());
+        let m = model(&r.json, key);
+        assert!(m["spec_design"]["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("_specs.toml"));
+        let runs: Vec<&Value> = m["verification"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|v| v["gain"] == "spec_robust")
+            .collect();
+        assert_eq!(runs.len(), 2, "{key}");
+        for v in runs {
+            let dynamics = v["model"].as_str().unwrap();
+            let a = &v["aggregates"];
+            let (passed, total) = (a["passed"].as_u64().unwrap(), a["runs"].as_u64().unwrap());
+            let line = if passed == total {
+                format!("- {label}, {dynamics}: the design meets the paper's specs at all {total} runs.")
+            } else {
+                format!(
+                    "- {label}, {dynamics}: **not met** — {passed} of {total} runs pass; missed: "
+                )
+            };
+            assert!(r.summary.contains(&line), "{line}");
         }
     }
 }

@@ -863,15 +863,12 @@ fn study_model(
     })
 }
 
-/// Stage 4's spec design: checks that its problem is the model's plant and box, synthesises it
-/// robustly with the file's H2 channel and regions, and appends it to `designs`.
-fn spec_design(
-    input: &ModelInput,
-    sd: &SpecDesignInput,
-    synth: &SynthOptions,
-    st: &mut Stages<'_>,
-    designs: &mut Vec<Design>,
-) -> Result<SpecDesignSetup, StudyError> {
+/// Checks that a model's spec design (if any) is a `[twip]` problem with the model's nominal
+/// coefficients and box: only its weights, channels and regions may differ.
+fn check_spec_design(input: &ModelInput) -> Result<(), StudyError> {
+    let Some(sd) = &input.spec_design else {
+        return Ok(());
+    };
     let key = input.key.clone();
     let mismatch = |what| StudyError::SpecDesignMismatch {
         model: key.clone(),
@@ -882,11 +879,11 @@ fn spec_design(
     else {
         return Err(StudyError::NotTwip(sd.problem.name.clone()));
     };
+    // Both sections were validated when their files were loaded, so their coefficients exist;
+    // a failure here is reported as a mismatch rather than passed over.
     let coefficients = |t: &crate::twip::TwipSection| {
-        t.nominal_coefficients().map_err(|source| StudyError::Twip {
-            model: key.clone(),
-            source,
-        })
+        t.nominal_coefficients()
+            .map_err(|_| mismatch("coefficients"))
     };
     if coefficients(model)? != coefficients(design)? {
         return Err(mismatch("coefficients"));
@@ -894,6 +891,22 @@ fn spec_design(
     if model.relative_ranges() != design.relative_ranges() {
         return Err(mismatch("box"));
     }
+    Ok(())
+}
+
+/// Stage 4's spec design (its problem checked by [`check_spec_design`] before the study
+/// started): synthesised robustly with the file's H2 channel and regions, appended to `designs`.
+fn spec_design(
+    input: &ModelInput,
+    sd: &SpecDesignInput,
+    synth: &SynthOptions,
+    st: &mut Stages<'_>,
+    designs: &mut Vec<Design>,
+) -> Result<SpecDesignSetup, StudyError> {
+    let key = input.key.clone();
+    let Some(design) = sd.problem.twip.as_ref() else {
+        return Err(StudyError::NotTwip(sd.problem.name.clone()));
+    };
     let opts = SynthOptions {
         method: sd.method,
         nominal: false,
@@ -1013,6 +1026,7 @@ pub fn run_study(
         if m.problem.twip.is_none() {
             return Err(StudyError::NotTwip(m.key.clone()));
         }
+        check_spec_design(m)?;
     }
     let started = Instant::now();
     let studies = models
