@@ -94,11 +94,12 @@ fn writes_every_file() {
         );
         assert!(svg.contains("<polyline"), "{l}");
     }
-    // metrics.csv: 2 models × 4 gains × (stabilise, track) × (linear, nonlinear) rows.
+    // metrics.csv: 2 models × 5 gains (the paper's two, our robust H2 and H∞, the spec design) ×
+    // (stabilise, track) × (linear, nonlinear) rows.
     let metrics = std::fs::read_to_string(r.out.join("metrics.csv")).unwrap();
-    assert_eq!(metrics.lines().count(), 1 + 2 * 4 * 2 * 2);
+    assert_eq!(metrics.lines().count(), 1 + 2 * 5 * 2 * 2);
     let verification = std::fs::read_to_string(r.out.join("verification.csv")).unwrap();
-    assert_eq!(verification.lines().count(), 1 + 2 * 4 * 2);
+    assert_eq!(verification.lines().count(), 1 + 2 * 5 * 2);
     // 1 nominal + 256 vertices + 20 samples per verification.
     assert!(verification
         .lines()
