@@ -647,11 +647,7 @@ fn spec_designs(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
                 Some(None) => "never".into(),
                 Some(Some(t)) => format!("{t:.2}"),
             };
-            let (pmin, pmax) = worst_pitch_deg(v);
-            let phi = match (pmin, pmax) {
-                (Some(a), Some(b)) => Some(a.abs().max(b.abs())),
-                _ => None,
-            };
+            let phi = worst_abs_pitch_deg(v);
             let a = &v.aggregates;
             writeln!(
                 w,
@@ -699,7 +695,54 @@ fn spec_designs(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             writeln!(w, "- {label}, {}: **not met** — {} of {} runs pass; missed: {} (the closest design found; the worst figures are in the table above).", model_key(model), a.passed, a.runs, missed.join(", "))?;
         }
     }
+    writeln!(w)?;
+    writeln!(w, "What the spec design trades, against the study's other robust designs (the same box, linear dynamics; the robust H∞ gain at the study's back-off):\n")?;
+    writeln!(w, "| model | design | runs passed | worst \\|φ\\| [deg] | worst settling x / ψ / φ [s] | worst peak \\|T\\| | ‖K‖₂ | worst max Re λ (vertices) |")?;
+    writeln!(w, "| --- | --- | --- | --- | --- | --- | --- | --- |")?;
+    for m in &s.models {
+        if m.spec_design.is_none() {
+            continue;
+        }
+        for key in ROBUST_KEYS.into_iter().chain([SPEC_KEY]) {
+            let (Some(d), Some(v)) = (m.design(key), m.verification(key, Model::Linear)) else {
+                continue;
+            };
+            let st = |i| match worst_settling(v, i) {
+                None => "–".to_string(),
+                Some(None) => "never".into(),
+                Some(Some(t)) => format!("{t:.2}"),
+            };
+            let peak = match (worst_peak(v, 0), worst_peak(v, 1)) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                _ => None,
+            };
+            let checked = d.result.verified.as_ref();
+            writeln!(
+                w,
+                "| {} | {} | {} of {} | {} | {} / {} / {} | {} | {} | {} |",
+                m.label,
+                d.label,
+                v.aggregates.passed,
+                v.aggregates.runs,
+                num(worst_abs_pitch_deg(v), 3),
+                st(0),
+                st(2),
+                st(4),
+                num(peak, 3),
+                num(checked.map(|c| c.gain_norm), 4),
+                num(checked.map(|c| c.max_real_eig), 4),
+            )?;
+        }
+    }
     writeln!(w)
+}
+
+/// The largest `|φ|` of any run over the box, degrees.
+fn worst_abs_pitch_deg(v: &BoxVerification) -> Option<f64> {
+    match worst_pitch_deg(v) {
+        (Some(a), Some(b)) => Some(a.abs().max(b.abs())),
+        _ => None,
+    }
 }
 
 fn responses(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
