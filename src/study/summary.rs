@@ -1,7 +1,8 @@
 //! `summary.md` of the paper study, rendered to any writer: one side-by-side table with the
 //! paper's numbers (each quoted with its source), the reasons where ours differ (each stated
 //! with the computed numbers it rests on), then the detail tables (LMI vs Riccati, designs,
-//! largest box, responses, verification across the box) and the stage times. Every number that
+//! the robust designs for the paper's specs with a verdict per spec and what they trade, largest
+//! box, responses, verification across the box) and the stage times. Every number that
 //! is not in a "paper" column comes from the run.
 
 use super::figures::{kind_key, model_key};
