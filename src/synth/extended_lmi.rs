@@ -528,7 +528,7 @@ pub fn certified_h2_level(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lmi::{SolverSettings, Variable};
+    use crate::lmi::SolverSettings;
     use crate::plant::examples::scalar_plant;
 
     fn solve(p: &LmiProblem) -> crate::lmi::Solution {

@@ -309,6 +309,13 @@ fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
     }
 }
 
+/// One point's fixed-(G, Z) check: its index and, when its SDP has a solution, the level
+/// variable and `P̃_i`.
+type PointLevel = (u64, Option<(f64, DMatrix<f64>)>);
+
+/// One point SDP's outcome: the solution's level and `P̃_i`, status, iterations, seconds.
+type PointSolve = (Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64);
+
 /// A solution of the extended SDP in the SDP's coordinates.
 struct Solved {
     g: DMatrix<f64>,
@@ -483,15 +490,12 @@ impl Search {
         run: &mut Run,
         eps: f64,
         s: &Solved,
-    ) -> Result<Vec<(u64, Option<(f64, DMatrix<f64>)>)>, SynthError> {
+    ) -> Result<Vec<PointLevel>, SynthError> {
         let others: Vec<u64> = (0..run.points.len()).collect();
         let t0 = Instant::now();
         let settings = run.solver.clone();
         let (coords, points) = (&run.coords, &run.points);
-        let solved: Vec<(
-            u64,
-            Result<(Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64), SynthError>,
-        )> = others
+        let solved: Vec<(u64, Result<PointSolve, SynthError>)> = others
             .par_iter()
             .map(|&i| {
                 let plant = coords.plant(&points.plant(i));
