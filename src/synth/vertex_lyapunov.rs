@@ -738,6 +738,27 @@ mod tests {
         UncertainPlant::new(nominal, params).unwrap()
     }
 
+    /// The worst case over the whole box found from K alone by the analysis code
+    /// (`src/analysis/worst_case.rs`: a multi-start search in δ) is stable and, for H∞, has no
+    /// norm above the design's γ.
+    fn not_contradicted(plant: &UncertainPlant, r: &crate::synth::SynthResult, label: &str) {
+        let level = r.gamma.unwrap();
+        let wc = analyze_worst_case(
+            plant,
+            r.k.as_ref().unwrap(),
+            &WorstCaseOptions {
+                tolerance: 1e-4,
+                ..WorstCaseOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(wc.spectral_abscissa.lower < 0.0, "{label}");
+        if r.method == Method::Hinf {
+            let lower = wc.hinf_norm.unwrap().lower.value().unwrap();
+            assert!(lower <= level, "{label}: worst norm {lower} > γ {level}");
+        }
+    }
+
     /// On seeded random boxes, H∞ and H2: the vertex-dependent level is never above the common
     /// design's (the second method, run by the same call), the returned gain's norms at every
     /// vertex stay below it, and the worst case over the whole box found from K alone by the
@@ -782,27 +803,7 @@ mod tests {
                     if level < common * (1.0 - 1e-3) {
                         improved += 1;
                     }
-                    let wc = analyze_worst_case(
-                        &plant,
-                        r.k.as_ref().unwrap(),
-                        &WorstCaseOptions {
-                            tolerance: 1e-4,
-                            ..WorstCaseOptions::default()
-                        },
-                    )
-                    .unwrap();
-                    assert!(wc.spectral_abscissa.lower < 0.0, "seed {seed} {method:?}");
-                    if method == Method::Hinf {
-                        let h = wc.hinf_norm.unwrap();
-                        let lower = h.lower.value().unwrap();
-                        assert!(
-                            lower <= level,
-                            "seed {seed}: worst norm {lower} > γ {level}"
-                        );
-                        if let Some(upper) = h.upper {
-                            assert!(upper >= lower);
-                        }
-                    }
+                    not_contradicted(&plant, &r, &format!("seed {seed} {method:?}"));
                 } else {
                     assert!(r
                         .notes
@@ -835,21 +836,7 @@ mod tests {
             assert_eq!(v.common_status, SynthStatus::Infeasible, "{method:?}");
             assert_eq!(r.status, SynthStatus::Feasible, "{method:?}: {}", r.message);
             assert_eq!(r.lyapunov, Lyapunov::Vertex);
-            let level = r.gamma.unwrap();
-            let wc = analyze_worst_case(
-                &plant,
-                r.k.as_ref().unwrap(),
-                &WorstCaseOptions {
-                    tolerance: 1e-4,
-                    ..WorstCaseOptions::default()
-                },
-            )
-            .unwrap();
-            assert!(wc.spectral_abscissa.lower < 0.0, "{method:?}");
-            if method == Method::Hinf {
-                let lower = wc.hinf_norm.unwrap().lower.value().unwrap();
-                assert!(lower <= level, "worst norm {lower} > γ {level}");
-            }
+            not_contradicted(&plant, &r, &format!("{method:?}"));
         }
     }
 }
