@@ -1,30 +1,39 @@
 //! `--lyapunov vertex`: robust H∞ or H2 state feedback with one Lyapunov matrix per vertex and a
 //! common slack (the extended LMIs of `src/synth/extended_lmi.rs`), checked at every vertex.
 //!
-//! 1. The common-Lyapunov design runs first (the default drivers). Its certificate (X, Y) is a
-//!    vertex-dependent one with `G = P_i = X`, `Z = Y` for every `ε < ε*`; the extended SDPs are
-//!    posed in the coordinates centred at X (`x̃ = X^{-1/2} x`), where that certificate is the
-//!    identity. Without a common certificate (a box beyond quadratic stabilisability) the
-//!    coordinates are centred at the nominal design's X.
-//! 2. **The scalar ε** (one SDP `min level` over `(G, Z, P_i)` on the active vertices per ε; the
-//!    LMIs are jointly convex for fixed ε only): the grid `ε_k = ε₀·10^{k/2}`, k = 0…12, with
-//!    `ε₀ = ε*/2` (so the first SDP contains the common solution and the search never ends above
-//!    it) or `ε₀ = 10⁻²/max(1, ‖Ã‖₂)` without a common certificate; then a golden-section search
-//!    on log ε between the neighbours of the best grid point, to `|Δ log₁₀ ε| < 0.05`. The level
-//!    need not be unimodal in ε: the grid finds the basin, the golden section refines it.
-//! 3. **Every vertex.** At the best ε, each vertex the SDP did not carry is checked with G and
-//!    Z fixed by its own small SDP in `P_j` (`min γ_j`, or `min trace Q_j`); the worst of those
-//!    whose level exceeds the SDP's by more than `rtol` join the active set and the SDP is
-//!    solved again, until every vertex passes (the exact active-vertex strategy of the common
-//!    design, with the LMI check replaced by this SDP, since a fixed gain needs its own `P_j`).
-//! 4. **The gain** at the back-off: level ≤ (1 + backoff)·best, `He(G) ⪰ 2g₀I` with g₀ half the
+//! 1. The common-Lyapunov design runs first (the default drivers, the same options): its level is
+//!    the one to beat. Its certificate (X, Y) is a vertex-dependent one with `G = P_i = X`,
+//!    `Z = Y` for every `ε < ε*`.
+//! 2. **Coordinates.** The extended SDPs are posed in coordinates centred at a reference
+//!    certificate (`x̃ = X_r^{-1/2} x`, where it is the identity): the common design's, at a
+//!    back-off of at least `REFERENCE_BACKOFF` (2e-2) for H∞ (at the default back-off the robust TWIP's
+//!    X has cond 7e6 and a pole at −2.6e4, and every extended SDP failed in its coordinates);
+//!    without a common certificate (a box beyond quadratic stabilisability), the common design
+//!    of the box shrunk by `SHRINK_FACTORS` (×0.8, ×0.6, ×0.4), for scaling only. Its nominal closed loop sets
+//!    the time scale `ρ = ‖Ã_cl‖₂` and the bounds `He(G) ⪯ 2·BOUND·I`, `‖Z‖₂ ≤ Z_BOUND·‖Ỹ_r‖₂`
+//!    that keep every SDP bounded.
+//! 3. **The scalar ε** (one SDP `min level` over `(G, Z, P_i)` on the active vertices per ε; the
+//!    LMIs are jointly convex for fixed ε only): `ε*/2` when the common certificate gives it
+//!    (that SDP contains the common solution), then `10^k/ρ`, k = −3…1, then a golden-section
+//!    search on log ε between the neighbours of the best, to a width of `GOLDEN_WIDTH` (0.25)
+//!    decades. The level need not be unimodal in ε: the grid finds the basin, the golden
+//!    section refines it.
+//! 4. **Every vertex.** At the best ε, every vertex gets its own small SDP with G and Z fixed
+//!    (`min γ_j` over `P_j`, or `min trace Q_j`): those solve to "solved" where the large SDP ends
+//!    "almost solved", and give the `P_j` of the certificate. Vertices the SDP did not carry
+//!    whose level exceeds the SDP's by more than `rtol` join the active set (the worst first)
+//!    and the SDP is solved again, until every vertex passes (the exact active-vertex strategy
+//!    of the common design, with the LMI check replaced by this SDP, since a fixed gain needs
+//!    its own `P_j`).
+//! 5. **The gain** at the back-off: level ≤ (1 + backoff)·best, `He(G) ⪰ 2g₀I` with g₀ half the
 //!    best solution's, `min ‖Z‖₂²` (so `‖K‖₂ ≤ ‖Z‖₂/g₀`), checked at every vertex the same way;
 //!    if that fails, the best solution's gain.
-//! 5. **Certificate.** `G`, `P_i` and the gain are mapped to the original coordinates and the
-//!    extended LMIs re-assembled from the stored data with rounding bounds at every vertex; the
-//!    reported level is the largest certified vertex level. The gain is analysed at every vertex
-//!    (`verify_gain`) like any other.
-//! 6. If that level is not below the common design's, the common design is returned (note
+//! 6. **Certificate.** The extended LMIs are re-assembled at every vertex from the stored data,
+//!    the returned K, `G̃`, `P̃_i` and the coordinates, with rounding bounds, congruent to the
+//!    original ones (`src/synth/extended_lmi.rs`, `VertexCertificate`); the reported level is
+//!    the largest certified vertex level. The gain is analysed at every vertex (`verify_gain`)
+//!    like any other.
+//! 7. If that level is not below the common design's, the common design is returned (note
 //!    `vertex_not_better`): `--lyapunov vertex` never reports a worse level than `common`.
 
 use super::coordinates::Coordinates;
@@ -48,9 +57,10 @@ use std::time::Instant;
 
 /// The golden-section search stops when the bracket is this narrow in log₁₀ ε.
 const GOLDEN_WIDTH: f64 = 0.25;
-/// Bounds on the slack and on Z in the SDP's coordinates, relative to the reference
-/// certificate's (`He(G) ⪯ 2·BOUND·g_ref·I`, `‖Z‖₂ ≤ BOUND·z_ref`).
+/// Bound on the slack in the centred coordinates, where the reference certificate has
+/// `G = I`: `He(G) ⪯ 2·BOUND·I`.
 const BOUND: f64 = 1e3;
+/// Bound on Z relative to the reference certificate's: `‖Z‖₂ ≤ Z_BOUND·max(1, ‖Ỹ_r‖₂)`.
 const Z_BOUND: f64 = 1e2;
 /// Shrink factors of the box whose common design centres the SDPs when the box itself has no
 /// common certificate.
@@ -498,6 +508,10 @@ impl Search {
         let solved: Vec<(u64, Result<PointSolve, SynthError>)> = others
             .par_iter()
             .map(|&i| {
+                // Past the deadline no SDP runs: the point counts as failed (not certified).
+                if points.expired() {
+                    return (i, Ok((None, SolveStatus::TimeLimit, 0, 0.0)));
+                }
                 let plant = coords.plant(&points.plant(i));
                 let out = point_program(
                     &plant,
