@@ -43,7 +43,17 @@ def test_the_gil_is_released_while_the_solver_runs(twip):
     assert ticks >= 0.3 * seconds / 0.001, (ticks, seconds)
 
 
-def test_ctrl_c_stops_a_long_synthesis(twip):
+@pytest.fixture
+def sigint_raises():
+    # A suite started in the background by a non-interactive shell inherits SIGINT ignored, and
+    # Python then installs no KeyboardInterrupt handler: install it for the test, as an
+    # interactive session has it.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_stops_a_long_synthesis(twip, sigint_raises):
     delay = 0.5
     timer = threading.Timer(delay, lambda: os.kill(os.getpid(), signal.SIGINT))
     t = time.perf_counter()
