@@ -81,35 +81,6 @@ pub fn synthesize_vertex_lyapunov(
         lyapunov: Lyapunov::Common,
         ..options.clone()
     };
-    let common = match options.method {
-        Method::Hinf => super::hinf::synthesize_hinf(points, &common_options, observer)?,
-        Method::H2 => super::h2::synthesize_h2(points, &common_options, observer)?,
-    };
-    // One design point: a Lyapunov matrix per vertex is the common one.
-    if points.is_nominal() {
-        return Ok(common);
-    }
-    let common_cert = match (&common.k, &common.x, common.gamma) {
-        (Some(k), Some(x), Some(level))
-            if matches!(common.status, SynthStatus::Optimal | SynthStatus::Feasible) =>
-        {
-            Some((x.clone(), -(k * x), level))
-        }
-        _ => None,
-    };
-    // The reference certificate the SDPs are centred at: the common design's, or — when its
-    // back-off is small, so that its X is nearly singular (the TWIP: cond(X) = 7e6 and a pole
-    // at −2.6e4 at the default back-off) — the common design at REFERENCE_BACKOFF.
-    // The reference certificate the SDPs are centred at (and whose closed loop sets the scale
-    // of ε and the bound on Z): the common design's, or — when its back-off is small, so that
-    // its X is nearly singular (the TWIP: cond(X) = 7e6 and a pole at −2.6e4 at the default
-    // back-off) — the common design at REFERENCE_BACKOFF. A box beyond quadratic
-    // stabilisability has none: the common design of the box shrunk by SHRINK_FACTORS gives
-    // the coordinates then (a nearby certificate, used for scaling only, not for ε*).
-    let reference_options = SynthOptions {
-        backoff: options.backoff.max(REFERENCE_BACKOFF),
-        ..common_options.clone()
-    };
     let certificate_of = |r: &SynthResult| match (&r.k, &r.x, r.gamma) {
         (Some(k), Some(x), Some(level))
             if matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible) =>
@@ -123,6 +94,22 @@ pub fn synthesize_vertex_lyapunov(
             Method::Hinf => super::hinf::synthesize_hinf(p, o, obs),
             Method::H2 => super::h2::synthesize_h2(p, o, obs),
         };
+    let common = common_driver(points, &common_options, observer)?;
+    // One design point: a Lyapunov matrix per vertex is the common one.
+    if points.is_nominal() {
+        return Ok(common);
+    }
+    let common_cert = certificate_of(&common);
+    // The reference certificate the SDPs are centred at (and whose closed loop sets the scale
+    // of ε and the bound on Z): the common design's, or — when its back-off is small, so that
+    // its X is nearly singular (the TWIP: cond(X) = 7e6 and a pole at −2.6e4 at the default
+    // back-off) — the common design at REFERENCE_BACKOFF. A box beyond quadratic
+    // stabilisability has none: the common design of the box shrunk by SHRINK_FACTORS gives
+    // the coordinates then (a nearby certificate, used for scaling only, not for ε*).
+    let reference_options = SynthOptions {
+        backoff: options.backoff.max(REFERENCE_BACKOFF),
+        ..common_options.clone()
+    };
     let mut reference_is_exact = true;
     let reference = match &common_cert {
         Some(c) if options.method == Method::Hinf && options.backoff < REFERENCE_BACKOFF => {
@@ -156,7 +143,7 @@ pub fn synthesize_vertex_lyapunov(
     if let Some(c) = centre.as_ref().and_then(Coordinates::centered_at) {
         run.coords = c;
     }
-    let mut search = Search::new(&run, options);
+    let mut search = Search::new(options);
     let common_level = common_cert.as_ref().map(|c| c.2);
     let eps_star = reference
         .as_ref()
@@ -217,7 +204,7 @@ pub fn synthesize_vertex_lyapunov(
             epsilon: eps,
             search: search.trials.clone(),
             vertex_level_best: level_best,
-            points_certified: run_points(&points),
+            points_certified: points.len(),
             parameters_covered: covered,
         };
     let vertex_better = match (&outcome, common_level) {
@@ -292,28 +279,19 @@ pub fn synthesize_vertex_lyapunov(
         points: run.points.len(),
     });
     r.vertex_lyapunov = Some(check(&search, Some(o.best), Some(o.eps), "constant"));
-    let common_stats = common.stats;
     let mut r = super::run::with_run_facts(r, run, started);
-    r.stats.sdp_solves += common_stats.sdp_solves;
-    r.stats.iterations += common_stats.iterations;
-    r.stats.solve_seconds += common_stats.solve_seconds;
-    r.stats.bisection_steps += common_stats.bisection_steps;
-    for (k, v) in common_stats.statuses {
-        *r.stats.statuses.entry(k).or_default() += v;
-    }
+    merge_stats(&mut r, common.stats);
     Ok(r)
 }
 
-fn run_points(points: &DesignPoints) -> u64 {
-    points.len()
-}
-
-/// Adds the vertex search's solver statistics to the (returned) common result's.
+/// Adds one part's solver statistics (the vertex search's, or the common design's) to the
+/// returned result's.
 fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
     r.stats.sdp_solves += s.sdp_solves;
     r.stats.iterations += s.iterations;
     r.stats.solve_seconds += s.solve_seconds;
     r.stats.deadline_hits += s.deadline_hits;
+    r.stats.bisection_steps += s.bisection_steps;
     for (k, v) in s.statuses {
         *r.stats.statuses.entry(k).or_default() += v;
     }
@@ -369,8 +347,7 @@ struct Search {
 }
 
 impl Search {
-    fn new(run: &Run, options: &SynthOptions) -> Self {
-        let _ = run;
+    fn new(options: &SynthOptions) -> Self {
         Search {
             method: options.method,
             decay: options.decay_rate,
