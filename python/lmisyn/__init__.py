@@ -340,6 +340,19 @@ class SynthResult:
         return self.raw["vertex_strategy"]
 
     @_lazy
+    def lyapunov(self) -> str:
+        """``common`` (one Lyapunov matrix: also covers time-varying parameters) or ``vertex``
+        (one per vertex: constant parameters only)."""
+        return self.raw["lyapunov"]
+
+    @_lazy
+    def vertex_lyapunov(self) -> Optional[Dict[str, Any]]:
+        """The vertex-dependent design's record (``synth --json`` key ``vertex_lyapunov``):
+        the common level it started from, the ε search and the vertices certified; ``None``
+        for a ``common`` design."""
+        return self.raw.get("vertex_lyapunov")
+
+    @_lazy
     def K(self) -> Optional[np.ndarray]:
         return self._native.K if self._native is not None else _matrix(self.raw["K"])
 
@@ -597,6 +610,7 @@ def synth(
     margin: float = DEFAULT_MARGIN,
     lqr_lmi: bool = True,
     time_limit: Optional[float] = None,
+    lyapunov: str = "common",
     check: bool = True,
 ) -> SynthResult:
     """LMI state-feedback synthesis, as ``lmisyn synth PROBLEM --method METHOD [--nominal]``.
@@ -607,7 +621,9 @@ def synth(
     The keyword options are the command's flags (``rtol``, ``backoff``, ``search``
     (``bisect`` | ``direct`` | ``dual``), ``vertices`` (``active`` | ``all``), ``alpha`` (decay
     rate), ``max_gain`` (with ``search="dual"``), ``margin``, ``lqr_lmi=False`` for
-    ``--no-lqr-lmi``, ``time_limit`` in seconds).
+    ``--no-lqr-lmi``, ``time_limit`` in seconds, ``lyapunov`` (``common`` | ``vertex``: one
+    Lyapunov matrix per vertex, never a worse level than ``common``, valid for constant
+    parameters only)).
 
     Returns a :class:`SynthResult`. With ``check=True`` (default) a run without a verified gain
     raises :class:`Infeasible` (status ``infeasible``) or :class:`NumericalFailure` (status
@@ -618,7 +634,7 @@ def synth(
     # Positional: the native signature's order (python/src/lib.rs).
     native = _lmisyn.synth(
         plant, method, nominal, search, rtol, backoff, vertices, alpha, max_gain, margin,
-        lqr_lmi, time_limit,
+        lqr_lmi, time_limit, lyapunov,
     )
     result = SynthResult(native, plant)
     if check and not result.ok:

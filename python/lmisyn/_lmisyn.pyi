@@ -140,6 +140,7 @@ def synth(
     margin: float = ...,
     lqr_lmi: bool = ...,
     time_limit: Optional[float] = ...,
+    lyapunov: str = ...,
 ) -> SynthOutput: ...
 
 class SynthOutput:

@@ -23,8 +23,8 @@ use lmisyn::problem::Problem as RProblem;
 use lmisyn::riccati::{riccati_baseline, BaselineError, BaselineOptions, FailureKind};
 use lmisyn::sim::SimSpec;
 use lmisyn::synth::{
-    deadline_after, synthesize, GammaSearch, Method, SynthError, SynthObserver, SynthOptions,
-    VertexStrategy, DEFAULT_BACKOFF, DEFAULT_MARGIN, DEFAULT_RTOL,
+    deadline_after, synthesize, GammaSearch, Lyapunov, Method, SynthError, SynthObserver,
+    SynthOptions, VertexStrategy, DEFAULT_BACKOFF, DEFAULT_MARGIN, DEFAULT_RTOL,
 };
 use lmisyn::verify::{verify as run_verify, Model, VerifyError, VerifyOptions};
 use nalgebra::DMatrix;
@@ -616,12 +616,15 @@ fn synth_error(e: SynthError) -> PyErr {
     let text = lmisyn::report::format::error_chain(&e)
         .replace("--search dual", "search='dual'")
         .replace("--method hinf", "method='hinf'")
-        .replace("--nominal", "nominal=True");
+        .replace("--nominal", "nominal=True")
+        .replace("--lyapunov vertex", "lyapunov='vertex'")
+        .replace("--max-gain", "max_gain");
     match e {
         SynthError::InvalidOption { .. }
         | SynthError::H2NeedsZeroD11 { .. }
         | SynthError::NonFinitePlant { .. }
         | SynthError::TooManyVertices { .. }
+        | SynthError::IncompatibleOptions { .. }
         | SynthError::SolverSettings(_) => PyValueError::new_err(text),
         _ => LmisynError::new_err(text),
     }
@@ -640,6 +643,7 @@ fn synth_options(
     margin: f64,
     lqr_lmi: bool,
     time_limit: Option<f64>,
+    lyapunov: &str,
 ) -> PyResult<SynthOptions> {
     let options = SynthOptions {
         method: method(method_name)?,
@@ -667,6 +671,11 @@ fn synth_options(
         decay_rate: alpha,
         margin,
         lqr_lmi,
+        lyapunov: choice(
+            "lyapunov",
+            lyapunov,
+            &[("common", Lyapunov::Common), ("vertex", Lyapunov::Vertex)],
+        )?,
         deadline: time_limit
             .map(deadline_after)
             .transpose()
@@ -681,7 +690,7 @@ fn synth_options(
 #[pyfunction]
 #[pyo3(signature = (plant, method="hinf", nominal=false, search="bisect", rtol=DEFAULT_RTOL,
     backoff=DEFAULT_BACKOFF, vertices="active", alpha=0.0, max_gain=None, margin=DEFAULT_MARGIN,
-    lqr_lmi=true, time_limit=None))]
+    lqr_lmi=true, time_limit=None, lyapunov="common"))]
 #[allow(clippy::too_many_arguments)]
 fn synth(
     py: Python<'_>,
@@ -697,6 +706,7 @@ fn synth(
     margin: f64,
     lqr_lmi: bool,
     time_limit: Option<f64>,
+    lyapunov: &str,
 ) -> PyResult<SynthOutput> {
     // A problem file's pole regions and second (H2) channel apply, as in `lmisyn synth`.
     let (regions, channel) = match plant.downcast::<Problem>() {
@@ -709,7 +719,7 @@ fn synth(
     let (plant, _) = design_plant(plant)?;
     let mut options = synth_options(
         method, nominal, search, rtol, backoff, vertices, alpha, max_gain, margin, lqr_lmi,
-        time_limit,
+        time_limit, lyapunov,
     )?;
     options.regions = regions;
     let mut poll = SignalPoll::new(py)?;
@@ -801,6 +811,7 @@ fn _bench_rust_synth(
         DEFAULT_MARGIN,
         true,
         None,
+        "common",
     )?;
     without_gil(py, || {
         (0..repeats)
