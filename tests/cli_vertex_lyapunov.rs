@@ -77,19 +77,20 @@ fn twip_vertex_design_beats_common_and_survives_the_worst_case_search() {
 }
 
 #[test]
-fn vertex_with_regions_or_max_gain_is_bad_input() {
+fn vertex_with_mixed_place_or_max_gain_is_bad_input() {
     for extra in [
-        &["--region", "re<-1"][..],
-        &["--search", "dual", "--max-gain", "10"][..],
-    ] {
-        let mut args = vec![
-            "synth",
-            "problems/twip_paper.toml",
+        &[
             "--method",
-            "hinf",
-            "--lyapunov",
-            "vertex",
-        ];
+            "mixed",
+            "--hinf-weight",
+            "1",
+            "--h2-weight",
+            "1",
+        ][..],
+        &["--method", "place", "--region", "re<-1"][..],
+        &["--method", "hinf", "--search", "dual", "--max-gain", "10"][..],
+    ] {
+        let mut args = vec!["synth", "problems/twip_paper.toml", "--lyapunov", "vertex"];
         args.extend_from_slice(extra);
         let (code, _, err) = lmisyn(&args);
         assert_eq!(code, 2, "{extra:?}: {err}");

@@ -147,8 +147,9 @@ pub struct SynthArgs {
     /// Active-vertex strategy (exact), or every vertex in one SDP.
     #[arg(long, value_enum, default_value = "active")]
     pub vertices: VerticesArg,
-    /// Robust designs: one Lyapunov matrix for the box, or one per vertex (H2 and H-infinity;
-    /// a certificate for constant parameters only, never a worse level than common).
+    /// Robust designs: one Lyapunov matrix for the box, or one per vertex (H2 and H-infinity,
+    /// with or without --region; a certificate for constant parameters only, never a worse
+    /// level than common).
     #[arg(long, value_enum, default_value = "common")]
     pub lyapunov: LyapunovArg,
     /// Relative back-off of the returned H-infinity gain above the best gamma (trades gamma for a

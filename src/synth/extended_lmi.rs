@@ -17,6 +17,17 @@
 //!                 [[Q_i, N_i], [N_iᵀ, He(G) − P_i]] ≻ 0,   trace Q_i ≤ μ
 //! ```
 //!
+//! Pole regions (`src/synth/region.rs`: `D = {s : L + sM + s̄Mᵀ ≺ 0}`, L and M of size d, on
+//! the closed loop itself, without the decay rate; `W_i = A_i G + B2_i Z = A_cl,i G`):
+//!
+//! ```text
+//!   region:     R_i = [[L ⊗ P_i + M ⊗ W_i + Mᵀ ⊗ W_iᵀ,   Mᵀ ⊗ (P_i − Gᵀ) + ε I_d ⊗ W_i],
+//!                      [·,                               −ε I_d ⊗ He(G)             ]]  ≺ 0
+//! ```
+//!
+//! with the same `P_i` as the norm's LMI (which makes it positive definite). For d = 1, L = 0,
+//! M = 1 this is the stability matrix above.
+//!
 //! **Why they certify** (checked here, by the projection lemma). The stability matrix is
 //! `Φ + He(U G V)` with `Φ = [[0, P], [P, 0]]`, `U = [A_cl + αI; −I]`, `V = [I, εI]`. Its
 //! restriction to `ker Uᵀ` (vectors `(x, (A_cl + αI)ᵀx)`) is `(A_cl + αI)P + P(A_cl + αI)ᵀ`, and to
@@ -28,6 +39,13 @@
 //! ε → 0 — so the LMI is sufficient for `‖T‖∞ < γ`. The H2 pair gives
 //! `A_cl P + P A_clᵀ + B1 B1ᵀ ≺ 0` and, since `Gᵀ P⁻¹ G ⪰ He(G) − P` (expand
 //! `(G − P)ᵀ P⁻¹ (G − P) ⪰ 0`), `Q ⪰ N (He(G) − P)⁻¹ Nᵀ ⪰ C_cl P C_clᵀ`: `‖T‖₂² < trace Q ≤ μ`.
+//!
+//! The region matrix is `Θ + He(Uᵀ (I_d ⊗ Gᵀ) V)` with `Θ = [[L ⊗ P, Mᵀ ⊗ P], [M ⊗ P, 0]]`,
+//! `U = [M ⊗ I, εI]`, `V = [I_d ⊗ A_clᵀ, −I]` (so the (1,1) block of the slack term is
+//! `Mᵀ ⊗ (A_cl G)ᵀ + M ⊗ A_cl G`, the (1,2) block `−Mᵀ ⊗ Gᵀ + ε I ⊗ A_cl G`, the (2,2) block
+//! `−ε I ⊗ He(G)`). On `ker V`, the vectors `(x, (I_d ⊗ A_clᵀ) x)`, the slack term vanishes and
+//! `Θ` restricts to `L ⊗ P + Mᵀ ⊗ (P A_clᵀ) + M ⊗ (A_cl P)`: the Chilali–Gahinet region LMI of
+//! `A_cl` with `P ≻ 0`, which puts every closed-loop pole in D. So `R_i ≺ 0` is sufficient.
 //!
 //! **Robust.** For fixed (G, Z) every matrix is affine in `(P_i, Q_i, A_i, B1_i, B2_i, C1_i,
 //! D11_i, D12_i)`: the vertex LMIs give the LMIs at every convex combination of the vertex data
@@ -42,8 +60,12 @@
 //! Lyapunov block plus `(ε/2)[M; 0] X⁻¹ [Mᵀ, 0]` (the Q block is unchanged, `He(X) − X = X`).
 //! A strict common certificate (`L ≺ 0`) therefore satisfies the extended LMIs for
 //! `ε < ε* = min_i 2 / λ_max((−L_i)^{-1/2} u_i X⁻¹ u_iᵀ (−L_i)^{-1/2})` ([`epsilon_star`]).
+//! For a region, `G = P_i = X` leaves `[[C_i, ε I ⊗ W_i], [·, −2ε I ⊗ X]]` (`C_i` the common
+//! region matrix), whose Schur complement is `C_i + (ε/2) I ⊗ W_i X⁻¹ W_iᵀ`: the same threshold
+//! with `L_i := C_i`, `u_i := I_d ⊗ W_i` and `I_d ⊗ X⁻¹`.
 
 use super::options::Method;
+use super::region::Region;
 use crate::analysis::rounding::Bounded;
 use crate::lmi::{
     AffineForm, AffineMatrix, LmiError, LmiProblem, MatrixVar, ScalarVar, SymmetricVar, Variable,
@@ -143,11 +165,65 @@ pub fn h2_matrices(
     Ok((lyap, cost))
 }
 
+/// The extended region matrix `R` of `region` at one plant (module docs), with `L` replaced by
+/// `L + shift·I` (a slightly smaller region, `Region::sdp_shift`; 0 for the region itself).
+pub fn region_matrix(
+    plant: &Plant,
+    region: &Region,
+    (g, z, p): (&AffineMatrix, &AffineMatrix, &AffineMatrix),
+    eps: f64,
+    shift: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let n = plant.n_states();
+    let w = g.left_mul(&plant.a)?.plus(&z.left_mul(&plant.b2)?)?;
+    let top_left = region.lmi_shifted(p, &w, shift)?;
+    let (_, m) = region.characteristic();
+    let d = m.nrows();
+    let p_minus_gt = p.minus(&g.transpose())?;
+    let minus_he_g = g.plus_transpose()?.scaled(-eps);
+    let zero = AffineMatrix::zeros(n, n);
+    let mut upper: Vec<Vec<AffineMatrix>> = Vec::with_capacity(d);
+    let mut lower: Vec<Vec<AffineMatrix>> = Vec::with_capacity(d);
+    for j in 0..d {
+        let mut row = Vec::with_capacity(d);
+        let mut corner = Vec::with_capacity(d);
+        for k in 0..d {
+            // (Mᵀ ⊗ (P − Gᵀ))_{jk} = M_kj (P − Gᵀ), plus ε W on the diagonal.
+            let mut block = p_minus_gt.scaled(m[(k, j)]);
+            if j == k {
+                block = block.plus_scaled(eps, &w)?;
+            }
+            row.push(block);
+            corner.push(if j == k {
+                minus_he_g.clone()
+            } else {
+                zero.clone()
+            });
+        }
+        upper.push(row);
+        lower.push(corner);
+    }
+    let grid = |cells: &[Vec<AffineMatrix>]| -> Result<AffineMatrix, LmiError> {
+        let refs: Vec<Vec<Option<&AffineMatrix>>> = cells
+            .iter()
+            .map(|row| row.iter().map(Some).collect())
+            .collect();
+        AffineMatrix::blocks(&refs)
+    };
+    let (top_right, bottom_right) = (grid(&upper)?, grid(&lower)?);
+    let bottom_left = top_right.transpose();
+    AffineMatrix::blocks(&[
+        vec![Some(&top_left), Some(&top_right)],
+        vec![Some(&bottom_left), Some(&bottom_right)],
+    ])
+}
+
 /// The extended SDP over `plants` (in the SDP's coordinates) at a fixed ε: `min γ` (H∞) or
 /// `min μ` (H2), every LMI strict by `margin`; with `stage`, the gain stage instead
 /// ([`GainStage`]). The slack and the gain part are kept bounded, `He(G) ⪯ 2 g_max I` and
 /// `‖Z‖₂ ≤ z_max`, so that the feasible set is bounded and the SDP has an optimum (the LMIs
 /// then bound every `P_i` too: the 2×2 leading block forces `P_i ≺ He(G)`-sized entries).
+#[allow(clippy::too_many_arguments)]
 pub fn extended_program(
     plants: &[&Plant],
     method: Method,
@@ -156,6 +232,7 @@ pub fn extended_program(
     margin: f64,
     (g_max, z_max): (f64, f64),
     stage: Option<GainStage>,
+    regions: &[Region],
 ) -> Result<ExtendedProgram, LmiError> {
     let first = plants[0];
     let (n, nu, nz) = (first.n_states(), first.n_inputs(), first.n_outputs());
@@ -182,6 +259,10 @@ pub fn extended_program(
                     AffineForm::combination([(1.0, &level.form()), (-1.0, &qi.expr().trace())]);
                 problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
             }
+        }
+        for region in regions {
+            let r = region_matrix(plant, region, (&ge, &ze, &pe), eps, region.sdp_shift())?;
+            problem.add_negative(r, margin)?;
         }
     }
     let he_g = ge.plus_transpose()?;
@@ -235,6 +316,7 @@ pub fn point_program(
     eps: f64,
     decay_rate: f64,
     margin: f64,
+    regions: &[Region],
 ) -> Result<(LmiProblem, SymmetricVar, ScalarVar), LmiError> {
     let (n, nz) = (plant.n_states(), plant.n_outputs());
     let mut problem = LmiProblem::new();
@@ -259,19 +341,25 @@ pub fn point_program(
             problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
         }
     }
+    for region in regions {
+        let r = region_matrix(plant, region, (&ge, &ze, &pe), eps, region.sdp_shift())?;
+        problem.add_negative(r, margin)?;
+    }
     problem.minimize(level.form())?;
     Ok((problem, p, level))
 }
 
 /// `ε*` of the module docs for a common certificate `(X, Y)` at level `gamma` over `plants`:
 /// the extended LMIs hold with `G = P_i = X`, `Z = Y` for every `ε < ε*`. `None` when the common
-/// certificate is not strict at some point (or the data are not finite).
+/// certificate is not strict at some point (or the data are not finite). With `regions`, their
+/// extended matrices (tightened by `Region::sdp_shift`, as the SDPs pose them) too.
 pub fn epsilon_star(
     plants: &[&Plant],
     method: Method,
     (x, y): (&DMatrix<f64>, &DMatrix<f64>),
     gamma: f64,
     decay_rate: f64,
+    regions: &[Region],
 ) -> Option<f64> {
     let x_inv = x.clone().try_inverse()?;
     let mut star = f64::INFINITY;
@@ -315,23 +403,40 @@ pub fn epsilon_star(
                 (l, u)
             }
         };
-        let neg = (&l + l.transpose()) * -0.5;
-        let chol = neg.cholesky()?;
-        // λ_max((−L)^{-1/2} u X⁻¹ uᵀ (−L)^{-1/2}) = λ_max(W X⁻¹ Wᵀ), W = L_c⁻¹ u, −L = L_c L_cᵀ.
-        let w = chol.l().solve_lower_triangular(&u)?;
-        let s = &w * &x_inv * w.transpose();
-        let top = ((&s + s.transpose()) * 0.5)
-            .symmetric_eigen()
-            .eigenvalues
-            .max();
-        if !top.is_finite() {
-            return None;
-        }
-        if top > 0.0 {
-            star = star.min(2.0 / top);
+        star = star.min(threshold(&l, &u, &x_inv)?);
+        for region in regions {
+            let d = region.characteristic().0.nrows();
+            let w = &plant.a * x + &plant.b2 * y;
+            let c = region
+                .lmi_shifted(
+                    &AffineMatrix::constant(x),
+                    &AffineMatrix::constant(&w),
+                    region.sdp_shift(),
+                )
+                .ok()?
+                .constant_part();
+            let id = DMatrix::<f64>::identity(d, d);
+            star = star.min(threshold(&c, &id.kronecker(&w), &id.kronecker(&x_inv))?);
         }
     }
     Some(star)
+}
+
+/// `2 / λ_max((−L)^{-1/2} u X⁻¹ uᵀ (−L)^{-1/2})` (∞ when that is ≤ 0); `None` unless `L ≺ 0`.
+fn threshold(l: &DMatrix<f64>, u: &DMatrix<f64>, x_inv: &DMatrix<f64>) -> Option<f64> {
+    let neg = (l + l.transpose()) * -0.5;
+    let chol = neg.cholesky()?;
+    // λ_max((−L)^{-1/2} u X⁻¹ uᵀ (−L)^{-1/2}) = λ_max(W X⁻¹ Wᵀ), W = L_c⁻¹ u, −L = L_c L_cᵀ.
+    let w = chol.l().solve_lower_triangular(u)?;
+    let s = &w * x_inv * w.transpose();
+    let top = ((&s + s.transpose()) * 0.5)
+        .symmetric_eigen()
+        .eigenvalues
+        .max();
+    if !top.is_finite() {
+        return None;
+    }
+    Some(if top > 0.0 { 2.0 / top } else { f64::INFINITY })
 }
 
 /// The common part of a fixed vertex-dependent certificate: the gain K of `u = −K x` (original
@@ -540,8 +645,17 @@ mod tests {
     #[test]
     fn scalar_hinf_reaches_the_closed_form() {
         let plant = scalar_plant(-1.0, 1.0);
-        let prog =
-            extended_program(&[&plant], Method::Hinf, 1e-3, 0.0, 1e-9, (1e4, 1e4), None).unwrap();
+        let prog = extended_program(
+            &[&plant],
+            Method::Hinf,
+            1e-3,
+            0.0,
+            1e-9,
+            (1e4, 1e4),
+            None,
+            &[],
+        )
+        .unwrap();
         let sol = solve(&prog.problem);
         assert!(sol.status.has_solution(), "{:?}", sol.status);
         let gamma = sol.scalar(&prog.level);
@@ -555,7 +669,7 @@ mod tests {
         let z = sol.value(&prog.z);
         // The point SDP with (G, Z) fixed reaches the same level, and its P certifies it.
         let (point, p, point_level) =
-            point_program(&plant, Method::Hinf, (&g, &z), 1e-3, 0.0, 1e-9).unwrap();
+            point_program(&plant, Method::Hinf, (&g, &z), 1e-3, 0.0, 1e-9, &[]).unwrap();
         let psol = solve(&point);
         assert!((psol.scalar(&point_level) - gamma).abs() < 1e-5 * gamma);
         let k = -&z * g.clone().try_inverse().unwrap();
@@ -601,7 +715,8 @@ mod tests {
             let sdp_plant = plant.in_coordinates(&t, &t_inv);
             let eps = 0.1;
             let prog =
-                extended_program(&[&sdp_plant], method, eps, 0.0, 1e-8, (1e3, 1e3), None).unwrap();
+                extended_program(&[&sdp_plant], method, eps, 0.0, 1e-8, (1e3, 1e3), None, &[])
+                    .unwrap();
             let sol = solve(&prog.problem);
             assert!(sol.status.has_solution(), "{method:?}: {:?}", sol.status);
             let (g, z) = (sol.value(&prog.g), sol.value(&prog.z));
@@ -610,7 +725,7 @@ mod tests {
                 "G̃ is symmetric"
             );
             let (point, p, level) =
-                point_program(&sdp_plant, method, (&g, &z), eps, 0.0, 1e-8).unwrap();
+                point_program(&sdp_plant, method, (&g, &z), eps, 0.0, 1e-8, &[]).unwrap();
             let psol = solve(&point);
             assert!(psol.status.has_solution(), "{method:?}: {:?}", psol.status);
             let sdp_level = psol.scalar(&level);
@@ -649,7 +764,7 @@ mod tests {
             DMatrix::from_element(1, 1, 1.0),
             DMatrix::from_element(1, 1, -1.0),
         );
-        let star = epsilon_star(&[&plant], Method::Hinf, (&x, &y), 1.0, 0.0).unwrap();
+        let star = epsilon_star(&[&plant], Method::Hinf, (&x, &y), 1.0, 0.0, &[]).unwrap();
         assert!(star.is_finite() && star > 0.0);
         let lmax = |eps: f64| {
             let (xe, ye) = (AffineMatrix::constant(&x), AffineMatrix::constant(&y));

@@ -131,6 +131,13 @@ fn synthesize_observed(
     options.validate()?;
     if let Some(ch) = h2_channel {
         check_channel(plant, ch)?;
+        if options.lyapunov == Lyapunov::Vertex && options.uses_multi_objective() {
+            return Err(SynthError::IncompatibleOptions {
+                option: "lyapunov = vertex",
+                with: "a second performance channel (C2, D22)",
+                why: "the vertex-dependent design takes both norms on z",
+            });
+        }
     }
     let parameters = plant.n_parameters();
     let max = crate::plant::MAX_ENUMERATED_PARAMETERS;

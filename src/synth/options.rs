@@ -307,11 +307,11 @@ impl SynthOptions {
                 expected: "no pole regions and no mixed or place objective (not combined yet)",
             });
         }
-        if self.lyapunov == Lyapunov::Vertex && self.uses_multi_objective() {
+        if self.lyapunov == Lyapunov::Vertex && self.objective != Objective::Norm {
             return Err(SynthError::IncompatibleOptions {
                 option: "lyapunov = vertex",
-                with: "pole regions or a mixed or place objective",
-                why: "the vertex-dependent design covers the H2 and H-infinity norms only",
+                with: "a mixed or place objective",
+                why: "the vertex-dependent design covers the H2 and H-infinity norms (with pole regions) only",
             });
         }
         if self.lyapunov == Lyapunov::Vertex && self.max_gain.is_some() {

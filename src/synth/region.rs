@@ -289,6 +289,48 @@ pub fn worst_excess(regions: &[Region], poles: &[Complex64]) -> Option<(f64, Com
         .max_by(|a, b| a.0.total_cmp(&b.0))
 }
 
+/// The worst [`worst_excess`] of the closed loop `A − B2 K` over the nominal plant and every
+/// vertex of `points` (in parallel), with the pole and where it is; `None` without regions.
+pub(crate) fn worst_over_points(
+    points: &crate::synth::DesignPoints,
+    k: &DMatrix<f64>,
+    regions: &[Region],
+) -> Option<(f64, Complex64, String)> {
+    use rayon::prelude::*;
+    if regions.is_empty() {
+        return None;
+    }
+    let at = |i: Option<u64>| -> Option<(f64, Complex64, String)> {
+        let (plant, label) = match i {
+            None => (
+                points.uncertain_plant().nominal.clone(),
+                "the nominal plant".to_string(),
+            ),
+            Some(i) => (points.plant(i), points.describe(i)),
+        };
+        let a = &plant.a - &plant.b2 * k;
+        // Poles that cannot be computed count as outside every region.
+        let poles = crate::analysis::Spectrum::of(&a)
+            .map(|s| s.eigenvalues)
+            .unwrap_or_else(|_| vec![Complex64::new(f64::INFINITY, 0.0)]);
+        worst_excess(regions, &poles).map(|(e, p)| (e, p, label))
+    };
+    let vertices: Vec<u64> = if points.is_nominal() {
+        Vec::new()
+    } else {
+        (0..points.len()).collect()
+    };
+    std::iter::once(at(None))
+        .chain(
+            vertices
+                .into_par_iter()
+                .map(|i| at(Some(i)))
+                .collect::<Vec<_>>(),
+        )
+        .flatten()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

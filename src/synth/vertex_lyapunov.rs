@@ -40,16 +40,19 @@ use super::coordinates::Coordinates;
 use super::error::SynthError;
 use super::extended_lmi::{
     certified_h2_level, certified_hinf_level, epsilon_star, extended_program, point_program,
-    Certified, GainStage, VertexCertificate,
+    region_matrix, Certified, GainStage, VertexCertificate,
 };
 use super::note::Note;
 use super::observer::SynthObserver;
 use super::options::{Lyapunov, Method, SynthOptions};
-use super::result::{EpsilonTrial, SynthResult, SynthStatus, VertexLyapunovCheck};
+use super::region::{worst_over_points, Region};
+use super::result::{
+    EpsilonTrial, MultiObjectiveCheck, SynthResult, SynthStatus, VertexLyapunovCheck,
+};
 use super::run::Run;
 use super::verification::verify_gain;
 use super::vertex_set::{ActiveSet, DesignPoints};
-use crate::lmi::SolveStatus;
+use crate::lmi::{AffineMatrix, SolveStatus};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -85,15 +88,27 @@ pub fn synthesize_vertex_lyapunov(
         (Some(k), Some(x), Some(level))
             if matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible) =>
         {
-            Some((x.clone(), -(k * x), level))
+            // The multi-objective SDP's H∞ form `[[L, B1, Zᵀ], [·, −I, D11ᵀ], [·, ·, −γ²I]]`
+            // has X scaled by γ against the `−γI, −γI` form of the extended LMIs.
+            let x = match (&r.multi_objective, options.method) {
+                (Some(_), Method::Hinf) => x / level,
+                _ => x.clone(),
+            };
+            Some((x.clone(), -(k * &x), level))
         }
         _ => None,
     };
-    let common_driver =
-        |p: DesignPoints, o: &SynthOptions, obs: &mut dyn SynthObserver| match o.method {
+    // With pole regions the common design is the multi-objective SDP (on z: the second channel
+    // is not combined with `--lyapunov vertex`).
+    let common_driver = |p: DesignPoints, o: &SynthOptions, obs: &mut dyn SynthObserver| {
+        if o.uses_multi_objective() {
+            return super::multi_objective::synthesize_multi_objective(p, None, o, obs);
+        }
+        match o.method {
             Method::Hinf => super::hinf::synthesize_hinf(p, o, obs),
             Method::H2 => super::h2::synthesize_h2(p, o, obs),
-        };
+        }
+    };
     let common = common_driver(points, &common_options, observer)?;
     // One design point: a Lyapunov matrix per vertex is the common one.
     if points.is_nominal() {
@@ -165,6 +180,7 @@ pub fn synthesize_vertex_lyapunov(
                 (&xt, &yt),
                 sdp_level,
                 options.decay_rate,
+                &options.regions,
             )
         });
     // The time scale of the closed loop in the SDP's coordinates: ε is searched around 1/ρ.
@@ -262,6 +278,33 @@ pub fn synthesize_vertex_lyapunov(
         r.vertex_lyapunov = Some(check(&search, Some(o.best), Some(o.eps), "constant"));
         return Ok(super::run::with_run_facts(r, run, started));
     }
+    // Every point's closed-loop poles in every region, checked independently of the LMIs.
+    let region_worst = worst_over_points(&run.points, &o.k, &options.regions);
+    if !options.regions.is_empty() {
+        r.multi_objective = Some(MultiObjectiveCheck {
+            objective: options.objective,
+            regions: options.regions.clone(),
+            hinf_bound: (options.method == Method::Hinf).then_some(o.level),
+            hinf_bound_best: (options.method == Method::Hinf).then_some(o.best),
+            h2_bound: (options.method == Method::H2).then_some(o.level),
+            h2_bound_best: (options.method == Method::H2).then_some(o.best),
+            hinf_norm_worst: verified.hinf_norm,
+            h2_norm_worst: verified.h2_norm,
+            per_point_h2_norm: Vec::new(),
+            region_excess: region_worst.as_ref().map(|w| w.0),
+            region_worst_pole: region_worst.as_ref().map(|w| [w.1.re, w.1.im]),
+            region_worst_at: region_worst.as_ref().map(|w| w.2.clone()),
+        });
+    }
+    if let Some((e, pole, at)) = region_worst.filter(|w| w.0 >= 0.0) {
+        r.status = SynthStatus::NumericalFailure;
+        r.message = format!(
+            "verification failed: the closed-loop pole {pole:.6} at {at} lies outside the region (excess {e:.3e}) although the vertex-dependent certificate claims it inside: not reported"
+        );
+        r.verified = Some(verified);
+        r.vertex_lyapunov = Some(check(&search, Some(o.best), Some(o.eps), "constant"));
+        return Ok(super::run::with_run_facts(r, run, started));
+    }
     r.lyapunov = Lyapunov::Vertex;
     r.gamma = Some(o.level);
     r.gamma_best = Some(o.best);
@@ -344,6 +387,7 @@ struct Search {
     z_max: f64,
     rho: f64,
     trials: Vec<EpsilonTrial>,
+    regions: Vec<Region>,
 }
 
 impl Search {
@@ -357,6 +401,7 @@ impl Search {
             z_max: BOUND,
             rho: 1.0,
             trials: Vec::new(),
+            regions: options.regions.clone(),
         }
     }
 
@@ -393,6 +438,7 @@ impl Search {
             self.margin(eps),
             (BOUND, self.z_max),
             stage,
+            &self.regions,
         )?;
         let label = match stage {
             None => format!("vertex-dependent, eps = {eps:.3e}"),
@@ -497,6 +543,7 @@ impl Search {
                     eps,
                     self.decay,
                     self.margin(eps),
+                    &self.regions,
                 )
                 .map_err(SynthError::Lmi)
                 .and_then(|(prob, p, level)| {
@@ -663,6 +710,35 @@ impl Search {
             })
             .collect();
         let levels = levels?;
+        // The regions' extended LMIs with the same P̃_i, in the SDP's coordinates (the poles are
+        // invariant; plain floating point: the pole test at every point follows in the caller).
+        if !self.regions.is_empty() {
+            let (ge, ze) = (
+                AffineMatrix::constant(&sol.g),
+                AffineMatrix::constant(&sol.z),
+            );
+            let coords = &run.coords;
+            let holds = (0..points.len()).into_par_iter().all(|i| {
+                let Some(pt) = p[i as usize].as_ref() else {
+                    return false;
+                };
+                let plant = coords.plant(&points.plant(i));
+                let pe = AffineMatrix::constant(pt);
+                self.regions.iter().all(|region| {
+                    region_matrix(&plant, region, (&ge, &ze, &pe), eps, 0.0).is_ok_and(|m| {
+                        let m = m.constant_part();
+                        ((&m + m.transpose()) * 0.5)
+                            .symmetric_eigen()
+                            .eigenvalues
+                            .max()
+                            < 0.0
+                    })
+                })
+            });
+            if !holds {
+                return None;
+            }
+        }
         Some(CertifiedGain {
             level: levels.iter().map(|c| c.level).fold(0.0, f64::max),
             residual: levels
@@ -806,6 +882,68 @@ mod tests {
         assert!(
             improved >= 5,
             "the vertex-dependent design improved only {improved} designs"
+        );
+    }
+
+    /// Pole regions with the vertex-dependent design on seeded random boxes, H∞ and H2, each
+    /// region alone and an intersection: the level is never above the common (multi-objective)
+    /// design's with the same regions, and every vertex's closed-loop poles, computed here by
+    /// nalgebra's eigenvalue routine (not the LMIs nor the analysis code), lie in every region.
+    #[test]
+    fn regions_hold_at_every_vertex_and_the_level_is_never_worse() {
+        use crate::synth::Region;
+        let sets: [&[&str]; 3] = [&["disk:-4,3.5"], &["sector:50"], &["re<-0.4", "sector:60"]];
+        let mut improved = 0;
+        for seed in [3, 4, 7] {
+            let plant = random_box(seed);
+            for method in [Method::Hinf, Method::H2] {
+                for set in sets {
+                    let regions: Vec<Region> =
+                        set.iter().map(|s| Region::parse(s).unwrap()).collect();
+                    let label = format!("seed {seed} {method:?} {set:?}");
+                    let options = |lyapunov| SynthOptions {
+                        method,
+                        lyapunov,
+                        regions: regions.clone(),
+                        ..SynthOptions::default()
+                    };
+                    let common =
+                        synthesize(&plant, &options(Lyapunov::Common), &mut Silent).unwrap();
+                    let r = synthesize(&plant, &options(Lyapunov::Vertex), &mut Silent).unwrap();
+                    let ok = |r: &crate::synth::SynthResult| {
+                        matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible)
+                    };
+                    assert!(ok(&common), "{label}: common {}", common.message);
+                    assert!(ok(&r), "{label}: {}", r.message);
+                    let (level, reference) = (r.gamma.unwrap(), common.gamma.unwrap());
+                    assert!(level <= reference, "{label}: {level} > common {reference}");
+                    let k = r.k.as_ref().unwrap();
+                    for i in 0..plant.vertex_count() {
+                        let p = plant.vertex(i).plant;
+                        let a = &p.a - &p.b2 * k;
+                        for pole in a.complex_eigenvalues().iter() {
+                            for region in &regions {
+                                assert!(
+                                    region.contains(*pole),
+                                    "{label}: vertex {i} pole {pole} outside {region}"
+                                );
+                            }
+                        }
+                    }
+                    let mo = r.multi_objective.as_ref().unwrap();
+                    assert!(mo.region_excess.unwrap() < 0.0, "{label}");
+                    if r.lyapunov == Lyapunov::Vertex {
+                        assert!(r.vertex_lyapunov.is_some());
+                        if level < reference * (1.0 - 1e-3) {
+                            improved += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            improved >= 6,
+            "the vertex-dependent design improved only {improved} of 18 region designs"
         );
     }
 
