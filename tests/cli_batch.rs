@@ -78,6 +78,7 @@ fn rows_statuses_files_exit_code_and_agreement_with_synth() {
         "method",
         "status",
         "gamma",
+        "gamma_best",
         "gamma_lower",
         "verified_norm",
         "solves",

@@ -20,7 +20,7 @@ use lmisyn::linalg::solve_lyapunov;
 use lmisyn::plant::Plant;
 use lmisyn::problem::Problem;
 use lmisyn::riccati::{riccati_baseline, BaselineOptions};
-use lmisyn::synth::{synthesize, Method, Note, Silent, SynthOptions, SynthStatus};
+use lmisyn::synth::{synthesize, Method, Note, Silent, SynthOptions, SynthStatus, DEFAULT_BACKOFF};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::path::Path;
@@ -146,8 +146,19 @@ fn check(name: &str, method: Method, lqr_lmi: bool) -> Result<String, String> {
             "{name} {label}{route}: verified norm {norm:e} > gamma {gamma:e}"
         ));
     }
-    let rel = (gamma - reference) / reference;
-    let line = format!("{name} {label}{route}: gamma {gamma:.9e} (lower {:?}) vs reference {reference:.9e} (rel {rel:+.2e}), norm {norm:.6e}, gain gap {gain_gap:?}", r.gamma_lower);
+    // H∞: the optimum is the best verified level `gamma_best`; the returned gain sits at the
+    // default back-off above it (at most, to rounding).
+    let best = match method {
+        Method::Hinf => r.gamma_best.unwrap_or(gamma),
+        Method::H2 => gamma,
+    };
+    if gamma > best * (1.0 + DEFAULT_BACKOFF) * (1.0 + 1e-6) {
+        return Err(format!(
+            "{name} {label}{route}: gamma {gamma:e} more than the back-off above gamma_best {best:e}"
+        ));
+    }
+    let rel = (best - reference) / reference;
+    let line = format!("{name} {label}{route}: gamma_best {best:.9e}, gamma {gamma:.9e} (lower {:?}) vs reference {reference:.9e} (rel {rel:+.2e}), norm {norm:.6e}, gain gap {gain_gap:?}", r.gamma_lower);
     if open {
         return Ok(format!("open {line}"));
     }
@@ -330,11 +341,14 @@ fn badly_scaled_je2_is_solved_in_balanced_coordinates() {
     let (stable, hinf, _) = closed_loop_checks(nominal, r.k.as_ref().unwrap());
     assert!(stable);
     assert!(hinf.unwrap() <= gamma * (1.0 + 1e-8));
+    // The optimum: the best verified level; the gain at the back-off above it.
+    let best = r.gamma_best.unwrap();
+    assert!(gamma <= best * (1.0 + DEFAULT_BACKOFF) * (1.0 + 1e-6));
     let ric = riccati_baseline(nominal, Method::Hinf, &BaselineOptions::default()).unwrap();
     let gamma_star = ric.gamma_star.unwrap();
-    let rel = gamma / gamma_star - 1.0;
+    let rel = best / gamma_star - 1.0;
     assert!(
         (-1e-7..=1e-3).contains(&rel),
-        "gamma {gamma} vs Riccati {gamma_star}: {rel:e}"
+        "gamma_best {best} vs Riccati {gamma_star}: {rel:e}"
     );
 }

@@ -44,8 +44,8 @@ def main() -> None:
     ap.add_argument("--problem", default=str(REPO / "problems" / "twip_paper.toml"))
     ap.add_argument("--out", default="twip_responses.png")
     ap.add_argument("--samples", type=int, default=100, help="random box samples for lmisyn.verify")
-    # The paper study's back-off (src/study/paper.rs): 2.5 % above the best γ buys a much
-    # smaller gain than the default 5e-4.
+    # The paper study's back-off (src/study/paper.rs): 2.5 % above the best γ buys a smaller
+    # gain than the default 1 %.
     ap.add_argument("--backoff", type=float, default=0.025)
     args = ap.parse_args()
 

@@ -1,7 +1,7 @@
 //! One row of `batch.csv` per problem, and its CSV rendering (to any writer).
 //!
-//! Columns: `name, file, states, inputs, vertices, method, status, gamma, gamma_lower,
-//! verified_norm, solves, seconds, verify_pass, verify_failed, message`. Empty cells are unknown
+//! Columns: `name, file, states, inputs, vertices, method, status, gamma, gamma_best,
+//! gamma_lower, verified_norm, solves, seconds, verify_pass, verify_failed, message`. Empty cells are unknown
 //! or not applicable (`gamma` without a gain, `verify_*` without `[specs]`/`[twip]`).
 //! `vertices` is the number of plants designed over (1 for a nominal design).
 //! `verified_norm` is the worst closed-loop norm of the method (H∞ or H2) over those plants, by
@@ -101,6 +101,9 @@ pub struct BatchRow {
     /// `gamma`: the verified bound of the returned gain (H∞: on ‖T_zw‖∞, H2: on ‖T_zw‖₂); `None`
     /// without a gain.
     pub gamma: Option<f64>,
+    /// `gamma_best`: the best verified level of the search (H∞; the returned gain sits at the
+    /// back-off above it); `None` where the design has none.
+    pub gamma_best: Option<f64>,
     /// `gamma_lower`: the certified lower bound on the optimum; `None` when none was certified.
     pub gamma_lower: Option<f64>,
     /// `verified_norm`: worst closed-loop norm of the method over the verified points (analysis
@@ -123,7 +126,7 @@ pub struct BatchRow {
 }
 
 /// The header line's fields, in column order.
-pub const COLUMNS: [&str; 15] = [
+pub const COLUMNS: [&str; 16] = [
     "name",
     "file",
     "states",
@@ -132,6 +135,7 @@ pub const COLUMNS: [&str; 15] = [
     "method",
     "status",
     "gamma",
+    "gamma_best",
     "gamma_lower",
     "verified_norm",
     "solves",
@@ -159,6 +163,7 @@ impl BatchRow {
             method,
             status: RowStatus::BadInput,
             gamma: None,
+            gamma_best: None,
             gamma_lower: None,
             verified_norm: None,
             solves: None,
@@ -190,6 +195,7 @@ impl BatchRow {
             method: r.method,
             status: r.status.into(),
             gamma: r.gamma,
+            gamma_best: r.gamma_best,
             gamma_lower: r.gamma_lower,
             verified_norm,
             solves: Some(r.stats.sdp_solves),
@@ -218,6 +224,7 @@ impl BatchRow {
             },
             self.status.as_str().into(),
             num(self.gamma),
+            num(self.gamma_best),
             num(self.gamma_lower),
             num(self.verified_norm),
             opt(self.solves),

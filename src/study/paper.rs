@@ -123,9 +123,10 @@ pub struct StudyOptions {
     /// The relative box the paper's robustness is compared against (default 0.10).
     pub comparison_box: f64,
     /// Back-off of the robust H∞ design that is simulated (default 0.025, i.e. γ 2.5 % above the
-    /// best verified level). Near γ* the H∞ gains grow without bound: on the fitted model the
-    /// synthesis default 5e-4 gives ‖K‖₂ ≈ 600 (γ 10.865), 2.5e-2 gives ‖K‖₂ ≈ 14 (γ 11.16) —
-    /// the same order as the paper's gains, and a torque demand the hardware can deliver.
+    /// best verified level). Near γ* the H∞ gains grow without bound: on the fitted model a
+    /// back-off of 5e-4 gives ‖K‖₂ ≈ 1260 (γ 10.832), the synthesis default 1e-2 ‖K‖₂ ≈ 41
+    /// (γ 10.933), 2.5e-2 ‖K‖₂ ≈ 15 (γ 11.09) — the same order as the paper's gains, and a
+    /// torque demand the hardware can deliver.
     pub robust_hinf_backoff: f64,
 }
 

@@ -433,7 +433,7 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             if let (Some(b), Some(v)) = (d.result.backoff, &d.result.verified) {
                 writeln!(
                     w,
-                    "- **{} robust H∞ (LMI), the design simulated**: γ = {} at a back-off of {:.1} % above the best verified level {} (‖K‖₂ = {}). The synthesis default back-off (5e-4) returns γ within 0.1 % of the optimum, but near the optimum the gains grow without bound, so the study trades a few per cent of γ for a moderate gain.",
+                    "- **{} robust H∞ (LMI), the design simulated**: γ = {} at a back-off of {:.1} % above the best verified level {} (‖K‖₂ = {}). Near the optimum the gains grow without bound (the synthesis default back-off is 1 %), so the study trades a few per cent of γ for a moderate gain.",
                     m.label,
                     num(d.result.gamma, 5),
                     100.0 * b,

@@ -83,13 +83,18 @@ pub const NOMINAL_NORM_CUSHION: f64 = 1e-6;
 /// ```
 /// use lmisyn::prelude::*;
 /// use lmisyn::plant::examples::scalar_plant;
+/// use lmisyn::synth::DEFAULT_BACKOFF;
 ///
 /// // x' = −x + w + u, z = [x; u]: the H∞ optimum is γ* = 1/√(1 + a²) = 1/√2 (a = −1, b = 1).
 /// let plant = UncertainPlant::certain(scalar_plant(-1.0, 1.0));
 /// let r = synthesize(&plant, &SynthOptions::default(), &mut Silent)?;
 /// assert_eq!(r.status, SynthStatus::Optimal);
-/// let (gamma, star) = (r.gamma.unwrap(), 0.5f64.sqrt());
-/// assert!(gamma >= star && gamma <= star * (1.0 + 1e-3), "gamma = {gamma}");
+/// // The best verified level is the optimum to the tolerance; the returned gain's γ sits at the
+/// // default back-off (1 %) above it, trading γ for a moderate gain.
+/// let (best, star) = (r.gamma_best.unwrap(), 0.5f64.sqrt());
+/// assert!(best >= star && best <= star * (1.0 + 1e-3), "gamma_best = {best}");
+/// let gamma = r.gamma.unwrap();
+/// assert!(gamma <= best * (1.0 + DEFAULT_BACKOFF) * (1.0 + 1e-6), "gamma = {gamma}");
 /// // Verified a posteriori: the closed loop's own H∞ norm is below the reported γ.
 /// assert!(r.verified.unwrap().hinf_norm.unwrap() <= gamma);
 /// # Ok::<(), lmisyn::SynthError>(())

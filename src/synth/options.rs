@@ -111,9 +111,10 @@ pub struct SynthOptions {
     /// Which vertices enter the SDPs (default [`VertexStrategy::Active`]).
     pub vertices: VertexStrategy,
     /// Relative back-off of the returned gain above the best verified γ (default
-    /// [`DEFAULT_BACKOFF`], 5e-4): at `γ_b = (1 + backoff) γ_best` the final solves maximise
+    /// [`DEFAULT_BACKOFF`], 1 %): at `γ_b = (1 + backoff) γ_best` the final solves maximise
     /// λ_min(X), then minimise a bound on ‖K‖₂ with X kept away from singular, so the gain stays
     /// moderate; larger values trade γ for smaller gains. 0: the best level's own certificate.
+    /// The result keeps both: `gamma_best` (the best verified level) and `gamma` (the gain's).
     pub backoff: f64,
     /// A bound κ on ‖K‖₂ imposed by an LMI (H∞ with [`GammaSearch::Dual`]; default none): the
     /// gain is then the one of smallest γ under `X ⪰ xI`, `‖Y‖₂ ≤ κ x` with x a variable
@@ -180,8 +181,11 @@ pub fn deadline_after(seconds: f64) -> Result<Instant, SynthError> {
         .ok_or(bad)
 }
 
-/// The default relative back-off of the delivered H∞ gain above the best verified γ.
-pub const DEFAULT_BACKOFF: f64 = 5e-4;
+/// The default relative back-off of the delivered H∞ gain above the best verified γ: 1 %, as
+/// the γ-relative defaults of the established tools. Near the optimum of a singular problem the
+/// gains grow without bound (robust TWIP H∞: ‖K‖₂ 1260 at 5e-4, 41 at 1e-2; COMPleib AC3: 3755
+/// against 88), so the default delivers a gain one could implement, 1 % above `gamma_best`.
+pub const DEFAULT_BACKOFF: f64 = 1e-2;
 
 /// The default relative tolerance of the γ search.
 pub const DEFAULT_RTOL: f64 = 1e-4;
