@@ -88,13 +88,10 @@ pub fn synthesize_vertex_lyapunov(
         (Some(k), Some(x), Some(level))
             if matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible) =>
         {
-            // The multi-objective SDP's H∞ form `[[L, B1, Zᵀ], [·, −I, D11ᵀ], [·, ·, −γ²I]]`
-            // has X scaled by γ against the `−γI, −γI` form of the extended LMIs.
-            let x = match (&r.multi_objective, options.method) {
-                (Some(_), Method::Hinf) => x / level,
-                _ => x.clone(),
-            };
-            Some((x.clone(), -(k * &x), level))
+            // With regions the common design is the multi-objective SDP, whose H∞ part for the
+            // norm objective is the same `−γI, −γI` bounded-real form (`Parts::gamma_form`) as
+            // the extended LMIs' limit, so its X serves as it is.
+            Some((x.clone(), -(k * x), level))
         }
         _ => None,
     };
@@ -893,7 +890,7 @@ mod tests {
     fn regions_hold_at_every_vertex_and_the_level_is_never_worse() {
         use crate::synth::Region;
         let sets: [&[&str]; 3] = [&["disk:-4,3.5"], &["sector:50"], &["re<-0.4", "sector:60"]];
-        let mut improved = 0;
+        let (mut improved, mut with_epsilon_star) = (0, 0);
         for seed in [3, 4, 7] {
             let plant = random_box(seed);
             for method in [Method::Hinf, Method::H2] {
@@ -932,6 +929,11 @@ mod tests {
                     }
                     let mo = r.multi_objective.as_ref().unwrap();
                     assert!(mo.region_excess.unwrap() < 0.0, "{label}");
+                    // The common region design's certificate is the extended LMIs' ε → 0 limit:
+                    // its ε* exists (a certificate read in the wrong scaling has none).
+                    if r.vertex_lyapunov.as_ref().unwrap().epsilon_star.is_some() {
+                        with_epsilon_star += 1;
+                    }
                     if r.lyapunov == Lyapunov::Vertex {
                         assert!(r.vertex_lyapunov.is_some());
                         if level < reference * (1.0 - 1e-3) {
@@ -944,6 +946,10 @@ mod tests {
         assert!(
             improved >= 6,
             "the vertex-dependent design improved only {improved} of 18 region designs"
+        );
+        assert!(
+            with_epsilon_star == 18,
+            "ε* from the common region design in only {with_epsilon_star} of 18"
         );
     }
 
