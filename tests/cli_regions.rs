@@ -271,3 +271,75 @@ fn a_disk_without_the_uncontrollable_mode_exits_1() {
     let (code, _, err) = lmisyn(&["synth", p, "--method", "h2", "--region", "disk:-3,2.5"]);
     assert_eq!(code, 0, "{err}");
 }
+
+/// Each region alone on two COMPleib plants (nominal), H∞ and H2: every returned gain's poles
+/// pass the region's own test, written out here (not lmisyn's `Region`), and a region never
+/// buys a better bound than the unconstrained design's best level.
+#[test]
+fn each_region_alone_holds_on_compleib_plants() {
+    type Inside = fn(nalgebra::Complex<f64>) -> bool;
+    let regions: [(&str, Inside); 4] = [
+        ("re<-0.3", |s| s.re < -0.3),
+        ("disk:-5,4.9", |s| (s.re + 5.0).hypot(s.im) < 4.9),
+        // Damping above cos 45°: |Im s| < −Re s.
+        ("sector:45", |s| s.im.abs() < -s.re),
+        ("imag<2", |s| s.im.abs() < 2.0),
+    ];
+    for plant in ["AC3", "HE2"] {
+        let file = format!("problems/compleib/{plant}.toml");
+        for method in ["hinf", "h2"] {
+            let free = synth_json(&[&file, "--method", method, "--nominal"]);
+            let best = free["gamma_best"]
+                .as_f64()
+                .or(free["gamma"].as_f64())
+                .unwrap();
+            for (spec, inside) in regions {
+                let v = synth_json(&[&file, "--method", method, "--nominal", "--region", spec]);
+                let label = format!("{plant} {method} {spec}");
+                assert_eq!(v["multi_objective"]["regions"], serde_json::json!([spec]));
+                for pole in poles_everywhere(&file, &gain(&v)) {
+                    assert!(inside(pole), "{label}: pole {pole} outside");
+                }
+                let bound = v["gamma"].as_f64().unwrap();
+                assert!(
+                    bound >= best * (1.0 - 1e-6),
+                    "{label}: {bound} below the unconstrained best {best}"
+                );
+            }
+        }
+    }
+}
+
+/// With the H2 weight 0 the mixed design is the H∞ design (AC3): its best H∞ bound equals
+/// `--method hinf`'s best verified level to the γ search's tolerance (rtol 1e-4), and both are
+/// within it of the SciPy γ* of `tests/data/compleib_reference.csv` (2.588070975).
+#[test]
+fn mixed_with_zero_h2_weight_is_the_hinf_design_on_compleib_ac3() {
+    let problem = "problems/compleib/AC3.toml";
+    let hinf = synth_json(&[problem, "--method", "hinf", "--nominal"]);
+    let mixed = synth_json(&[
+        problem,
+        "--method",
+        "mixed",
+        "--nominal",
+        "--hinf-weight",
+        "1",
+        "--h2-weight",
+        "0",
+    ]);
+    let g_mixed = mixed["multi_objective"]["hinf_bound_best"]
+        .as_f64()
+        .unwrap();
+    let g_hinf = hinf["gamma_best"].as_f64().unwrap();
+    assert!(
+        (g_mixed / g_hinf - 1.0).abs() < 1e-4,
+        "mixed {g_mixed} against hinf {g_hinf}"
+    );
+    let star = 2.588070975442;
+    for g in [g_mixed, g_hinf] {
+        assert!(
+            g >= star * (1.0 - 1e-7) && g <= star * (1.0 + 1e-4),
+            "{g} vs γ* {star}"
+        );
+    }
+}
