@@ -306,7 +306,9 @@ mod tests {
         assert_eq!(&rec[1], "dir/p, q.toml");
         assert_eq!(rec[7].parse::<f64>().unwrap(), 0.1 + 0.2); // exact round trip
         assert_eq!(&rec[6], "optimal");
-        assert_eq!(&rec[8], "");
-        assert_eq!(&rec[14], "line 1 says \"x\"");
+        let at = |name: &str| COLUMNS.iter().position(|c| *c == name).unwrap();
+        assert_eq!(&rec[at("gamma_best")], "");
+        assert_eq!(&rec[at("gamma_lower")], "");
+        assert_eq!(&rec[at("message")], "line 1 says \"x\"");
     }
 }
