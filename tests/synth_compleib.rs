@@ -146,10 +146,12 @@ fn check(name: &str, method: Method, lqr_lmi: bool) -> Result<String, String> {
             "{name} {label}{route}: verified norm {norm:e} > gamma {gamma:e}"
         ));
     }
-    // H∞: the optimum is the best verified level `gamma_best`; the returned gain sits at the
-    // default back-off above it (at most, to rounding).
+    // H∞: the optimum is judged by the best verified level, `gamma_best` or the returned gain's
+    // own verified γ when the back-off's certificate happens to prove a lower one (AC7 with one
+    // BLAS thread: 1.96957e-2 against gamma_best 1.97129e-2); the returned gain sits at most the
+    // default back-off above `gamma_best` (to rounding).
     let best = match method {
-        Method::Hinf => r.gamma_best.unwrap_or(gamma),
+        Method::Hinf => r.gamma_best.map_or(gamma, |b| b.min(gamma)),
         Method::H2 => gamma,
     };
     if gamma > best * (1.0 + DEFAULT_BACKOFF) * (1.0 + 1e-6) {
