@@ -49,6 +49,22 @@ fn synth_json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&out).unwrap()
 }
 
+/// `synth PROBLEM --method mixed --nominal --hinf-weight A --h2-weight B EXTRA...`.
+fn nominal_mixed_json(problem: &str, (a, b): (&str, &str), extra: &[&str]) -> serde_json::Value {
+    let mut args = vec![
+        problem,
+        "--method",
+        "mixed",
+        "--nominal",
+        "--hinf-weight",
+        a,
+        "--h2-weight",
+        b,
+    ];
+    args.extend_from_slice(extra);
+    synth_json(&args)
+}
+
 #[test]
 fn robust_twip_hinf_with_a_disk_has_no_pole_outside_it_at_any_vertex() {
     let problem = "problems/twip_paper.toml";
@@ -104,18 +120,7 @@ fn the_mixed_designs_norms_sit_between_the_pure_designs_on_the_twip() {
 fn mixed_with_zero_hinf_weight_is_the_h2_design_on_compleib_ac3() {
     let problem = "problems/compleib/AC3.toml";
     let h2 = synth_json(&[problem, "--method", "h2", "--nominal"]);
-    let mixed = synth_json(&[
-        problem,
-        "--method",
-        "mixed",
-        "--nominal",
-        "--hinf-weight",
-        "0",
-        "--h2-weight",
-        "1",
-        "--backoff",
-        "0",
-    ]);
+    let mixed = nominal_mixed_json(problem, ("0", "1"), &["--backoff", "0"]);
     let nu = mixed["multi_objective"]["h2_bound"].as_f64().unwrap();
     let star = h2["gamma"].as_f64().unwrap();
     assert!(
@@ -317,16 +322,7 @@ fn each_region_alone_holds_on_compleib_plants() {
 fn mixed_with_zero_h2_weight_is_the_hinf_design_on_compleib_ac3() {
     let problem = "problems/compleib/AC3.toml";
     let hinf = synth_json(&[problem, "--method", "hinf", "--nominal"]);
-    let mixed = synth_json(&[
-        problem,
-        "--method",
-        "mixed",
-        "--nominal",
-        "--hinf-weight",
-        "1",
-        "--h2-weight",
-        "0",
-    ]);
+    let mixed = nominal_mixed_json(problem, ("1", "0"), &[]);
     let g_mixed = mixed["multi_objective"]["hinf_bound_best"]
         .as_f64()
         .unwrap();

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import lmisyn
-from conftest import closed_loop, h2_norm, hinf_norm, plant_at
+from conftest import h2_norm, hinf_norm, plant_at
 
 # x1' = x2, x2' = (1 + k) x1 − 0.5 x2 + w + (1 + b) u, z = [x1; u]: k in ±0.8, b in ±0.6.
 TWO_STATE_BOX = """
@@ -58,20 +58,11 @@ def test_vertex_design_equals_the_cli_and_holds_at_every_vertex(cli, box_file, m
     # The level bounds the closed-loop norm at every vertex, computed independently here.
     plant = problem.plant
     for delta in itertools.product(*[(p.lo, p.hi) for p in plant.parameters]):
-        a, b1, c1, d11 = closed_loop(lmisyn_plant(plant, delta), r.K)
+        m = plant_at(plant, delta)
+        a, b1, c1, d11 = m["A"] - m["B2"] @ r.K, m["B1"], m["C1"] - m["D12"] @ r.K, m["D11"]
         assert np.max(np.linalg.eigvals(a).real) < 0, delta
         norm = hinf_norm(a, b1, c1, d11)[1] if method == "hinf" else h2_norm(a, b1, c1)
         assert norm <= r.gamma * (1 + 1e-9), f"{method} at {delta}: {norm} > {r.gamma}"
-
-
-class _Matrices:
-    def __init__(self, m):
-        for k, v in m.items():
-            setattr(self, k, v)
-
-
-def lmisyn_plant(uncertain, delta):
-    return _Matrices(plant_at(uncertain, delta))
 
 
 def test_bad_lyapunov_values_are_value_errors(box_file):

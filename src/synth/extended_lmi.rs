@@ -218,6 +218,49 @@ pub fn region_matrix(
     ])
 }
 
+/// What every point of an extended SDP imposes: the norm's LMIs (H∞, or the H2 pair with its
+/// `Q` and `trace Q ≤ level`) and each region's, strict by `margin`, at a fixed ε.
+struct PointLmis<'a> {
+    method: Method,
+    eps: f64,
+    decay_rate: f64,
+    margin: f64,
+    regions: &'a [Region],
+}
+
+impl PointLmis<'_> {
+    /// Adds one point's LMIs in `(G, Z, P)` with the level variable `level` to `problem`.
+    fn add(
+        &self,
+        problem: &mut LmiProblem,
+        plant: &Plant,
+        (g, z, p): (&AffineMatrix, &AffineMatrix, &AffineMatrix),
+        level: ScalarVar,
+    ) -> Result<(), LmiError> {
+        let (eps, decay_rate, margin) = (self.eps, self.decay_rate, self.margin);
+        match self.method {
+            Method::Hinf => {
+                let m = hinf_matrix(plant, (g, z, p), &level.form(), eps, decay_rate)?;
+                problem.add_negative(m, margin)?;
+            }
+            Method::H2 => {
+                let q = problem.symmetric(plant.n_outputs());
+                let (lyap, cost) = h2_matrices(plant, (g, z, p), &q.expr(), eps, decay_rate)?;
+                problem.add_negative(lyap, margin)?;
+                problem.add_positive(cost, margin)?;
+                let slack =
+                    AffineForm::combination([(1.0, &level.form()), (-1.0, &q.expr().trace())]);
+                problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
+            }
+        }
+        for region in self.regions {
+            let r = region_matrix(plant, region, (g, z, p), eps, region.sdp_shift())?;
+            problem.add_negative(r, margin)?;
+        }
+        Ok(())
+    }
+}
+
 /// The extended SDP over `plants` (in the SDP's coordinates) at a fixed ε: `min γ` (H∞) or
 /// `min μ` (H2), every LMI strict by `margin`; with `stage`, the gain stage instead
 /// ([`GainStage`]). The slack and the gain part are kept bounded, `He(G) ⪯ 2 g_max I` and
@@ -235,35 +278,22 @@ pub fn extended_program(
     regions: &[Region],
 ) -> Result<ExtendedProgram, LmiError> {
     let first = plants[0];
-    let (n, nu, nz) = (first.n_states(), first.n_inputs(), first.n_outputs());
+    let (n, nu) = (first.n_states(), first.n_inputs());
     let mut problem = LmiProblem::new();
     let g = problem.matrix(n, n);
     let z = problem.matrix(nu, n);
     let level = problem.scalar();
     let (ge, ze) = (g.expr(), z.expr());
+    let form = PointLmis {
+        method,
+        eps,
+        decay_rate,
+        margin,
+        regions,
+    };
     for plant in plants {
         let pi = problem.symmetric(n);
-        let pe = pi.expr();
-        match method {
-            Method::Hinf => {
-                let m = hinf_matrix(plant, (&ge, &ze, &pe), &level.form(), eps, decay_rate)?;
-                problem.add_negative(m, margin)?;
-            }
-            Method::H2 => {
-                let qi = problem.symmetric(nz);
-                let (lyap, cost) =
-                    h2_matrices(plant, (&ge, &ze, &pe), &qi.expr(), eps, decay_rate)?;
-                problem.add_negative(lyap, margin)?;
-                problem.add_positive(cost, margin)?;
-                let slack =
-                    AffineForm::combination([(1.0, &level.form()), (-1.0, &qi.expr().trace())]);
-                problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
-            }
-        }
-        for region in regions {
-            let r = region_matrix(plant, region, (&ge, &ze, &pe), eps, region.sdp_shift())?;
-            problem.add_negative(r, margin)?;
-        }
+        form.add(&mut problem, plant, (&ge, &ze, &pi.expr()), level)?;
     }
     let he_g = ge.plus_transpose()?;
     let cap = AffineMatrix::identity_times(n, &AffineForm::constant(2.0 * g_max)).minus(&he_g)?;
@@ -318,7 +348,7 @@ pub fn point_program(
     margin: f64,
     regions: &[Region],
 ) -> Result<(LmiProblem, SymmetricVar, ScalarVar), LmiError> {
-    let (n, nz) = (plant.n_states(), plant.n_outputs());
+    let n = plant.n_states();
     let mut problem = LmiProblem::new();
     let p = problem.symmetric(n);
     let level = problem.scalar();
@@ -327,24 +357,14 @@ pub fn point_program(
         AffineMatrix::constant(z),
         p.expr(),
     );
-    match method {
-        Method::Hinf => {
-            let m = hinf_matrix(plant, (&ge, &ze, &pe), &level.form(), eps, decay_rate)?;
-            problem.add_negative(m, margin)?;
-        }
-        Method::H2 => {
-            let q = problem.symmetric(nz);
-            let (lyap, cost) = h2_matrices(plant, (&ge, &ze, &pe), &q.expr(), eps, decay_rate)?;
-            problem.add_negative(lyap, margin)?;
-            problem.add_positive(cost, margin)?;
-            let slack = AffineForm::combination([(1.0, &level.form()), (-1.0, &q.expr().trace())]);
-            problem.add_positive(AffineMatrix::from_forms(1, 1, vec![slack]), 0.0)?;
-        }
-    }
-    for region in regions {
-        let r = region_matrix(plant, region, (&ge, &ze, &pe), eps, region.sdp_shift())?;
-        problem.add_negative(r, margin)?;
-    }
+    let form = PointLmis {
+        method,
+        eps,
+        decay_rate,
+        margin,
+        regions,
+    };
+    form.add(&mut problem, plant, (&ge, &ze, &pe), level)?;
     problem.minimize(level.form())?;
     Ok((problem, p, level))
 }
