@@ -14,7 +14,10 @@
 //!    designs (key [`SPEC_KEY`]);
 //! 5. **largest box** — the largest scale of the shipped box with a common-Lyapunov H2 design
 //!    ([`sweep`] on the grid {1, 2}, limit bisected to `limit_rtol`); H2 and H∞ feasibility are
-//!    the same question (quadratic stabilisability), and H2 probes are one SDP each;
+//!    the same question (quadratic stabilisability), and H2 probes are one SDP each; then the
+//!    largest box with a vertex-dependent H2 design (`--lyapunov vertex`, constant parameters),
+//!    bisected on the grid {common limit, 2} — never smaller, since a common certificate is a
+//!    vertex-dependent one;
 //! 6. **responses** — paper and robust gains from the paper's x0 (stabilisation) and on a
 //!    position step from rest (tracking), on the linear and the nonlinear model at the nominal
 //!    point ([`simulate`]);
@@ -57,7 +60,8 @@ use crate::sim::{
     SimSpec, Trajectory,
 };
 use crate::synth::{
-    synthesize, synthesize_with_channel, Method, Silent, SynthOptions, SynthResult, SynthStatus,
+    synthesize, synthesize_with_channel, Lyapunov, Method, Silent, SynthOptions, SynthResult,
+    SynthStatus,
 };
 use crate::verify::plots::{figures, Figure};
 use crate::verify::{resolve_spec, verify, Aggregates, Model, Names, TwipDynamics, VerifyOptions};
@@ -117,6 +121,9 @@ pub struct StudyOptions {
     pub limit_grid: ScaleGrid,
     /// Relative width at which the largest-box bisection stops (default 1e-2).
     pub limit_rtol: f64,
+    /// Also bisect the largest box with a vertex-dependent design (`--lyapunov vertex`, from
+    /// the common limit up to the grid's stop; default true).
+    pub vertex_limit: bool,
     /// Position step of the tracking run, m (default 1: with it the paper's H∞ gain gives the
     /// paper's tracking pitch range, see the summary).
     pub tracking_step: f64,
@@ -141,6 +148,7 @@ impl Default for StudyOptions {
                 steps: 2,
             },
             limit_rtol: 1e-2,
+            vertex_limit: true,
             tracking_step: 1.0,
             comparison_box: reference::ROBUST_BOX.value,
             robust_hinf_backoff: 0.025,
@@ -300,6 +308,12 @@ pub struct ModelStudy {
     pub comparisons: Vec<Comparison>,
     pub designs: Vec<Design>,
     pub limit: BoxLimit,
+    /// The largest box with a vertex-dependent (`--lyapunov vertex`) H2 design: bisected from
+    /// the common limit up (a common certificate is a vertex-dependent one, so it is never
+    /// smaller); `None` when the study skipped it. It holds for constant parameters only, and
+    /// its `smallest_infeasible_relative` is always `None` (no proof that no vertex-dependent
+    /// design exists is attempted).
+    pub vertex_limit: Option<BoxLimit>,
     /// Gains simulated: `(key, label)`, in plotting order.
     pub simulated: Vec<(String, String)>,
     pub responses: Vec<Response>,
@@ -745,6 +759,47 @@ fn study_model(
         seconds: t.elapsed().as_secs_f64(),
     };
 
+    let vertex_limit = match limit.largest_scale {
+        Some(common) if options.vertex_limit && common < options.limit_grid.stop => {
+            let t = Instant::now();
+            let grid = ScaleGrid {
+                start: common,
+                stop: options.limit_grid.stop,
+                steps: 2,
+            };
+            let vertex_options = SweepOptions {
+                synth: SynthOptions {
+                    lyapunov: Lyapunov::Vertex,
+                    ..sweep_options.synth.clone()
+                },
+                ..sweep_options.clone()
+            };
+            let report = st
+                .time("largest box, vertex-dependent (H2 bisection)", || {
+                    sweep(plant, &grid, &vertex_options, &|_| {})
+                })
+                .map_err(|source| StudyError::Sweep {
+                    model: key.clone(),
+                    source,
+                })?;
+            Some(BoxLimit {
+                base_relative,
+                largest_scale: report.limit.largest_feasible,
+                largest_relative: report.limit.largest_feasible.map(|s| s * base_relative),
+                smallest_not_feasible_relative: report
+                    .limit
+                    .smallest_not_feasible
+                    .map(|s| s * base_relative),
+                smallest_infeasible_relative: None,
+                limit_rtol: options.limit_rtol,
+                comparison_relative: options.comparison_box,
+                sweep: report,
+                seconds: t.elapsed().as_secs_f64(),
+            })
+        }
+        _ => None,
+    };
+
     let mut simulated: Vec<(String, String, DMatrix<f64>)> = paper
         .iter()
         .map(|g| (g.key.clone(), g.label.clone(), g.k.clone()))
@@ -855,6 +910,7 @@ fn study_model(
         comparisons,
         designs,
         limit,
+        vertex_limit,
         simulated: simulated.into_iter().map(|(k, l, _)| (k, l)).collect(),
         responses,
         verification,

@@ -352,7 +352,28 @@ fn side_by_side(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             )
         }),
     )?;
+    if s.models.iter().any(|m| m.vertex_limit.is_some()) {
+        line(
+            w,
+            "largest box with a robust vertex-dependent design (constant parameters)",
+            "not stated".into(),
+            per_model(&|m| ("–".into(), limit_range(m.vertex_limit.as_ref()))),
+        )?;
+    }
     Ok(())
+}
+
+/// `±a % (not shown feasible at ±b %)` for a box limit, or what is known of it.
+fn limit_range(l: Option<&super::paper::BoxLimit>) -> String {
+    let Some(l) = l else {
+        return "not computed".into();
+    };
+    match (l.largest_relative, l.smallest_not_feasible_relative) {
+        (Some(a), Some(b)) => format!("±{} (not shown feasible at ±{})", pct(a), pct(b)),
+        (Some(a), None) => format!("at least ±{}", pct(a)),
+        (None, Some(b)) => format!("below ±{}", pct(b)),
+        (None, None) => "unknown".into(),
+    }
 }
 
 fn pct(x: f64) -> String {
@@ -491,6 +512,15 @@ fn why(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
             },
             paper10.join(", ")
         )?;
+        if let Some(v) = &m.vertex_limit {
+            writeln!(
+                w,
+                "- **{} robustness, vertex-dependent Lyapunov matrices**: with one Lyapunov matrix per vertex and a common slack (`--lyapunov vertex`: the certificate holds for constant parameters only), the largest box with a verified H2 design is {} (bisection from the common limit up, same rules; {} probes). Past it the stabilisability margin SDPs find no certificate or the H2 design fails numerically: the search over the scalar ε is not convex, so this is the largest box *shown* feasible, not a proven limit.",
+                m.label,
+                limit_range(Some(v)),
+                v.sweep.limit.probes.len()
+            )?;
+        }
     }
     writeln!(
         w,
@@ -837,13 +867,16 @@ fn verification(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
 
 fn limit(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     writeln!(w, "## Largest box\n")?;
-    writeln!(w, "| model | shipped box | largest feasible scale | largest box | smallest scale not feasible | probes | time [s] |")?;
-    writeln!(w, "| --- | --- | --- | --- | --- | --- | --- |")?;
-    for m in &s.models {
-        let l = &m.limit;
+    writeln!(w, "| model | Lyapunov | shipped box | largest feasible scale | largest box | smallest scale not feasible | probes | time [s] |")?;
+    writeln!(w, "| --- | --- | --- | --- | --- | --- | --- | --- |")?;
+    let rows = s.models.iter().flat_map(|m| {
+        std::iter::once((m, "common", &m.limit))
+            .chain(m.vertex_limit.iter().map(move |v| (m, "vertex", v)))
+    });
+    for (m, kind, l) in rows {
         writeln!(
             w,
-            "| {} | ±{} | {} | {} | {} | {} | {:.1} |",
+            "| {} | {kind} | ±{} | {} | {} | {} | {} | {:.1} |",
             m.label,
             pct(l.base_relative),
             num(l.largest_scale, 4),
@@ -859,6 +892,9 @@ fn limit(w: &mut dyn Write, s: &PaperStudy) -> io::Result<()> {
     for m in &s.models {
         for warning in &m.limit.sweep.warnings {
             writeln!(w, "- {}: {warning}", m.label)?;
+        }
+        for warning in m.vertex_limit.iter().flat_map(|v| &v.sweep.warnings) {
+            writeln!(w, "- {} (vertex-dependent): {warning}", m.label)?;
         }
     }
     writeln!(w)

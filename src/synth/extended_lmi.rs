@@ -369,6 +369,196 @@ pub fn point_program(
     Ok((problem, p, level))
 }
 
+/// `t·diag(I_k, ε I_k)`: the weight of a margin on a `[[·, ·], [·, −ε He(G)]]`-shaped matrix
+/// whose halves are of size k.
+fn split_weight(k: usize, t: &AffineForm, eps: f64) -> Result<AffineMatrix, LmiError> {
+    let top = AffineMatrix::identity_times(k, t);
+    let bottom = AffineMatrix::identity_times(k, &t.scaled(eps));
+    AffineMatrix::blocks(&[vec![Some(&top), None], vec![None, Some(&bottom)]])
+}
+
+/// What every point of a stabilisability margin SDP imposes, at a fixed ε, with the margin
+/// variable t (see [`stabilizability_margin_program`]).
+struct MarginLmis<'a> {
+    method: Method,
+    eps: f64,
+    decay_rate: f64,
+    regions: &'a [Region],
+}
+
+impl MarginLmis<'_> {
+    fn add(
+        &self,
+        problem: &mut LmiProblem,
+        plant: &Plant,
+        (g, z, p): (&AffineMatrix, &AffineMatrix, &AffineMatrix),
+        t: &AffineForm,
+    ) -> Result<(), LmiError> {
+        let n = plant.n_states();
+        let eps = self.eps;
+        let [he_m, m12, m22, _] = slack_blocks(plant, g, z, p, eps, self.decay_rate)?;
+        let m21 = m12.transpose();
+        let s =
+            AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])?;
+        problem.add_negative(s.plus(&split_weight(n, t, eps)?)?, 0.0)?;
+        if self.method == Method::H2 {
+            // The H2 cost block needs He(G) − P ≻ 0 (module docs).
+            let corner = g.plus_transpose()?.minus(p)?;
+            problem.add_positive(corner.minus(&AffineMatrix::identity_times(n, t))?, 0.0)?;
+        }
+        for region in self.regions {
+            let r = region_matrix(plant, region, (g, z, p), eps, region.sdp_shift())?;
+            let k = r.nrows() / 2;
+            problem.add_negative(r.plus(&split_weight(k, t, eps)?)?, 0.0)?;
+        }
+        Ok(())
+    }
+}
+
+/// A vertex-dependent stabilisability margin SDP and its handles.
+pub struct MarginProgram {
+    pub problem: LmiProblem,
+    pub g: MatrixVar,
+    pub z: MatrixVar,
+    pub t: ScalarVar,
+}
+
+/// The vertex-dependent stabilisability margin at a fixed ε over `plants` (in the SDP's
+/// coordinates), in the spirit of LMI Lab's `feasp`:
+///
+/// ```text
+///   max t  s.t.  S_i(P_i, G, Z) ⪯ −t diag(I, εI)          (every point i)
+///                He(G) − P_i ⪰ t I                          (H2 only: the cost block's corner)
+///                R_i(P_i, G, Z) ⪯ −t diag(I, εI)           (every region)
+///                tr G = n,  ‖G‖₂ ≤ g_max,  ‖Z‖₂ ≤ z_max
+/// ```
+///
+/// The LMIs are homogeneous in `(P_i, G, Z)`, so `tr G = n` only fixes the scale (the reference
+/// certificate's `G = I` in centred coordinates has it). The SDP is strictly feasible (`G = I`,
+/// `Z = 0`, `P_i = 0` and t very negative) and bounded (`−ε He(G) ⪯ −tεI` gives
+/// `t ≤ λ_min(He(G)) ≤ 2`; for fixed t the off-diagonal blocks, hence the `P_i`, are bounded by
+/// the diagonal ones). Its optimum `t* > 0` means a vertex-dependent certificate of stability
+/// (and, for H2, of a finite H2 level: scale `(P_i, G, Z)` up until the `B1` terms fit, module
+/// docs) on the points, with the gain `K̂ = Z G⁻¹`; `t* ≤ 0` that there is none at this ε
+/// within the bounds — the decision is the sign, not a solver status.
+pub fn stabilizability_margin_program(
+    plants: &[&Plant],
+    method: Method,
+    eps: f64,
+    decay_rate: f64,
+    (g_max, z_max): (f64, f64),
+    regions: &[Region],
+) -> Result<MarginProgram, LmiError> {
+    let first = plants[0];
+    let (n, nu) = (first.n_states(), first.n_inputs());
+    let mut problem = LmiProblem::new();
+    let g = problem.matrix(n, n);
+    let z = problem.matrix(nu, n);
+    let t = problem.scalar();
+    let (ge, ze, te) = (g.expr(), z.expr(), t.form());
+    let form = MarginLmis {
+        method,
+        eps,
+        decay_rate,
+        regions,
+    };
+    for plant in plants {
+        let pi = problem.symmetric(n);
+        form.add(&mut problem, plant, (&ge, &ze, &pi.expr()), &te)?;
+    }
+    problem.add_equality(ge.trace().plus(&AffineForm::constant(-(n as f64))))?;
+    let norm_bound = |problem: &mut LmiProblem, m: &AffineMatrix, bound: f64| {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        let left = AffineMatrix::constant(&(DMatrix::identity(rows, rows) * bound));
+        let right = AffineMatrix::constant(&(DMatrix::identity(cols, cols) * bound));
+        let mt = m.transpose();
+        problem.add_positive(
+            AffineMatrix::blocks(&[vec![Some(&left), Some(m)], vec![Some(&mt), Some(&right)]])?,
+            0.0,
+        )
+    };
+    norm_bound(&mut problem, &ge, g_max)?;
+    norm_bound(&mut problem, &ze, z_max)?;
+    problem.minimize(te.scaled(-1.0))?;
+    Ok(MarginProgram { problem, g, z, t })
+}
+
+/// One point's margin SDP with the slack and the gain fixed: `max t` over `P` subject to the
+/// point's LMIs of [`stabilizability_margin_program`] (bounded by `t ≤ λ_min(He(G))`). Returns
+/// the problem and `(P, t)`.
+pub fn point_stabilizability_margin(
+    plant: &Plant,
+    method: Method,
+    (g, z): (&DMatrix<f64>, &DMatrix<f64>),
+    eps: f64,
+    decay_rate: f64,
+    regions: &[Region],
+) -> Result<(LmiProblem, SymmetricVar, ScalarVar), LmiError> {
+    let n = plant.n_states();
+    let mut problem = LmiProblem::new();
+    let p = problem.symmetric(n);
+    let t = problem.scalar();
+    let (ge, ze) = (AffineMatrix::constant(g), AffineMatrix::constant(z));
+    let form = MarginLmis {
+        method,
+        eps,
+        decay_rate,
+        regions,
+    };
+    form.add(&mut problem, plant, (&ge, &ze, &p.expr()), &t.form())?;
+    problem.minimize(t.form().scaled(-1.0))?;
+    Ok((problem, p, t))
+}
+
+/// How a stability certificate `(P, G, Z)` of one point (`S ≺ 0`,
+/// [`stabilizability_margin_program`]) becomes an H2 one by scaling all three by `c`:
+///
+/// * `floor`: the Lyapunov block `[[c S, b], [bᵀ, −I]] ≺ 0` (`b = [B1; 0]`) holds exactly for
+///   `c > λ_max(bᵀ (−S)⁻¹ b)` (Schur complement of `c S + b bᵀ ≺ 0`);
+/// * `cost`: the cost block then needs `Q ≻ c N (He(G) − P)⁻¹ Nᵀ`, so the level is
+///   `trace Q ≈ c · cost`, `cost = tr(N (He(G) − P)⁻¹ Nᵀ)`.
+///
+/// Both are invariant under a change of coordinates (each matrix moves by a congruence).
+/// `None` unless `S ≺ 0` and `He(G) − P ≻ 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct H2Scale {
+    pub floor: f64,
+    pub cost: f64,
+}
+
+pub fn h2_scale(
+    plant: &Plant,
+    (g, z, p): (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>),
+    eps: f64,
+    decay_rate: f64,
+) -> Option<H2Scale> {
+    let (n, nw) = (plant.n_states(), plant.n_disturbances());
+    let (ge, ze, pe) = (
+        AffineMatrix::constant(g),
+        AffineMatrix::constant(z),
+        AffineMatrix::constant(p),
+    );
+    let [he_m, m12, m22, nn] = slack_blocks(plant, &ge, &ze, &pe, eps, decay_rate).ok()?;
+    let m21 = m12.transpose();
+    let s = AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])
+        .ok()?
+        .constant_part();
+    let chol = ((&s + s.transpose()) * -0.5).cholesky()?;
+    let mut b = DMatrix::zeros(2 * n, nw);
+    b.view_mut((0, 0), (n, nw)).copy_from(&plant.b1);
+    let w = chol.l().solve_lower_triangular(&b)?;
+    let floor = (w.transpose() * &w).symmetric_eigen().eigenvalues.max();
+    let corner = g + g.transpose() - p;
+    let corner_chol = ((&corner + corner.transpose()) * 0.5).cholesky()?;
+    let nn = nn.constant_part();
+    let v = corner_chol.l().solve_lower_triangular(&nn.transpose())?;
+    let cost = (v.transpose() * &v).trace();
+    (floor.is_finite() && cost.is_finite()).then_some(H2Scale {
+        floor: floor.max(0.0),
+        cost: cost.max(0.0),
+    })
+}
+
 /// `ε*` of the module docs for a common certificate `(X, Y)` at level `gamma` over `plants`:
 /// the extended LMIs hold with `G = P_i = X`, `Z = Y` for every `ε < ε*`. `None` when the common
 /// certificate is not strict at some point (or the data are not finite). With `regions`, their

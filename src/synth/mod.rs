@@ -51,8 +51,8 @@ pub use options::{
 };
 pub use region::{Region, RegionError, REGION_TIGHTENING};
 pub use result::{
-    EpsilonTrial, Infeasibility, MultiObjectiveCheck, SolverStats, SynthResult, SynthStatus,
-    Verification, VertexLyapunovCheck,
+    EpsilonTrial, Infeasibility, MarginTrial, MultiObjectiveCheck, SolverStats, SynthResult,
+    SynthStatus, Verification, VertexLyapunovCheck,
 };
 pub(crate) use vertex_set::DesignPoints;
 

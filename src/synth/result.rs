@@ -205,6 +205,16 @@ pub struct EpsilonTrial {
     pub level: Option<f64>,
 }
 
+/// One ε of the stabilisability margin search of a box without a common certificate
+/// (`src/synth/vertex_lyapunov.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MarginTrial {
+    /// The scalar of the extended LMIs.
+    pub epsilon: f64,
+    /// The margin t* on the active points (`None`: no solution); positive means a certificate.
+    pub margin: Option<f64>,
+}
+
 /// The vertex-dependent design's facts (`src/synth/vertex_lyapunov.rs`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VertexLyapunovCheck {
@@ -219,6 +229,9 @@ pub struct VertexLyapunovCheck {
     pub epsilon: Option<f64>,
     /// Every ε tried, in order.
     pub search: Vec<EpsilonTrial>,
+    /// Without a common certificate: the stabilisability margins tried first, in order (empty
+    /// otherwise).
+    pub margin_search: Vec<MarginTrial>,
     /// The best level the search certified at every design point, before the back-off.
     pub vertex_level_best: Option<f64>,
     /// Design points the returned certificate was checked at (all vertices).

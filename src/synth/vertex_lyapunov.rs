@@ -39,15 +39,16 @@
 use super::coordinates::Coordinates;
 use super::error::SynthError;
 use super::extended_lmi::{
-    certified_h2_level, certified_hinf_level, epsilon_star, extended_program, point_program,
-    region_matrix, Certified, GainStage, VertexCertificate,
+    certified_h2_level, certified_hinf_level, epsilon_star, extended_program, h2_scale,
+    point_program, point_stabilizability_margin, region_matrix, stabilizability_margin_program,
+    Certified, GainStage, H2Scale, VertexCertificate,
 };
 use super::note::Note;
 use super::observer::SynthObserver;
 use super::options::{Lyapunov, Method, SynthOptions};
 use super::region::{worst_over_points, Region};
 use super::result::{
-    EpsilonTrial, MultiObjectiveCheck, SynthResult, SynthStatus, VertexLyapunovCheck,
+    EpsilonTrial, MarginTrial, MultiObjectiveCheck, SynthResult, SynthStatus, VertexLyapunovCheck,
 };
 use super::run::Run;
 use super::verification::verify_gain;
@@ -202,12 +203,88 @@ pub fn synthesize_vertex_lyapunov(
     if let Some(s) = eps_star.filter(|s| s.is_finite() && *s > 0.0) {
         grid.insert(0, 0.5 * s);
     }
-    let eps0 = grid[0];
+    // Beyond quadratic stabilisability the min-level SDPs may have no feasible point at a given
+    // ε: the margin SDPs find an ε with a certificate first (a decided question at every ε),
+    // and the level search then starts at that ε, in coordinates centred at its slack.
+    let mut margin_certificate: Option<(f64, Solved)> = None;
+    if common_cert.is_none() {
+        match search.stabilizing(&mut run, &grid)? {
+            Some(found) => {
+                // The certificate's scale: the H2 LMI holds at `c·(P_i, G, Z)` only for `c`
+                // above `h2_scale_floor` (the B1 terms); twice that centres the level SDP (a
+                // change of coordinates x̃ = (c Ĝ)^{-1/2} x, Ĝ = sym(G)). H∞ holds at any scale.
+                // The certificate's scale (`h2_scale`): the H2 LMIs hold at `c·(P_i, G, Z)` for
+                // `c` above the floor (the B1 terms); twice the largest floor centres the level
+                // SDP (coordinates x̃ = (c Ĝ)^{-1/2} x, Ĝ = sym(G)), and the outputs are scaled
+                // so that the level it starts from, about `c·cost`, is of order one. H∞ holds
+                // at any scale.
+                let c = match options.method {
+                    Method::H2 => {
+                        let coords = &run.coords;
+                        let scales: Option<Vec<H2Scale>> = (0..run.points.len())
+                            .into_par_iter()
+                            .map(|i| {
+                                let p = found.p[i as usize].as_ref()?;
+                                let plant = coords.plant(&run.points.plant(i));
+                                h2_scale(
+                                    &plant,
+                                    (&found.g, &found.z, p),
+                                    found.eps,
+                                    options.decay_rate,
+                                )
+                            })
+                            .collect();
+                        match scales {
+                            Some(s) => {
+                                let floor = s.iter().map(|v| v.floor).fold(1e-12, f64::max);
+                                let cost = s.iter().map(|v| v.cost).fold(0.0, f64::max);
+                                let c = 2.0 * floor;
+                                if c * cost > 0.0 {
+                                    search.output_scale = 1.0 / (c * cost).sqrt();
+                                }
+                                c
+                            }
+                            None => 1.0,
+                        }
+                    }
+                    Method::Hinf => 1.0,
+                };
+                let g_orig = &run.coords.t_inv * &found.g * run.coords.t_inv.transpose();
+                let z_orig = &found.z * run.coords.t_inv.transpose() * c;
+                let g_sym = (&g_orig + g_orig.transpose()) * (0.5 * c);
+                if let Some(coords) = Coordinates::centered_at(&g_sym) {
+                    run.coords = coords;
+                }
+                let z_t = &z_orig * run.coords.t.transpose();
+                search.z_max = Z_BOUND * z_t.singular_values().max().max(1.0);
+                let g_t = &run.coords.t * &g_orig * run.coords.t.transpose() * c;
+                margin_certificate = Some((
+                    found.eps,
+                    Solved {
+                        g: g_t,
+                        z: z_t,
+                        level: f64::NAN,
+                    },
+                ));
+                grid = vec![found.eps];
+            }
+            None => grid.clear(),
+        }
+    }
+    let eps0 = grid.first().copied().unwrap_or(f64::NAN);
     let best_eps = search.epsilon(&mut run, &grid)?;
-    let outcome = match best_eps {
+    let mut outcome = match best_eps {
         Some(eps) => search.certify(&mut run, eps)?,
         None => None,
     };
+    // Near the edge of stabilisability the level SDP can fail where the margin SDP decided: the
+    // margin certificate itself (scaled as above) is then checked at every vertex and, if it
+    // holds, returned as it is (its level is not minimised, but it is certified).
+    if outcome.is_none() && !run.points.expired() {
+        if let Some((eps, sol)) = &margin_certificate {
+            outcome = search.certify_fixed(&mut run, *eps, sol)?;
+        }
+    }
     let common_status = common.status;
     let check =
         |search: &Search, level_best: Option<f64>, eps: Option<f64>, covered| VertexLyapunovCheck {
@@ -216,6 +293,7 @@ pub fn synthesize_vertex_lyapunov(
             epsilon_star: eps_star,
             epsilon: eps,
             search: search.trials.clone(),
+            margin_search: search.margins.clone(),
             vertex_level_best: level_best,
             points_certified: points.len(),
             parameters_covered: covered,
@@ -337,12 +415,53 @@ fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
     }
 }
 
+/// One small SDP per design point, in parallel (in the run's coordinates), with the statistics
+/// recorded and one observer line for the lot: `(index, value)`, `None` where the SDP has no
+/// solution. Past the deadline no SDP runs and the point counts as failed.
+fn each_point<T: Send>(
+    run: &mut Run,
+    label: &str,
+    solve_one: impl Fn(&Plant) -> Result<(Option<T>, SolveStatus, u32, f64), SynthError> + Sync,
+) -> Result<Vec<(u64, Option<T>)>, SynthError> {
+    let t0 = Instant::now();
+    let (coords, points) = (&run.coords, &run.points);
+    let solved: Vec<(u64, Result<(Option<T>, SolveStatus, u32, f64), SynthError>)> = (0..points
+        .len())
+        .into_par_iter()
+        .map(|i| {
+            if points.expired() {
+                return (i, Ok((None, SolveStatus::TimeLimit, 0, 0.0)));
+            }
+            (i, solve_one(&coords.plant(&points.plant(i))))
+        })
+        .collect();
+    let mut out = Vec::with_capacity(solved.len());
+    let (mut iterations_total, mut worst) = (0u32, SolveStatus::Solved);
+    for (i, r) in solved {
+        let (value, status, iterations, seconds) = r?;
+        run.stats.record(status, iterations, seconds);
+        iterations_total += iterations;
+        if !status.has_solution() || (status != SolveStatus::Solved && worst == SolveStatus::Solved)
+        {
+            worst = status;
+        }
+        out.push((i, value));
+    }
+    run.observer.after_solve(
+        &format!(
+            "{label} of all {} vertices (fixed G, Z; one SDP each, worst status shown)",
+            out.len()
+        ),
+        worst,
+        iterations_total,
+        t0.elapsed().as_secs_f64(),
+    );
+    Ok(out)
+}
+
 /// One point's fixed-(G, Z) check: its index and, when its SDP has a solution, the level
 /// variable and `P̃_i`.
 type PointLevel = (u64, Option<(f64, DMatrix<f64>)>);
-
-/// One point SDP's outcome: the solution's level and `P̃_i`, status, iterations, seconds.
-type PointSolve = (Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64);
 
 /// A solution of the extended SDP in the SDP's coordinates.
 struct Solved {
@@ -360,6 +479,15 @@ struct CertifiedGain {
     residual: f64,
     k: DMatrix<f64>,
     g_sym: DMatrix<f64>,
+}
+
+/// A vertex-dependent stability certificate found by the margin SDPs, in the SDP's coordinates:
+/// ε, the slack, `Z`, and every point's `P_i` (indexed by point; all present).
+struct Stabilizing {
+    eps: f64,
+    g: DMatrix<f64>,
+    z: DMatrix<f64>,
+    p: Vec<Option<DMatrix<f64>>>,
 }
 
 /// The certified outcome in the original coordinates.
@@ -384,7 +512,12 @@ struct Search {
     z_max: f64,
     rho: f64,
     trials: Vec<EpsilonTrial>,
+    margins: Vec<MarginTrial>,
     regions: Vec<Region>,
+    /// H2: the factor σ on `C1` and `D12` in every SDP (the level variable is then `σ²μ`), so
+    /// that a large H2 level (near the edge of stabilisability) is of order one in the SDP; 1
+    /// unless set.
+    output_scale: f64,
 }
 
 impl Search {
@@ -398,6 +531,8 @@ impl Search {
             z_max: BOUND,
             rho: 1.0,
             trials: Vec::new(),
+            margins: Vec::new(),
+            output_scale: 1.0,
             regions: options.regions.clone(),
         }
     }
@@ -414,7 +549,19 @@ impl Search {
     fn natural(&self, level: f64) -> f64 {
         match self.method {
             Method::Hinf => level,
-            Method::H2 => level.max(0.0).sqrt(),
+            Method::H2 => level.max(0.0).sqrt() / self.output_scale,
+        }
+    }
+
+    /// A plant as the level SDPs pose it: H2 outputs scaled by `output_scale`.
+    fn posed(&self, plant: Plant) -> Plant {
+        if self.method == Method::Hinf || self.output_scale == 1.0 {
+            return plant;
+        }
+        Plant {
+            c1: plant.c1 * self.output_scale,
+            d12: plant.d12 * self.output_scale,
+            ..plant
         }
     }
 
@@ -425,7 +572,11 @@ impl Search {
         eps: f64,
         stage: Option<GainStage>,
     ) -> Result<Option<Solved>, SynthError> {
-        let plants = run.active_plants();
+        let plants: Vec<Plant> = run
+            .active_plants()
+            .into_iter()
+            .map(|p| self.posed(p))
+            .collect();
         let refs: Vec<&Plant> = plants.iter().collect();
         let prog = extended_program(
             &refs,
@@ -521,62 +672,145 @@ impl Search {
         eps: f64,
         s: &Solved,
     ) -> Result<Vec<PointLevel>, SynthError> {
-        let others: Vec<u64> = (0..run.points.len()).collect();
-        let t0 = Instant::now();
         let settings = run.solver.clone();
-        let (coords, points) = (&run.coords, &run.points);
-        let solved: Vec<(u64, Result<PointSolve, SynthError>)> = others
-            .par_iter()
-            .map(|&i| {
-                // Past the deadline no SDP runs: the point counts as failed (not certified).
-                if points.expired() {
-                    return (i, Ok((None, SolveStatus::TimeLimit, 0, 0.0)));
-                }
-                let plant = coords.plant(&points.plant(i));
-                let out = point_program(
-                    &plant,
-                    self.method,
-                    (&s.g, &s.z),
-                    eps,
-                    self.decay,
-                    self.margin(eps),
-                    &self.regions,
-                )
-                .map_err(SynthError::Lmi)
-                .and_then(|(prob, p, level)| {
-                    let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
-                    let value = sol.status.has_solution().then(|| {
-                        let m = sol.value(&p);
-                        (sol.scalar(&level), (&m + m.transpose()) * 0.5)
-                    });
-                    Ok((value, sol.status, sol.iterations, sol.solve_time))
-                });
-                (i, out)
-            })
-            .collect();
-        let mut out = Vec::with_capacity(solved.len());
-        let (mut iterations_total, mut worst) = (0u32, SolveStatus::Solved);
-        for (i, r) in solved {
-            let (value, status, iterations, seconds) = r?;
-            run.stats.record(status, iterations, seconds);
-            iterations_total += iterations;
-            if !status.has_solution()
-                || (status != SolveStatus::Solved && worst == SolveStatus::Solved)
-            {
-                worst = status;
+        let label = "vertex-dependent check";
+        each_point(run, label, |plant| {
+            let (prob, p, level) = point_program(
+                &self.posed(plant.clone()),
+                self.method,
+                (&s.g, &s.z),
+                eps,
+                self.decay,
+                self.margin(eps),
+                &self.regions,
+            )
+            .map_err(SynthError::Lmi)?;
+            let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
+            let value = sol.status.has_solution().then(|| {
+                let m = sol.value(&p);
+                (sol.scalar(&level), (&m + m.transpose()) * 0.5)
+            });
+            Ok((value, sol.status, sol.iterations, sol.solve_time))
+        })
+    }
+
+    /// Every point's stabilisability margin with `(G, Z)` fixed
+    /// ([`point_stabilizability_margin`], one small SDP each, in parallel).
+    fn point_margins(
+        &self,
+        run: &mut Run,
+        eps: f64,
+        (g, z): (&DMatrix<f64>, &DMatrix<f64>),
+    ) -> Result<Vec<(u64, Option<(f64, DMatrix<f64>)>)>, SynthError> {
+        let settings = run.solver.clone();
+        each_point(run, "vertex-dependent margin check", |plant| {
+            let (prob, p, t) = point_stabilizability_margin(
+                plant,
+                self.method,
+                (g, z),
+                eps,
+                self.decay,
+                &self.regions,
+            )
+            .map_err(SynthError::Lmi)?;
+            let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
+            let value = sol.status.has_solution().then(|| {
+                let m = sol.value(&p);
+                (sol.scalar(&t), (&m + m.transpose()) * 0.5)
+            });
+            Ok((value, sol.status, sol.iterations, sol.solve_time))
+        })
+    }
+
+    /// A box beyond quadratic stabilisability (no common certificate): the ε of `grid` whose
+    /// margin SDP ([`stabilizability_margin_program`]) has the largest `t* > 0` on the active
+    /// points, with the active set grown until every point's own margin (`(G, Z)` fixed) is
+    /// positive. Returns `(ε, G, Z)` in the SDP's coordinates, or `None` when no ε of the grid
+    /// gives a margin positive at every point.
+    fn stabilizing(
+        &mut self,
+        run: &mut Run,
+        grid: &[f64],
+    ) -> Result<Option<Stabilizing>, SynthError> {
+        let mut tried: Vec<(f64, f64)> = Vec::new();
+        for &eps in grid {
+            if run.points.expired() || run.observer.cancelled() {
+                break;
             }
-            out.push((i, value));
+            if let Some((t, _, _)) = self.margin_on_active(run, eps)? {
+                tried.push((eps, t));
+            }
         }
-        run.observer.after_solve(
-            &format!(
-                "vertex-dependent check of all {} vertices (fixed G, Z; one SDP each, worst status shown)",
-                out.len()
-            ),
-            worst,
-            iterations_total,
-            t0.elapsed().as_secs_f64(),
-        );
-        Ok(out)
+        tried.sort_by(|a, b| b.1.total_cmp(&a.1));
+        for (eps, t) in tried {
+            if t <= 0.0 {
+                break;
+            }
+            loop {
+                if run.points.expired() || run.observer.cancelled() {
+                    return Ok(None);
+                }
+                let Some((t, g, z)) = self.margin_on_active(run, eps)? else {
+                    break;
+                };
+                if t <= 0.0 {
+                    break;
+                }
+                let margins = self.point_margins(run, eps, (&g, &z))?;
+                let violated: Vec<(u64, f64)> = margins
+                    .iter()
+                    .filter_map(|(i, m)| match m {
+                        Some((m, _)) if *m > 0.0 => None,
+                        // The most negative margin is the worst violation.
+                        Some((m, _)) => Some((*i, -m)),
+                        None => Some((*i, f64::INFINITY)),
+                    })
+                    .collect();
+                if violated.is_empty() {
+                    let p = margins
+                        .into_iter()
+                        .map(|(_, m)| m.map(|(_, p)| p))
+                        .collect();
+                    return Ok(Some(Stabilizing { eps, g, z, p }));
+                }
+                if !run.grow(&violated) {
+                    break;
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// The margin SDP at `eps` on the active points: `(t*, G, Z)` when it has a solution.
+    #[allow(clippy::type_complexity)]
+    fn margin_on_active(
+        &mut self,
+        run: &mut Run,
+        eps: f64,
+    ) -> Result<Option<(f64, DMatrix<f64>, DMatrix<f64>)>, SynthError> {
+        let plants = run.active_plants();
+        let refs: Vec<&Plant> = plants.iter().collect();
+        let prog = stabilizability_margin_program(
+            &refs,
+            self.method,
+            eps,
+            self.decay,
+            (BOUND, self.z_max),
+            &self.regions,
+        )?;
+        let sol = run.solve(
+            &format!("vertex-dependent stabilisability margin, eps = {eps:.3e}"),
+            &prog.problem,
+        )?;
+        let found = sol
+            .status
+            .has_solution()
+            .then(|| (sol.scalar(&prog.t), sol.value(&prog.g), sol.value(&prog.z)));
+        self.margins.push(MarginTrial {
+            epsilon: eps,
+            margin: found.as_ref().map(|f| f.0),
+        });
+        Ok(found)
     }
 
     /// Steps 3–5 of the module docs at `eps`: `None` when no certificate holds at every vertex.
@@ -619,6 +853,28 @@ impl Search {
             level: c.level,
             best: best.level,
             backoff,
+        }))
+    }
+
+    /// A fixed `(G, Z)` (the margin certificate) checked at every point, without a level SDP or
+    /// a back-off: `None` unless it holds at all of them.
+    fn certify_fixed(
+        &mut self,
+        run: &mut Run,
+        eps: f64,
+        sol: &Solved,
+    ) -> Result<Option<Outcome>, SynthError> {
+        let levels = self.point_levels(run, eps, sol)?;
+        let p: Vec<Option<DMatrix<f64>>> =
+            levels.into_iter().map(|(_, v)| v.map(|v| v.1)).collect();
+        Ok(self.certified(run, eps, sol, &p).map(|c| Outcome {
+            k: c.k,
+            g_sym: c.g_sym,
+            residual: c.residual,
+            eps,
+            level: c.level,
+            best: c.level,
+            backoff: 0.0,
         }))
     }
 
