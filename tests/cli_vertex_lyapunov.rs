@@ -76,6 +76,82 @@ fn twip_vertex_design_beats_common_and_survives_the_worst_case_search() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// ±6.6 % on the fitted TWIP: past the largest box with a common-Lyapunov H2 design (±6.48 %
+/// in `results/paper/summary.md`; the common H2 driver ends without a gain here), the
+/// stabilisability margin SDPs find a vertex-dependent certificate, and the returned gain's H2
+/// bound is checked at every vertex and by the worst-case search over the whole box.
+#[test]
+fn twip_vertex_design_covers_a_box_the_common_design_does_not() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-vertex-beyond-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string("problems/twip_paper.toml").unwrap();
+    assert!(text.contains("uncertainty = 0.05"));
+    let problem = dir.join("twip_paper_6p6.toml");
+    std::fs::write(
+        &problem,
+        text.replace("uncertainty = 0.05", "uncertainty = 0.066"),
+    )
+    .unwrap();
+    let problem = problem.to_str().unwrap();
+    let out = dir.join("design");
+    let r = json(&[
+        "synth",
+        problem,
+        "--method",
+        "h2",
+        "--lyapunov",
+        "vertex",
+        "--json",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r["status"], "feasible", "{}", r["message"]);
+    assert_eq!(r["lyapunov"], "vertex");
+    let v = &r["vertex_lyapunov"];
+    assert!(
+        v["common_level"].is_null(),
+        "the common design found a gain: {v}"
+    );
+    assert_ne!(v["common_status"], "optimal");
+    assert_ne!(v["common_status"], "feasible");
+    // The margin search found the certificate: a positive margin on the active vertices.
+    let margins: Vec<f64> = v["margin_search"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|m| m["margin"].as_f64())
+        .collect();
+    assert!(margins.iter().any(|&m| m > 0.0), "{margins:?}");
+    assert_eq!(v["points_certified"], 256);
+    let bound = r["gamma"].as_f64().unwrap();
+    let worst = r["verified"]["h2_norm"].as_f64().unwrap();
+    assert!(r["verified"]["all_stable"] == true);
+    assert!(
+        worst <= bound,
+        "H2 norm {worst} at a vertex above the bound {bound}"
+    );
+
+    let k = out.join("K.csv");
+    let a = json(&[
+        "analyze",
+        problem,
+        "--gain",
+        k.to_str().unwrap(),
+        "--worst-case",
+        "--starts",
+        "16",
+        "--time-limit",
+        "20",
+        "--json",
+    ]);
+    let wc = &a["worst_case"];
+    let abscissa = wc["spectral_abscissa"]["lower"].as_f64().unwrap();
+    assert!(abscissa < 0.0, "the search found an unstable δ: {wc}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn vertex_with_mixed_place_or_max_gain_is_bad_input() {
     for extra in [

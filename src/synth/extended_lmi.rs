@@ -850,6 +850,80 @@ mod tests {
         p.solve(&SolverSettings::default()).unwrap()
     }
 
+    /// The margin SDP decides by its sign, with the closed form where there is one: for
+    /// `x' = a x` (b = 0) and `tr G = 1` the best certificate is `G = 1`, `P = 1 − εa` (the
+    /// off-diagonal block vanishes), so `t* = min(−2a, 2)` — positive exactly when a < 0 — for
+    /// every ε; with b ≠ 0 an unstable a is stabilisable and `t* > 0`. Decay α shifts a.
+    #[test]
+    fn stabilizability_margin_has_the_closed_form_and_decides_by_its_sign() {
+        for (a, alpha) in [
+            (-0.5, 0.0),
+            (0.3, 0.0),
+            (-2.0, 0.0),
+            (-0.5, 1.0),
+            (-3.0, 0.5),
+        ] {
+            for eps in [0.1, 1.0] {
+                let plant = scalar_plant(a, 0.0);
+                let prog = stabilizability_margin_program(
+                    &[&plant],
+                    Method::Hinf,
+                    eps,
+                    alpha,
+                    (1e3, 1e3),
+                    &[],
+                )
+                .unwrap();
+                let sol = solve(&prog.problem);
+                assert_eq!(sol.status, crate::lmi::SolveStatus::Solved, "a={a} ε={eps}");
+                let t = sol.scalar(&prog.t);
+                let expected = (-2.0 * (a + alpha)).min(2.0);
+                assert!(
+                    (t - expected).abs() < 1e-6,
+                    "a={a} α={alpha} ε={eps}: t* = {t}, closed form {expected}"
+                );
+            }
+        }
+        for method in [Method::Hinf, Method::H2] {
+            let plant = scalar_plant(2.0, 1.0);
+            let prog = stabilizability_margin_program(&[&plant], method, 0.1, 0.0, (1e3, 1e3), &[])
+                .unwrap();
+            let sol = solve(&prog.problem);
+            assert_eq!(sol.status, crate::lmi::SolveStatus::Solved);
+            let t = sol.scalar(&prog.t);
+            assert!(t > 0.0, "{method:?}: t* = {t}");
+            // The certificate is one: K̂ = Z G⁻¹ stabilises, and the point SDP with (G, Z) fixed
+            // has a positive margin too.
+            let (g, z) = (sol.value(&prog.g), sol.value(&prog.z));
+            assert!(2.0 + plant.b2[(0, 0)] * z[(0, 0)] / g[(0, 0)] < 0.0);
+            let (point, _, tp) =
+                point_stabilizability_margin(&plant, method, (&g, &z), 0.1, 0.0, &[]).unwrap();
+            let ps = solve(&point);
+            assert!(ps.scalar(&tp) > 0.0);
+        }
+    }
+
+    /// `h2_scale` against its closed form on `x' = a x + w`, `z = [x; u]` (a < 0, Z = 0) with the
+    /// certificate `G = 1`, `P = 1 − εa`: `S = diag(2a, −2ε)`, so the floor is
+    /// `B1² / (2|a|) = 1/(2|a|)` and the cost `C1² / (2G − P) = 1/(1 + εa)`; at the floor the
+    /// level `c·cost` tends to the H2 norm² `1/(2|a|)` as ε → 0.
+    #[test]
+    fn h2_scale_has_the_closed_form() {
+        for (a, eps) in [(-0.5, 0.1), (-2.0, 0.01), (-1.0, 0.3)] {
+            let plant = scalar_plant(a, 1.0);
+            let one = DMatrix::from_element(1, 1, 1.0);
+            let z = DMatrix::zeros(1, 1);
+            let p = DMatrix::from_element(1, 1, 1.0 - eps * a);
+            let s = h2_scale(&plant, (&one, &z, &p), eps, 0.0).unwrap();
+            assert!((s.floor - 1.0 / (2.0 * a.abs())).abs() < 1e-12, "{s:?}");
+            assert!((s.cost - 1.0 / (1.0 + eps * a)).abs() < 1e-12, "{s:?}");
+        }
+        // Not a stability certificate (a > 0): no scale.
+        let plant = scalar_plant(0.5, 1.0);
+        let one = DMatrix::from_element(1, 1, 1.0);
+        assert!(h2_scale(&plant, (&one, &DMatrix::zeros(1, 1), &one), 0.1, 0.0).is_none());
+    }
+
     /// For one plant the extended H∞ LMI at small ε reaches the common optimum: on the scalar
     /// plant `x' = −x + w + u`, `z = [x; u]`, γ* = 1/√2 (the closed form of `src/synth/mod.rs`).
     #[test]

@@ -313,11 +313,27 @@ pub fn synthesize_vertex_lyapunov(
                 vertex: outcome.as_ref().map(|o| o.level),
             });
         } else if !matches!(r.status, SynthStatus::Optimal | SynthStatus::Feasible) {
+            let tried = if search.trials.is_empty() {
+                let best = search
+                    .margins
+                    .iter()
+                    .filter_map(|m| m.margin)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                format!(
+                    "no stabilisability margin SDP gave a certificate at every vertex ({} SDPs, best margin on the active vertices {:.3e})",
+                    search.margins.len(),
+                    best
+                )
+            } else {
+                format!(
+                    "no certificate either (ε from {:.3e}, {} level SDPs)",
+                    eps0,
+                    search.trials.len()
+                )
+            };
             r.message = format!(
-                "{} The vertex-dependent search found no certificate either (ε from {:.3e}, {} SDPs); the search over ε is not convex, so this is no proof that none exists.",
-                r.message,
-                eps0,
-                search.trials.len()
+                "{} The vertex-dependent search found {tried}; the search over ε is not convex, so this is no proof that none exists.",
+                r.message
             );
         }
         r.vertex_lyapunov = Some(check(
