@@ -261,6 +261,45 @@ fn largest_box_covers_the_shipped_box_and_not_ten_percent() {
     }
 }
 
+/// Both limits side by side: the vertex-dependent one is bisected from the common one up, so
+/// it is never smaller; its design at the limit is a verified vertex-dependent one (or the
+/// common design itself at the common limit); the summary states both.
+#[test]
+fn vertex_dependent_limit_is_reported_beside_the_common_one_and_never_smaller() {
+    let r = run();
+    for (key, label) in [("fitted", "fitted model"), ("table21", "Table 2.1 model")] {
+        let m = model(&r.json, key);
+        let common = m["limit"]["largest_relative"].as_f64().unwrap();
+        let v = &m["vertex_limit"];
+        let vertex = v["largest_relative"].as_f64().unwrap();
+        assert!(
+            vertex >= common,
+            "{key}: vertex {vertex} below common {common}"
+        );
+        assert!(v["smallest_infeasible_relative"].is_null(), "{key}: {v}");
+        if let Some(none) = v["smallest_not_feasible_relative"].as_f64() {
+            assert!(vertex < none, "{key}: {v}");
+        }
+        // Every grid point and probe shown feasible by the vertex sweep has a verified norm.
+        for p in v["sweep"]["points"].as_array().unwrap() {
+            if p["status"] == "optimal" || p["status"] == "feasible" {
+                let norm = p["verified_norm"].as_f64().unwrap();
+                let gamma = p["gamma"].as_f64().unwrap();
+                assert!(norm <= gamma * (1.0 + 1e-9), "{key}: {p}");
+            }
+        }
+        let row = r
+            .summary
+            .lines()
+            .find(|l| l.starts_with("| largest box with a robust vertex-dependent design"))
+            .expect("the summary's vertex-dependent limit row");
+        assert!(
+            row.contains(&format!("±{:.2} %", 100.0 * vertex)),
+            "{label}: {row}"
+        );
+    }
+}
+
 #[test]
 fn tracking_run_reproduces_the_papers_pitch_range_with_its_gain() {
     // Paper, Fig. 11: pitch −1.073 … 3.955° with the H∞ gain.

@@ -18,6 +18,14 @@
 //!    search on log ε between the neighbours of the best, to a width of `GOLDEN_WIDTH` (0.25)
 //!    decades. The level need not be unimodal in ε: the grid finds the basin, the golden
 //!    section refines it.
+//!    **Beyond quadratic stabilisability** (no common certificate) the level SDPs may have no
+//!    feasible point at a given ε, so the stabilisability margin SDP
+//!    ([`stabilizability_margin_program`], decided by the sign of t*, taken as a certificate above
+//!    `MARGIN_DECIDES`) runs first at every ε of the grid; at the ε of the largest margin the
+//!    active set grows until every vertex's own margin (G, Z fixed) is positive. The level
+//!    search then runs at that ε only, in coordinates centred at the certificate scaled by
+//!    twice its `h2_scale` floor (H2; its outputs scaled so the level is of order one); if it
+//!    finds nothing, the scaled margin certificate itself goes through steps 4 and 6.
 //! 4. **Every vertex.** At the best ε, every vertex gets its own small SDP with G and Z fixed
 //!    (`min γ_j` over `P_j`, or `min trace Q_j`): those solve to "solved" where the large SDP ends
 //!    "almost solved", and give the `P_j` of the certificate. Vertices the SDP did not carry
@@ -71,6 +79,10 @@ const Z_BOUND: f64 = 1e2;
 const SHRINK_FACTORS: [f64; 3] = [0.8, 0.6, 0.4];
 /// The largest active set taken over from a common design that found no certificate.
 const MAX_INHERITED_ACTIVE: usize = 32;
+/// The smallest stabilisability margin taken as a certificate. The margin SDP's t* ≤ 2, and a
+/// margin of 0 is often attainable exactly (on the TWIP, `A G + B2 Z = 0` with a singular
+/// symmetric G), so solver noise of order 1e-9 around 0 means "no certificate", not one.
+const MARGIN_DECIDES: f64 = 1e-6;
 /// The back-off of the reference certificate (module docs).
 const REFERENCE_BACKOFF: f64 = 2e-2;
 
@@ -759,7 +771,7 @@ impl Search {
         }
         tried.sort_by(|a, b| b.1.total_cmp(&a.1));
         for (eps, t) in tried {
-            if t <= 0.0 {
+            if t <= MARGIN_DECIDES {
                 break;
             }
             loop {
@@ -769,14 +781,14 @@ impl Search {
                 let Some((t, g, z)) = self.margin_on_active(run, eps)? else {
                     break;
                 };
-                if t <= 0.0 {
+                if t <= MARGIN_DECIDES {
                     break;
                 }
                 let margins = self.point_margins(run, eps, (&g, &z))?;
                 let violated: Vec<(u64, f64)> = margins
                     .iter()
                     .filter_map(|(i, m)| match m {
-                        Some((m, _)) if *m > 0.0 => None,
+                        Some((m, _)) if *m > MARGIN_DECIDES => None,
                         // The most negative margin is the worst violation.
                         Some((m, _)) => Some((*i, -m)),
                         None => Some((*i, f64::INFINITY)),
