@@ -13,6 +13,23 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_str(&out).unwrap()
 }
 
+/// `analyze --worst-case` of the gain in `k` over the problem's whole box (16 starts, 20 s).
+fn worst_case(problem: &str, k: &std::path::Path) -> serde_json::Value {
+    let a = json(&[
+        "analyze",
+        problem,
+        "--gain",
+        k.to_str().unwrap(),
+        "--worst-case",
+        "--starts",
+        "16",
+        "--time-limit",
+        "20",
+        "--json",
+    ]);
+    a["worst_case"].clone()
+}
+
 #[test]
 fn twip_vertex_design_beats_common_and_survives_the_worst_case_search() {
     let dir = std::env::temp_dir().join(format!("lmisyn-vertex-{}", std::process::id()));
@@ -52,20 +69,7 @@ fn twip_vertex_design_beats_common_and_survives_the_worst_case_search() {
     assert!(codes.contains(&"constant_parameters_only"), "{codes:?}");
     assert!(r["X"].is_null());
 
-    let k = dir.join("K.csv");
-    let a = json(&[
-        "analyze",
-        "problems/twip_paper.toml",
-        "--gain",
-        k.to_str().unwrap(),
-        "--worst-case",
-        "--starts",
-        "16",
-        "--time-limit",
-        "20",
-        "--json",
-    ]);
-    let wc = &a["worst_case"];
+    let wc = worst_case("problems/twip_paper.toml", &dir.join("K.csv"));
     let abscissa = wc["spectral_abscissa"]["lower"].as_f64().unwrap();
     assert!(abscissa < 0.0, "the search found an unstable δ: {wc}");
     let found = wc["hinf_norm"]["lower"].as_f64().unwrap();
@@ -133,20 +137,7 @@ fn twip_vertex_design_covers_a_box_the_common_design_does_not() {
         "H2 norm {worst} at a vertex above the bound {bound}"
     );
 
-    let k = out.join("K.csv");
-    let a = json(&[
-        "analyze",
-        problem,
-        "--gain",
-        k.to_str().unwrap(),
-        "--worst-case",
-        "--starts",
-        "16",
-        "--time-limit",
-        "20",
-        "--json",
-    ]);
-    let wc = &a["worst_case"];
+    let wc = worst_case(problem, &out.join("K.csv"));
     let abscissa = wc["spectral_abscissa"]["lower"].as_f64().unwrap();
     assert!(abscissa < 0.0, "the search found an unstable δ: {wc}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -226,6 +226,33 @@ pub struct BoxLimit {
     pub seconds: f64,
 }
 
+impl BoxLimit {
+    /// The limit of a sweep on the box scaled from `base_relative`, with the smallest relative
+    /// box proven infeasible (if any); `started` times it.
+    fn new(
+        report: SweepReport,
+        base_relative: f64,
+        smallest_infeasible_relative: Option<f64>,
+        options: &StudyOptions,
+        started: Instant,
+    ) -> Self {
+        BoxLimit {
+            base_relative,
+            largest_scale: report.limit.largest_feasible,
+            largest_relative: report.limit.largest_feasible.map(|s| s * base_relative),
+            smallest_not_feasible_relative: report
+                .limit
+                .smallest_not_feasible
+                .map(|s| s * base_relative),
+            smallest_infeasible_relative,
+            limit_rtol: options.limit_rtol,
+            comparison_relative: options.comparison_box,
+            sweep: report,
+            seconds: started.elapsed().as_secs_f64(),
+        }
+    }
+}
+
 /// The largest relative box of the worst-case stage's coverage search (±20 %).
 pub const WORST_CASE_MAX_RELATIVE: f64 = 0.2;
 
@@ -744,20 +771,7 @@ fn study_model(
             smallest_infeasible = Some(options.comparison_box);
         }
     }
-    let limit = BoxLimit {
-        base_relative,
-        largest_scale: report.limit.largest_feasible,
-        largest_relative: report.limit.largest_feasible.map(|s| s * base_relative),
-        smallest_not_feasible_relative: report
-            .limit
-            .smallest_not_feasible
-            .map(|s| s * base_relative),
-        smallest_infeasible_relative: smallest_infeasible,
-        limit_rtol: options.limit_rtol,
-        comparison_relative: options.comparison_box,
-        sweep: report,
-        seconds: t.elapsed().as_secs_f64(),
-    };
+    let limit = BoxLimit::new(report, base_relative, smallest_infeasible, options, t);
 
     let vertex_limit = match limit.largest_scale {
         Some(common) if options.vertex_limit && common < options.limit_grid.stop => {
@@ -782,20 +796,7 @@ fn study_model(
                     model: key.clone(),
                     source,
                 })?;
-            Some(BoxLimit {
-                base_relative,
-                largest_scale: report.limit.largest_feasible,
-                largest_relative: report.limit.largest_feasible.map(|s| s * base_relative),
-                smallest_not_feasible_relative: report
-                    .limit
-                    .smallest_not_feasible
-                    .map(|s| s * base_relative),
-                smallest_infeasible_relative: None,
-                limit_rtol: options.limit_rtol,
-                comparison_relative: options.comparison_box,
-                sweep: report,
-                seconds: t.elapsed().as_secs_f64(),
-            })
+            Some(BoxLimit::new(report, base_relative, None, options, t))
         }
         _ => None,
     };

@@ -81,8 +81,9 @@ const SHRINK_FACTORS: [f64; 3] = [0.8, 0.6, 0.4];
 const MAX_INHERITED_ACTIVE: usize = 32;
 /// The smallest stabilisability margin taken as a certificate. The margin SDP's t* ≤ 2, and a
 /// margin of 0 is often attainable exactly (on the TWIP, `A G + B2 Z = 0` with a singular
-/// symmetric G), so solver noise of order 1e-9 around 0 means "no certificate", not one.
-const MARGIN_DECIDES: f64 = 1e-6;
+/// symmetric G), so a margin within solver noise of 0 is no certificate (one a little above is
+/// kept: the certificate is checked at every vertex in rounding-aware arithmetic anyway).
+const MARGIN_DECIDES: f64 = 1e-9;
 /// The back-off of the reference certificate (module docs).
 const REFERENCE_BACKOFF: f64 = 2e-2;
 
@@ -449,12 +450,11 @@ fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
 fn each_point<T: Send>(
     run: &mut Run,
     label: &str,
-    solve_one: impl Fn(&Plant) -> Result<(Option<T>, SolveStatus, u32, f64), SynthError> + Sync,
+    solve_one: impl Fn(&Plant) -> Result<PointSolve<T>, SynthError> + Sync,
 ) -> Result<Vec<(u64, Option<T>)>, SynthError> {
     let t0 = Instant::now();
     let (coords, points) = (&run.coords, &run.points);
-    let solved: Vec<(u64, Result<(Option<T>, SolveStatus, u32, f64), SynthError>)> = (0..points
-        .len())
+    let solved: Vec<(u64, Result<PointSolve<T>, SynthError>)> = (0..points.len())
         .into_par_iter()
         .map(|i| {
             if points.expired() {
@@ -486,6 +486,9 @@ fn each_point<T: Send>(
     );
     Ok(out)
 }
+
+/// One point SDP's outcome: its value (when it has a solution), status, iterations, seconds.
+type PointSolve<T> = (Option<T>, SolveStatus, u32, f64);
 
 /// One point's fixed-(G, Z) check: its index and, when its SDP has a solution, the level
 /// variable and `P̃_i`.
@@ -729,7 +732,7 @@ impl Search {
         run: &mut Run,
         eps: f64,
         (g, z): (&DMatrix<f64>, &DMatrix<f64>),
-    ) -> Result<Vec<(u64, Option<(f64, DMatrix<f64>)>)>, SynthError> {
+    ) -> Result<Vec<PointLevel>, SynthError> {
         let settings = run.solver.clone();
         each_point(run, "vertex-dependent margin check", |plant| {
             let (prob, p, t) = point_stabilizability_margin(
