@@ -1,8 +1,8 @@
 """`lmisyn.synth(..., lyapunov="vertex")`: the vertex-dependent design of `lmisyn synth
 --lyapunov vertex` through the package. Known answers: the command's own JSON for the same file
 (same library, one OpenBLAS thread), the closed-loop norms at every vertex computed here with
-NumPy/SciPy (conftest.py), and the contract that the vertex design is never worse than the
-common one."""
+NumPy/SciPy (conftest.py), the worst case over the whole box by `analyze --worst-case`, and the
+contract that the vertex design is never worse than the common one."""
 
 from __future__ import annotations
 
@@ -63,6 +63,16 @@ def test_vertex_design_equals_the_cli_and_holds_at_every_vertex(cli, box_file, m
         assert np.max(np.linalg.eigvals(a).real) < 0, delta
         norm = hinf_norm(a, b1, c1, d11)[1] if method == "hinf" else h2_norm(a, b1, c1)
         assert norm <= r.gamma * (1 + 1e-9), f"{method} at {delta}: {norm} > {r.gamma}"
+    # The worst case over the whole box (`analyze --worst-case`, from K alone) is stable and,
+    # for H∞, finds no norm above γ.
+    gain = box_file.parent / f"K_{method}.csv"
+    np.savetxt(gain, r.K, delimiter=",", fmt="%.17e")
+    code, a = cli("analyze", str(box_file), "--gain", str(gain), "--worst-case", "--starts", "16")
+    assert code == 0, a
+    wc = a["worst_case"]
+    assert wc["spectral_abscissa"]["lower"] < 0, wc
+    if method == "hinf":
+        assert wc["hinf_norm"]["lower"] <= r.gamma * (1 + 1e-9), wc
 
 
 def test_bad_lyapunov_values_are_value_errors(box_file):

@@ -491,7 +491,7 @@ fn each_point<T: Send>(
 type PointSolve<T> = (Option<T>, SolveStatus, u32, f64);
 
 /// One point's fixed-(G, Z) check: its index and, when its SDP has a solution, the level
-/// variable and `P̃_i`.
+/// variable (or the margin t) and `P̃_i`.
 type PointLevel = (u64, Option<(f64, DMatrix<f64>)>);
 
 /// A solution of the extended SDP in the SDP's coordinates.
@@ -1226,6 +1226,7 @@ mod tests {
                         if level < reference * (1.0 - 1e-3) {
                             improved += 1;
                         }
+                        not_contradicted(&plant, &r, &label);
                     }
                 }
             }
@@ -1241,9 +1242,10 @@ mod tests {
     }
 
     /// Seed 6 is a box without a common Lyapunov matrix (the common design proves it not
-    /// quadratically stabilisable) that a vertex-dependent certificate covers: the design is
-    /// verified at every vertex, and the worst case over the whole box from K alone finds it
-    /// stable with no norm above the level.
+    /// quadratically stabilisable) that a vertex-dependent certificate covers: the margin SDPs
+    /// find it (a margin above `MARGIN_DECIDES` on the active vertices), the design is verified
+    /// at every vertex, and the worst case over the whole box from K alone finds it stable with
+    /// no norm above the level.
     #[test]
     fn covers_a_box_beyond_quadratic_stabilisability() {
         let plant = random_box(6);
@@ -1258,6 +1260,13 @@ mod tests {
             assert_eq!(v.common_status, SynthStatus::Infeasible, "{method:?}");
             assert_eq!(r.status, SynthStatus::Feasible, "{method:?}: {}", r.message);
             assert_eq!(r.lyapunov, Lyapunov::Vertex);
+            assert!(
+                v.margin_search
+                    .iter()
+                    .any(|m| m.margin.is_some_and(|t| t > super::MARGIN_DECIDES)),
+                "{method:?}: {:?}",
+                v.margin_search
+            );
             not_contradicted(&plant, &r, &format!("{method:?}"));
         }
     }
