@@ -80,13 +80,15 @@ fn twip_vertex_design_beats_common_and_survives_the_worst_case_search() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// ±6.6 % on the fitted TWIP: past the largest box with a common-Lyapunov H2 design (±6.48 %
-/// in `results/paper/summary.md`; the common H2 driver ends without a gain here), the
-/// stabilisability margin SDPs find a vertex-dependent certificate, and the returned gain's H2
-/// bound is checked at every vertex and by the worst-case search over the whole box.
+/// ±6.6 % on the fitted TWIP, near the edge of quadratic stabilisability (the common H∞ sweep's
+/// limit is ±6.67 %, `results/twip/sweep_twip_paper_hinf_limit/`): every plain H2 solve fails
+/// there, and the common H2 design is posed at the stabilisability margin SDP's certificate,
+/// scaled until it satisfies the H2 Lyapunov LMI (note `h2_from_stabilizing_certificate`); its
+/// bound holds at every vertex, `--lyapunov vertex` is never worse, and the worst-case search
+/// over the whole box finds no unstable δ for either gain.
 #[test]
-fn twip_vertex_design_covers_a_box_the_common_design_does_not() {
-    let dir = std::env::temp_dir().join(format!("lmisyn-vertex-beyond-{}", std::process::id()));
+fn twip_h2_near_the_edge_of_quadratic_stabilisability() {
+    let dir = std::env::temp_dir().join(format!("lmisyn-vertex-edge-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string("problems/twip_paper.toml").unwrap();
@@ -98,48 +100,59 @@ fn twip_vertex_design_covers_a_box_the_common_design_does_not() {
     )
     .unwrap();
     let problem = problem.to_str().unwrap();
-    let out = dir.join("design");
-    let r = json(&[
-        "synth",
-        problem,
-        "--method",
-        "h2",
-        "--lyapunov",
-        "vertex",
-        "--json",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(r["status"], "feasible", "{}", r["message"]);
-    assert_eq!(r["lyapunov"], "vertex");
-    let v = &r["vertex_lyapunov"];
+    let mut levels = Vec::new();
+    for lyapunov in ["common", "vertex"] {
+        let out = dir.join(lyapunov);
+        let r = json(&[
+            "synth",
+            problem,
+            "--method",
+            "h2",
+            "--lyapunov",
+            lyapunov,
+            "--json",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            r["status"] == "optimal" || r["status"] == "feasible",
+            "{lyapunov}: {}",
+            r["message"]
+        );
+        let codes: Vec<&str> = r["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n["code"].as_str().unwrap())
+            .collect();
+        if lyapunov == "common" {
+            assert!(
+                codes.contains(&"h2_from_stabilizing_certificate"),
+                "{codes:?}"
+            );
+        }
+        let bound = r["gamma"].as_f64().unwrap();
+        let worst = r["verified"]["h2_norm"].as_f64().unwrap();
+        assert!(r["verified"]["all_stable"] == true);
+        assert!(
+            worst <= bound,
+            "{lyapunov}: H2 norm {worst} above the bound {bound}"
+        );
+        let wc = worst_case(problem, &out.join("K.csv"));
+        let abscissa = wc["spectral_abscissa"]["lower"].as_f64().unwrap();
+        assert!(
+            abscissa < 0.0,
+            "{lyapunov}: the search found an unstable δ: {wc}"
+        );
+        levels.push(bound);
+    }
     assert!(
-        v["common_level"].is_null(),
-        "the common design found a gain: {v}"
+        levels[1] <= levels[0],
+        "vertex {} above common {}",
+        levels[1],
+        levels[0]
     );
-    assert_ne!(v["common_status"], "optimal");
-    assert_ne!(v["common_status"], "feasible");
-    // The margin search found the certificate: a positive margin on the active vertices.
-    let margins: Vec<f64> = v["margin_search"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|m| m["margin"].as_f64())
-        .collect();
-    assert!(margins.iter().any(|&m| m > 0.0), "{margins:?}");
-    assert_eq!(v["points_certified"], 256);
-    let bound = r["gamma"].as_f64().unwrap();
-    let worst = r["verified"]["h2_norm"].as_f64().unwrap();
-    assert!(r["verified"]["all_stable"] == true);
-    assert!(
-        worst <= bound,
-        "H2 norm {worst} at a vertex above the bound {bound}"
-    );
-
-    let wc = worst_case(problem, &out.join("K.csv"));
-    let abscissa = wc["spectral_abscissa"]["lower"].as_f64().unwrap();
-    assert!(abscissa < 0.0, "the search found an unstable δ: {wc}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

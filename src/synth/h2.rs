@@ -90,8 +90,22 @@ enum H2Attempt {
 }
 
 fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, SynthError> {
+    let sigma = run.output_scale;
     loop {
-        let plants: Vec<Plant> = run.active_plants();
+        let plants: Vec<Plant> = run
+            .active_plants()
+            .into_iter()
+            .map(|p| {
+                if sigma == 1.0 {
+                    return p;
+                }
+                Plant {
+                    c1: p.c1 * sigma,
+                    d12: p.d12 * sigma,
+                    ..p
+                }
+            })
+            .collect();
         let refs: Vec<&Plant> = plants.iter().collect();
         let opts = FormulationOptions {
             margin,
@@ -117,7 +131,8 @@ fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, S
         let (x, y) = run
             .coords
             .to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
-        let t = lmis.cost(&sol);
+        // The SDP's bound is σ² times the plant's.
+        let t = lmis.cost(&sol) / (sigma * sigma);
         let residuals = h2_residuals(&run.points, &x, &y, run.options.decay_rate);
         // A point is violated when its Lyapunov LMI fails, or its bound exceeds the solver's t by
         // more than the solver's tolerance (points outside the SDP whose (C1, D12) it has not
@@ -186,6 +201,33 @@ pub fn synthesize_h2(
         run.notes.push(Note::LqrGainNotProvenOptimal { gap: *gap });
     }
     let mut outcome = h2_search(&mut run)?;
+    // Near the edge of quadratic stabilisability the H2 optimum grows without bound and every
+    // solve above can fail. The margin SDP decides stabilisability (its answer is the sign of
+    // t*, not a status); its certificate (X, Y), scaled by twice `h2_scale` 's floor, satisfies
+    // the H2 Lyapunov LMI, and the H2 SDP is posed once more in coordinates centred there, with
+    // the outputs scaled so that the bound it starts from is of order one.
+    if outcome.is_none() && !run.points.is_nominal() && !run.points.expired() {
+        run.coords = run.base_coords.clone();
+        if let LevelOutcome::Feasible(c) = run.quadratic_stabilizability_margin()? {
+            if let Some((floor, cost)) = h2_scale(&run.points, options.decay_rate, &c.x, &c.y) {
+                let scale = 2.0 * floor;
+                if let Some(coords) = super::coordinates::Coordinates::centered_at(&(&c.x * scale))
+                {
+                    run.coords = coords;
+                    if scale * cost > 0.0 {
+                        run.output_scale = 1.0 / (scale * cost).sqrt();
+                    }
+                    let plant = &run.points.uncertain_plant().nominal;
+                    let form =
+                        H2Output::preferred(plant.n_states(), plant.n_outputs(), plant.n_inputs());
+                    outcome = h2_attempts(&mut run, form)?;
+                    if outcome.is_some() {
+                        run.notes.push(Note::H2FromStabilizingCertificate { scale });
+                    }
+                }
+            }
+        }
+    }
     // The H2 LMIs are feasible exactly when the points are quadratically stabilisable (scaling
     // (X, Y) up absorbs B1 B1ᵀ), so when every H2 solve failed, the better-conditioned
     // normalised stabilisability SDP can still decide infeasibility.
@@ -289,6 +331,46 @@ pub fn synthesize_h2(
         _ => r,
     };
     Ok(super::run::with_run_facts(r, run, started))
+}
+
+/// How a quadratic stability certificate `(X, Y)` (`L_i ≺ 0` at every point,
+/// `L_i = A_i X + X A_iᵀ + 2αX + B2_i Y + Yᵀ B2_iᵀ`) becomes an H2 one by scaling to `c·(X, Y)`:
+/// `(floor, cost)` with `floor = max_i λ_max(B1_iᵀ (−L_i)⁻¹ B1_i)` — the H2 Lyapunov LMI
+/// `c L_i + B1_i B1_iᵀ ≺ 0` holds exactly for `c > floor` (Schur complement) — and
+/// `cost = max_i tr(N_i X⁻¹ N_iᵀ)`, `N_i = C1_i X + D12_i Y`, so the bound squared at scale c is
+/// `c·cost`. `None` unless every `L_i ≺ 0`.
+fn h2_scale(
+    points: &DesignPoints,
+    decay_rate: f64,
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+) -> Option<(f64, f64)> {
+    use crate::lmi::AffineMatrix;
+    use rayon::prelude::*;
+    let x_chol = x.clone().cholesky()?;
+    let per_point: Option<Vec<(f64, f64)>> = (0..points.len())
+        .into_par_iter()
+        .map(|i| {
+            let plant = points.plant(i);
+            let c = AffineMatrix::constant;
+            let l = super::formulation::closed_loop_lyapunov(&plant, &c(x), &c(y), decay_rate)
+                .ok()?
+                .constant_part();
+            let chol = ((&l + l.transpose()) * -0.5).cholesky()?;
+            let w = chol.l().solve_lower_triangular(&plant.b1)?;
+            let floor = (w.transpose() * &w).symmetric_eigen().eigenvalues.max();
+            let n = &plant.c1 * x + &plant.d12 * y;
+            let v = x_chol.l().solve_lower_triangular(&n.transpose())?;
+            let cost = (v.transpose() * &v).trace();
+            (floor.is_finite() && cost.is_finite()).then_some((floor.max(0.0), cost.max(0.0)))
+        })
+        .collect();
+    per_point.map(|v| {
+        v.into_iter()
+            .fold((f64::MIN_POSITIVE, 0.0f64), |(f, c), (fi, ci)| {
+                (f.max(fi), c.max(ci))
+            })
+    })
 }
 
 /// Largest relative gap `(‖T‖₂ − lower) / ‖T‖₂` between an LQR-LMI gain's verified H2 norm and
@@ -605,5 +687,52 @@ fn describe_outcome(o: &LevelOutcome) -> String {
         LevelOutcome::Feasible(_) => "it found the points stabilisable".into(),
         LevelOutcome::Infeasible { .. } => "its certificate failed the check".into(),
         LevelOutcome::Failed(status) => format!("it ended {status:?}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::examples::scalar_plant;
+    use crate::plant::{PlantDirection, UncertainParameter, UncertainPlant};
+
+    /// `h2_scale` against its closed form on `x' = a x + w + b u`, `z = [x; u]`, a in
+    /// `[a0 − 0.2, a0 + 0.2]`, with the certificate `X = 1, Y = 0` (b = 0): `L = 2a`, so the floor
+    /// is `max 1/(2|a|)` (at the vertex nearest 0) and the cost `C1² X = 1`; at the floor the
+    /// bound squared `c·cost` is the exact H2 norm² `1/(2|a|)` of the worst vertex.
+    #[test]
+    fn h2_scale_has_the_closed_form() {
+        for a0 in [-0.5, -2.0] {
+            let direction = PlantDirection {
+                a: Some(DMatrix::from_element(1, 1, 1.0)),
+                ..Default::default()
+            };
+            let plant = UncertainPlant::new(
+                scalar_plant(a0, 0.0),
+                vec![UncertainParameter {
+                    name: "a".into(),
+                    lo: -0.2,
+                    hi: 0.2,
+                    direction,
+                }],
+            )
+            .unwrap();
+            let points = DesignPoints::new(&plant, false);
+            let one = DMatrix::from_element(1, 1, 1.0);
+            let (floor, cost) = h2_scale(&points, 0.0, &one, &DMatrix::zeros(1, 1)).unwrap();
+            let worst = (a0 + 0.2f64).abs();
+            assert!((floor - 1.0 / (2.0 * worst)).abs() < 1e-12, "{floor}");
+            assert!((cost - 1.0).abs() < 1e-12, "{cost}");
+        }
+        // No stability certificate (a vertex with a > 0): no scale.
+        let plant = UncertainPlant::new(scalar_plant(0.5, 0.0), vec![]).unwrap();
+        let one = DMatrix::from_element(1, 1, 1.0);
+        assert!(h2_scale(
+            &DesignPoints::new(&plant, false),
+            0.0,
+            &one,
+            &DMatrix::zeros(1, 1)
+        )
+        .is_none());
     }
 }

@@ -175,6 +175,12 @@ pub enum Note {
     /// H2: a solve missed the LMIs by the solver's tolerance; the solves after it ran in
     /// coordinates centred at its X.
     RecenteredAtMiss,
+    /// H2: every solve failed; the quadratic-stabilisability margin SDP's certificate, scaled by
+    /// `scale` so that it satisfies the H2 Lyapunov LMI, centred the solve that succeeded.
+    H2FromStabilizingCertificate {
+        /// The factor c on the certificate (twice the smallest that satisfies the LMI).
+        scale: f64,
+    },
     /// The analysis code found the closed-loop norm above the certificate's bound; the verified
     /// value is reported.
     AnalysisAboveCertificate {
@@ -397,6 +403,7 @@ impl Note {
             Note::H2OutputForm { .. } => "h2_output_form",
             Note::MarginRaised { .. } => "margin_raised",
             Note::RecenteredAtMiss => "recentered_at_miss",
+            Note::H2FromStabilizingCertificate { .. } => "h2_from_stabilizing_certificate",
             Note::AnalysisAboveCertificate { .. } => "analysis_above_certificate",
             Note::NominalH2Norm { .. } => "nominal_h2_norm",
             Note::InexactSolveVerified { .. } => "inexact_solve_verified",
@@ -478,6 +485,7 @@ impl fmt::Display for Note {
             Note::H2OutputForm { failed, solved } => write!(f, "every H2 solve with the {failed:?} output constraint failed; the {solved:?} form solved"),
             Note::MarginRaised { margin } => write!(f, "solved with the strictness margin raised to {margin:e}"),
             Note::RecenteredAtMiss => f.write_str("a solve missed the LMIs by the solver's tolerance; the solves after it ran in coordinates centred at its X"),
+            Note::H2FromStabilizingCertificate { scale } => write!(f, "every H2 solve failed near the edge of quadratic stabilisability; the stabilisability margin SDP's certificate, scaled by {scale:.3e} (where it satisfies the H2 Lyapunov LMI), centred the solve that succeeded, with the outputs scaled to a bound of order one"),
             Note::AnalysisAboveCertificate { method, analyzed, certificate } => write!(f, "the analysis found ||T||{} = {analyzed:.10e} above the certificate's {certificate:.10e}; reporting the verified value", match method { Method::H2 => "2", Method::Hinf => "inf" }),
             Note::NominalH2Norm { norm, bound } => write!(f, "nominal design: gamma is the closed loop's H2 norm {norm:.10e} (Lyapunov equation); the certificate X's bound sqrt(trace(Z X^-1 Z')) = {bound:.10e}"),
             Note::InexactSolveVerified { method: Method::H2, status } => write!(f, "the SDP ended {status:?}; the certificate was verified anyway"),

@@ -128,6 +128,10 @@ pub struct Run<'a, 'o> {
     /// check ([`super::infeasibility_proof`]); a `LevelOutcome::Infeasible { certified: true }`
     /// from the stabilisability SDPs always comes with it.
     pub stabilizability_proof: Option<StabilizabilityProof>,
+    /// H2 only (`src/synth/h2.rs`): the factor σ on `C1` and `D12` in the H2 SDPs, so that a
+    /// large H2 level (near the edge of stabilisability) is of order one in the SDP; 1 unless
+    /// the driver sets it. The bounds it reports are always the unscaled ones.
+    pub output_scale: f64,
 }
 
 impl<'a, 'o> Run<'a, 'o> {
@@ -157,6 +161,7 @@ impl<'a, 'o> Run<'a, 'o> {
             observer,
             last_gamma: None,
             stabilizability_proof: None,
+            output_scale: 1.0,
         }
     }
 
