@@ -223,63 +223,9 @@ pub fn synthesize_vertex_lyapunov(
     if common_cert.is_none() {
         match search.stabilizing(&mut run, &grid)? {
             Some(found) => {
-                // The certificate's scale: the H2 LMI holds at `c·(P_i, G, Z)` only for `c`
-                // above `h2_scale_floor` (the B1 terms); twice that centres the level SDP (a
-                // change of coordinates x̃ = (c Ĝ)^{-1/2} x, Ĝ = sym(G)). H∞ holds at any scale.
-                // The certificate's scale (`h2_scale`): the H2 LMIs hold at `c·(P_i, G, Z)` for
-                // `c` above the floor (the B1 terms); twice the largest floor centres the level
-                // SDP (coordinates x̃ = (c Ĝ)^{-1/2} x, Ĝ = sym(G)), and the outputs are scaled
-                // so that the level it starts from, about `c·cost`, is of order one. H∞ holds
-                // at any scale.
-                let c = match options.method {
-                    Method::H2 => {
-                        let coords = &run.coords;
-                        let scales: Option<Vec<H2Scale>> = (0..run.points.len())
-                            .into_par_iter()
-                            .map(|i| {
-                                let p = found.p[i as usize].as_ref()?;
-                                let plant = coords.plant(&run.points.plant(i));
-                                h2_scale(
-                                    &plant,
-                                    (&found.g, &found.z, p),
-                                    found.eps,
-                                    options.decay_rate,
-                                )
-                            })
-                            .collect();
-                        match scales {
-                            Some(s) => {
-                                let floor = s.iter().map(|v| v.floor).fold(1e-12, f64::max);
-                                let cost = s.iter().map(|v| v.cost).fold(0.0, f64::max);
-                                let c = 2.0 * floor;
-                                if c * cost > 0.0 {
-                                    search.output_scale = 1.0 / (c * cost).sqrt();
-                                }
-                                c
-                            }
-                            None => 1.0,
-                        }
-                    }
-                    Method::Hinf => 1.0,
-                };
-                let g_orig = &run.coords.t_inv * &found.g * run.coords.t_inv.transpose();
-                let z_orig = &found.z * run.coords.t_inv.transpose() * c;
-                let g_sym = (&g_orig + g_orig.transpose()) * (0.5 * c);
-                if let Some(coords) = Coordinates::centered_at(&g_sym) {
-                    run.coords = coords;
-                }
-                let z_t = &z_orig * run.coords.t.transpose();
-                search.z_max = Z_BOUND * z_t.singular_values().max().max(1.0);
-                let g_t = &run.coords.t * &g_orig * run.coords.t.transpose() * c;
-                margin_certificate = Some((
-                    found.eps,
-                    Solved {
-                        g: g_t,
-                        z: z_t,
-                        level: f64::NAN,
-                    },
-                ));
-                grid = vec![found.eps];
+                let start = search.start_at(&mut run, &found, options.decay_rate);
+                grid = vec![start.0];
+                margin_certificate = Some(start);
             }
             None => grid.clear(),
         }
@@ -756,32 +702,40 @@ impl Search {
     /// A box beyond quadratic stabilisability (no common certificate): the ε of `grid` whose
     /// margin SDP ([`stabilizability_margin_program`]) has the largest `t* > 0` on the active
     /// points, with the active set grown until every point's own margin (`(G, Z)` fixed) is
-    /// positive. Returns `(ε, G, Z)` in the SDP's coordinates, or `None` when no ε of the grid
-    /// gives a margin positive at every point.
+    /// above `MARGIN_DECIDES`. Returns the certificate (ε, G, Z and every `P_i`, in the SDP's
+    /// coordinates), or `None` when no ε of the grid gives one at every point.
     fn stabilizing(
         &mut self,
         run: &mut Run,
         grid: &[f64],
     ) -> Result<Option<Stabilizing>, SynthError> {
-        let mut tried: Vec<(f64, f64)> = Vec::new();
+        // (ε, t*, G, Z, active points when solved), best margin first.
+        #[allow(clippy::type_complexity)]
+        let mut tried: Vec<(f64, f64, DMatrix<f64>, DMatrix<f64>, usize)> = Vec::new();
         for &eps in grid {
             if run.points.expired() || run.observer.cancelled() {
                 break;
             }
-            if let Some((t, _, _)) = self.margin_on_active(run, eps)? {
-                tried.push((eps, t));
+            if let Some((t, g, z)) = self.margin_on_active(run, eps)? {
+                tried.push((eps, t, g, z, run.active.len()));
             }
         }
         tried.sort_by(|a, b| b.1.total_cmp(&a.1));
-        for (eps, t) in tried {
+        for (eps, t, g, z, active) in tried {
             if t <= MARGIN_DECIDES {
                 break;
             }
+            // The grid's solution stands while the active set is the one it was solved on.
+            let mut current = (run.active.len() == active).then_some((t, g, z));
             loop {
                 if run.points.expired() || run.observer.cancelled() {
                     return Ok(None);
                 }
-                let Some((t, g, z)) = self.margin_on_active(run, eps)? else {
+                let solved = match current.take() {
+                    Some(s) => Some(s),
+                    None => self.margin_on_active(run, eps)?,
+                };
+                let Some((t, g, z)) = solved else {
                     break;
                 };
                 if t <= MARGIN_DECIDES {
@@ -810,6 +764,52 @@ impl Search {
             }
         }
         Ok(None)
+    }
+
+    /// The coordinates and scales of the level search from a margin certificate (module docs,
+    /// step 3): H2 needs `c·(P_i, G, Z)` with `c` above `h2_scale`'s floor at every point (the
+    /// B1 terms); twice the largest floor centres the level SDP (coordinates
+    /// `x̃ = (c Ĝ)^{-1/2} x`, `Ĝ = sym(G)`), and the outputs are scaled so that the level it
+    /// starts from, about `c·cost`, is of order one. H∞ holds at any scale (c = 1). Sets
+    /// `run.coords`, `z_max` and `output_scale`; returns ε and the scaled certificate in the new
+    /// coordinates.
+    fn start_at(&mut self, run: &mut Run, found: &Stabilizing, decay_rate: f64) -> (f64, Solved) {
+        let mut c = 1.0;
+        if self.method == Method::H2 {
+            let coords = &run.coords;
+            let scales: Option<Vec<H2Scale>> = (0..run.points.len())
+                .into_par_iter()
+                .map(|i| {
+                    let p = found.p[i as usize].as_ref()?;
+                    let plant = coords.plant(&run.points.plant(i));
+                    h2_scale(&plant, (&found.g, &found.z, p), found.eps, decay_rate)
+                })
+                .collect();
+            if let Some(s) = scales {
+                let floor = s.iter().map(|v| v.floor).fold(1e-12, f64::max);
+                let cost = s.iter().map(|v| v.cost).fold(0.0, f64::max);
+                c = 2.0 * floor;
+                if c * cost > 0.0 {
+                    self.output_scale = 1.0 / (c * cost).sqrt();
+                }
+            }
+        }
+        let g_orig = &run.coords.t_inv * &found.g * run.coords.t_inv.transpose() * c;
+        let z_orig = &found.z * run.coords.t_inv.transpose() * c;
+        if let Some(coords) = Coordinates::centered_at(&((&g_orig + g_orig.transpose()) * 0.5)) {
+            run.coords = coords;
+        }
+        let z = &z_orig * run.coords.t.transpose();
+        self.z_max = Z_BOUND * z.singular_values().max().max(1.0);
+        let g = &run.coords.t * &g_orig * run.coords.t.transpose();
+        (
+            found.eps,
+            Solved {
+                g,
+                z,
+                level: f64::NAN,
+            },
+        )
     }
 
     /// The margin SDP at `eps` on the active points: `(t*, G, Z)` when it has a solution.
