@@ -203,7 +203,7 @@ pub fn synthesize_h2(
     let mut outcome = h2_search(&mut run)?;
     // Near the edge of quadratic stabilisability the H2 optimum grows without bound and every
     // solve above can fail. The margin SDP decides stabilisability (its answer is the sign of
-    // t*, not a status); its certificate (X, Y), scaled by twice `h2_scale` 's floor, satisfies
+    // t*, not a status); its certificate (X, Y), scaled by twice the floor of `h2_scale`, satisfies
     // the H2 Lyapunov LMI, and the H2 SDP is posed once more in coordinates centred there, with
     // the outputs scaled so that the bound it starts from is of order one.
     if outcome.is_none() && !run.points.is_nominal() && !run.points.expired() {
