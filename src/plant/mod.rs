@@ -185,6 +185,17 @@ impl StateSpace {
 }
 
 impl Plant {
+    /// The plant with its performance output scaled, `z̃ = s z`: `(A, B1, B2, s C1, s D11,
+    /// s D12)`. Every closed-loop norm from w to z scales by `s`.
+    pub fn with_scaled_outputs(&self, s: f64) -> Plant {
+        Plant {
+            c1: &self.c1 * s,
+            d11: &self.d11 * s,
+            d12: &self.d12 * s,
+            ..self.clone()
+        }
+    }
+
     /// The plant in state coordinates `x̃ = T x`:
     /// `(T A T⁻¹, T B1, T B2, C1 T⁻¹, D11, D12)`, given `T` and `T⁻¹`. Closed-loop norms are
     /// invariant; a gain `K̃` for the transformed plant is `K = K̃ T` for this one.

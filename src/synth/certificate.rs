@@ -114,6 +114,15 @@ pub fn certified_gamma(
     Some(hi)
 }
 
+/// `λ_max(Bᵀ (−L)⁻¹ B)` (at least 0) for `L ≺ 0`: by the Schur complement, the smallest c with
+/// `c L + B Bᵀ ≺ 0`. `None` unless `L ≺ 0` (Cholesky of the symmetrised −L).
+pub(super) fn schur_scale(l: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<f64> {
+    let chol = ((l + l.transpose()) * -0.5).cholesky()?;
+    let w = chol.l().solve_lower_triangular(b)?;
+    let top = (w.transpose() * &w).symmetric_eigen().eigenvalues.max();
+    top.is_finite().then_some(top.max(0.0))
+}
+
 /// The exact H∞ level of `(X, Y)` at one plant (see [`certified_gamma`]); `None` when the
 /// Lyapunov block is not negative definite.
 pub(super) fn schur_level(

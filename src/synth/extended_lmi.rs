@@ -111,6 +111,31 @@ fn slack_blocks(
     Ok([he_m, m12, m22, nn])
 }
 
+/// The extended stability matrix `S = [[He(M), P − Gᵀ + εM], [·, −ε He(G)]]` (module docs).
+fn stability_matrix(
+    plant: &Plant,
+    (g, z, p): (&AffineMatrix, &AffineMatrix, &AffineMatrix),
+    eps: f64,
+    decay_rate: f64,
+) -> Result<AffineMatrix, LmiError> {
+    let [he_m, m12, m22, _] = slack_blocks(plant, g, z, p, eps, decay_rate)?;
+    let m21 = m12.transpose();
+    AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])
+}
+
+/// Adds `‖m‖₂ ≤ bound` as `[[bound·I, m], [mᵀ, bound·I]] ⪰ 0`.
+fn add_norm_bound(problem: &mut LmiProblem, m: &AffineMatrix, bound: f64) -> Result<(), LmiError> {
+    let (rows, cols) = (m.nrows(), m.ncols());
+    let left = AffineMatrix::constant(&(DMatrix::identity(rows, rows) * bound));
+    let right = AffineMatrix::constant(&(DMatrix::identity(cols, cols) * bound));
+    let mt = m.transpose();
+    problem.add_positive(
+        AffineMatrix::blocks(&[vec![Some(&left), Some(m)], vec![Some(&mt), Some(&right)]])?,
+        0.0,
+    )?;
+    Ok(())
+}
+
 /// The extended H∞ matrix at level `gamma` (module docs).
 pub fn hinf_matrix(
     plant: &Plant,
@@ -298,15 +323,7 @@ pub fn extended_program(
     let he_g = ge.plus_transpose()?;
     let cap = AffineMatrix::identity_times(n, &AffineForm::constant(2.0 * g_max)).minus(&he_g)?;
     problem.add_positive(cap, 0.0)?;
-    let (zt, zi) = (
-        ze.transpose(),
-        AffineMatrix::constant(&(DMatrix::identity(nu, nu) * z_max)),
-    );
-    let ni = AffineMatrix::constant(&(DMatrix::identity(n, n) * z_max));
-    problem.add_positive(
-        AffineMatrix::blocks(&[vec![Some(&zi), Some(&ze)], vec![Some(&zt), Some(&ni)]])?,
-        0.0,
-    )?;
+    add_norm_bound(&mut problem, &ze, z_max)?;
     match stage {
         None => problem.minimize(level.form())?,
         Some(s) => {
@@ -396,10 +413,7 @@ impl MarginLmis<'_> {
     ) -> Result<(), LmiError> {
         let n = plant.n_states();
         let eps = self.eps;
-        let [he_m, m12, m22, _] = slack_blocks(plant, g, z, p, eps, self.decay_rate)?;
-        let m21 = m12.transpose();
-        let s =
-            AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])?;
+        let s = stability_matrix(plant, (g, z, p), eps, self.decay_rate)?;
         problem.add_negative(s.plus(&split_weight(n, t, eps)?)?, 0.0)?;
         if self.method == Method::H2 {
             // The H2 cost block needs He(G) − P ≻ 0 (module docs).
@@ -467,18 +481,8 @@ pub fn stabilizability_margin_program(
         form.add(&mut problem, plant, (&ge, &ze, &pi.expr()), &te)?;
     }
     problem.add_equality(ge.trace().plus(&AffineForm::constant(-(n as f64))))?;
-    let norm_bound = |problem: &mut LmiProblem, m: &AffineMatrix, bound: f64| {
-        let (rows, cols) = (m.nrows(), m.ncols());
-        let left = AffineMatrix::constant(&(DMatrix::identity(rows, rows) * bound));
-        let right = AffineMatrix::constant(&(DMatrix::identity(cols, cols) * bound));
-        let mt = m.transpose();
-        problem.add_positive(
-            AffineMatrix::blocks(&[vec![Some(&left), Some(m)], vec![Some(&mt), Some(&right)]])?,
-            0.0,
-        )
-    };
-    norm_bound(&mut problem, &ge, g_max)?;
-    norm_bound(&mut problem, &ze, z_max)?;
+    add_norm_bound(&mut problem, &ge, g_max)?;
+    add_norm_bound(&mut problem, &ze, z_max)?;
     problem.minimize(te.scaled(-1.0))?;
     Ok(MarginProgram { problem, g, z, t })
 }
@@ -538,23 +542,24 @@ pub fn h2_scale(
         AffineMatrix::constant(z),
         AffineMatrix::constant(p),
     );
-    let [he_m, m12, m22, nn] = slack_blocks(plant, &ge, &ze, &pe, eps, decay_rate).ok()?;
-    let m21 = m12.transpose();
-    let s = AffineMatrix::blocks(&[vec![Some(&he_m), Some(&m12)], vec![Some(&m21), Some(&m22)]])
+    let s = stability_matrix(plant, (&ge, &ze, &pe), eps, decay_rate)
         .ok()?
         .constant_part();
-    let chol = ((&s + s.transpose()) * -0.5).cholesky()?;
     let mut b = DMatrix::zeros(2 * n, nw);
     b.view_mut((0, 0), (n, nw)).copy_from(&plant.b1);
-    let w = chol.l().solve_lower_triangular(&b)?;
-    let floor = (w.transpose() * &w).symmetric_eigen().eigenvalues.max();
+    let floor = super::certificate::schur_scale(&s, &b)?;
     let corner = g + g.transpose() - p;
     let corner_chol = ((&corner + corner.transpose()) * 0.5).cholesky()?;
-    let nn = nn.constant_part();
+    let nn = ge
+        .left_mul(&plant.c1)
+        .ok()?
+        .plus(&ze.left_mul(&plant.d12).ok()?)
+        .ok()?
+        .constant_part();
     let v = corner_chol.l().solve_lower_triangular(&nn.transpose())?;
     let cost = (v.transpose() * &v).trace();
-    (floor.is_finite() && cost.is_finite()).then_some(H2Scale {
-        floor: floor.max(0.0),
+    cost.is_finite().then_some(H2Scale {
+        floor,
         cost: cost.max(0.0),
     })
 }

@@ -92,20 +92,7 @@ enum H2Attempt {
 fn solve_h2(run: &mut Run, margin: f64, output: H2Output) -> Result<H2Attempt, SynthError> {
     let sigma = run.output_scale;
     loop {
-        let plants: Vec<Plant> = run
-            .active_plants()
-            .into_iter()
-            .map(|p| {
-                if sigma == 1.0 {
-                    return p;
-                }
-                Plant {
-                    c1: p.c1 * sigma,
-                    d12: p.d12 * sigma,
-                    ..p
-                }
-            })
-            .collect();
+        let plants: Vec<Plant> = run.posed_active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
         let opts = FormulationOptions {
             margin,
@@ -345,24 +332,21 @@ fn h2_scale(
     x: &DMatrix<f64>,
     y: &DMatrix<f64>,
 ) -> Option<(f64, f64)> {
-    use crate::lmi::AffineMatrix;
     use rayon::prelude::*;
     let x_chol = x.clone().cholesky()?;
     let per_point: Option<Vec<(f64, f64)>> = (0..points.len())
         .into_par_iter()
         .map(|i| {
             let plant = points.plant(i);
-            let c = AffineMatrix::constant;
+            let c = crate::lmi::AffineMatrix::constant;
             let l = super::formulation::closed_loop_lyapunov(&plant, &c(x), &c(y), decay_rate)
                 .ok()?
                 .constant_part();
-            let chol = ((&l + l.transpose()) * -0.5).cholesky()?;
-            let w = chol.l().solve_lower_triangular(&plant.b1)?;
-            let floor = (w.transpose() * &w).symmetric_eigen().eigenvalues.max();
+            let floor = super::certificate::schur_scale(&l, &plant.b1)?;
             let n = &plant.c1 * x + &plant.d12 * y;
             let v = x_chol.l().solve_lower_triangular(&n.transpose())?;
             let cost = (v.transpose() * &v).trace();
-            (floor.is_finite() && cost.is_finite()).then_some((floor.max(0.0), cost.max(0.0)))
+            cost.is_finite().then_some((floor, cost.max(0.0)))
         })
         .collect();
     per_point.map(|v| {

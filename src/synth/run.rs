@@ -128,9 +128,10 @@ pub struct Run<'a, 'o> {
     /// check ([`super::infeasibility_proof`]); a `LevelOutcome::Infeasible { certified: true }`
     /// from the stabilisability SDPs always comes with it.
     pub stabilizability_proof: Option<StabilizabilityProof>,
-    /// H2 only (`src/synth/h2.rs`): the factor σ on `C1` and `D12` in the H2 SDPs, so that a
-    /// large H2 level (near the edge of stabilisability) is of order one in the SDP; 1 unless
-    /// the driver sets it. The bounds it reports are always the unscaled ones.
+    /// The factor σ on the performance output in the SDPs (the H2 drivers, `src/synth/h2.rs`
+    /// and `src/synth/vertex_lyapunov.rs`, near the edge of stabilisability), so that a large
+    /// H2 level is of order one in the SDP; 1 unless the driver sets it. The levels the drivers
+    /// report are always those of the unscaled plant.
     pub output_scale: f64,
 }
 
@@ -171,6 +172,15 @@ impl<'a, 'o> Run<'a, 'o> {
             .indices()
             .iter()
             .map(|&i| self.coords.plant(&self.points.plant(i)))
+            .collect()
+    }
+
+    /// The active plants as the SDPs pose them: in the current coordinates, with the outputs
+    /// scaled by [`Run::output_scale`] (exact when it is 1).
+    pub fn posed_active_plants(&self) -> Vec<Plant> {
+        self.active_plants()
+            .into_iter()
+            .map(|p| p.with_scaled_outputs(self.output_scale))
             .collect()
     }
 

@@ -61,7 +61,7 @@ use super::result::{
 use super::run::Run;
 use super::verification::verify_gain;
 use super::vertex_set::{ActiveSet, DesignPoints};
-use crate::lmi::{AffineMatrix, SolveStatus};
+use crate::lmi::{AffineMatrix, LmiError, LmiProblem, ScalarVar, SolveStatus, SymmetricVar};
 use crate::plant::Plant;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -391,22 +391,32 @@ fn merge_stats(r: &mut SynthResult, s: super::result::SolverStats) {
 }
 
 /// One small SDP per design point, in parallel (in the run's coordinates), with the statistics
-/// recorded and one observer line for the lot: `(index, value)`, `None` where the SDP has no
-/// solution. Past the deadline no SDP runs and the point counts as failed.
-fn each_point<T: Send>(
+/// recorded and one observer line for the lot. `build` poses a point's SDP and names its `P`
+/// and scalar; the value is `(scalar, sym(P))`, `None` where the SDP has no solution. Past the
+/// deadline no SDP runs and the point counts as failed.
+fn each_point(
     run: &mut Run,
     label: &str,
-    solve_one: impl Fn(&Plant) -> Result<PointSolve<T>, SynthError> + Sync,
-) -> Result<Vec<(u64, Option<T>)>, SynthError> {
+    build: impl Fn(&Plant) -> Result<(LmiProblem, SymmetricVar, ScalarVar), LmiError> + Sync,
+) -> Result<Vec<PointLevel>, SynthError> {
     let t0 = Instant::now();
-    let (coords, points) = (&run.coords, &run.points);
-    let solved: Vec<(u64, Result<PointSolve<T>, SynthError>)> = (0..points.len())
+    let (coords, points, settings) = (&run.coords, &run.points, &run.solver);
+    let solved: Vec<(u64, Result<PointSolve, SynthError>)> = (0..points.len())
         .into_par_iter()
         .map(|i| {
             if points.expired() {
                 return (i, Ok((None, SolveStatus::TimeLimit, 0, 0.0)));
             }
-            (i, solve_one(&coords.plant(&points.plant(i))))
+            let solve = || -> Result<PointSolve, SynthError> {
+                let (prob, p, scalar) = build(&coords.plant(&points.plant(i)))?;
+                let sol = prob.solve(settings).map_err(SynthError::Solve)?;
+                let value = sol.status.has_solution().then(|| {
+                    let m = sol.value(&p);
+                    (sol.scalar(&scalar), (&m + m.transpose()) * 0.5)
+                });
+                Ok((value, sol.status, sol.iterations, sol.solve_time))
+            };
+            (i, solve())
         })
         .collect();
     let mut out = Vec::with_capacity(solved.len());
@@ -433,8 +443,9 @@ fn each_point<T: Send>(
     Ok(out)
 }
 
-/// One point SDP's outcome: its value (when it has a solution), status, iterations, seconds.
-type PointSolve<T> = (Option<T>, SolveStatus, u32, f64);
+/// One point SDP's outcome: `(scalar, sym(P))` when it has a solution, status, iterations,
+/// seconds.
+type PointSolve = (Option<(f64, DMatrix<f64>)>, SolveStatus, u32, f64);
 
 /// One point's fixed-(G, Z) check: its index and, when its SDP has a solution, the level
 /// variable (or the margin t) and `P̃_i`.
@@ -491,10 +502,6 @@ struct Search {
     trials: Vec<EpsilonTrial>,
     margins: Vec<MarginTrial>,
     regions: Vec<Region>,
-    /// H2: the factor σ on `C1` and `D12` in every SDP (the level variable is then `σ²μ`), so
-    /// that a large H2 level (near the edge of stabilisability) is of order one in the SDP; 1
-    /// unless set.
-    output_scale: f64,
 }
 
 impl Search {
@@ -509,7 +516,6 @@ impl Search {
             rho: 1.0,
             trials: Vec::new(),
             margins: Vec::new(),
-            output_scale: 1.0,
             regions: options.regions.clone(),
         }
     }
@@ -523,22 +529,11 @@ impl Search {
     }
 
     /// The natural level (γ, or the H2 bound √μ) of the SDP's level variable.
-    fn natural(&self, level: f64) -> f64 {
+    fn natural(&self, level: f64, output_scale: f64) -> f64 {
         match self.method {
             Method::Hinf => level,
-            Method::H2 => level.max(0.0).sqrt() / self.output_scale,
-        }
-    }
-
-    /// A plant as the level SDPs pose it: H2 outputs scaled by `output_scale`.
-    fn posed(&self, plant: Plant) -> Plant {
-        if self.method == Method::Hinf || self.output_scale == 1.0 {
-            return plant;
-        }
-        Plant {
-            c1: plant.c1 * self.output_scale,
-            d12: plant.d12 * self.output_scale,
-            ..plant
+            // The SDP's outputs are scaled by σ = `Run::output_scale`: its μ is σ²‖T‖₂².
+            Method::H2 => level.max(0.0).sqrt() / output_scale,
         }
     }
 
@@ -549,11 +544,7 @@ impl Search {
         eps: f64,
         stage: Option<GainStage>,
     ) -> Result<Option<Solved>, SynthError> {
-        let plants: Vec<Plant> = run
-            .active_plants()
-            .into_iter()
-            .map(|p| self.posed(p))
-            .collect();
+        let plants = run.posed_active_plants();
         let refs: Vec<&Plant> = plants.iter().collect();
         let prog = extended_program(
             &refs,
@@ -632,7 +623,9 @@ impl Search {
     }
 
     fn trial(&mut self, run: &mut Run, eps: f64) -> Result<Option<f64>, SynthError> {
-        let level = self.solve(run, eps, None)?.map(|s| self.natural(s.level));
+        let level = self
+            .solve(run, eps, None)?
+            .map(|s| self.natural(s.level, run.output_scale));
         self.trials.push(EpsilonTrial {
             epsilon: eps,
             level,
@@ -649,11 +642,10 @@ impl Search {
         eps: f64,
         s: &Solved,
     ) -> Result<Vec<PointLevel>, SynthError> {
-        let settings = run.solver.clone();
-        let label = "vertex-dependent check";
-        each_point(run, label, |plant| {
-            let (prob, p, level) = point_program(
-                &self.posed(plant.clone()),
+        let sigma = run.output_scale;
+        each_point(run, "vertex-dependent check", |plant| {
+            point_program(
+                &plant.with_scaled_outputs(sigma),
                 self.method,
                 (&s.g, &s.z),
                 eps,
@@ -661,13 +653,6 @@ impl Search {
                 self.margin(eps),
                 &self.regions,
             )
-            .map_err(SynthError::Lmi)?;
-            let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
-            let value = sol.status.has_solution().then(|| {
-                let m = sol.value(&p);
-                (sol.scalar(&level), (&m + m.transpose()) * 0.5)
-            });
-            Ok((value, sol.status, sol.iterations, sol.solve_time))
         })
     }
 
@@ -679,23 +664,8 @@ impl Search {
         eps: f64,
         (g, z): (&DMatrix<f64>, &DMatrix<f64>),
     ) -> Result<Vec<PointLevel>, SynthError> {
-        let settings = run.solver.clone();
         each_point(run, "vertex-dependent margin check", |plant| {
-            let (prob, p, t) = point_stabilizability_margin(
-                plant,
-                self.method,
-                (g, z),
-                eps,
-                self.decay,
-                &self.regions,
-            )
-            .map_err(SynthError::Lmi)?;
-            let sol = prob.solve(&settings).map_err(SynthError::Solve)?;
-            let value = sol.status.has_solution().then(|| {
-                let m = sol.value(&p);
-                (sol.scalar(&t), (&m + m.transpose()) * 0.5)
-            });
-            Ok((value, sol.status, sol.iterations, sol.solve_time))
+            point_stabilizability_margin(plant, self.method, (g, z), eps, self.decay, &self.regions)
         })
     }
 
@@ -771,7 +741,7 @@ impl Search {
     /// B1 terms); twice the largest floor centres the level SDP (coordinates
     /// `x̃ = (c Ĝ)^{-1/2} x`, `Ĝ = sym(G)`), and the outputs are scaled so that the level it
     /// starts from, about `c·cost`, is of order one. H∞ holds at any scale (c = 1). Sets
-    /// `run.coords`, `z_max` and `output_scale`; returns ε and the scaled certificate in the new
+    /// `run.coords`, `run.output_scale` and `z_max`; returns ε and the scaled certificate in the new
     /// coordinates.
     fn start_at(&mut self, run: &mut Run, found: &Stabilizing, decay_rate: f64) -> (f64, Solved) {
         let mut c = 1.0;
@@ -790,7 +760,7 @@ impl Search {
                 let cost = s.iter().map(|v| v.cost).fold(0.0, f64::max);
                 c = 2.0 * floor;
                 if c * cost > 0.0 {
-                    self.output_scale = 1.0 / (c * cost).sqrt();
+                    run.output_scale = 1.0 / (c * cost).sqrt();
                 }
             }
         }
