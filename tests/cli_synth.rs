@@ -362,10 +362,20 @@ fn time_limit_without_a_verified_gain_exits_3_with_status_time_limit() {
 
 /// `--search dual` on COMPleib plants with a high-precision γ* (`tests/data/compleib_reference.csv`,
 /// SciPy's Riccati γ-iteration): the best verified level is within 1e-3 of γ*, and the certified
-/// lower bound (the repaired dual, `src/synth/dual_bound.rs`) never exceeds it.
+/// lower bound (the repaired dual, `src/synth/dual_bound.rs`) never exceeds it. AC3, HE2 and
+/// NN12 have outputs that u cannot reach which do not see every state (`C1ᵀN` of rank below n):
+/// their bound comes through the dual repair's anti-stable lift. Every search closes its
+/// bracket in a few decided SDPs (AC3 took 17 margin SDPs before the search aimed half a
+/// tolerance below the verified end).
 #[test]
 fn dual_search_brackets_the_riccati_optimum() {
-    for (plant, gamma_star) in [("AC15", 1.485561622307e+01), ("HE4", 8.129682886880e+00)] {
+    for (plant, gamma_star) in [
+        ("AC15", 1.485561622307e+01),
+        ("HE4", 8.129682886880e+00),
+        ("AC3", 2.588070975442e+00),
+        ("HE2", 2.416395207460e+00),
+        ("NN12", 3.525636996375e+00),
+    ] {
         let path = format!("problems/compleib/{plant}.toml");
         let (code, out, err) = lmisyn(&[
             "synth",
@@ -396,7 +406,10 @@ fn dual_search_brackets_the_riccati_optimum() {
         assert!(v["gamma_lower_gain_limit"].as_f64().unwrap() > 1e3);
         let gap = v["certified_gap"].as_f64().unwrap();
         assert!((gap - (best / lower - 1.0)).abs() <= 1e-12 * (1.0 + gap));
-        assert!(v["stats"]["statuses"]["solved"].as_u64().unwrap() >= 1);
+        let statuses = v["stats"]["statuses"].as_object().unwrap();
+        let solves: u64 = statuses.values().map(|c| c.as_u64().unwrap()).sum();
+        assert!(statuses["solved"].as_u64().unwrap() >= 1);
+        assert!(solves <= 6, "{plant}: {solves} SDP solves {statuses:?}");
     }
 }
 

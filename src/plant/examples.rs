@@ -46,3 +46,21 @@ pub fn double_integrator() -> Plant {
     )
     .expect("consistent dimensions")
 }
+
+/// Two decoupled channels with the second state unweighted: `x1' = −x1 + w1 + u1`,
+/// `x2' = a2 x2 + w2 + 2 u2`, `z = [x1; u1; u2]`. Known answer (H∞ state feedback, a2 > 0):
+/// the first channel alone has `γ₁* = 1/√2` (the scalar plant); the second,
+/// `|u2/w2| = K/(jω + 2K − a2)`, has infimum `1/2` (as K → ∞); so `γ* = 1/√2`. The outputs
+/// that u cannot reach (`x1`) do not see `x2`, so the dual bound's repair needs the general
+/// lift of `synth::dual_bound` (it exists for a2 > 0, not for a2 < 0).
+pub fn unweighted_state_plant(a2: f64) -> Plant {
+    Plant::new(
+        DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, a2]),
+        DMatrix::identity(2, 2),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 2.0]),
+        DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        None,
+        DMatrix::from_row_slice(3, 2, &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0]),
+    )
+    .expect("consistent dimensions")
+}

@@ -24,7 +24,12 @@
 //! 2. `Z31_j −= D12 (D12ᵀD12)⁻¹ E`: the Y-residual vanishes (needs D12 of full column rank);
 //! 3. `Z31_j += N W` with `N` a basis of `ker D12ᵀ` and `W = (C1ᵀN)⁺ (d/2)`: `G` gains `d I`
 //!    without touching `E` (needs `C1ᵀN` of rank n, i.e. the outputs that u cannot reach see
-//!    every state);
+//!    every state). Otherwise (most COMPleib plants: `z = [C x; u]` with C of rank below n)
+//!    `Z_j += η V P Vᵀ`, `V = [I; 0; L]`, `L = −D12 R⁻¹ B2ᵀ + N Cn S`, `Cn = NᵀC1`: positive
+//!    semidefinite, `E` unchanged, and `G` gains `η He(P Ā)` with `Ā = A + αI + LᵀC1`, which
+//!    is positive definite for `P = S⁻¹`, S the stabilising solution of the filter Riccati
+//!    equation of `(−Ā₀, Cn)` (see `anti_stable_lift`). It exists when the modes of
+//!    `Ā₀ = A + αI − B2 R⁻¹ D12ᵀ C1` that `Cn` does not see are unstable;
 //! 4. `Z33 += μ I` at every vertex, μ from the Schur complement, so that every `Z_i` is positive
 //!    definite by more than the eigensolver's error (this only lowers the bound, through c_J).
 //!
@@ -196,26 +201,25 @@ pub fn hinf_dual_bound(
     let deficit = g_target - lambda;
     if deficit > 0.0 {
         let null = left_null_basis(&pj.d12);
-        if null.ncols() == 0 {
-            return Err(DualBoundError::NoPositiveDirection);
-        }
-        let m = pj.c1.transpose() * &null; // n × (nz − rank)
-        let svd = m.clone().svd(true, true);
-        let smax = svd.singular_values.max();
-        if svd
-            .singular_values
-            .iter()
-            .filter(|s| **s > 1e-10 * smax)
-            .count()
-            < n
-        {
-            return Err(DualBoundError::NoPositiveDirection);
-        }
-        let m_pinv = svd
-            .pseudo_inverse(1e-10 * smax)
-            .map_err(|_| DualBoundError::NoPositiveDirection)?;
-        let w = m_pinv * DMatrix::<f64>::identity(n, n) * (0.5 * deficit * 1.5);
-        let add = &null * w; // nz × n
+        let add = match unreached_output_direction(pj, &null, deficit) {
+            Some(w) => w,
+            None => {
+                let Lift { z11, z31, z33 } =
+                    anti_stable_lift(pj, &lift, &null, decay_rate, deficit)?;
+                let zj = &mut z[j];
+                for r in 0..n {
+                    for c in 0..n {
+                        zj[(r, c)] += z11[(r, c)];
+                    }
+                }
+                for r in 0..nz {
+                    for c in 0..nz {
+                        zj[(n + nw + r, n + nw + c)] += z33[(r, c)];
+                    }
+                }
+                z31
+            }
+        };
         add_z31(&mut z[j], &add, n, nw);
     }
 
@@ -362,6 +366,96 @@ fn x_coefficient_error(
     err * (1.0 + plants.len() as f64 * U)
 }
 
+/// Step 3 when the outputs that u cannot reach see every state: `Z31 += N W` with
+/// `W = (C1ᵀN)⁺ (3d/4)`, so that G gains `1.5 d I` (E does not change: `D12ᵀ N = 0`). `None`
+/// when `C1ᵀN` has rank below n.
+fn unreached_output_direction(
+    p: &Plant,
+    null: &DMatrix<f64>,
+    deficit: f64,
+) -> Option<DMatrix<f64>> {
+    let n = p.n_states();
+    if null.ncols() == 0 {
+        return None;
+    }
+    let m = p.c1.transpose() * null; // n × (nz − rank)
+    let svd = m.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    let rank = svd
+        .singular_values
+        .iter()
+        .filter(|s| **s > 1e-10 * smax)
+        .count();
+    if rank < n {
+        return None;
+    }
+    let m_pinv = svd.pseudo_inverse(1e-10 * smax).ok()?;
+    Some(null * (m_pinv * (0.5 * deficit * 1.5)))
+}
+
+/// The blocks a positive semidefinite repair adds to one dual matrix.
+struct Lift {
+    z11: DMatrix<f64>,
+    z31: DMatrix<f64>,
+    z33: DMatrix<f64>,
+}
+
+/// Step 3 in general: a positive semidefinite `ΔZ = η V P Vᵀ`, `V = [I; 0; L]`, with
+/// `L = −D12 R⁻¹ B2ᵀ + N Cn S` (`Cn = Nᵀ C1`, N a basis of `ker D12ᵀ`). Then `ΔE = η(B2ᵀ +
+/// D12ᵀ L) P = 0` and `ΔG = η He(P Ā)` with `Ā = A + αI + Lᵀ C1 = Ā₀ + S Cnᵀ Cn`,
+/// `Ā₀ = A + αI − B2 R⁻¹ D12ᵀ C1`. With S the stabilising solution of the filter Riccati
+/// equation `A₀ S + S A₀ᵀ − S Cnᵀ Cn S + I = 0` for `A₀ = −Ā₀` (a Lyapunov equation when
+/// `Cn` is empty) and `P = S⁻¹`, `−Ā = A₀ − S CnᵀCn` is stable and
+/// `He(P Ā) = S⁻² + Cnᵀ Cn ≻ 0`. η is chosen so that G gains `1.5 d` on its smallest
+/// eigenvalue. Exists when every mode of `(Ā₀, Cn)` that `Cn` does not see has `Re λ > 0`.
+fn anti_stable_lift(
+    p: &Plant,
+    lift: &DMatrix<f64>,
+    null: &DMatrix<f64>,
+    decay_rate: f64,
+    deficit: f64,
+) -> Result<Lift, DualBoundError> {
+    let n = p.n_states();
+    let identity = DMatrix::<f64>::identity(n, n);
+    let a_bar0 = &p.a + &identity * decay_rate + lift.transpose() * &p.c1;
+    let a0 = -&a_bar0;
+    let cn = null.transpose() * &p.c1; // (nz − rank) × n
+    let s = if cn.nrows() == 0 {
+        crate::linalg::lyapunov::solve_lyapunov(&a0, &identity).ok()
+    } else {
+        let r = DMatrix::<f64>::identity(cn.nrows(), cn.nrows());
+        crate::riccati::solve_care(
+            &a0.transpose(),
+            &cn.transpose(),
+            &identity,
+            &r,
+            None,
+            &crate::riccati::CareOptions::default(),
+        )
+        .ok()
+        .map(|c| c.p)
+    }
+    .ok_or(DualBoundError::NoPositiveDirection)?;
+    let s = sym(&s);
+    let chol = s
+        .clone()
+        .cholesky()
+        .ok_or(DualBoundError::NoPositiveDirection)?;
+    let p_mat = sym(&chol.inverse());
+    let l = lift + null * (&cn * &s); // nz × n
+    let a_bar = &a_bar0 + l.transpose() * &p.c1 - lift.transpose() * &p.c1;
+    let pa = &p_mat * &a_bar;
+    let gain = (&pa + pa.transpose()).symmetric_eigen().eigenvalues.min();
+    if !(gain.is_finite() && gain > 0.0) {
+        return Err(DualBoundError::NoPositiveDirection);
+    }
+    let eta = 1.5 * deficit / gain;
+    let z11 = &p_mat * eta;
+    let z31 = &l * &z11;
+    let z33 = sym(&(&z31 * l.transpose()));
+    Ok(Lift { z11, z31, z33 })
+}
+
 /// An orthonormal basis of `ker D12ᵀ` (the output directions u cannot reach), nz × (nz − rank).
 fn left_null_basis(d12: &DMatrix<f64>) -> DMatrix<f64> {
     let (nz, nu) = d12.shape();
@@ -388,7 +482,7 @@ mod tests {
     //! `γ* = 1/√(a² + b²)` for a < 0 (see the formulation tests).
     use super::*;
     use crate::lmi::{SolveStatus, SolverSettings};
-    use crate::plant::examples::scalar_plant;
+    use crate::plant::examples::{scalar_plant, unweighted_state_plant};
     use crate::synth::formulation::{hinf_lmis, FormulationOptions, GammaSpec};
 
     fn direct_duals(plants: &[&Plant]) -> (f64, Vec<DMatrix<f64>>) {
@@ -462,5 +556,56 @@ mod tests {
             "g {g_cert}, e {}",
             e.norm()
         );
+    }
+
+    /// `plant::examples::unweighted_state_plant`: γ* = 1/√2 and `C1ᵀN = [1; 0]` of rank 1 < n,
+    /// so G gains its positive part through the anti-stable lift (step 3 in general), which
+    /// exists because the mode that z does not see, `a2 = 1`, is unstable (`−Ā₀` is stable
+    /// there). With a stable unseen mode (`a2 = −1`) no lift exists and no bound is claimed.
+    #[test]
+    fn dual_bound_through_the_anti_stable_lift_when_an_unstable_state_is_unweighted() {
+        let gamma_star = 0.5f64.sqrt();
+        let plant = unweighted_state_plant(1.0);
+        let null = left_null_basis(&plant.d12);
+        assert!(unreached_output_direction(&plant, &null, 1.0).is_none());
+        let (gamma_direct, duals) = direct_duals(&[&plant]);
+        let bound = hinf_dual_bound(&[&plant], &duals, 0.0).unwrap();
+        assert!(
+            bound.gamma <= gamma_star && bound.gamma >= gamma_star * (1.0 - 1e-5),
+            "bound {} against γ* {gamma_star}",
+            bound.gamma
+        );
+        assert!(gamma_direct >= bound.gamma);
+        assert!(bound.gain_limit >= 1e6, "gain limit {}", bound.gain_limit);
+        // The lift itself: ΔE = 0 and ΔG = η He(P Ā) positive definite, to rounding.
+        let lift = -(&plant.d12
+            * (plant.d12.transpose() * &plant.d12)
+                .cholesky()
+                .unwrap()
+                .solve(&plant.b2.transpose()));
+        let Lift { z11, z31, .. } = anti_stable_lift(&plant, &lift, &null, 0.0, 1e-3).unwrap();
+        let de = plant.b2.transpose() * &z11 + plant.d12.transpose() * &z31;
+        assert!(de.norm() <= 1e-12 * z11.norm(), "ΔE = {de}");
+        let dg = &z11 * &plant.a
+            + plant.a.transpose() * &z11
+            + z31.transpose() * &plant.c1
+            + plant.c1.transpose() * &z31;
+        let lmin = dg.symmetric_eigen().eigenvalues.min();
+        assert!((lmin - 1.5e-3).abs() <= 1e-9, "λ_min(ΔG) = {lmin}");
+    }
+
+    #[test]
+    fn no_bound_is_claimed_when_a_stable_state_is_unweighted() {
+        let plant = unweighted_state_plant(-1.0);
+        let null = left_null_basis(&plant.d12);
+        let lift = -(&plant.d12
+            * (plant.d12.transpose() * &plant.d12)
+                .cholesky()
+                .unwrap()
+                .solve(&plant.b2.transpose()));
+        assert!(matches!(
+            anti_stable_lift(&plant, &lift, &null, 0.0, 1e-3),
+            Err(DualBoundError::NoPositiveDirection)
+        ));
     }
 }

@@ -272,11 +272,22 @@ impl Bracket {
             (Some((g0, t0)), Some((g1, t1))) if hi.is_finite() => {
                 let mid = (lo * hi).sqrt();
                 let secant = g0 + (g1 - g0) * (-t0) / (t1 - t0);
-                // Aim a little above the root, so the level is likely to close the bracket.
-                let aim = secant * (1.0 + 0.25 * rtol);
                 let inside = |g: f64| g > lo * (1.0 + 0.1 * rtol) && g < hi * (1.0 - 0.1 * rtol);
-                if aim.is_finite() && inside(aim) {
-                    aim
+                if !secant.is_finite() {
+                    return mid;
+                }
+                // t* is concave, so the chord's root lies at or above the root of t*: a level a
+                // little above it is feasible and brings the verified end down to it.
+                let above = secant * (1.0 + 0.25 * rtol);
+                if inside(above) {
+                    return above;
+                }
+                // The root is within rtol/4 of the verified end: the level half a tolerance
+                // below that end closes the bracket if it is infeasible and lowers the verified
+                // end if it is not; either way the next step is decided.
+                let below = hi / (1.0 + 0.5 * rtol);
+                if inside(below) && secant >= below {
+                    below
                 } else {
                     mid
                 }
@@ -600,7 +611,7 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
 #[cfg(test)]
 mod tests {
     use crate::analysis::analyze_gain;
-    use crate::plant::examples::double_integrator;
+    use crate::plant::examples::{double_integrator, scalar_plant, unweighted_state_plant};
     use crate::plant::UncertainPlant;
     use crate::synth::{synthesize, GammaSearch, Method, Note, Silent, SynthOptions, SynthStatus};
 
@@ -653,6 +664,44 @@ mod tests {
                 "kappa {kappa}: {gamma} after {previous}"
             );
             previous = gamma;
+        }
+    }
+
+    /// Closed forms (`plant::examples`): the scalar plant with a = −1, b = 1 (γ* = 1/√2) and
+    /// the two-channel plant with an unweighted unstable state (γ* = 1/√2). The search starts
+    /// at the Riccati γ* and closes the bracket with the level half a tolerance below the
+    /// verified end: optimal, `gamma_best` within rtol of γ*, the certified `gamma_lower` at or
+    /// below γ* and within rtol of it, in at most three margin SDPs and the gain solve.
+    #[test]
+    fn the_bracket_closes_in_a_few_decided_levels_around_the_closed_form() {
+        let gamma_star = 0.5f64.sqrt();
+        for (plant, rtol) in [
+            (scalar_plant(-1.0, 1.0), 1e-4),
+            (scalar_plant(-1.0, 1.0), 1e-6),
+            (unweighted_state_plant(1.0), 1e-4),
+            (unweighted_state_plant(1.0), 1e-6),
+        ] {
+            let options = SynthOptions {
+                method: Method::Hinf,
+                nominal: true,
+                search: GammaSearch::Dual,
+                rtol,
+                ..SynthOptions::default()
+            };
+            let r = synthesize(&UncertainPlant::certain(plant), &options, &mut Silent).unwrap();
+            assert_eq!(r.status, SynthStatus::Optimal, "{}", r.message);
+            let (best, lower) = (r.gamma_best.unwrap(), r.gamma_lower.unwrap());
+            assert!(
+                best >= gamma_star && best <= gamma_star * (1.0 + rtol),
+                "best {best}"
+            );
+            assert!(
+                lower <= gamma_star && lower >= gamma_star * (1.0 - rtol),
+                "lower {lower}"
+            );
+            let solves: usize = r.stats.statuses.values().sum();
+            assert!(solves <= 4, "{solves} SDP solves: {:?}", r.stats.statuses);
+            assert_eq!(r.stats.statuses.get("solved").copied(), Some(solves));
         }
     }
 }
