@@ -494,6 +494,10 @@ fn random_problem_files_keep_the_exit_code_and_json_contract() {
 ///   beyond 1e150 `numerical_failure` without a solve, and a panic inside Clarabel likewise).
 /// - A box `[-1e300, 1e300]` moving B1 by 1e4: forming the SDP overflowed, which was reported
 ///   as bad input (exit 2) for a valid file; now `numerical_failure`, exit 3.
+/// - `tests/data/property_clarabel_eigen_panic.toml` (entries spanning 1e-7…1e6, three
+///   parameters): after the H∞ bisection's γ normalisation one SDP made Clarabel panic in a
+///   LAPACK eigendecomposition; the panic was caught (`numerical_failure`) but its message
+///   reached stderr (now silent: `src/lmi/solve.rs`, `quiet_solver_panics`).
 #[test]
 fn files_the_property_test_found_failing() {
     let dir = tempfile::tempdir().unwrap();
@@ -517,6 +521,9 @@ fn files_the_property_test_found_failing() {
     ] {
         check_all(dir.path(), name, text);
     }
+    let eigen_panic =
+        std::fs::read_to_string("tests/data/property_clarabel_eigen_panic.toml").unwrap();
+    check_all(dir.path(), "eigen_panic", &eigen_panic);
 }
 
 /// The commands every file is run with: `analyze` and a short `synth` of each method.

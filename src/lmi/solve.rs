@@ -65,8 +65,12 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
     )
     .map_err(|e| LmiError::SolverSetup(Shared::new(e)))?;
     // A failure inside Clarabel (a LAPACK error it turns into a panic) is a numerical outcome of
-    // this program, not a reason to abort the caller.
-    if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| solver.solve())).is_err() {
+    // this program, not a reason to abort the caller (nor to print a panic message).
+    quiet_solver_panics();
+    IN_CLARABEL.with(|f| f.set(true));
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| solver.solve()));
+    IN_CLARABEL.with(|f| f.set(false));
+    if outcome.is_err() {
         return Ok(unsolved(
             program.q.len(),
             super::SolveStatus::NumericalFailure,
@@ -86,6 +90,28 @@ fn run(program: &ConicProgram, settings: DefaultSettings<f64>) -> Result<Solutio
         dual_residual: r.r_dual,
         lmi_rows: program.lmi_rows.clone(),
     })
+}
+
+thread_local! {
+    /// True while this thread is inside Clarabel's `solve` (see [`quiet_solver_panics`]).
+    static IN_CLARABEL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Installs, once per process, a panic hook that stays silent for the panics Clarabel raises
+/// inside `solve` on this thread — they are caught and answered `NumericalFailure` — and hands
+/// every other panic to the hook that was there before (the default one prints it). Without it
+/// a caught LAPACK failure still printed "panicked at …psdtrianglecone.rs" on stderr (a random
+/// problem file of `tests/property_cli.rs` with entries spanning 1e-7…1e6).
+fn quiet_solver_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_CLARABEL.with(|f| f.get()) {
+                previous(info);
+            }
+        }));
+    });
 }
 
 /// The solution of a program Clarabel did not (or could not) solve: `status`, zero vectors of

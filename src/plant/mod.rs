@@ -196,6 +196,20 @@ impl Plant {
         }
     }
 
+    /// The plant with its performance channel scaled, `w = r w̃` and `z̃ = r z`: `(A, r B1, B2,
+    /// r C1, r² D11, r D12)`. Every closed-loop norm from w to z scales by `r²`, and a
+    /// bounded-real certificate `(X, Y)` at γ for this plant is one at `r² γ` for the scaled
+    /// plant (the congruence `diag(I, r I, r I)` of the bounded-real matrix).
+    pub fn with_scaled_performance_channel(&self, r: f64) -> Plant {
+        Plant {
+            b1: &self.b1 * r,
+            c1: &self.c1 * r,
+            d11: &self.d11 * (r * r),
+            d12: &self.d12 * r,
+            ..self.clone()
+        }
+    }
+
     /// The plant in state coordinates `x̃ = T x`:
     /// `(T A T⁻¹, T B1, T B2, C1 T⁻¹, D11, D12)`, given `T` and `T⁻¹`. Closed-loop norms are
     /// invariant; a gain `K̃` for the transformed plant is `K = K̃ T` for this one.

@@ -104,18 +104,21 @@ mod tests {
     }
 
     #[test]
-    fn hinf_out_of_time_mid_bisection_returns_the_verified_level() {
+    fn hinf_out_of_time_after_the_certifying_margin_solve_keeps_the_bracket() {
         let deadline = Instant::now() + Duration::from_secs(2);
+        // The budget runs out right after the margin SDP just below the verified seed, whose
+        // repaired dual bound closes the bracket: the back-off solves are not run, the seed's
+        // verified level is returned, and the bracket stays certified (status optimal).
         let mut obs = SleepPast {
             deadline,
-            after: "gamma =",
+            after: "margin",
             slept: false,
         };
         let r = synthesize(&plant(), &options(Method::Hinf, deadline), &mut obs).unwrap();
         assert!(obs.slept);
         assert_eq!(
             r.status,
-            SynthStatus::Feasible,
+            SynthStatus::Optimal,
             "{} {:?}",
             r.message,
             r.notes
@@ -126,11 +129,12 @@ mod tests {
             "{:?}",
             r.notes
         );
-        // One verified level only (the bracket's upper end, 1.1 × the seed ≈ γ*): γ is a valid
-        // bound, above γ* and not far from it.
+        // γ* = 1/√2 (closed form) lies inside the certified bracket [gamma_lower, gamma].
         let star = 0.5f64.sqrt();
         let g = r.gamma.unwrap();
-        assert!(g >= star * (1.0 - 1e-6) && g <= 1.2 * star, "{g}");
+        let l = r.gamma_lower.unwrap();
+        assert!(l <= star && star <= g * (1.0 + 1e-9), "{l} {g}");
+        assert!(g / l - 1.0 <= SynthOptions::default().rtol, "{l} {g}");
         let v = r.verified.as_ref().unwrap();
         assert!(v.all_stable && v.hinf_norm.unwrap() <= g * (1.0 + 1e-9));
     }

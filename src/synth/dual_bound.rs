@@ -17,19 +17,24 @@
 //! (and `G ≈ 0`: the dual of `X ⪰ εI` vanishes when that floor is inactive), so it is
 //! **repaired** first, at one vertex j (the one carrying the most dual weight), in this order:
 //!
-//! 1. `Z_i += η M Mᵀ` with `M = [I; 0; −D12 R⁻¹ B2ᵀ]` (`R = D12ᵀD12`), and `Z22 += η I`, at every
-//!    vertex: the leading `(n + nw)` block becomes positive definite with room for rounding, and
-//!    E does not change (`E(M Mᵀ) = B2ᵀ − D12ᵀ D12 R⁻¹ B2ᵀ = 0`); η is of the order of the
-//!    correction ‖D‖ of step 2, which then costs about ‖D‖²/η in step 4;
+//! 1. `Z_i += (η/λ_min(P)) V P Vᵀ` with `V = [I; 0; L]`, `D12ᵀL = −B2ᵀ`, and `Z22 += η I`, at
+//!    every vertex: the leading `(n + nw)` block becomes positive definite with room for
+//!    rounding, and E does not change (`E(V P Vᵀ) = (B2ᵀ + D12ᵀL) P = 0`). `(P, L)` is the
+//!    vertex's anti-stable direction of step 3 where it exists, so that G *gains*
+//!    `η He(P Ā)/λ_min(P) ≻ 0` here too; else `P = I`, `L = −D12 R⁻¹ B2ᵀ` (`R = D12ᵀD12`), and
+//!    G changes by `η He(Ā₀)`, of either sign (with that plain direction everywhere, COMPleib
+//!    TG1's bound was 2.504 against γ* = 3.465; with the anti-stable one 3.327). η is of the
+//!    order of the correction ‖D‖ of step 2, which then costs about ‖D‖²/η in step 4;
 //! 2. `Z31_j −= D12 (D12ᵀD12)⁻¹ E`: the Y-residual vanishes (needs D12 of full column rank);
-//! 3. `Z31_j += N W` with `N` a basis of `ker D12ᵀ` and `W = (C1ᵀN)⁺ (d/2)`: `G` gains `d I`
-//!    without touching `E` (needs `C1ᵀN` of rank n, i.e. the outputs that u cannot reach see
-//!    every state). Otherwise (most COMPleib plants: `z = [C x; u]` with C of rank below n)
-//!    `Z_j += η V P Vᵀ`, `V = [I; 0; L]`, `L = −D12 R⁻¹ B2ᵀ + N Cn S`, `Cn = NᵀC1`: positive
-//!    semidefinite, `E` unchanged, and `G` gains `η He(P Ā)` with `Ā = A + αI + LᵀC1`, which
-//!    is positive definite for `P = S⁻¹`, S the stabilising solution of the filter Riccati
-//!    equation of `(−Ā₀, Cn)` (see `anti_stable_lift`). It exists when the modes of
-//!    `Ā₀ = A + αI − B2 R⁻¹ D12ᵀ C1` that `Cn` does not see are unstable;
+//! 3. `G ⪰ g I` (g a small target) at vertex j: when its direction of step 1 has
+//!    `He(P Ā) ≻ 0`, `Z_j += η V P Vᵀ` with η = 1.5·deficit/λ_min(He(P Ā)) — positive
+//!    semidefinite, `E` unchanged, `G` gains `η He(P Ā)`, `Ā = A + αI + LᵀC1`. The anti-stable
+//!    direction `L = −D12 R⁻¹ B2ᵀ + N Cn S` (`N` a basis of `ker D12ᵀ`, `Cn = NᵀC1`) has it for
+//!    `P = S⁻¹`, S the stabilising solution of the filter Riccati equation of `(−Ā₀, Cn)`
+//!    ([`RepairDirection`]); it exists when the modes of `Ā₀ = A + αI − B2 R⁻¹ D12ᵀ C1` that
+//!    `Cn` does not see are unstable (most COMPleib plants: `z = [C x; u]` with C of rank below
+//!    n). Otherwise `Z31_j += N W` with `W = (C1ᵀN)⁺ (d/2)`: `G` gains `d I` without touching
+//!    `E`; this needs `C1ᵀN` of rank n (the outputs that u cannot reach see every state);
 //! 4. `Z33 += μ I` at every vertex, μ from the Schur complement, so that every `Z_i` is positive
 //!    definite by more than the eigensolver's error (this only lowers the bound, through c_J).
 //!
@@ -145,38 +150,27 @@ pub fn hinf_dual_bound(
     if svd_r.min() <= 1e-12 * svd_r.max().max(f64::MIN_POSITIVE) {
         return Err(DualBoundError::D12RankDeficient);
     }
-    // 1. Leading block positive definite with room, without touching E: add η M Mᵀ with
-    //    M = [I; 0; −D12 R⁻¹ B2ᵀ] (so E(M Mᵀ) = B2ᵀ − D12ᵀD12 R⁻¹ B2ᵀ = 0) and η I to Z22.
-    //    The room η is of the order of the Y-residual's correction ‖D‖ (which then costs
-    //    about ‖D‖²/η in Z33 below).
+    // 1. Leading block positive definite with room, without touching E: add η V P Vᵀ with
+    //    V = [I; 0; L], D12ᵀL = −B2ᵀ (so E(V P Vᵀ) = (B2ᵀ + D12ᵀL) P = 0), and η I to Z22. The
+    //    direction is the anti-stable one of step 3 where it exists (then G gains too), else
+    //    P = I, L = −D12 R⁻¹ B2ᵀ (G changes by η He(Ā₀), of either sign). The room η is of the
+    //    order of the Y-residual's correction ‖D‖ (which then costs about ‖D‖²/η in Z33 below).
     let d_estimate = (&pj.d12 * r_chol.solve(&y_residual(plants, &z, n, nw))).norm();
-    let lift = -(&pj.d12 * r_chol.solve(&pj.b2.transpose())); // nz × n
-    for (i, zi) in z.iter_mut().enumerate() {
+    let directions: Vec<RepairDirection> = plants
+        .iter()
+        .map(|p| RepairDirection::for_plant(p, decay_rate))
+        .collect::<Result<_, _>>()?;
+    for (zi, dir) in z.iter_mut().zip(&directions) {
         let lead = block(zi, 0..n + nw, 0..n + nw);
         let eig = lead.clone().symmetric_eigen().eigenvalues.min();
         let eta = (1e-9 * zi.norm())
             .max(2.0 * d_estimate)
             .max(64.0 * eigen_error(&lead))
             + (-eig).max(0.0);
-        let lift_i = if i == j {
-            lift.clone()
-        } else {
-            let p = plants[i];
-            match (p.d12.transpose() * &p.d12).cholesky() {
-                Some(c) => -(&p.d12 * c.solve(&p.b2.transpose())),
-                None => return Err(DualBoundError::D12RankDeficient),
-            }
-        };
-        for k in 0..n + nw {
+        for k in n..n + nw {
             zi[(k, k)] += eta;
         }
-        add_z31(zi, &(&lift_i * eta), n, nw);
-        let z33 = &lift_i * lift_i.transpose() * eta;
-        for r in 0..nz {
-            for c in 0..nz {
-                zi[(n + nw + r, n + nw + c)] += z33[(r, c)];
-            }
-        }
+        dir.scaled(eta / dir.p_min).add_to(zi, n, nw);
     }
 
     // 2. Y-residual: Z31_j −= D12 (D12ᵀD12)⁻¹ E.
@@ -200,27 +194,16 @@ pub fn hinf_dual_bound(
     let lambda = g.clone().symmetric_eigen().eigenvalues.min();
     let deficit = g_target - lambda;
     if deficit > 0.0 {
-        let null = left_null_basis(&pj.d12);
-        let add = match unreached_output_direction(pj, &null, deficit) {
-            Some(w) => w,
-            None => {
-                let Lift { z11, z31, z33 } =
-                    anti_stable_lift(pj, &lift, &null, decay_rate, deficit)?;
-                let zj = &mut z[j];
-                for r in 0..n {
-                    for c in 0..n {
-                        zj[(r, c)] += z11[(r, c)];
-                    }
-                }
-                for r in 0..nz {
-                    for c in 0..nz {
-                        zj[(n + nw + r, n + nw + c)] += z33[(r, c)];
-                    }
-                }
-                z31
-            }
-        };
-        add_z31(&mut z[j], &add, n, nw);
+        let dir = &directions[j];
+        if dir.g_gain > 0.0 {
+            dir.scaled(1.5 * deficit / dir.g_gain)
+                .add_to(&mut z[j], n, nw);
+        } else {
+            let null = left_null_basis(&pj.d12);
+            let add = unreached_output_direction(pj, &null, deficit)
+                .ok_or(DualBoundError::NoPositiveDirection)?;
+            add_z31(&mut z[j], &add, n, nw);
+        }
     }
 
     // 4. Every Z_i positive definite beyond rounding: Z33 += μ I by the Schur complement.
@@ -393,67 +376,122 @@ fn unreached_output_direction(
     Some(null * (m_pinv * (0.5 * deficit * 1.5)))
 }
 
-/// The blocks a positive semidefinite repair adds to one dual matrix.
+/// A positive semidefinite repair direction `V P Vᵀ`, `V = [I; 0; L]` with `D12ᵀ L = −B2ᵀ`,
+/// so that adding it to a dual matrix leaves `E` unchanged and changes `G` by `He(P Ā)`,
+/// `Ā = A + αI + Lᵀ C1`.
+///
+/// The anti-stable direction: `L = −D12 R⁻¹ B2ᵀ + N Cn S` (`Cn = Nᵀ C1`, N a basis of
+/// `ker D12ᵀ`), so `Ā = Ā₀ + S Cnᵀ Cn` with `Ā₀ = A + αI − B2 R⁻¹ D12ᵀ C1`. With S the
+/// stabilising solution of the filter Riccati equation `A₀ S + S A₀ᵀ − S Cnᵀ Cn S + I = 0` for
+/// `A₀ = −Ā₀` (a Lyapunov equation when `Cn` is empty) and `P = S⁻¹`, `−Ā = A₀ − S CnᵀCn` is
+/// stable and `He(P Ā) = S⁻² + Cnᵀ Cn ≻ 0`. It exists when every mode of `Ā₀` that `Cn` does
+/// not see has `Re λ > 0`. Otherwise the plain direction `P = I`, `L = −D12 R⁻¹ B2ᵀ`, whose
+/// `He(Ā₀)` may be indefinite (`g_gain ≤ 0`).
+struct RepairDirection {
+    p: DMatrix<f64>,
+    l: DMatrix<f64>,
+    /// λ_min(P).
+    p_min: f64,
+    /// λ_min(He(P Ā)).
+    g_gain: f64,
+}
+
+/// The blocks `η P`, `η L P`, `η L P Lᵀ` of a scaled [`RepairDirection`].
 struct Lift {
     z11: DMatrix<f64>,
     z31: DMatrix<f64>,
     z33: DMatrix<f64>,
 }
 
-/// Step 3 in general: a positive semidefinite `ΔZ = η V P Vᵀ`, `V = [I; 0; L]`, with
-/// `L = −D12 R⁻¹ B2ᵀ + N Cn S` (`Cn = Nᵀ C1`, N a basis of `ker D12ᵀ`). Then `ΔE = η(B2ᵀ +
-/// D12ᵀ L) P = 0` and `ΔG = η He(P Ā)` with `Ā = A + αI + Lᵀ C1 = Ā₀ + S Cnᵀ Cn`,
-/// `Ā₀ = A + αI − B2 R⁻¹ D12ᵀ C1`. With S the stabilising solution of the filter Riccati
-/// equation `A₀ S + S A₀ᵀ − S Cnᵀ Cn S + I = 0` for `A₀ = −Ā₀` (a Lyapunov equation when
-/// `Cn` is empty) and `P = S⁻¹`, `−Ā = A₀ − S CnᵀCn` is stable and
-/// `He(P Ā) = S⁻² + Cnᵀ Cn ≻ 0`. η is chosen so that G gains `1.5 d` on its smallest
-/// eigenvalue. Exists when every mode of `(Ā₀, Cn)` that `Cn` does not see has `Re λ > 0`.
-fn anti_stable_lift(
-    p: &Plant,
-    lift: &DMatrix<f64>,
-    null: &DMatrix<f64>,
-    decay_rate: f64,
-    deficit: f64,
-) -> Result<Lift, DualBoundError> {
-    let n = p.n_states();
-    let identity = DMatrix::<f64>::identity(n, n);
-    let a_bar0 = &p.a + &identity * decay_rate + lift.transpose() * &p.c1;
-    let a0 = -&a_bar0;
-    let cn = null.transpose() * &p.c1; // (nz − rank) × n
-    let s = if cn.nrows() == 0 {
-        crate::linalg::lyapunov::solve_lyapunov(&a0, &identity).ok()
-    } else {
-        let r = DMatrix::<f64>::identity(cn.nrows(), cn.nrows());
-        crate::riccati::solve_care(
-            &a0.transpose(),
-            &cn.transpose(),
-            &identity,
-            &r,
-            None,
-            &crate::riccati::CareOptions::default(),
+impl Lift {
+    fn add_to(&self, z: &mut DMatrix<f64>, n: usize, nw: usize) {
+        let nz = self.z33.nrows();
+        for r in 0..n {
+            for c in 0..n {
+                z[(r, c)] += self.z11[(r, c)];
+            }
+        }
+        for r in 0..nz {
+            for c in 0..nz {
+                z[(n + nw + r, n + nw + c)] += self.z33[(r, c)];
+            }
+        }
+        add_z31(z, &self.z31, n, nw);
+    }
+}
+
+impl RepairDirection {
+    fn for_plant(p: &Plant, decay_rate: f64) -> Result<Self, DualBoundError> {
+        let chol = (p.d12.transpose() * &p.d12)
+            .cholesky()
+            .ok_or(DualBoundError::D12RankDeficient)?;
+        let lift = -(&p.d12 * chol.solve(&p.b2.transpose()));
+        let null = left_null_basis(&p.d12);
+        Ok(
+            Self::anti_stable(p, &lift, &null, decay_rate).unwrap_or_else(|| {
+                let n = p.n_states();
+                let a_bar0 =
+                    &p.a + DMatrix::<f64>::identity(n, n) * decay_rate + lift.transpose() * &p.c1;
+                let g_gain = (&a_bar0 + a_bar0.transpose())
+                    .symmetric_eigen()
+                    .eigenvalues
+                    .min();
+                RepairDirection {
+                    p: DMatrix::identity(n, n),
+                    l: lift,
+                    p_min: 1.0,
+                    g_gain,
+                }
+            }),
         )
-        .ok()
-        .map(|c| c.p)
     }
-    .ok_or(DualBoundError::NoPositiveDirection)?;
-    let s = sym(&s);
-    let chol = s
-        .clone()
-        .cholesky()
-        .ok_or(DualBoundError::NoPositiveDirection)?;
-    let p_mat = sym(&chol.inverse());
-    let l = lift + null * (&cn * &s); // nz × n
-    let a_bar = &a_bar0 + l.transpose() * &p.c1 - lift.transpose() * &p.c1;
-    let pa = &p_mat * &a_bar;
-    let gain = (&pa + pa.transpose()).symmetric_eigen().eigenvalues.min();
-    if !(gain.is_finite() && gain > 0.0) {
-        return Err(DualBoundError::NoPositiveDirection);
+
+    fn anti_stable(
+        p: &Plant,
+        lift: &DMatrix<f64>,
+        null: &DMatrix<f64>,
+        decay_rate: f64,
+    ) -> Option<Self> {
+        let n = p.n_states();
+        let identity = DMatrix::<f64>::identity(n, n);
+        let a_bar0 = &p.a + &identity * decay_rate + lift.transpose() * &p.c1;
+        let a0 = -&a_bar0;
+        let cn = null.transpose() * &p.c1; // (nz − rank) × n
+        let s = if cn.nrows() == 0 {
+            crate::linalg::lyapunov::solve_lyapunov(&a0, &identity).ok()?
+        } else {
+            let r = DMatrix::<f64>::identity(cn.nrows(), cn.nrows());
+            crate::riccati::solve_care(
+                &a0.transpose(),
+                &cn.transpose(),
+                &identity,
+                &r,
+                None,
+                &crate::riccati::CareOptions::default(),
+            )
+            .ok()?
+            .p
+        };
+        let p_mat = sym(&sym(&s).cholesky()?.inverse());
+        let l = lift + null * (&cn * &s); // nz × n
+        let a_bar = &a_bar0 + (null * (&cn * &s)).transpose() * &p.c1;
+        let pa = &p_mat * &a_bar;
+        let g_gain = (&pa + pa.transpose()).symmetric_eigen().eigenvalues.min();
+        let p_min = p_mat.clone().symmetric_eigen().eigenvalues.min();
+        (g_gain.is_finite() && g_gain > 0.0 && p_min > 0.0).then_some(RepairDirection {
+            p: p_mat,
+            l,
+            p_min,
+            g_gain,
+        })
     }
-    let eta = 1.5 * deficit / gain;
-    let z11 = &p_mat * eta;
-    let z31 = &l * &z11;
-    let z33 = sym(&(&z31 * l.transpose()));
-    Ok(Lift { z11, z31, z33 })
+
+    fn scaled(&self, eta: f64) -> Lift {
+        let z11 = &self.p * eta;
+        let z31 = &self.l * &z11;
+        let z33 = sym(&(&z31 * self.l.transpose()));
+        Lift { z11, z31, z33 }
+    }
 }
 
 /// An orthonormal basis of `ker D12ᵀ` (the output directions u cannot reach), nz × (nz − rank).
@@ -578,12 +616,9 @@ mod tests {
         assert!(gamma_direct >= bound.gamma);
         assert!(bound.gain_limit >= 1e6, "gain limit {}", bound.gain_limit);
         // The lift itself: ΔE = 0 and ΔG = η He(P Ā) positive definite, to rounding.
-        let lift = -(&plant.d12
-            * (plant.d12.transpose() * &plant.d12)
-                .cholesky()
-                .unwrap()
-                .solve(&plant.b2.transpose()));
-        let Lift { z11, z31, .. } = anti_stable_lift(&plant, &lift, &null, 0.0, 1e-3).unwrap();
+        let dir = RepairDirection::for_plant(&plant, 0.0).unwrap();
+        assert!(dir.g_gain > 0.0);
+        let Lift { z11, z31, .. } = dir.scaled(1e-3 / dir.g_gain);
         let de = plant.b2.transpose() * &z11 + plant.d12.transpose() * &z31;
         assert!(de.norm() <= 1e-12 * z11.norm(), "ΔE = {de}");
         let dg = &z11 * &plant.a
@@ -591,20 +626,19 @@ mod tests {
             + z31.transpose() * &plant.c1
             + plant.c1.transpose() * &z31;
         let lmin = dg.symmetric_eigen().eigenvalues.min();
-        assert!((lmin - 1.5e-3).abs() <= 1e-9, "λ_min(ΔG) = {lmin}");
+        assert!((lmin - 1e-3).abs() <= 1e-9, "λ_min(ΔG) = {lmin}");
     }
 
     #[test]
     fn no_bound_is_claimed_when_a_stable_state_is_unweighted() {
+        // The unseen mode a2 = −1 is stable: no anti-stable direction; the plain one's
+        // He(Ā₀) = 2A is indefinite, and C1ᵀN = [1; 0] has rank 1 < n, so G cannot gain.
         let plant = unweighted_state_plant(-1.0);
-        let null = left_null_basis(&plant.d12);
-        let lift = -(&plant.d12
-            * (plant.d12.transpose() * &plant.d12)
-                .cholesky()
-                .unwrap()
-                .solve(&plant.b2.transpose()));
+        let dir = RepairDirection::for_plant(&plant, 0.0).unwrap();
+        assert!(dir.g_gain <= 0.0);
+        let (_, duals) = direct_duals(&[&plant]);
         assert!(matches!(
-            anti_stable_lift(&plant, &lift, &null, 0.0, 1e-3),
+            hinf_dual_bound(&[&plant], &duals, 0.0),
             Err(DualBoundError::NoPositiveDirection)
         ));
     }

@@ -15,10 +15,12 @@
 //!    last verified level's own certificate is used.
 //! 4. The returned `gamma` is the smallest γ at which the final (X, Y) satisfy the LMIs at every
 //!    vertex (eigenvalue bisection), raised to the worst closed-loop norm the analysis code finds
-//!    if that were larger. `gamma_lower` is the largest tested γ at which Clarabel proved the LMIs
-//!    infeasible even without strictness margins.
+//!    if that were larger. `gamma_lower` is the repaired dual bound ([`super::dual_bound`]) of
+//!    one margin SDP ([`super::margin`]) at the lower end of the bracket: a rigorous lower bound
+//!    on γ over the LMIs (for gains up to `gamma_lower_gain_limit`), whatever the sign of its t*.
 
 use super::certificate::certified_gamma;
+use super::dual_bound::DualBound;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
 use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
@@ -189,6 +191,40 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         LevelOutcome::Failed(_) => None,
     };
+    // 2. Normalise γ once: every later bounded-real SDP poses its level as c γ ≈ 1 (see
+    //    `Run::hinf_gamma_scale`), from the seed's γ (verified or not).
+    run.hinf_gamma_scale = super::run::hinf_gamma_scale_for(
+        seed_cert
+            .as_ref()
+            .map(|c| c.gamma)
+            .or(run.last_gamma)
+            .unwrap_or(1.0),
+    );
+    // A verified direct solution with a certified lower bound within rtol of it needs no
+    // bisection: one margin SDP just below it gives the repaired dual bound.
+    if let Some(c) = &seed_cert {
+        let below = c.gamma / (1.0 + 0.5 * options.rtol);
+        if let Some(bound) = certify_lower(run, below)? {
+            if bound.gamma > 0.0 && c.gamma / bound.gamma - 1.0 <= options.rtol {
+                run.notes.push(Note::CertifiedAtTheSeed {
+                    gap: c.gamma / bound.gamma - 1.0,
+                });
+                let best = c.clone();
+                let (conditioned, ladder_backoff) = backoff_solve(run, &best)?;
+                let (final_cert, backoff) =
+                    blend_towards_best(run, &best, conditioned, ladder_backoff);
+                let mut r = finish(
+                    run,
+                    final_cert,
+                    Some(best.gamma),
+                    Some(bound),
+                    SynthStatus::Optimal,
+                )?;
+                r.backoff = Some(backoff);
+                return Ok(r);
+            }
+        }
+    }
     // A direct solution that misses the vertex check still says roughly where γ* is.
     let seed = match &seed_cert {
         Some(c) => Some(c.gamma),
@@ -330,28 +366,35 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     // certificate there proves that no γ ≤ γ_lo is achievable.
     let n_states = run.points.uncertain_plant().nominal.n_states();
     let gamma_lower = match lo {
-        Some((l, LowerEnd::Feedthrough)) => Some(l),
+        Some((l, LowerEnd::Feedthrough)) => Some(DualBound {
+            gamma: l,
+            gain_limit: f64::INFINITY,
+        }),
         Some((_, LowerEnd::Failed)) if n_states > LARGE_PROBLEM_STATES => {
             run.notes.push(Note::LowerBoundNotAttempted {
                 max_states: LARGE_PROBLEM_STATES,
             });
             None
         }
-        Some((l, _)) => certify_lower(run, l, options.rtol)?,
+        Some((l, _)) => certify_lower(run, l)?,
         None => None,
     };
     let lower_kind = lo.map(|l| l.1);
-    let status = if converged && lower_kind != Some(LowerEnd::Failed) {
+    // A certified lower bound within rtol of the best level closes the bracket whatever the
+    // lower end's own status.
+    let certified =
+        gamma_lower.is_some_and(|b| b.gamma > 0.0 && best.gamma / b.gamma - 1.0 <= options.rtol);
+    let status = if certified || (converged && lower_kind != Some(LowerEnd::Failed)) {
         SynthStatus::Optimal
     } else {
         SynthStatus::Feasible
     };
-    if lower_kind == Some(LowerEnd::Failed) {
+    if lower_kind == Some(LowerEnd::Failed) && !certified {
         run.notes.push(Note::LowerEndSolverFailure {
             gamma: lo.map(|l| l.0).unwrap_or(0.0),
         });
     }
-    if !converged {
+    if !converged && !certified {
         run.notes.push(Note::BisectionNotConverged);
     }
     let gamma_best = best.gamma;
@@ -363,24 +406,20 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     Ok(r)
 }
 
-/// The larger of `l(1 − 10 rtol)` and `0.9 l` at which Clarabel proves the LMIs
-/// infeasible without strictness margins (in the run's base coordinates), if any.
-fn certify_lower(run: &mut Run, l: f64, rtol: f64) -> Result<Option<f64>, SynthError> {
-    let saved = std::mem::replace(&mut run.coords, run.base_coords.clone());
-    let mut found = None;
-    for g in [l * (1.0 - 10.0 * rtol), 0.9 * l] {
-        if let LevelOutcome::Infeasible { certified: true } = run.hinf_level(
-            GammaSpec::Fixed(g),
-            LevelObjective::None,
-            0.0,
-            "lower bound certificate",
-        )? {
-            found = Some(g);
-            break;
-        }
-    }
+/// The certified lower bound of the bracket's lower end `l`: the repaired dual bound of the
+/// margin SDP at `l` (in the run's current coordinates, centred at the best certificate). Its
+/// repair is rigorous on either side of γ*; `None` when Clarabel gives no usable dual or the
+/// repair does not go through ([`super::dual_bound::DualBoundError`]).
+fn certify_lower(run: &mut Run, l: f64) -> Result<Option<DualBound>, SynthError> {
+    let coords = super::coordinates::Coordinates::balanced_with(
+        run.points.uncertain_plant(),
+        super::coordinates::HINF_MIN_BALANCING_GAIN,
+    )
+    .unwrap_or_else(|| run.base_coords.clone());
+    let saved = std::mem::replace(&mut run.coords, coords);
+    let out = super::hinf_dual::margin_solve(run, l);
     run.coords = saved;
-    Ok(found)
+    Ok(out?.and_then(|m| m.bound.ok()))
 }
 
 /// The conditioning solves at `γ_b = (1 + b) γ_best` for the back-off ladder
@@ -597,7 +636,7 @@ fn finish(
     run: &mut Run,
     cert: Certificate,
     gamma_best: Option<f64>,
-    gamma_lower: Option<f64>,
+    gamma_lower: Option<DualBound>,
     status: SynthStatus,
 ) -> Result<SynthResult, SynthError> {
     let VerifiedLevel {
@@ -611,21 +650,28 @@ fn finish(
         Err(r) => return Ok(*r),
     };
     r.gamma_best = gamma_best;
-    // An infeasibility certificate is Clarabel's, to its tolerances; a verified gain with a
-    // smaller norm refutes it (COMPleib UWV, whose γ* is 0: a "certificate" at 4.9e-8 beside a
-    // verified closed-loop norm of 3.7e-14).
+    // A lower bound above a verified norm would contradict it (a gain beyond the bound's gain
+    // limit, or a bug): then it is not reported.
     r.gamma_lower = match gamma_lower {
-        Some(l) if l > worst_norm => {
+        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) => {
             r.notes.push(Note::LowerBoundRejected {
-                source: LowerBoundSource::InfeasibilityCertificate,
-                bound: l,
+                source: LowerBoundSource::RepairedDual,
+                bound: b.gamma,
                 verified: worst_norm,
                 robust: !run.points.is_nominal(),
             });
             None
         }
-        other => other,
+        Some(b) => {
+            r.gamma_lower_gain_limit = Some(b.gain_limit).filter(|g| g.is_finite());
+            Some(b.gamma)
+        }
+        None => None,
     };
+    r.certified_gap = r
+        .gamma_lower
+        .filter(|l| *l > 0.0)
+        .map(|l| r.gamma_best.unwrap_or(gamma) / l - 1.0);
     r.message = format!(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },
@@ -784,4 +830,45 @@ pub(super) fn verified_level(
         points_checked,
         worst_norm_at,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::plant::examples::scalar_plant;
+    use crate::plant::UncertainPlant;
+    use crate::synth::{synthesize, Method, Silent, SynthOptions, SynthStatus};
+
+    /// `x' = −x + w + u`, `z = s [x; u]`: γ* = s/√2 (the scalar plant's closed form, scaled). At
+    /// s = 1/64 the bisection poses its levels at c = 64 (`Run::hinf_gamma_scale`); the γ it
+    /// reports is the unscaled plant's: within rtol above the closed form, with a certified lower
+    /// bound below it and the gap between the two reported.
+    #[test]
+    fn the_normalised_bisection_reports_the_unscaled_optimum() {
+        let opts = SynthOptions {
+            method: Method::Hinf,
+            nominal: true,
+            ..SynthOptions::default()
+        };
+        for s in [1.0 / 64.0, 1.0, 40.0] {
+            let plant = scalar_plant(-1.0, 1.0).with_scaled_outputs(s);
+            let star = s / 2f64.sqrt();
+            let r = synthesize(&UncertainPlant::certain(plant), &opts, &mut Silent).unwrap();
+            assert_eq!(r.status, SynthStatus::Optimal, "s = {s}: {}", r.message);
+            let best = r.gamma_best.unwrap();
+            let lower = r.gamma_lower.unwrap();
+            assert!(best >= star * (1.0 - 1e-9), "s = {s}: {best} < γ* {star}");
+            assert!(lower <= star * (1.0 + 1e-9), "s = {s}: {lower} > γ* {star}");
+            assert!(
+                best <= star * (1.0 + opts.rtol),
+                "s = {s}: {best} vs γ* {star}"
+            );
+            let gap = r.certified_gap.unwrap();
+            assert!(
+                (gap - (best / lower - 1.0)).abs() <= 1e-12,
+                "s = {s}: gap {gap}"
+            );
+            let v = r.verified.as_ref().unwrap();
+            assert!(v.hinf_norm.unwrap() <= r.gamma.unwrap() * (1.0 + 1e-9));
+        }
+    }
 }

@@ -103,10 +103,10 @@ fn pose(
 
 /// One margin SDP at a fixed γ: its optimum t*, the certificate when `t* > 0` (checked at
 /// every point), and the repaired dual bound of the same solve (valid on either side of γ*).
-struct MarginSolve {
-    t: f64,
-    certificate: Option<Certificate>,
-    bound: Result<DualBound, String>,
+pub(super) struct MarginSolve {
+    pub t: f64,
+    pub certificate: Option<Certificate>,
+    pub bound: Result<DualBound, String>,
 }
 
 /// The margin SDP at `gamma` (see [`super::margin`]); `None` when Clarabel gave no usable answer.
@@ -115,7 +115,7 @@ struct MarginSolve {
 /// decomposed cone is a completion that need not be positive semidefinite (the TWIP: λ_min(Z)
 /// = −1e-4 and a Y-residual of 4e-3 after a "solved" margin SDP, against ≥ 0 and 1e-5 without
 /// it), and the dual is what certifies.
-fn margin_solve(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, SynthError> {
+pub(super) fn margin_solve(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, SynthError> {
     run.with_solver(
         |s| s.chordal_decomposition = false,
         |run| margin_solve_inner(run, gamma),

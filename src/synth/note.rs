@@ -226,6 +226,12 @@ pub enum Note {
     },
     /// H∞ bisection did not reach the requested tolerance.
     BisectionNotConverged,
+    /// H∞: the verified direct solution and the repaired dual bound of one margin SDP just
+    /// below it are within rtol: no bisection ran.
+    CertifiedAtTheSeed {
+        /// `gamma_best / gamma_lower − 1`.
+        gap: f64,
+    },
     /// H∞: the conditioning solves succeeded only at a larger back-off than requested.
     BackoffRaised {
         /// The back-off used.
@@ -411,6 +417,7 @@ impl Note {
             Note::LowerBoundNotAttempted { .. } => "lower_bound_not_attempted",
             Note::LowerEndSolverFailure { .. } => "lower_end_solver_failure",
             Note::BisectionNotConverged => "bisection_not_converged",
+            Note::CertifiedAtTheSeed { .. } => "certified_at_the_seed",
             Note::BackoffRaised { .. } => "backoff_raised",
             Note::BackoffFallback { .. } => "backoff_fallback",
             Note::BlendedGain { .. } => "blended_gain",
@@ -494,6 +501,7 @@ impl fmt::Display for Note {
             Note::LowerBoundNotAttempted { max_states } => write!(f, "no lower-bound certificate attempted: the lower end is a solver failure, and above {max_states} states the certificate SDPs have not been seen to decide"),
             Note::LowerEndSolverFailure { gamma } => write!(f, "the lower end of the bracket ({gamma:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best"),
             Note::BisectionNotConverged => f.write_str("the bisection did not reach the requested tolerance"),
+            Note::CertifiedAtTheSeed { gap } => write!(f, "no bisection was needed: the direct min-gamma solution is verified and the repaired dual bound just below it is within {gap:.1e} of it"),
             Note::BackoffRaised { backoff, requested } => write!(f, "the conditioning solves succeeded only at back-off {backoff:e} (not {requested:e}): closer to the optimum X is too near singular for the solver (the optimal gains grow without bound)"),
             Note::BackoffFallback { fallback } => match fallback {
                 BackoffFallback::MinGainFailed { time_cap, backoff } => write!(f, "the min-||K X K'|| solve failed or ran out of its time (at most {time_cap:.1} s per SDP); the gain maximises lambda_min(X) at back-off {backoff:e}"),

@@ -133,6 +133,26 @@ pub struct Run<'a, 'o> {
     /// H2 level is of order one in the SDP; 1 unless the driver sets it. The levels the drivers
     /// report are always those of the unscaled plant.
     pub output_scale: f64,
+    /// The H∞ bisection's γ normalisation `c`: its bounded-real level SDPs ([`Run::hinf_level`]; not
+    /// the margin SDPs, whose repaired duals came out weaker on the scaled plants: COMPleib TG1
+    /// and AGS lost their bounds) pose the plants with the
+    /// performance channel scaled by `√c` ([`Plant::with_scaled_performance_channel`]) and the
+    /// level `c γ`, so that the levels near the optimum are of order one in the SDP (COMPleib
+    /// AC7, γ* = 0.0197: the bisection's levels decide to within 5e-4 of γ* at c = 64, to
+    /// 1.2e-3 at c = 1). The same `(X, Y)` certify γ for the unscaled plants, so certificates,
+    /// checks and reported levels are unchanged in meaning. A power of four (`√c` a power of
+    /// two: the scaling is exact); 1 unless the driver sets it ([`hinf_gamma_scale_for`]).
+    pub hinf_gamma_scale: f64,
+}
+
+/// The power of four nearest (in ratio) to `1/γ`: the [`Run::hinf_gamma_scale`] that puts the
+/// level `γ` at order one in the SDP; 1 for a γ that is not positive and finite.
+pub fn hinf_gamma_scale_for(gamma: f64) -> f64 {
+    if !(gamma.is_finite() && gamma > 0.0) {
+        return 1.0;
+    }
+    let k = (-gamma.log2() / 2.0).round().clamp(-30.0, 30.0);
+    4f64.powi(k as i32)
 }
 
 impl<'a, 'o> Run<'a, 'o> {
@@ -163,6 +183,7 @@ impl<'a, 'o> Run<'a, 'o> {
             last_gamma: None,
             stabilizability_proof: None,
             output_scale: 1.0,
+            hinf_gamma_scale: 1.0,
         }
     }
 
@@ -401,8 +422,18 @@ impl<'a, 'o> Run<'a, 'o> {
         label: &str,
         interior: Option<&Certificate>,
     ) -> Result<LevelOutcome, SynthError> {
+        // The SDP's level is c γ on the plants with the performance channel scaled by √c.
+        let c = self.hinf_gamma_scale;
+        let posed_gamma = match gamma {
+            GammaSpec::Fixed(g) => GammaSpec::Fixed(c * g),
+            GammaSpec::Minimize => GammaSpec::Minimize,
+        };
         loop {
-            let plants = self.active_plants();
+            let plants: Vec<Plant> = self
+                .active_plants()
+                .into_iter()
+                .map(|p| p.with_scaled_performance_channel(c.sqrt()))
+                .collect();
             let refs: Vec<&Plant> = plants.iter().collect();
             // Feasibility levels use the smaller, disturbance-eliminated LMI (the bisection's
             // speed); the conditioning objectives keep the full bounded-real matrix, on which
@@ -414,7 +445,7 @@ impl<'a, 'o> Run<'a, 'o> {
                 eliminate_disturbance: objective == LevelObjective::None,
                 ..FormulationOptions::default()
             };
-            let mut lmis = hinf_lmis(&refs, gamma, &opts)?;
+            let mut lmis = hinf_lmis(&refs, posed_gamma, &opts)?;
             self.add_objective(&mut lmis.problem, &lmis.x.expr(), &lmis.y.expr(), objective)?;
             let n_states = plants[0].n_states();
             let sol = self.solve_with_retry(label, &lmis.problem, n_states)?;
@@ -429,7 +460,7 @@ impl<'a, 'o> Run<'a, 'o> {
             let (x, y) = self
                 .coords
                 .to_original(&sol.value(&lmis.x), &sol.value(&lmis.y));
-            let g = lmis.gamma.value(&sol);
+            let g = lmis.gamma.value(&sol) / c;
             self.last_gamma = Some(g);
             if x.clone().cholesky().is_none() {
                 return Ok(LevelOutcome::Failed(sol.status));
@@ -849,4 +880,45 @@ pub fn with_run_facts(
     r.stats.total_seconds = started.elapsed().as_secs_f64();
     r.notes.extend(run.notes);
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hinf_gamma_scale_for;
+    use crate::analysis::hinf_norm::hinf_norm;
+    use crate::plant::examples::scalar_plant;
+    use nalgebra::DMatrix;
+
+    #[test]
+    fn the_gamma_scale_is_the_power_of_four_nearest_to_the_inverse_level() {
+        for (gamma, c) in [
+            (0.0197, 64.0),
+            (1.0, 1.0),
+            (1.9, 1.0),
+            (2.1, 0.25),
+            (10.8, 1.0 / 16.0),
+        ] {
+            assert_eq!(hinf_gamma_scale_for(gamma), c, "γ = {gamma}");
+        }
+        for gamma in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(hinf_gamma_scale_for(gamma), 1.0, "γ = {gamma}");
+        }
+    }
+
+    /// Scaling the performance channel by r scales every closed-loop norm from w to z by r²
+    /// (`‖r (C + D12 K)(sI − A − B2K)⁻¹ r B1 + r² D11‖∞`): the scalar plant with K = 1 has
+    /// `T(s) = [1; −1]/(s + 2)` (u = −Kx), `‖T‖∞ = √2/2`.
+    #[test]
+    fn the_scaled_performance_channel_scales_the_closed_loop_norm_by_r_squared() {
+        let k = DMatrix::from_element(1, 1, 1.0);
+        for r in [0.125, 1.0, 8.0] {
+            let p = scalar_plant(-1.0, 1.0).with_scaled_performance_channel(r);
+            let norm = hinf_norm(&p.closed_loop(&k)).norm.value().unwrap();
+            let expected = r * r * 2f64.sqrt() / 2.0;
+            assert!(
+                (norm - expected).abs() <= 1e-8 * expected,
+                "r = {r}: {norm} vs {expected}"
+            );
+        }
+    }
 }
