@@ -406,18 +406,50 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     Ok(r)
 }
 
+/// Interior-point iterations allowed to a margin SDP that only certifies a lower bound. On the
+/// nominal COMPleib plants of `scripts/sdp-health` those margin SDPs converge in 15–29
+/// iterations, JE2's in 55 (14 s each, for a bound of 0.46 against γ* 37.4), and IH's
+/// (γ* = 0) ran to 195–199 iterations and 25 s each, more than the whole bisection. One that is
+/// cut short still gives a rigorous bound (the repair holds for any dual), only a weaker one.
+pub const CERTIFY_MAX_ITERATIONS: u32 = 40;
+
+/// The largest bounded-real matrix (`n + nw + nz` rows) for which the bisection runs a
+/// certifying margin SDP. The margin SDP poses the full matrix without chordal decomposition
+/// (its dual must be positive semidefinite), against the bisection's disturbance-eliminated
+/// `n + nz`: on COMPleib JE2 (63 rows) and IH (53) one took 10–25 s, more than the bisection, for
+/// bounds of 0.30 against γ* 37.4 and of nothing; HE6 (42 rows) 1.5–1.8 s.
+pub const CERTIFY_MAX_ROWS: usize = 48;
+
 /// The certified lower bound of the bracket's lower end `l`: the repaired dual bound of the
 /// margin SDP at `l` (in the run's current coordinates, centred at the best certificate). Its
 /// repair is rigorous on either side of γ*; `None` when Clarabel gives no usable dual or the
 /// repair does not go through ([`super::dual_bound::DualBoundError`]).
 fn certify_lower(run: &mut Run, l: f64) -> Result<Option<DualBound>, SynthError> {
+    let p = &run.points.uncertain_plant().nominal;
+    let rows = p.n_states() + p.b1.ncols() + p.c1.nrows();
+    if rows > CERTIFY_MAX_ROWS {
+        if !run
+            .notes
+            .iter()
+            .any(|n| matches!(n, Note::LowerBoundSkipped { .. }))
+        {
+            run.notes.push(Note::LowerBoundSkipped {
+                rows,
+                max_rows: CERTIFY_MAX_ROWS,
+            });
+        }
+        return Ok(None);
+    }
     let coords = super::coordinates::Coordinates::balanced_with(
         run.points.uncertain_plant(),
         super::coordinates::HINF_MIN_BALANCING_GAIN,
     )
     .unwrap_or_else(|| run.base_coords.clone());
     let saved = std::mem::replace(&mut run.coords, coords);
-    let out = super::hinf_dual::margin_solve(run, l);
+    let out = run.with_solver(
+        |s| s.max_iterations = s.max_iterations.min(CERTIFY_MAX_ITERATIONS),
+        |run| super::hinf_dual::margin_solve(run, l),
+    );
     run.coords = saved;
     Ok(out?.and_then(|m| m.bound.ok()))
 }

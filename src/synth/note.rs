@@ -219,6 +219,14 @@ pub enum Note {
         /// The state count above which the certificate SDPs are skipped.
         max_states: usize,
     },
+    /// H∞ bisect: no certified lower bound attempted: the margin SDP that would give one is too
+    /// large for its worth (its bounded-real matrix has more than `max_rows` rows).
+    LowerBoundSkipped {
+        /// Rows of the bounded-real matrix, `n + nw + nz`.
+        rows: usize,
+        /// The size above which the certifying margin SDP is skipped.
+        max_rows: usize,
+    },
     /// H∞: the lower end of the bracket is a solver failure, not an infeasibility proof.
     LowerEndSolverFailure {
         /// The lower end.
@@ -415,6 +423,7 @@ impl Note {
             Note::InexactSolveVerified { .. } => "inexact_solve_verified",
             Note::BisectionStalled { .. } => "bisection_stalled",
             Note::LowerBoundNotAttempted { .. } => "lower_bound_not_attempted",
+            Note::LowerBoundSkipped { .. } => "lower_bound_skipped",
             Note::LowerEndSolverFailure { .. } => "lower_end_solver_failure",
             Note::BisectionNotConverged => "bisection_not_converged",
             Note::CertifiedAtTheSeed { .. } => "certified_at_the_seed",
@@ -499,6 +508,7 @@ impl fmt::Display for Note {
             Note::InexactSolveVerified { method: Method::Hinf, status } => write!(f, "the direct SDP ended {status:?}; the gain was verified anyway"),
             Note::BisectionStalled { bracket } => write!(f, "bisection stopped at a relative bracket of {bracket:.1e}: the solver fails (rather than deciding) this close to the optimum"),
             Note::LowerBoundNotAttempted { max_states } => write!(f, "no lower-bound certificate attempted: the lower end is a solver failure, and above {max_states} states the certificate SDPs have not been seen to decide"),
+            Note::LowerBoundSkipped { rows, max_rows } => write!(f, "no certified lower bound attempted: the margin SDP that gives one has a bounded-real matrix of {rows} rows (above {max_rows}), where it costs more than the bisection itself"),
             Note::LowerEndSolverFailure { gamma } => write!(f, "the lower end of the bracket ({gamma:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best"),
             Note::BisectionNotConverged => f.write_str("the bisection did not reach the requested tolerance"),
             Note::CertifiedAtTheSeed { gap } => write!(f, "no bisection was needed: the direct min-gamma solution is verified and the repaired dual bound just below it is within {gap:.1e} of it"),
