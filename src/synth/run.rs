@@ -146,12 +146,15 @@ pub struct Run<'a, 'o> {
 }
 
 /// The power of four nearest (in ratio) to `1/γ`: the [`Run::hinf_gamma_scale`] that puts the
-/// level `γ` at order one in the SDP; 1 for a γ that is not positive and finite.
+/// level `γ` at order one in the SDP; 1 for a γ outside `[1e-3, 1e3]` (or not finite). Near
+/// γ* = 0 the optimum is a singular limit, and scaling the performance channel by `1/√γ` there
+/// spoils the data instead (COMPleib AC9, γ ≈ 6e-9: `gamma_best` 2.6e-7 against 2.1e-8
+/// unscaled; ROC5, γ ≈ 4e-5: no verified gain against 4.9e-5).
 pub fn hinf_gamma_scale_for(gamma: f64) -> f64 {
-    if !(gamma.is_finite() && gamma > 0.0) {
+    if !(1e-3..=1e3).contains(&gamma) {
         return 1.0;
     }
-    let k = (-gamma.log2() / 2.0).round().clamp(-30.0, 30.0);
+    let k = (-gamma.log2() / 2.0).round();
     4f64.powi(k as i32)
 }
 
@@ -900,7 +903,7 @@ mod tests {
         ] {
             assert_eq!(hinf_gamma_scale_for(gamma), c, "γ = {gamma}");
         }
-        for gamma in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        for gamma in [0.0, -1.0, f64::NAN, f64::INFINITY, 5.7e-9, 4.4e-5, 2e3] {
             assert_eq!(hinf_gamma_scale_for(gamma), 1.0, "γ = {gamma}");
         }
     }
