@@ -380,10 +380,54 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         None => None,
     };
     let lower_kind = lo.map(|l| l.1);
+    // 3b. Where the bisection stalled on failed levels and the certified bound is not within
+    //     rtol, decided steps: margin SDPs between the certified bound and the best level (the
+    //     bracket of `--search dual`: t* < 0 decides a level infeasible, a checked t* > 0 is a
+    //     certificate, every solve's repaired dual may raise the bound). On the TWIP Table 2.1
+    //     model (nominal) the bisection stalls at 4.5e-3 above γ* where these close it.
+    let mut gamma_lower = gamma_lower;
+    let mut margin_closed = false;
+    let stalled = lower_kind == Some(LowerEnd::Failed)
+        && gamma_lower.is_some_and(|b| b.gamma > 0.0 && best.gamma / b.gamma - 1.0 > options.rtol);
+    if stalled {
+        let mut bracket = super::hinf_dual::Bracket {
+            best: Some(best.clone()),
+            certified: gamma_lower,
+            ..Default::default()
+        };
+        // In balanced coordinates, as the margin search poses them (in the bisection's centred
+        // ones the TWIP's margin SDPs ended "almost solved" and stopped 2e-3 above γ*).
+        let coords = super::coordinates::Coordinates::balanced_with(
+            run.points.uncertain_plant(),
+            super::coordinates::HINF_MIN_BALANCING_GAIN,
+        )
+        .unwrap_or_else(|| run.base_coords.clone());
+        let saved = std::mem::replace(&mut run.coords, coords);
+        for _ in 0..MARGIN_STEPS {
+            let g = bracket.next(options.rtol);
+            let m = super::hinf_dual::margin_solve(run, g);
+            let Ok(m) = m else {
+                run.coords = saved;
+                return m.map(|_| unreachable!());
+            };
+            bracket.record(run, g, m);
+            run.observer
+                .bracket(Some(bracket.lo()), bracket.best.as_ref().map(|c| c.gamma));
+            if bracket.closed(options.rtol) || bracket.undecided >= 2 {
+                break;
+            }
+        }
+        run.coords = saved;
+        margin_closed = bracket.closed(options.rtol);
+        gamma_lower = bracket.certified;
+        if let Some(b) = bracket.best {
+            best = b;
+        }
+    }
     // A certified lower bound within rtol of the best level closes the bracket whatever the
     // lower end's own status.
-    let certified =
-        gamma_lower.is_some_and(|b| b.gamma > 0.0 && best.gamma / b.gamma - 1.0 <= options.rtol);
+    let certified = margin_closed
+        || gamma_lower.is_some_and(|b| b.gamma > 0.0 && best.gamma / b.gamma - 1.0 <= options.rtol);
     let status = if certified || (converged && lower_kind != Some(LowerEnd::Failed)) {
         SynthStatus::Optimal
     } else {
@@ -405,6 +449,9 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     r.backoff = Some(backoff);
     Ok(r)
 }
+
+/// Margin SDPs allowed after a stalled bisection (step 3b of `bisect`).
+pub const MARGIN_STEPS: usize = 6;
 
 /// Interior-point iterations allowed to a margin SDP that only certifies a lower bound. On the
 /// nominal COMPleib plants of `scripts/sdp-health` those margin SDPs converge in 15–29
@@ -663,6 +710,39 @@ fn blend_towards_best(
     (blended, backoff)
 }
 
+/// Puts a certified lower bound on `r`, with its gain limit (when finite) and the certified gap
+/// `gamma_best/gamma_lower − 1` (to `gamma` without a best level) — unless it exceeds the
+/// verified worst norm, which would contradict the verified gain (a gain beyond the bound's gain
+/// limit, or a bug): then it is rejected with a note.
+pub(super) fn report_lower_bound(
+    r: &mut SynthResult,
+    bound: Option<DualBound>,
+    worst_norm: f64,
+    gamma: f64,
+    robust: bool,
+) {
+    r.gamma_lower = match bound {
+        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) => {
+            r.notes.push(Note::LowerBoundRejected {
+                source: LowerBoundSource::RepairedDual,
+                bound: b.gamma,
+                verified: worst_norm,
+                robust,
+            });
+            None
+        }
+        Some(b) => {
+            r.gamma_lower_gain_limit = Some(b.gain_limit).filter(|g| g.is_finite());
+            Some(b.gamma)
+        }
+        None => None,
+    };
+    r.certified_gap = r
+        .gamma_lower
+        .filter(|l| *l > 0.0)
+        .map(|l| r.gamma_best.unwrap_or(gamma) / l - 1.0);
+}
+
 /// Gain, certified γ and closed-loop verification of a certificate.
 fn finish(
     run: &mut Run,
@@ -682,28 +762,13 @@ fn finish(
         Err(r) => return Ok(*r),
     };
     r.gamma_best = gamma_best;
-    // A lower bound above a verified norm would contradict it (a gain beyond the bound's gain
-    // limit, or a bug): then it is not reported.
-    r.gamma_lower = match gamma_lower {
-        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) => {
-            r.notes.push(Note::LowerBoundRejected {
-                source: LowerBoundSource::RepairedDual,
-                bound: b.gamma,
-                verified: worst_norm,
-                robust: !run.points.is_nominal(),
-            });
-            None
-        }
-        Some(b) => {
-            r.gamma_lower_gain_limit = Some(b.gain_limit).filter(|g| g.is_finite());
-            Some(b.gamma)
-        }
-        None => None,
-    };
-    r.certified_gap = r
-        .gamma_lower
-        .filter(|l| *l > 0.0)
-        .map(|l| r.gamma_best.unwrap_or(gamma) / l - 1.0);
+    report_lower_bound(
+        &mut r,
+        gamma_lower,
+        worst_norm,
+        gamma,
+        !run.points.is_nominal(),
+    );
     r.message = format!(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },

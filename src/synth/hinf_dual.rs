@@ -29,7 +29,7 @@ use super::error::SynthError;
 use super::hinf::failure;
 use super::margin::{hinf_program, HinfGoal, HinfProgram};
 use super::not_quadratically_stabilizable;
-use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
+use super::note::{BackoffFallback, Balancing, Note};
 use super::observer::SynthObserver;
 use super::options::SynthOptions;
 use super::prechecks::{feedthrough_floor, unproven_infeasibility};
@@ -211,32 +211,32 @@ fn better_bound(a: Option<DualBound>, b: Option<DualBound>) -> Option<DualBound>
 /// The bracket of the default search: the best verified level, the largest level that a margin
 /// SDP decided infeasible (t* < 0), and the best certified lower bound (a repaired dual).
 #[derive(Default)]
-struct Bracket {
-    best: Option<Certificate>,
+pub(super) struct Bracket {
+    pub best: Option<Certificate>,
     /// (γ, t*) of the largest level with t* < 0.
-    infeasible: Option<(f64, f64)>,
+    pub infeasible: Option<(f64, f64)>,
     /// (γ, t*) of the feasible level with the smallest γ (for the secant step).
-    feasible: Option<(f64, f64)>,
-    certified: Option<DualBound>,
+    pub feasible: Option<(f64, f64)>,
+    pub certified: Option<DualBound>,
     /// Levels whose margin SDP gave no usable answer.
-    undecided: usize,
+    pub undecided: usize,
 }
 
 impl Bracket {
-    fn lo(&self) -> f64 {
+    pub(super) fn lo(&self) -> f64 {
         let decided = self.infeasible.map_or(0.0, |l| l.0);
         decided.max(self.certified.map_or(0.0, |b| b.gamma))
     }
-    fn hi(&self) -> f64 {
+    pub(super) fn hi(&self) -> f64 {
         self.best.as_ref().map_or(f64::INFINITY, |c| c.gamma)
     }
-    fn closed(&self, rtol: f64) -> bool {
+    pub(super) fn closed(&self, rtol: f64) -> bool {
         let lo = self.lo();
         lo > 0.0 && self.hi() / lo - 1.0 <= rtol
     }
 
     /// Records one margin solve at `gamma`.
-    fn record(&mut self, run: &Run, gamma: f64, m: Option<MarginSolve>) {
+    pub(super) fn record(&mut self, run: &Run, gamma: f64, m: Option<MarginSolve>) {
         let Some(m) = m else {
             self.undecided += 1;
             return;
@@ -266,7 +266,7 @@ impl Bracket {
     /// The next level: the secant root of t*(γ) between the two decided ends when it falls well
     /// inside the bracket (t* is concave, so this converges fast), else the geometric midpoint;
     /// up by ×4 while no level is feasible, down by ×4 while none is infeasible.
-    fn next(&self, rtol: f64) -> f64 {
+    pub(super) fn next(&self, rtol: f64) -> f64 {
         let (lo, hi) = (self.lo(), self.hi());
         match (self.infeasible, self.feasible) {
             (Some((g0, t0)), Some((g1, t1))) if hi.is_finite() => {
@@ -523,37 +523,8 @@ fn finish(
     };
     r.gamma_best = Some(gamma_best.min(gamma));
     r.backoff = Some(backoff);
-    // A lower bound above a verified norm would contradict it: then something is wrong with
-    // the bound (a gain beyond its gain limit, or a bug), and it is not reported.
-    r.gamma_lower = match lower {
-        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) && !run.points.is_nominal() => {
-            r.notes.push(Note::LowerBoundRejected {
-                source: LowerBoundSource::RepairedDual,
-                bound: b.gamma,
-                verified: worst_norm,
-                robust: true,
-            });
-            None
-        }
-        Some(b) if b.gamma > worst_norm * (1.0 + 1e-9) => {
-            r.notes.push(Note::LowerBoundRejected {
-                source: LowerBoundSource::RepairedDual,
-                bound: b.gamma,
-                verified: worst_norm,
-                robust: false,
-            });
-            None
-        }
-        Some(b) => {
-            r.gamma_lower_gain_limit = Some(b.gain_limit);
-            Some(b.gamma)
-        }
-        None => None,
-    };
-    r.certified_gap = r
-        .gamma_lower
-        .filter(|l| *l > 0.0)
-        .map(|l| r.gamma_best.unwrap_or(gamma) / l - 1.0);
+    let robust = !run.points.is_nominal();
+    super::hinf::report_lower_bound(&mut r, lower, worst_norm, gamma, robust);
     r.message = format!(
         "H-infinity {}: gamma = {gamma:.6} verified at {} point(s) (best {:.6}{}); worst closed-loop norm {worst_norm:.6} at {}",
         if run.points.is_nominal() { "nominal" } else { "robust" },

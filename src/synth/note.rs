@@ -345,9 +345,7 @@ pub enum GainSource {
 pub enum LowerBoundSource {
     /// Nominal H2: the LQR LMI's `√trace(B1'PB1)`.
     LqrLmi,
-    /// H∞ bisection: the solver's infeasibility certificate at the lower end.
-    InfeasibilityCertificate,
-    /// `--search dual`: the repaired dual bound.
+    /// H∞ (`bisect` and `dual`): the repaired dual bound of a margin SDP.
     RepairedDual,
 }
 
@@ -478,7 +476,6 @@ impl fmt::Display for Note {
             Note::LqrLowerBound { lower, gap } => write!(f, "certified lower bound sqrt(trace(B1'PB1)) = {lower:.10e} from a P with M(P) >= 0 (LQR LMI): the gain is within {gap:.1e} (relative) of the optimal H2 norm"),
             Note::LowerBoundRejected { source, bound, verified, robust } => match source {
                 LowerBoundSource::LqrLmi => write!(f, "the LQR LMI's lower bound {bound:.10e} exceeds the verified norm {verified:.10e}; not reported"),
-                LowerBoundSource::InfeasibilityCertificate => write!(f, "the solver's infeasibility certificate at gamma = {bound:e} is contradicted by the verified closed-loop norm {verified:e}; no lower bound is reported"),
                 LowerBoundSource::RepairedDual => write!(f, "the dual bound {bound:e} exceeds the verified {} {verified:e}; no lower bound is reported", if *robust { "worst vertex norm" } else { "closed-loop norm" }),
             },
             Note::XySdpSkipped => f.write_str("the (X, Y) SDP was not needed (--no-lqr-lmi solves it)"),
