@@ -397,27 +397,19 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         };
         // In balanced coordinates, as the margin search poses them (in the bisection's centred
         // ones the TWIP's margin SDPs ended "almost solved" and stopped 2e-3 above γ*).
-        let coords = super::coordinates::Coordinates::balanced_with(
-            run.points.uncertain_plant(),
-            super::coordinates::HINF_MIN_BALANCING_GAIN,
-        )
-        .unwrap_or_else(|| run.base_coords.clone());
-        let saved = std::mem::replace(&mut run.coords, coords);
-        for _ in 0..MARGIN_STEPS {
-            let g = bracket.next(options.rtol);
-            let m = super::hinf_dual::margin_solve(run, g);
-            let Ok(m) = m else {
-                run.coords = saved;
-                return m.map(|_| unreachable!());
-            };
-            bracket.record(run, g, m);
-            run.observer
-                .bracket(Some(bracket.lo()), bracket.best.as_ref().map(|c| c.gamma));
-            if bracket.closed(options.rtol) || bracket.undecided >= 2 {
-                break;
+        in_margin_coordinates(run, |run| {
+            for _ in 0..MARGIN_STEPS {
+                let g = bracket.next(options.rtol);
+                let m = super::hinf_dual::margin_solve(run, g)?;
+                bracket.record(run, g, m);
+                run.observer
+                    .bracket(Some(bracket.lo()), bracket.best.as_ref().map(|c| c.gamma));
+                if bracket.closed(options.rtol) || bracket.undecided >= 2 {
+                    break;
+                }
             }
-        }
-        run.coords = saved;
+            Ok::<(), SynthError>(())
+        })?;
         margin_closed = bracket.closed(options.rtol);
         gamma_lower = bracket.certified;
         if let Some(b) = bracket.best {
@@ -487,18 +479,28 @@ fn certify_lower(run: &mut Run, l: f64) -> Result<Option<DualBound>, SynthError>
         }
         return Ok(None);
     }
+    let out = in_margin_coordinates(run, |run| {
+        run.with_solver(
+            |s| s.max_iterations = s.max_iterations.min(CERTIFY_MAX_ITERATIONS),
+            |run| super::hinf_dual::margin_solve(run, l),
+        )
+    });
+    Ok(out?.and_then(|m| m.bound.ok()))
+}
+
+/// Runs `f` with the run's coordinates switched to the balanced ones the margin SDPs are posed
+/// in (balancing gain [`super::coordinates::HINF_MIN_BALANCING_GAIN`], else the base
+/// coordinates), and restores the bisection's coordinates afterwards, whatever `f` returns.
+fn in_margin_coordinates<R>(run: &mut Run, f: impl FnOnce(&mut Run) -> R) -> R {
     let coords = super::coordinates::Coordinates::balanced_with(
         run.points.uncertain_plant(),
         super::coordinates::HINF_MIN_BALANCING_GAIN,
     )
     .unwrap_or_else(|| run.base_coords.clone());
     let saved = std::mem::replace(&mut run.coords, coords);
-    let out = run.with_solver(
-        |s| s.max_iterations = s.max_iterations.min(CERTIFY_MAX_ITERATIONS),
-        |run| super::hinf_dual::margin_solve(run, l),
-    );
+    let out = f(run);
     run.coords = saved;
-    Ok(out?.and_then(|m| m.bound.ok()))
+    out
 }
 
 /// The conditioning solves at `γ_b = (1 + b) γ_best` for the back-off ladder
