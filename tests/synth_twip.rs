@@ -3,7 +3,9 @@
 
 use lmisyn::analysis::{analyze_gain, Norm};
 use lmisyn::problem::Problem;
-use lmisyn::synth::{synthesize, Method, Silent, SynthOptions, SynthResult, SynthStatus};
+use lmisyn::synth::{
+    synthesize, GammaSearch, Method, Silent, SynthOptions, SynthResult, SynthStatus,
+};
 use std::path::Path;
 
 fn problem(name: &str) -> Problem {
@@ -56,11 +58,43 @@ fn assert_verified_over_box(p: &Problem, r: &SynthResult, method: Method) {
     }
 }
 
+/// The default robust H∞ answer is a usable gain: within the 1 % back-off of the best verified γ
+/// of a second method (the direct min-γ SDP, whose own gain has ‖K‖₂ of order 1e5 here) and
+/// with ‖K‖₂ ≤ 100.
+fn assert_usable_default_gain(p: &Problem, r: &SynthResult) {
+    let direct = synthesize(
+        &p.plant,
+        &SynthOptions {
+            method: Method::Hinf,
+            search: GammaSearch::Direct,
+            ..SynthOptions::default()
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    let (gamma, gamma_direct) = (r.gamma.unwrap(), direct.gamma.unwrap());
+    assert!(
+        gamma <= 1.01 * gamma_direct,
+        "{}: gamma {gamma} is {:.3e} above the direct search's {gamma_direct}",
+        p.name,
+        gamma / gamma_direct - 1.0
+    );
+    assert!(
+        r.gamma_best.unwrap() <= gamma_direct,
+        "{}: gamma_best {:?}",
+        p.name,
+        r.gamma_best
+    );
+    let k2 = r.k.as_ref().unwrap().singular_values().max();
+    assert!(k2 <= 100.0, "{}: ||K||_2 = {k2}", p.name);
+}
+
 #[test]
 fn robust_hinf_paper_model_five_percent() {
     let p = problem("twip_paper.toml");
     let r = design(&p, Method::Hinf);
     assert_verified_over_box(&p, &r, Method::Hinf);
+    assert_usable_default_gain(&p, &r);
     // The robust bound can only be worse than the nominal optimum (Riccati: 1.51831, docs/twip_model.md).
     assert!(r.gamma.unwrap() > 1.51831);
     assert!(
@@ -84,6 +118,7 @@ fn robust_hinf_table21_three_percent() {
     let p = problem("twip_table21.toml");
     let r = design(&p, Method::Hinf);
     assert_verified_over_box(&p, &r, Method::Hinf);
+    assert_usable_default_gain(&p, &r);
 }
 
 #[test]

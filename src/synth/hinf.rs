@@ -5,7 +5,9 @@
 //!    singular and the solver is inaccurate).
 //! 2. Bracket and bisection on γ (geometric midpoints) to `γ_hi/γ_lo − 1 ≤ rtol`. Each level is a
 //!    feasibility SDP on the active vertices, checked at every vertex; every verified level moves
-//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]).
+//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]). The seed's and the
+//!    best level's γ are their certificates' certified levels (the smallest γ at which their
+//!    (X, Y) hold at every point, [`certified_gamma`]): `gamma_best`, where the back-off starts.
 //! 3. At `γ_b = (1 + backoff) γ_hi`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
 //!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. An objective solve that lands just
 //!    outside the LMIs is blended with the interior point it started from. If these solves fail,
@@ -23,6 +25,7 @@ use super::certificate::certified_gamma;
 use super::dual_bound::DualBound;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
+use super::hinf_dual::tightened;
 use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
 use super::observer::SynthObserver;
 use super::options::{GammaSearch, Method, SynthOptions};
@@ -186,8 +189,10 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         });
         seed_outcome = seed_solve(run)?;
     }
+    // The seed's (X, Y) usually hold a little below the solver's γ (it stops within its gap
+    // tolerance): its certified level is the verified upper end.
     let seed_cert = match seed_outcome {
-        LevelOutcome::Feasible(c) => Some(c),
+        LevelOutcome::Feasible(c) => Some(tightened(run, c)),
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         LevelOutcome::Failed(_) => None,
     };
@@ -433,6 +438,9 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     if !converged && !certified {
         run.notes.push(Note::BisectionNotConverged);
     }
+    // The best level's (X, Y) hold at their certified γ, at or below the level: that is the
+    // verified optimum the back-off starts from.
+    let best = tightened(run, best);
     let gamma_best = best.gamma;
     // 4. Back-off solve for a usable gain.
     let (conditioned, ladder_backoff) = backoff_solve(run, &best)?;
