@@ -189,10 +189,8 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         });
         seed_outcome = seed_solve(run)?;
     }
-    // The seed's (X, Y) usually hold a little below the solver's γ (it stops within its gap
-    // tolerance): its certified level is the verified upper end.
     let seed_cert = match seed_outcome {
-        LevelOutcome::Feasible(c) => Some(tightened(run, c)),
+        LevelOutcome::Feasible(c) => Some(c),
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         LevelOutcome::Failed(_) => None,
     };
@@ -215,18 +213,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
                     gap: c.gamma / bound.gamma - 1.0,
                 });
                 let best = c.clone();
-                let (conditioned, ladder_backoff) = backoff_solve(run, &best)?;
-                let (final_cert, backoff) =
-                    blend_towards_best(run, &best, conditioned, ladder_backoff);
-                let mut r = finish(
-                    run,
-                    final_cert,
-                    Some(best.gamma),
-                    Some(bound),
-                    SynthStatus::Optimal,
-                )?;
-                r.backoff = Some(backoff);
-                return Ok(r);
+                return deliver(run, &best, Some(bound), SynthStatus::Optimal);
             }
         }
     }
@@ -438,13 +425,26 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     if !converged && !certified {
         run.notes.push(Note::BisectionNotConverged);
     }
-    // The best level's (X, Y) hold at their certified γ, at or below the level: that is the
-    // verified optimum the back-off starts from.
-    let best = tightened(run, best);
-    let gamma_best = best.gamma;
     // 4. Back-off solve for a usable gain.
-    let (conditioned, ladder_backoff) = backoff_solve(run, &best)?;
-    let (final_cert, backoff) = blend_towards_best(run, &best, conditioned, ladder_backoff);
+    deliver(run, &best, gamma_lower, status)
+}
+
+/// The answer from the best verified level: `gamma_best` is the certified level of its (X, Y)
+/// (the smallest γ at which they hold at every point, at or below the level the SDP was posed
+/// at; the seed's direct solve stops within its gap tolerance above it), the gain comes from the
+/// back-off solves at `(1 + backoff)·gamma_best`, brought back towards `best` by the blend.
+/// The search itself keeps working with the levels (a certificate at its certified level has no
+/// margin left, a poor interior point for the blends).
+fn deliver(
+    run: &mut Run,
+    best: &Certificate,
+    gamma_lower: Option<DualBound>,
+    status: SynthStatus,
+) -> Result<SynthResult, SynthError> {
+    let gamma_best = tightened(run, best.clone()).gamma.min(best.gamma);
+    let (conditioned, ladder_backoff) = backoff_solve(run, best, gamma_best)?;
+    let (final_cert, backoff) =
+        blend_towards_best(run, best, gamma_best, conditioned, ladder_backoff);
     let mut r = finish(run, final_cert, Some(gamma_best), gamma_lower, status)?;
     r.backoff = Some(backoff);
     Ok(r)
@@ -519,10 +519,15 @@ fn in_margin_coordinates<R>(run: &mut Run, f: impl FnOnce(&mut Run) -> R) -> R {
 /// a well-conditioned certificate, which [`blend_towards_best`] then brings back to `b₀`.
 /// Returns the certificate and the back-off used (0 when falling back to the best level's own
 /// certificate).
-fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64), SynthError> {
+fn backoff_solve(
+    run: &mut Run,
+    best: &Certificate,
+    gamma_best: f64,
+) -> Result<(Certificate, f64), SynthError> {
     let base = run.options.backoff;
-    if base == 0.0 {
-        return Ok((best.clone(), 0.0));
+    if base == 0.0 || gamma_best * (1.0 + base) <= best.gamma {
+        // The best level itself lies within the back-off of its certified level.
+        return Ok((best.clone(), best.gamma / gamma_best - 1.0));
     }
     let center = run.coords.clone();
     let mut fallback: Option<(Certificate, f64)> = None;
@@ -533,7 +538,7 @@ fn backoff_solve(run: &mut Run, best: &Certificate) -> Result<(Certificate, f64)
             break;
         }
         previous = Some(backoff);
-        let gb = best.gamma * (1.0 + backoff);
+        let gb = gamma_best * (1.0 + backoff);
         let margin = run.options.margin;
         // A plain feasibility solve at γ_b first: its X is further from singular than the best
         // level's, and recentring there makes the next two solves better conditioned. If it
@@ -659,26 +664,29 @@ fn conditioning_solves(
 /// `A = (X_A, Y_A, γ_A)` (the best bisection level) and `B` (well conditioned, at `γ_B > γ_A`) the
 /// convex combination `θA + (1 − θ)B` holds at `γ_θ = θγ_A + (1 − θ)γ_B` at every design point:
 /// `M₀(θA + (1−θ)B) − γ_θ J = θ M_A(γ_A) + (1 − θ) M_B(γ_B) ≺ 0`. Choosing
-/// `1 − θ = b₀ / b_B` puts `γ_θ` at the requested back-off `b₀` above `γ_A`, and
+/// `1 − θ = ((1 + b₀) γ_best − γ_A) / (γ_B − γ_A)` puts `γ_θ` at the requested back-off `b₀`
+/// above `γ_best` (the certified level of A's (X, Y), at or just below `γ_A`), and
 /// `X_θ ⪰ (1 − θ) X_B` keeps X away from singular by a known factor, so the gain stays bounded
 /// (`‖K‖ ≤ ‖Y_θ‖ / ((1 − θ) λ_min(X_B))`). The combination is re-checked at every point; if the
 /// check fails (rounding), `B` itself is returned.
 fn blend_towards_best(
     run: &mut Run,
     best: &Certificate,
+    gamma_best: f64,
     conditioned: Certificate,
     ladder_backoff: f64,
 ) -> (Certificate, f64) {
     let base = run.options.backoff;
     let gamma_a = best.gamma;
     let gamma_b = conditioned.gamma;
-    if base <= 0.0 || gamma_b <= gamma_a * (1.0 + base) || conditioned == *best {
+    let target = gamma_best * (1.0 + base);
+    if base <= 0.0 || gamma_b <= target || conditioned == *best || target <= gamma_a {
         return (conditioned, ladder_backoff);
     }
-    // The weight that lands on the requested back-off first; if rounding spoils the re-check
-    // there (the best level's residual is ~1e-12), larger weights of the conditioned certificate
-    // (a slightly larger back-off, still below the ladder's) are tried.
-    let first_weight = gamma_a * base / (gamma_b - gamma_a);
+    // The weight that lands on the requested back-off above `gamma_best` first; if rounding
+    // spoils the re-check there (the best level's residual is ~1e-12), larger weights of the
+    // conditioned certificate (a slightly larger back-off, still below the ladder's) are tried.
+    let first_weight = (target - gamma_a) / (gamma_b - gamma_a);
     let mut found = None;
     for factor in [1.0, 1.5, 2.0, 3.0, 5.0] {
         let weight_b = first_weight * factor;
@@ -695,7 +703,7 @@ fn blend_towards_best(
             gamma,
             conditioned.solver_status,
         ) {
-            found = Some((c, theta, weight_b, gamma / gamma_a - 1.0));
+            found = Some((c, theta, weight_b, gamma / gamma_best - 1.0));
             break;
         }
     }
