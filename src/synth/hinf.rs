@@ -5,10 +5,10 @@
 //!    singular and the solver is inaccurate).
 //! 2. Bracket and bisection on γ (geometric midpoints) to `γ_hi/γ_lo − 1 ≤ rtol`. Each level is a
 //!    feasibility SDP on the active vertices, checked at every vertex; every verified level moves
-//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]). The seed's and the
-//!    best level's γ are their certificates' certified levels (the smallest γ at which their
-//!    (X, Y) hold at every point, [`certified_gamma`]): `gamma_best`, where the back-off starts.
-//! 3. At `γ_b = (1 + backoff) γ_hi`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
+//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]). `gamma_best` is the
+//!    certified level of the best level's certificate (the smallest γ at which its (X, Y) hold
+//!    at every point, [`certified_gamma`]); the search itself works with the levels.
+//! 3. At `γ_b = (1 + backoff) gamma_best`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
 //!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. An objective solve that lands just
 //!    outside the LMIs is blended with the interior point it started from. If these solves fail,
 //!    the back-off climbs a ladder (×2, ×5, … ×100, at most 0.2) until they succeed, and the
@@ -517,8 +517,8 @@ fn in_margin_coordinates<R>(run: &mut Run, f: impl FnOnce(&mut Run) -> R) -> R {
 /// gain (or, if that solve fails, the max-λ_min certificate does). Near a singular optimum the
 /// smallest back-offs leave X too close to singular for the solver; stepping up the ladder finds
 /// a well-conditioned certificate, which [`blend_towards_best`] then brings back to `b₀`.
-/// Returns the certificate and the back-off used (0 when falling back to the best level's own
-/// certificate).
+/// Returns the certificate and the back-off used, relative to `gamma_best` (the best level's own
+/// `γ_A/gamma_best − 1` when falling back to its certificate).
 fn backoff_solve(
     run: &mut Run,
     best: &Certificate,
@@ -610,7 +610,7 @@ fn backoff_solve(
     run.notes.push(Note::BackoffFallback {
         fallback: BackoffFallback::BackoffSolvesFailed,
     });
-    Ok((best.clone(), 0.0))
+    Ok((best.clone(), best.gamma / gamma_best - 1.0))
 }
 
 /// Time allowed to each conditioning SDP of the back-off, as a multiple of the feasibility
