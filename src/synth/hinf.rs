@@ -25,7 +25,6 @@ use super::certificate::certified_gamma;
 use super::dual_bound::DualBound;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
-use super::hinf_dual::tightened;
 use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
 use super::observer::SynthObserver;
 use super::options::{GammaSearch, Method, SynthOptions};
@@ -441,7 +440,9 @@ fn deliver(
     gamma_lower: Option<DualBound>,
     status: SynthStatus,
 ) -> Result<SynthResult, SynthError> {
-    let gamma_best = tightened(run, best.clone()).gamma.min(best.gamma);
+    let alpha = run.options.decay_rate;
+    let gamma_best =
+        certified_gamma(&run.points, &best.x, &best.y, best.gamma, alpha).unwrap_or(best.gamma);
     let (conditioned, ladder_backoff) = backoff_solve(run, best, gamma_best)?;
     let (final_cert, backoff) =
         blend_towards_best(run, best, gamma_best, conditioned, ladder_backoff);
@@ -680,7 +681,8 @@ fn blend_towards_best(
     let gamma_a = best.gamma;
     let gamma_b = conditioned.gamma;
     let target = gamma_best * (1.0 + base);
-    if base <= 0.0 || gamma_b <= target || conditioned == *best || target <= gamma_a {
+    // (`backoff_solve` returns `best` itself when `target ≤ γ_A`.)
+    if base <= 0.0 || gamma_b <= target || conditioned == *best {
         return (conditioned, ladder_backoff);
     }
     // The weight that lands on the requested back-off above `gamma_best` first; if rounding

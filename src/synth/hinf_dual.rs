@@ -155,9 +155,8 @@ fn margin_solve_inner(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, 
     })
 }
 
-/// The smallest γ at which a certificate's (X, Y) hold at every point (≤ its own level): the
-/// level a certificate verifies, which is what `gamma_best` and the back-off start from.
-pub(super) fn tightened(run: &Run, mut c: Certificate) -> Certificate {
+/// The smallest γ at which a certificate's (X, Y) hold at every point (≤ its own level).
+fn tightened(run: &Run, mut c: Certificate) -> Certificate {
     if let Some(g) = certified_gamma(&run.points, &c.x, &c.y, c.gamma, run.options.decay_rate) {
         c.gamma = g;
     }
