@@ -200,6 +200,44 @@ fn nominal_designs_against_riccati() {
 }
 
 #[test]
+fn nominal_hinf_bracket_is_within_1e4_of_the_riccati_optimum() {
+    // γ* of the shipped file by a second method: the Riccati γ-iteration of the riccati module
+    // (1.518474, docs/twip_model.md). The bisection's sign levels decide to within rtol = 1e-4 of
+    // it: the verified best level at most 1e-4 above, the certified lower bound at most 1e-3
+    // below, and neither on the wrong side. (The feasibility SDPs the bisection posed before the
+    // sign levels failed below γ* and stopped at 1.5187063, 1.6e-4 above.)
+    let p = problem("twip_paper.toml");
+    let options = lmisyn::riccati::HinfOptions {
+        rel_tol: 1e-9,
+        ..Default::default()
+    };
+    let gamma_star = lmisyn::riccati::hinf_state_feedback(&p.plant.nominal, &options)
+        .unwrap()
+        .gamma_star;
+    let r = synthesize(
+        &p.plant,
+        &SynthOptions {
+            method: Method::Hinf,
+            nominal: true,
+            ..SynthOptions::default()
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    let best = r.gamma_best.unwrap();
+    let lower = r.gamma_lower.expect("a certified lower bound");
+    assert!(
+        best >= gamma_star * (1.0 - 1e-7) && best <= gamma_star * (1.0 + 1e-4),
+        "gamma_best {best} vs Riccati γ* {gamma_star}"
+    );
+    assert!(
+        lower <= gamma_star && lower >= gamma_star * (1.0 - 1e-3),
+        "gamma_lower {lower} vs Riccati γ* {gamma_star}"
+    );
+    assert_eq!(r.status, SynthStatus::Optimal, "{}", r.message);
+}
+
+#[test]
 fn active_and_all_vertex_strategies_agree_on_h2() {
     // A 16-vertex TWIP box (four uncertain coefficients): the exact active-vertex strategy must
     // reach the same optimum as putting every vertex into the SDP.

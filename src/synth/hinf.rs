@@ -5,8 +5,15 @@
 //!    singular and the solver is inaccurate).
 //! 2. Bracket and bisection on γ (geometric midpoints) to `γ_hi/γ_lo − 1 ≤ rtol`. Each level is a
 //!    feasibility SDP on the active vertices, checked at every vertex; every verified level moves
-//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]). `gamma_best` is the
-//!    certified level of the best level's certificate (the smallest γ at which its (X, Y) hold
+//!    the coordinates to `x̃ = X^{-1/2} x` (see [`super::coordinates`]). On nominal designs up to
+//!    [`SIGN_LEVEL_MAX_ROWS`] rows a level is a *sign level* first ([`sign_level`]): max t
+//!    with `F(X, Y, γ) ⪯ −tW`, `X ⪰ tI`, `tr X ≤ R`, strictly feasible and bounded at every γ,
+//!    so Clarabel solves it. It decides when it proves: a checked certificate (t* > 0), or a
+//!    repaired dual bound at or above γ — which also raises the lower end past γ (a certified
+//!    Newton step); with both sides decided the next level is the secant root of the concave
+//!    t*(γ) ([`super::hinf_dual::secant_level`]). A negative t* without a proof is not a
+//!    verdict (measured wrong on six COMPleib plants): the feasibility SDP decides that level.
+//!    `gamma_best` is the certified level of the best level's certificate (the smallest γ at which its (X, Y) hold
 //!    at every point, [`certified_gamma`]); the search itself works with the levels.
 //! 3. At `γ_b = (1 + backoff) gamma_best`: maximise λ_min(X), then with `X ⪰ ½ λ_min I` minimise μ with
 //!    `K X Kᵀ ⪯ μI`, so `‖K‖₂ ≤ √(2μ/λ_min)` stays moderate. An objective solve that lands just
@@ -51,6 +58,8 @@ enum LowerEnd {
     Failed,
     /// σ_max(D11): a floor no γ can pass.
     Feedthrough,
+    /// The repaired dual bound of a sign level's SDP (`Run::sign_levels`).
+    Certified,
 }
 
 pub fn synthesize_hinf(
@@ -104,6 +113,11 @@ fn test_level(
     gamma: f64,
     interior: Option<&Certificate>,
 ) -> Result<LevelOutcome, SynthError> {
+    if poses_sign_levels(run) {
+        if let Some(out) = sign_level(run, gamma)? {
+            return Ok(out);
+        }
+    }
     let out = run.hinf_level_towards(
         GammaSpec::Fixed(gamma),
         LevelObjective::None,
@@ -115,6 +129,107 @@ fn test_level(
         run.recenter(cert);
     }
     Ok(out)
+}
+
+/// The largest bounded-real matrix (`n + nw + nz` rows) of a nominal design whose bisection levels
+/// are sign levels ([`sign_level`]); larger designs, and robust ones, keep the disturbance-
+/// eliminated feasibility SDPs with chordal decomposition. Sign levels pose the full matrix
+/// without it (their dual must be positive semidefinite): on COMPleib JE2 (63 rows) they took
+/// 125 s against 33 s, IH (53 rows, γ* = 0) ran for minutes, HE6 (42 rows) 47 SDPs and 41 s
+/// against 28 and 22 s, and the robust TWIP's 18 active vertices made each one 0.7 s.
+pub const SIGN_LEVEL_MAX_ROWS: usize = 40;
+
+/// The largest `cond(X)` of a sign level's certificate, `1/ε` of f64: beyond it the LMI check of
+/// (X, Y) in double precision no longer means a stable closed loop (COMPleib ROC10: sign levels
+/// with t* → 0 gave X with cond 1e18 … 1e21, one with a negative eigenvalue, and a gain of
+/// 6e13; HE5's best sign levels have cond 3e14 and 3.7e15 and verify).
+pub const LEVEL_MAX_COND: f64 = 1.0 / f64::EPSILON;
+
+/// A sign level's certificate recentres the coordinates only when its X has `cond(X) ≤` this in
+/// the base coordinates: near γ* the certificates are nearly singular, and a centre there makes
+/// `T = X^{-1/2}` so ill-conditioned that the next SDPs fail in their first iteration (the TWIP:
+/// nine levels in a row); with every solved certificate as a centre COMPleib REA2 and HE4 had 24
+/// and 22 undecided SDPs, with this limit none.
+pub const LEVEL_RECENTER_MAX_COND: f64 = 1e6;
+
+/// Whether this run's bisection poses its levels as sign levels (see [`SIGN_LEVEL_MAX_ROWS`]).
+fn poses_sign_levels(run: &Run) -> bool {
+    let p = &run.points.uncertain_plant().nominal;
+    let rows = p.n_states() + p.b1.ncols() + p.c1.nrows();
+    run.points.is_nominal() && rows <= SIGN_LEVEL_MAX_ROWS
+}
+
+/// One level as a sign level (`HinfGoal::Level` of [`super::margin`]: max t with
+/// `F(X, Y, γ) ⪯ −tW`, `X ⪰ tI`, `tr X ≤ R`, always strictly feasible and bounded): a checked
+/// certificate when t* > 0 (with `cond(X) ≤` [`LEVEL_MAX_COND`]); infeasible, certified, when
+/// the repaired dual of the same solve reaches γ; `None` otherwise, and the level goes to the
+/// feasibility SDP. The sign of t* alone does not decide: on COMPleib AC4, HE5, NN3, NN11,
+/// ROC2 and ROC10 the trace bound was active at levels above γ* (feasible with a larger X); on
+/// AC18 Clarabel's "solved" t* was off by 1e-3 (3.5e-3 against 4.7e-3 at tighter tolerances)
+/// and negative 2.6 % above γ* = 1.3414; on NN11 negative at 0.0171 with a verified 0.01225.
+/// Every repaired dual bound raises `Run::sign_levels`, which the bisection takes as its lower
+/// end (a certified Newton step).
+fn sign_level(run: &mut Run, gamma: f64) -> Result<Option<LevelOutcome>, SynthError> {
+    let goal = super::margin::HinfGoal::Level { gamma };
+    let Ok(m) = super::hinf_dual::sign_solve(run, goal, "level")? else {
+        return Ok(None);
+    };
+    let seen = &mut run.sign_levels;
+    if let Ok(b) = m.bound {
+        if seen.bound.is_none_or(|l| b.gamma > l.gamma) {
+            seen.bound = Some(b);
+        }
+    }
+    // (γ, t*) on either side, for the secant steps (a proposal only: the bracket is decided by
+    // the certificates and the proofs).
+    if m.certificate.is_some() && m.t > 0.0 && seen.above.is_none_or(|a| gamma < a.0) {
+        seen.above = Some((gamma, m.t));
+    }
+    let proven = m.certificate.is_none() && m.bound.is_ok_and(|b| b.gamma >= gamma);
+    if proven && seen.below.is_none_or(|b| gamma > b.0) {
+        seen.below = Some((gamma, m.t));
+    }
+    let eig = m
+        .certificate
+        .as_ref()
+        .map(|c| c.x.clone().symmetric_eigen().eigenvalues);
+    let conditioned = eig.is_some_and(|e| e.min() > 0.0 && e.max() <= LEVEL_MAX_COND * e.min());
+    Ok(match m.certificate {
+        Some(c) if conditioned => {
+            recenter_if_conditioned(run, &c);
+            Some(LevelOutcome::Feasible(c))
+        }
+        None if proven => Some(LevelOutcome::Infeasible { certified: true }),
+        _ => None,
+    })
+}
+
+/// Recentres at `c` when its X has `cond(X) ≤` [`LEVEL_RECENTER_MAX_COND`] in the base coordinates.
+fn recenter_if_conditioned(run: &mut Run, c: &Certificate) {
+    let t = &run.base_coords.t;
+    let eig = (t * &c.x * t.transpose()).symmetric_eigen().eigenvalues;
+    if eig.max() <= LEVEL_RECENTER_MAX_COND * eig.min() {
+        run.recenter(c);
+    }
+}
+
+/// The bracket's lower end raised to the best repaired dual bound of the sign levels, when that
+/// is higher (and below the best level).
+fn raised_to_level_bound(
+    run: &Run,
+    lo: Option<(f64, LowerEnd)>,
+    best: Option<f64>,
+) -> Option<(f64, LowerEnd)> {
+    match run.sign_levels.bound {
+        Some(b)
+            if b.gamma > 0.0
+                && lo.is_none_or(|(l, _)| b.gamma > l)
+                && best.is_none_or(|g| b.gamma < g) =>
+        {
+            Some((b.gamma, LowerEnd::Certified))
+        }
+        _ => lo,
+    }
 }
 
 /// Tests `target` below the best verified level; when the solver fails there (rather than
@@ -193,6 +308,12 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         LevelOutcome::Infeasible { .. } => return explain_infeasible(run, None),
         LevelOutcome::Failed(_) => None,
     };
+    // Sign levels start from the seed's geometry when it is well conditioned: in the plant's own
+    // coordinates COMPleib WEC1's and TG1's levels above the seed ended "almost solved" (four
+    // and three in a row), centred at the seed they are solved.
+    if let Some(c) = seed_cert.as_ref().filter(|_| poses_sign_levels(run)) {
+        recenter_if_conditioned(run, c);
+    }
     // 2. Normalise γ once: every later bounded-real SDP poses its level as c γ ≈ 1 (see
     //    `Run::hinf_gamma_scale`), from the seed's γ (verified or not).
     run.hinf_gamma_scale = super::run::hinf_gamma_scale_for(
@@ -251,6 +372,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             }
             LevelOutcome::Failed(_) => last_failed = true,
         }
+        lo = raised_to_level_bound(run, lo, hi.as_ref().map(|c| c.gamma));
         run.observer
             .bracket(lo.map(|l| l.0), hi.as_ref().map(|c| c.gamma));
         if hi.is_none() {
@@ -313,6 +435,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
             LevelOutcome::Failed(_) => lo = Some((g, LowerEnd::Failed)),
         }
+        lo = raised_to_level_bound(run, lo, Some(best.gamma));
         run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
     }
     // 3. Bisection.
@@ -323,6 +446,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     // at which the solver can still tell feasible from infeasible; going on only repeats them.
     let mut steps = 0;
     let mut failures_in_a_row = 0;
+    let mut last_secant_width: Option<f64> = None;
     while let Some((l, _)) = lo {
         if best.gamma / l - 1.0 <= options.rtol || steps >= MAX_LEVELS {
             break;
@@ -335,7 +459,21 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             });
             break;
         }
-        let mid = (l * best.gamma).sqrt();
+        // Secant steps on the sign levels' concave t*(γ) where both sides are decided, unless
+        // the last one did not halve the bracket (then the midpoint: a chord root that keeps
+        // landing next to one end creeps, as regula falsi does).
+        let width = (best.gamma / l).ln();
+        let secant_stalled = last_secant_width.is_some_and(|w| width > 0.5 * w);
+        let mid = match (run.sign_levels.below, run.sign_levels.above) {
+            (Some(b), Some(a)) if !secant_stalled => {
+                last_secant_width = Some(width);
+                super::hinf_dual::secant_level(l, best.gamma, b, a, options.rtol)
+            }
+            _ => {
+                last_secant_width = None;
+                (l * best.gamma).sqrt()
+            }
+        };
         steps += 1;
         failures_in_a_row += 1;
         match probe(run, mid, &mut best)? {
@@ -349,6 +487,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             }
             LevelOutcome::Failed(_) => lo = Some((mid, LowerEnd::Failed)),
         }
+        lo = raised_to_level_bound(run, lo, Some(best.gamma));
         run.observer.bracket(lo.map(|l| l.0), Some(best.gamma));
     }
     run.stats.bisection_steps = steps;
@@ -367,8 +506,14 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             });
             None
         }
+        Some((_, LowerEnd::Certified)) => run.sign_levels.bound,
         Some((l, _)) => certify_lower(run, l)?,
         None => None,
+    };
+    // The certifying solve at the lower end may come out weaker than a sign level's dual.
+    let gamma_lower = match (gamma_lower, run.sign_levels.bound) {
+        (Some(a), Some(b)) if b.gamma > a.gamma => Some(b),
+        (a, b) => a.or(b),
     };
     let lower_kind = lo.map(|l| l.1);
     // 3b. Where the bisection stalled on failed levels and the certified bound is not within

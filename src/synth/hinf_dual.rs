@@ -116,17 +116,32 @@ pub(super) struct MarginSolve {
 /// = −1e-4 and a Y-residual of 4e-3 after a "solved" margin SDP, against ≥ 0 and 1e-5 without
 /// it), and the dual is what certifies.
 pub(super) fn margin_solve(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, SynthError> {
+    Ok(sign_solve(run, HinfGoal::Margin { gamma }, "margin")?.ok())
+}
+
+/// A margin-type SDP (`HinfGoal::Margin` or `HinfGoal::Level`, whose t* decides the level by its
+/// sign) at its γ, as [`margin_solve`]; the solver's status when it gave no usable answer.
+pub(super) fn sign_solve(
+    run: &mut Run,
+    goal: HinfGoal,
+    label: &str,
+) -> Result<Result<MarginSolve, SolveStatus>, SynthError> {
     run.with_solver(
         |s| s.chordal_decomposition = false,
-        |run| margin_solve_inner(run, gamma),
+        |run| sign_solve_inner(run, goal, label),
     )
 }
 
-fn margin_solve_inner(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, SynthError> {
+fn sign_solve_inner(
+    run: &mut Run,
+    goal: HinfGoal,
+    label: &str,
+) -> Result<Result<MarginSolve, SolveStatus>, SynthError> {
     let (margin, alpha) = (run.options.margin, run.options.decay_rate);
+    let gamma = goal.fixed_gamma().unwrap_or(f64::NAN);
     let out = run.solve_active(
-        &format!("margin: gamma = {gamma:.8e}"),
-        |plants| pose(plants, HinfGoal::Margin { gamma }, margin, alpha),
+        &format!("{label}: gamma = {gamma:.8e}"),
+        |plants| pose(plants, goal, margin, alpha),
         |run, prog, sol, plants| {
             let t = prog.scalar_value(sol).unwrap_or(f64::NAN);
             let certificate = if t > 0.0 {
@@ -150,8 +165,8 @@ fn margin_solve_inner(run: &mut Run, gamma: f64) -> Result<Option<MarginSolve>, 
         },
     )?;
     Ok(match out {
-        Active::Done(m) => Some(m),
-        Active::Infeasible(_) | Active::Failed(_) => None,
+        Active::Done(m) => Ok(m),
+        Active::Infeasible(s) | Active::Failed(s) => Err(s),
     })
 }
 
@@ -269,33 +284,44 @@ impl Bracket {
     pub(super) fn next(&self, rtol: f64) -> f64 {
         let (lo, hi) = (self.lo(), self.hi());
         match (self.infeasible, self.feasible) {
-            (Some((g0, t0)), Some((g1, t1))) if hi.is_finite() => {
-                let mid = (lo * hi).sqrt();
-                let secant = g0 + (g1 - g0) * (-t0) / (t1 - t0);
-                let inside = |g: f64| g > lo * (1.0 + 0.1 * rtol) && g < hi * (1.0 - 0.1 * rtol);
-                if !secant.is_finite() {
-                    return mid;
-                }
-                // t* is concave, so the chord's root lies at or above the root of t*: a level a
-                // little above it is feasible and brings the verified end down to it.
-                let above = secant * (1.0 + 0.25 * rtol);
-                if inside(above) {
-                    return above;
-                }
-                // The root is within rtol/4 of the verified end: the level half a tolerance
-                // below that end closes the bracket if it is infeasible and lowers the verified
-                // end if it is not; either way the next step is decided.
-                let below = hi / (1.0 + 0.5 * rtol);
-                if inside(below) && secant >= below {
-                    below
-                } else {
-                    mid
-                }
+            (Some(below), Some(above)) if hi.is_finite() => {
+                secant_level(lo, hi, below, above, rtol)
             }
             _ if hi.is_finite() && lo > 0.0 => (lo * hi).sqrt(),
             _ if hi.is_finite() => 0.25 * hi,
             _ => 4.0 * lo.max(f64::MIN_POSITIVE),
         }
+    }
+}
+
+/// The next level in the bracket `(lo, hi)` from two decided levels of a concave margin t*(γ),
+/// `(g0, t0)` with `t0 < 0` and `(g1, t1)` with `t1 > 0`: the chord's root lies at or above the
+/// root of t* (concavity), so a level a quarter tolerance above it is feasible and brings the
+/// verified end down to it; when that root is within rtol/4 of `hi`, the level half a tolerance
+/// below `hi` (infeasible: the bracket closes; feasible: the verified end moves); else the
+/// geometric midpoint.
+pub(super) fn secant_level(
+    lo: f64,
+    hi: f64,
+    (g0, t0): (f64, f64),
+    (g1, t1): (f64, f64),
+    rtol: f64,
+) -> f64 {
+    let mid = (lo * hi).sqrt();
+    let secant = g0 + (g1 - g0) * (-t0) / (t1 - t0);
+    let inside = |g: f64| g > lo * (1.0 + 0.1 * rtol) && g < hi * (1.0 - 0.1 * rtol);
+    if !secant.is_finite() {
+        return mid;
+    }
+    let above = secant * (1.0 + 0.25 * rtol);
+    if inside(above) {
+        return above;
+    }
+    let below = hi / (1.0 + 0.5 * rtol);
+    if inside(below) && secant >= below {
+        below
+    } else {
+        mid
     }
 }
 

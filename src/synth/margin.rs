@@ -7,6 +7,7 @@
 //!
 //! ```text
 //!   Margin { γ }        max t  s.t. F_i(X, Y, γ) ⪯ −t W,  X ⪰ εI,  W = diag(w I_n, I, I)
+//!   Level { γ }         max t  s.t. F_i(X, Y, γ) ⪯ −t W,  X ⪰ tI
 //!   MinGain { γ, x₀ }   min μ  s.t. F_i(X, Y, γ) ⪯ −εI,   X ⪰ x₀I,  [[μI, Y], [Yᵀ, X]] ⪰ 0
 //!   GainBounded { x₀, κ } min γ s.t. F_i ⪯ −εI,  X ⪰ xI,  [[κxI, Yᵀ], [Y, κxI]] ⪰ 0,  x ≥ x₀
 //! ```
@@ -18,6 +19,15 @@
 //!   `c_J / tr Z` (the dual weight on the γ-blocks), so the dual bound `γ − t*/c_J` is the Newton
 //!   step towards the root. The strictness ε of `X ⪰ εI` stays fixed: with `X ⪰ tI` the slope
 //!   would be that of λ_min(X), far flatter (the TWIP: Newton steps of 1e-6 at 7e-3 below γ*).
+//! * `Level` is the bisection's feasibility question (`feasp`-style): the same sign rule, but the
+//!   floor of X is the margin itself, so the optimum is the point of the feasible set farthest
+//!   from both boundaries rather than one with X on its floor εI along the directions the
+//!   performance blocks would shrink. With the floor fixed, the TWIP's optimum had cond(X) ~1e8
+//!   at every γ and Clarabel ended "almost solved" even at 9 × γ*; with `X ⪰ tI` the nominal
+//!   TWIP's levels are solved (`tests/synth_twip.rs`). Its t* is flatter in γ, so it is a poor
+//!   Newton step — the dual search and the certifying solves keep `Margin`. Near γ* (or with the
+//!   trace bound active) a negative t* is not reliable; the bisection acts on it only through
+//!   the repaired dual (`src/synth/hinf.rs`).
 //! * `MinGain`: `Y X⁻¹ Yᵀ = K X Kᵀ ⪯ μI` with `X ⪰ x₀I` gives `‖K‖₂ ≤ √(μ / x₀)`; `GainBounded`:
 //!   `‖Y‖₂ ≤ κ x` with `X ⪰ xI` gives `‖K‖₂ = ‖Y X⁻¹‖₂ ≤ κ`; the floor x is a variable (both
 //!   constraints are jointly linear in (X, Y, x)), so the bound does not depend on a guessed
@@ -51,6 +61,7 @@ pub const MARGIN_STATE_WEIGHT: f64 = 1e-2;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HinfGoal {
     Margin { gamma: f64 },
+    Level { gamma: f64 },
     MinGain { gamma: f64, x_floor: f64 },
     GainBounded { x_floor: f64, max_gain: f64 },
 }
@@ -60,7 +71,9 @@ impl HinfGoal {
     pub fn fixed_gamma(&self) -> Option<f64> {
         match *self {
             HinfGoal::GainBounded { .. } => None,
-            HinfGoal::Margin { gamma } | HinfGoal::MinGain { gamma, .. } => Some(gamma),
+            HinfGoal::Margin { gamma }
+            | HinfGoal::Level { gamma }
+            | HinfGoal::MinGain { gamma, .. } => Some(gamma),
         }
     }
 }
@@ -140,6 +153,11 @@ pub fn hinf_program(
             scalar = Some(t);
             (None, AffineForm::constant(margin))
         }
+        HinfGoal::Level { .. } => {
+            let t = problem.scalar();
+            scalar = Some(t);
+            (None, t.form())
+        }
         HinfGoal::MinGain { x_floor, .. } => {
             (Some(margin), AffineForm::constant(x_floor.max(margin)))
         }
@@ -178,7 +196,7 @@ pub fn hinf_program(
     let bound = AffineForm::constant(TRACE_BOUND * n as f64).plus(&xe.trace().scaled(-1.0));
     problem.add_positive(one_by_one(bound), 0.0)?;
     match goal {
-        HinfGoal::Margin { .. } => {
+        HinfGoal::Margin { .. } | HinfGoal::Level { .. } => {
             problem.minimize(scalar.expect("objective scalar").form().scaled(-1.0))?
         }
         HinfGoal::MinGain { .. } => {
@@ -299,6 +317,40 @@ mod tests {
                         "a={a} γ={gamma}: dual bound {} should prove it (γ* {gamma_star})",
                         bound.gamma
                     );
+                }
+            }
+        }
+    }
+
+    /// The sign level (`Level`, `X ⪰ tI`) decides the same closed form as the margin problem:
+    /// t* > 0 and a certificate just above γ*, t* < 0 just below, and its optimum keeps X at or
+    /// above t* (the floor is the margin itself, not a fixed ε).
+    #[test]
+    fn sign_level_decides_just_below_and_above_the_closed_form() {
+        for (a, b, gamma_star) in [
+            (-1.0, 1.0, 0.5f64.sqrt()),
+            (-0.5, 2.0, 1.0 / 4.25f64.sqrt()),
+            (1.0, 2.0, 0.5),
+        ] {
+            let plant = scalar_plant(a, b);
+            for (factor, feasible) in [(1.001, true), (1.02, true), (0.999, false), (0.98, false)] {
+                let gamma = gamma_star * factor;
+                let prog = hinf_program(&[&plant], HinfGoal::Level { gamma }, 1e-7, 0.0).unwrap();
+                let sol = prog.problem.solve(&SolverSettings::default()).unwrap();
+                assert_eq!(sol.status, SolveStatus::Solved, "a={a} γ={gamma}");
+                let t = prog.scalar_value(&sol).unwrap();
+                let x = sol.value(&prog.x)[(0, 0)];
+                assert!(x >= t - 1e-9, "a={a} γ={gamma}: X = {x} below t* = {t}");
+                if feasible {
+                    assert!(t > 0.0, "a={a} γ={gamma}: t* = {t}");
+                    let k = -sol.value(&prog.y)[(0, 0)] / x;
+                    let norm = (1.0 + k * k).sqrt() / (b * k - a);
+                    assert!(
+                        b * k > a && norm < gamma,
+                        "a={a}: ‖T‖ = {norm} ≥ γ = {gamma}"
+                    );
+                } else {
+                    assert!(t < 0.0, "a={a} γ={gamma}: t* = {t}");
                 }
             }
         }

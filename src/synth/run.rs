@@ -143,6 +143,18 @@ pub struct Run<'a, 'o> {
     /// checks and reported levels are unchanged in meaning. A power of four (`√c` a power of
     /// two: the scaling is exact); 1 unless the driver sets it ([`hinf_gamma_scale_for`]).
     pub hinf_gamma_scale: f64,
+    /// What the H∞ bisection's sign levels have decided so far (`src/synth/hinf.rs`).
+    pub sign_levels: SignLevels,
+}
+
+/// The decided sign levels of an H∞ bisection: `(γ, t*)` of the highest level with `t* < 0` and
+/// of the lowest with a checked certificate (`t* > 0`), and the best repaired dual bound of any.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SignLevels {
+    pub below: Option<(f64, f64)>,
+    pub above: Option<(f64, f64)>,
+    /// A certified lower bound on γ over the LMIs.
+    pub bound: Option<super::dual_bound::DualBound>,
 }
 
 /// The power of four nearest (in ratio) to `1/γ`: the [`Run::hinf_gamma_scale`] that puts the
@@ -187,6 +199,7 @@ impl<'a, 'o> Run<'a, 'o> {
             stabilizability_proof: None,
             output_scale: 1.0,
             hinf_gamma_scale: 1.0,
+            sign_levels: SignLevels::default(),
         }
     }
 
