@@ -147,8 +147,9 @@ pub struct Run<'a, 'o> {
     pub sign_levels: SignLevels,
 }
 
-/// The decided sign levels of an H∞ bisection: `(γ, t*)` of the highest level with `t* < 0` and
-/// of the lowest with a checked certificate (`t* > 0`), and the best repaired dual bound of any.
+/// The decided sign levels of an H∞ bisection: `(γ, t*)` of the highest level its repaired dual
+/// proved infeasible and of the lowest with a certificate (`t* > 0`) — the chord's ends, a step
+/// proposal only — and the best repaired dual bound of any sign level.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SignLevels {
     pub below: Option<(f64, f64)>,
