@@ -56,12 +56,13 @@ def test_nominal_h2_gain_is_the_lqr_gain_of_python_control(path):
 
 
 # (plant, the bracket closes to rtol: status "optimal"). On AC3 and AC15 the verified seed is
-# certified by the repaired dual bound just below it (note `certified_at_the_seed`). On the others
-# the bisection stalls where Clarabel fails rather than decides (status "feasible", notes
-# `bisection_stalled`); on AC5 the margin steps after the stalled bisection close it.
+# certified by the repaired dual bound just below it (note `certified_at_the_seed`). On both TWIP
+# models the bisection's sign levels close it (src/synth/hinf.rs). On the others the bisection
+# stalls where Clarabel fails rather than decides (status "feasible", notes `bisection_stalled`);
+# on AC5 the margin steps after the stalled bisection close it.
 HINF_PLANTS = [
-    ("twip_paper.toml", False),
-    ("twip_table21.toml", False),
+    ("twip_paper.toml", True),
+    ("twip_table21.toml", True),
     ("compleib/AC3.toml", True),
     ("compleib/AC15.toml", True),
     ("compleib/HE1.toml", False),
