@@ -205,7 +205,7 @@ fn nominal_hinf_bracket_is_within_1e4_of_the_riccati_optimum() {
     // (1.518474, docs/twip_model.md). The bisection's sign levels decide to within rtol = 1e-4 of
     // it: the verified best level at most 1e-4 above, the certified lower bound at most 1e-3
     // below, and neither on the wrong side. (The feasibility SDPs the bisection posed before the
-    // sign levels failed below γ* and stopped at 1.5187063, 1.6e-4 above.)
+    // sign levels failed below γ* and stopped at 1.5187063, 1.5e-4 above.)
     let p = problem("twip_paper.toml");
     let options = lmisyn::riccati::HinfOptions {
         rel_tol: 1e-9,
