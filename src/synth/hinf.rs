@@ -32,6 +32,7 @@ use super::certificate::certified_gamma;
 use super::dual_bound::DualBound;
 use super::error::SynthError;
 use super::formulation::{gain_from_xy, GammaSpec};
+use super::hinf_dual::better_bound;
 use super::note::{BackoffFallback, Balancing, LowerBoundSource, Note};
 use super::observer::SynthObserver;
 use super::options::{GammaSearch, Method, SynthOptions};
@@ -175,11 +176,7 @@ fn sign_level(run: &mut Run, gamma: f64) -> Result<Option<LevelOutcome>, SynthEr
         return Ok(None);
     };
     let seen = &mut run.sign_levels;
-    if let Ok(b) = m.bound {
-        if seen.bound.is_none_or(|l| b.gamma > l.gamma) {
-            seen.bound = Some(b);
-        }
-    }
+    seen.bound = better_bound(seen.bound, m.bound.as_ref().ok().copied());
     // (γ, t*) on either side, for the secant steps (a proposal only: the bracket is decided by
     // the certificates and the proofs).
     if m.certificate.is_some() && m.t > 0.0 && seen.above.is_none_or(|a| gamma < a.0) {
@@ -506,15 +503,13 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             });
             None
         }
-        Some((_, LowerEnd::Certified)) => run.sign_levels.bound,
+        // The sign levels' bound is the lower end itself: no certifying solve.
+        Some((_, LowerEnd::Certified)) => None,
         Some((l, _)) => certify_lower(run, l)?,
         None => None,
     };
     // The certifying solve at the lower end may come out weaker than a sign level's dual.
-    let gamma_lower = match (gamma_lower, run.sign_levels.bound) {
-        (Some(a), Some(b)) if b.gamma > a.gamma => Some(b),
-        (a, b) => a.or(b),
-    };
+    let gamma_lower = better_bound(gamma_lower, run.sign_levels.bound);
     let lower_kind = lo.map(|l| l.1);
     // 3b. Where the bisection stalled on failed levels and the certified bound is not within
     //     rtol, decided steps: margin SDPs between the certified bound and the best level (the

@@ -216,7 +216,8 @@ fn riccati_start(run: &Run) -> Option<f64> {
         .filter(|g| g.is_finite() && *g > 0.0)
 }
 
-fn better_bound(a: Option<DualBound>, b: Option<DualBound>) -> Option<DualBound> {
+/// The larger of two certified lower bounds (the first on a tie).
+pub(super) fn better_bound(a: Option<DualBound>, b: Option<DualBound>) -> Option<DualBound> {
     match (a, b) {
         (Some(x), Some(y)) => Some(if y.gamma > x.gamma { y } else { x }),
         (x, y) => x.or(y),
