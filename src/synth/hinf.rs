@@ -601,11 +601,14 @@ pub const MARGIN_STEPS: usize = 6;
 /// cut short still gives a rigorous bound (the repair holds for any dual), only a weaker one.
 pub const CERTIFY_MAX_ITERATIONS: u32 = 40;
 
-/// The largest bounded-real matrix (`n + nw + nz` rows) for which the bisection runs a
-/// certifying margin SDP. The margin SDP poses the full matrix without chordal decomposition
-/// (its dual must be positive semidefinite), against the bisection's disturbance-eliminated
-/// `n + nz`: on COMPleib JE2 (63 rows) and IH (53) one took 10–25 s, more than the bisection, for
-/// bounds of 0.30 against γ* 37.4 and of nothing; HE6 (42 rows) 1.5–1.8 s.
+/// The most rows of bounded-real matrices (`n + nw + nz` at each active point) for which the
+/// bisection runs a certifying margin SDP. The margin SDP poses the full matrices without
+/// chordal decomposition (its dual must be positive semidefinite), against the bisection's
+/// disturbance-eliminated `n + nz`: on COMPleib JE2 (63 rows) and IH (53) one took 10–25 s, more
+/// than the bisection, for bounds of 0.30 against γ* 37.4 and of nothing; HE6 (42 rows)
+/// 1.5–1.8 s. Robust designs are above it: on the TWIP's 18 active vertices (288 rows) every
+/// such solve failed (0.3 s each, "numerical failure" or "almost solved" from 10.0 to 11.9
+/// against γ_best 10.827, in the plant's own and in balanced coordinates).
 pub const CERTIFY_MAX_ROWS: usize = 48;
 
 /// The certified lower bound of the bracket's lower end `l`: the repaired dual bound of the
@@ -614,7 +617,7 @@ pub const CERTIFY_MAX_ROWS: usize = 48;
 /// repair does not go through ([`super::dual_bound::DualBoundError`]).
 fn certify_lower(run: &mut Run, l: f64) -> Result<Option<DualBound>, SynthError> {
     let p = &run.points.uncertain_plant().nominal;
-    let rows = p.n_states() + p.b1.ncols() + p.c1.nrows();
+    let rows = (p.n_states() + p.b1.ncols() + p.c1.nrows()) * run.active.len();
     if rows > CERTIFY_MAX_ROWS {
         if !run
             .notes

@@ -222,7 +222,7 @@ pub enum Note {
     /// H∞ bisect: no certified lower bound attempted: the margin SDP that would give one is too
     /// large for its worth (its bounded-real matrix has more than `max_rows` rows).
     LowerBoundSkipped {
-        /// Rows of the bounded-real matrix, `n + nw + nz`.
+        /// Rows of the bounded-real matrices over the active points, `(n + nw + nz)·points`.
         rows: usize,
         /// The size above which the certifying margin SDP is skipped.
         max_rows: usize,
@@ -505,7 +505,7 @@ impl fmt::Display for Note {
             Note::InexactSolveVerified { method: Method::Hinf, status } => write!(f, "the direct SDP ended {status:?}; the gain was verified anyway"),
             Note::BisectionStalled { bracket } => write!(f, "bisection stopped at a relative bracket of {bracket:.1e}: the solver fails (rather than deciding) this close to the optimum"),
             Note::LowerBoundNotAttempted { max_states } => write!(f, "no lower-bound certificate attempted: the lower end is a solver failure, and above {max_states} states the certificate SDPs have not been seen to decide"),
-            Note::LowerBoundSkipped { rows, max_rows } => write!(f, "no certified lower bound attempted: the margin SDP that gives one has a bounded-real matrix of {rows} rows (above {max_rows}), where it costs more than the bisection itself"),
+            Note::LowerBoundSkipped { rows, max_rows } => write!(f, "no certified lower bound attempted: the margin SDP that gives one has bounded-real matrices of {rows} rows over the active points (above {max_rows}), where it costs more than the bisection itself or fails"),
             Note::LowerEndSolverFailure { gamma } => write!(f, "the lower end of the bracket ({gamma:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best"),
             Note::BisectionNotConverged => f.write_str("the bisection did not reach the requested tolerance"),
             Note::CertifiedAtTheSeed { gap } => write!(f, "no bisection was needed: the direct min-gamma solution is verified and the repaired dual bound just below it is within {gap:.1e} of it"),
