@@ -168,6 +168,35 @@ fn false_infeasibility_claims_are_not_made() {
     }
 }
 
+/// `--search dual` on the robust TWIP (the default bisection verifies γ ≈ 10.83 over all 256
+/// vertices, so the box is feasible): when its margin SDPs give no usable answer, the result is a
+/// numerical failure that names the highest level it tried, not "no gamma up to gamma_max was
+/// verified" (it stops after four undecided levels, far below gamma_max = 1e8).
+#[test]
+fn the_dual_search_says_how_far_it_got_when_its_levels_are_undecided() {
+    let (code, out, err) = lmisyn(&[
+        "synth",
+        "problems/twip_paper.toml",
+        "--method",
+        "hinf",
+        "--search",
+        "dual",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {err}"));
+    assert_ne!(v["status"], "infeasible");
+    if v["status"] == "numerical_failure" {
+        assert_eq!(code, 3);
+        let message = v["message"].as_str().unwrap();
+        assert!(!message.contains("up to 1e8"), "{message}");
+        assert!(message.contains("gave no usable answer"), "{message}");
+    } else {
+        // A verified gain: every γ it reports is at least the worst closed-loop norm.
+        assert_eq!(code, 0, "{err}");
+        assert!(v["verified"]["hinf_norm"].as_f64().unwrap() <= v["gamma"].as_f64().unwrap());
+    }
+}
+
 /// D2 of issue 18: 16 parameters (65,536 vertices), `--time-limit 2`. Before, the pre-check and
 /// the verification at every vertex ignored the budget (12.9 s, reported `optimal`); now every
 /// stage honours it, to within the check grace (0.1 s) and one point's work. The bound below

@@ -14,7 +14,8 @@
 //!    of rtol above it), safeguarded by the geometric midpoint; ×4 while no level is feasible.
 //! 4. Stop when the decided bracket `[largest infeasible level, best verified level]` (or the
 //!    certified one) is within rtol: `optimal`; after four undecided levels (`t*` within the
-//!    solver's tolerance of 0 and no certificate that passes): `feasible` with a note.
+//!    solver's tolerance of 0 and no certificate that passes): `feasible` with a note, or, with
+//!    no verified level at all, `numerical_failure` naming the highest level tried.
 //! 5. The gain: with `max_gain` κ, `min γ` under `X ⪰ xI`, `‖Y‖₂ ≤ κx` (x a variable;
 //!    `‖K‖₂ ≤ κ`) and a note on the γ it costs. Otherwise (or if no gain meets κ, with a note) a
 //!    margin SDP at `γ_b = (1 + backoff) γ_best` gives a well-conditioned X; then `min μ` with
@@ -342,7 +343,9 @@ fn dual(run: &mut Run) -> Result<SynthResult, SynthError> {
     let mut gamma = riccati_start(run)
         .map(|g| g.max(floor) * (1.0 + 0.5 * rtol))
         .unwrap_or(if floor > 0.0 { 2.0 * floor } else { 1.0 });
+    let mut highest_tried: f64 = 0.0;
     for _ in 0..MAX_LEVELS {
+        highest_tried = highest_tried.max(gamma);
         let m = margin_solve(run, gamma)?;
         bracket.record(run, gamma, m);
         run.observer.bracket(
@@ -380,6 +383,20 @@ fn dual(run: &mut Run) -> Result<SynthResult, SynthError> {
         });
     }
     let Some(best) = bracket.best.take() else {
+        if bracket.undecided >= 4 {
+            // The search stopped on undecided levels, not at gamma_max: say what was tried
+            // (the robust TWIP: margin SDPs up to γ = 25 "almost solved" or failed, where the
+            // bisection verifies 10.83).
+            let mut r = failure(
+                run,
+                format!(
+                    "the margin SDPs up to gamma = {highest_tried:.6e} gave no usable answer ({} undecided, none verified): nothing is claimed about feasibility; try --search bisect",
+                    bracket.undecided
+                ),
+            );
+            r.stats = run.stats.clone();
+            return Ok(r);
+        }
         return explain_infeasible(run);
     };
     let decided = bracket.infeasible.map(|l| l.0);
