@@ -220,7 +220,8 @@ pub enum Note {
         max_states: usize,
     },
     /// H∞ bisect: no certified lower bound attempted: the margin SDP that would give one is too
-    /// large for its worth (its bounded-real matrix has more than `max_rows` rows).
+    /// large for its worth or does not decide (its bounded-real matrices over the active points
+    /// have more than `max_rows` rows).
     LowerBoundSkipped {
         /// Rows of the bounded-real matrices over the active points, `(n + nw + nz)·points`.
         rows: usize,
