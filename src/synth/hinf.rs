@@ -411,6 +411,18 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         }
         _ => false,
     };
+    // A verified direct solution of a robust design too large for a certifying margin SDP is the
+    // answer, once the upper end above has given the coordinates a well-conditioned centre (the
+    // back-off solves need it: without it the TWIP's min-‖K X Kᵀ‖ solve failed): levels below
+    // the direct solution cannot be verified beyond its gap tolerance (its γ is the LMI optimum
+    // over the active vertices to that tolerance, and more vertices only raise it), and no solve
+    // of this size has decided below it — on the robust TWIP designs (18 active vertices) and
+    // the 16,384-vertex plant of `scripts/bench-many-vertices` every such level failed (six per
+    // design, 1.1 s and 2.6 s), without moving `gamma_best`.
+    if seeded && !run.points.is_nominal() && !certifies_at_this_size(run) {
+        run.notes.push(Note::DirectOptimumKept);
+        return deliver(run, &best, None, SynthStatus::Feasible);
+    }
     // Downwards from the best level: close to a verified direct solution first (γ* is usually
     // within 10·rtol … 100·rtol of it), then in large steps.
     let first_factors = if seeded {
@@ -611,14 +623,25 @@ pub const CERTIFY_MAX_ITERATIONS: u32 = 40;
 /// against γ_best 10.827, in the plant's own and in balanced coordinates).
 pub const CERTIFY_MAX_ROWS: usize = 48;
 
+/// Rows of the bounded-real matrices of a certifying margin SDP over the active points.
+fn certifying_rows(run: &Run) -> usize {
+    let p = &run.points.uncertain_plant().nominal;
+    (p.n_states() + p.b1.ncols() + p.c1.nrows()) * run.active.len()
+}
+
+/// Whether this run poses certifying margin SDPs (at most [`CERTIFY_MAX_ROWS`] rows over the
+/// active points).
+fn certifies_at_this_size(run: &Run) -> bool {
+    certifying_rows(run) <= CERTIFY_MAX_ROWS
+}
+
 /// The certified lower bound of the bracket's lower end `l`: the repaired dual bound of the
 /// margin SDP at `l` (in the run's current coordinates, centred at the best certificate). Its
 /// repair is rigorous on either side of γ*; `None` when Clarabel gives no usable dual or the
 /// repair does not go through ([`super::dual_bound::DualBoundError`]).
 fn certify_lower(run: &mut Run, l: f64) -> Result<Option<DualBound>, SynthError> {
-    let p = &run.points.uncertain_plant().nominal;
-    let rows = (p.n_states() + p.b1.ncols() + p.c1.nrows()) * run.active.len();
-    if rows > CERTIFY_MAX_ROWS {
+    if !certifies_at_this_size(run) {
+        let rows = certifying_rows(run);
         if !run
             .notes
             .iter()

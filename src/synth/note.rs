@@ -241,6 +241,10 @@ pub enum Note {
         /// `gamma_best / gamma_lower − 1`.
         gap: f64,
     },
+    /// H∞ robust, too large for a certifying margin SDP: the verified direct solution is kept as
+    /// the best level and no bisection ran (levels below it cannot be verified beyond the direct
+    /// solve's gap tolerance).
+    DirectOptimumKept,
     /// H∞: the conditioning solves succeeded only at a larger back-off than requested.
     BackoffRaised {
         /// The back-off used.
@@ -426,6 +430,7 @@ impl Note {
             Note::LowerEndSolverFailure { .. } => "lower_end_solver_failure",
             Note::BisectionNotConverged => "bisection_not_converged",
             Note::CertifiedAtTheSeed { .. } => "certified_at_the_seed",
+            Note::DirectOptimumKept => "direct_optimum_kept",
             Note::BackoffRaised { .. } => "backoff_raised",
             Note::BackoffFallback { .. } => "backoff_fallback",
             Note::BlendedGain { .. } => "blended_gain",
@@ -509,6 +514,7 @@ impl fmt::Display for Note {
             Note::LowerBoundSkipped { rows, max_rows } => write!(f, "no certified lower bound attempted: the margin SDP that gives one has bounded-real matrices of {rows} rows over the active points (above {max_rows}), where it costs more than the bisection itself or fails"),
             Note::LowerEndSolverFailure { gamma } => write!(f, "the lower end of the bracket ({gamma:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best"),
             Note::BisectionNotConverged => f.write_str("the bisection did not reach the requested tolerance"),
+            Note::DirectOptimumKept => f.write_str("no bisection ran: the verified direct min-gamma solution is the best level (levels below it cannot be verified beyond its gap tolerance, and no certifying SDP of this size decides); the optimum lies at or below gamma_best"),
             Note::CertifiedAtTheSeed { gap } => write!(f, "no bisection was needed: the direct min-gamma solution is verified and the repaired dual bound just below it is within {gap:.1e} of it"),
             Note::BackoffRaised { backoff, requested } => write!(f, "the conditioning solves succeeded only at back-off {backoff:e} (not {requested:e}): closer to the optimum X is too near singular for the solver (the optimal gains grow without bound)"),
             Note::BackoffFallback { fallback } => match fallback {
