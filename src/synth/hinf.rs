@@ -411,18 +411,16 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         }
         _ => false,
     };
-    // A verified direct solution of a robust design too large for a certifying margin SDP is the
-    // answer, once the upper end above has given the coordinates a well-conditioned centre (the
-    // back-off solves need it: without it the TWIP's min-‖K X Kᵀ‖ solve failed): levels below
-    // the direct solution cannot be verified beyond its gap tolerance (its γ is the LMI optimum
-    // over the active vertices to that tolerance, and more vertices only raise it), and no solve
-    // of this size has decided below it — on the robust TWIP designs (18 active vertices) and
-    // the 16,384-vertex plant of `scripts/bench-many-vertices` every such level failed (six per
-    // design, 1.1 s and 2.6 s), without moving `gamma_best`.
-    if seeded && !run.points.is_nominal() && !certifies_at_this_size(run) {
-        run.notes.push(Note::DirectOptimumKept);
-        return deliver(run, &best, None, SynthStatus::Feasible);
-    }
+    // Below a verified direct solution of a robust design too large for a certifying margin SDP,
+    // the first failed level ends the search (note `first_failure_ends_search`): no level there
+    // can be verified beyond the direct solve's gap tolerance (its γ is the LMI optimum over the
+    // active vertices to that tolerance, and more vertices only raise it), so the levels serve
+    // only as infeasibility verdicts for the lower end; once one fails, the solver cannot resolve
+    // the remaining gap. On the robust TWIP designs (18 active vertices) every level within 1e-3
+    // of the direct solution failed — six per design, 1.1 s, `gamma_best` unchanged — while on
+    // the 4,096-vertex plant of `scripts/bench-many-vertices` the levels decide and close the
+    // bracket. Failed levels are then not approached in geometric steps either.
+    let first_failure_ends = seeded && !run.points.is_nominal();
     // Downwards from the best level: close to a verified direct solution first (γ* is usually
     // within 10·rtol … 100·rtol of it), then in large steps.
     let first_factors = if seeded {
@@ -439,7 +437,12 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             lo = None;
             break;
         }
-        match probe(run, g, &mut best)? {
+        let outcome = if first_failure_ends {
+            test_level(run, g, Some(&best))?
+        } else {
+            probe(run, g, &mut best)?
+        };
+        match outcome {
             LevelOutcome::Feasible(c) => best = c,
             LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
             LevelOutcome::Failed(_) => lo = Some((g, LowerEnd::Failed)),
@@ -456,8 +459,12 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
     let mut steps = 0;
     let mut failures_in_a_row = 0;
     let mut last_secant_width: Option<f64> = None;
-    while let Some((l, _)) = lo {
+    while let Some((l, kind)) = lo {
         if best.gamma / l - 1.0 <= options.rtol || steps >= MAX_LEVELS {
+            break;
+        }
+        if first_failure_ends && kind == LowerEnd::Failed {
+            run.notes.push(Note::FirstFailureEndsSearch { gamma: l });
             break;
         }
         if (failures_in_a_row >= 2 && best.gamma / l - 1.0 <= 5.0 * options.rtol)
@@ -485,7 +492,12 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         };
         steps += 1;
         failures_in_a_row += 1;
-        match probe(run, mid, &mut best)? {
+        let outcome = if first_failure_ends {
+            test_level(run, mid, Some(&best))?
+        } else {
+            probe(run, mid, &mut best)?
+        };
+        match outcome {
             LevelOutcome::Feasible(c) => {
                 best = c;
                 failures_in_a_row = 0;
@@ -613,24 +625,22 @@ pub const MARGIN_STEPS: usize = 6;
 /// cut short still gives a rigorous bound (the repair holds for any dual), only a weaker one.
 pub const CERTIFY_MAX_ITERATIONS: u32 = 40;
 
-/// The most rows of bounded-real matrices (`n + nw + nz` at each active point) for which the
-/// bisection runs a certifying margin SDP. The margin SDP poses the full matrices without
-/// chordal decomposition (its dual must be positive semidefinite), against the bisection's
-/// disturbance-eliminated `n + nz`: on COMPleib JE2 (63 rows) and IH (53) one took 10–25 s, more
-/// than the bisection, for bounds of 0.30 against γ* 37.4 and of nothing; HE6 (42 rows)
-/// 1.5–1.8 s. Robust designs are above it: on the TWIP's 18 active vertices (288 rows) every
-/// such solve failed (0.3 s each, "numerical failure" or "almost solved" from 10.0 to 11.9
-/// against γ_best 10.827, in the plant's own and in balanced coordinates).
+/// The largest bounded-real matrix (`n + nw + nz` rows a point) for which the bisection runs a
+/// certifying margin SDP. The margin SDP poses the full matrix without chordal decomposition
+/// (its dual must be positive semidefinite), against the bisection's disturbance-eliminated
+/// `n + nz`: on COMPleib JE2 (63 rows) and IH (53) one took 10–25 s, more than the bisection, for
+/// bounds of 0.30 against γ* 37.4 and of nothing; HE6 (42 rows) 1.5–1.8 s. Robust designs run
+/// it over their active points: on the 4,096-vertex plant of `scripts/bench-many-vertices` (32
+/// active) it certifies the direct solution, on the robust TWIP designs it fails at every γ.
 pub const CERTIFY_MAX_ROWS: usize = 48;
 
-/// Rows of the bounded-real matrices of a certifying margin SDP over the active points.
+/// Rows of one point's bounded-real matrix in a certifying margin SDP, `n + nw + nz`.
 fn certifying_rows(run: &Run) -> usize {
     let p = &run.points.uncertain_plant().nominal;
-    (p.n_states() + p.b1.ncols() + p.c1.nrows()) * run.active.len()
+    p.n_states() + p.b1.ncols() + p.c1.nrows()
 }
 
-/// Whether this run poses certifying margin SDPs (at most [`CERTIFY_MAX_ROWS`] rows over the
-/// active points).
+/// Whether this run poses certifying margin SDPs (at most [`CERTIFY_MAX_ROWS`] rows a point).
 fn certifies_at_this_size(run: &Run) -> bool {
     certifying_rows(run) <= CERTIFY_MAX_ROWS
 }

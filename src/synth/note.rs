@@ -220,10 +220,9 @@ pub enum Note {
         max_states: usize,
     },
     /// H∞ bisect: no certified lower bound attempted: the margin SDP that would give one is too
-    /// large for its worth or does not decide (its bounded-real matrices over the active points
-    /// have more than `max_rows` rows).
+    /// large for its worth (its bounded-real matrix has more than `max_rows` rows).
     LowerBoundSkipped {
-        /// Rows of the bounded-real matrices over the active points, `(n + nw + nz)·points`.
+        /// Rows of the bounded-real matrix, `n + nw + nz`.
         rows: usize,
         /// The size above which the certifying margin SDP is skipped.
         max_rows: usize,
@@ -241,10 +240,13 @@ pub enum Note {
         /// `gamma_best / gamma_lower − 1`.
         gap: f64,
     },
-    /// H∞ robust, too large for a certifying margin SDP: the verified direct solution is kept as
-    /// the best level and no bisection ran (levels below it cannot be verified beyond the direct
-    /// solve's gap tolerance).
-    DirectOptimumKept,
+    /// H∞ robust, too large for a certifying margin SDP, below a verified direct solution: the
+    /// first failed level ended the search (levels there cannot be verified beyond the direct
+    /// solve's gap tolerance; they serve only as infeasibility verdicts).
+    FirstFailureEndsSearch {
+        /// The failed level, the bracket's lower end.
+        gamma: f64,
+    },
     /// H∞: the conditioning solves succeeded only at a larger back-off than requested.
     BackoffRaised {
         /// The back-off used.
@@ -430,7 +432,7 @@ impl Note {
             Note::LowerEndSolverFailure { .. } => "lower_end_solver_failure",
             Note::BisectionNotConverged => "bisection_not_converged",
             Note::CertifiedAtTheSeed { .. } => "certified_at_the_seed",
-            Note::DirectOptimumKept => "direct_optimum_kept",
+            Note::FirstFailureEndsSearch { .. } => "first_failure_ends_search",
             Note::BackoffRaised { .. } => "backoff_raised",
             Note::BackoffFallback { .. } => "backoff_fallback",
             Note::BlendedGain { .. } => "blended_gain",
@@ -511,10 +513,10 @@ impl fmt::Display for Note {
             Note::InexactSolveVerified { method: Method::Hinf, status } => write!(f, "the direct SDP ended {status:?}; the gain was verified anyway"),
             Note::BisectionStalled { bracket } => write!(f, "bisection stopped at a relative bracket of {bracket:.1e}: the solver fails (rather than deciding) this close to the optimum"),
             Note::LowerBoundNotAttempted { max_states } => write!(f, "no lower-bound certificate attempted: the lower end is a solver failure, and above {max_states} states the certificate SDPs have not been seen to decide"),
-            Note::LowerBoundSkipped { rows, max_rows } => write!(f, "no certified lower bound attempted: the margin SDP that gives one has bounded-real matrices of {rows} rows over the active points (above {max_rows}), where it costs more than the bisection itself or fails"),
+            Note::LowerBoundSkipped { rows, max_rows } => write!(f, "no certified lower bound attempted: the margin SDP that gives one has a bounded-real matrix of {rows} rows (above {max_rows}), where it costs more than the bisection itself"),
             Note::LowerEndSolverFailure { gamma } => write!(f, "the lower end of the bracket ({gamma:.6e}) is a solver failure, not an infeasibility proof: the optimum lies at or below gamma_best"),
             Note::BisectionNotConverged => f.write_str("the bisection did not reach the requested tolerance"),
-            Note::DirectOptimumKept => f.write_str("no bisection ran: the verified direct min-gamma solution is the best level (levels below it cannot be verified beyond its gap tolerance, and no certifying SDP of this size decides); the optimum lies at or below gamma_best"),
+            Note::FirstFailureEndsSearch { gamma } => write!(f, "the search below the verified direct min-gamma solution ended at its first failed level ({gamma:.6e}): no level there can be verified beyond the direct solve's gap tolerance, and the solver does not decide this close; the optimum lies at or below gamma_best"),
             Note::CertifiedAtTheSeed { gap } => write!(f, "no bisection was needed: the direct min-gamma solution is verified and the repaired dual bound just below it is within {gap:.1e} of it"),
             Note::BackoffRaised { backoff, requested } => write!(f, "the conditioning solves succeeded only at back-off {backoff:e} (not {requested:e}): closer to the optimum X is too near singular for the solver (the optimal gains grow without bound)"),
             Note::BackoffFallback { fallback } => match fallback {
