@@ -411,15 +411,14 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         }
         _ => false,
     };
-    // Below a verified direct solution of a robust design too large for a certifying margin SDP,
-    // the first failed level ends the search (note `first_failure_ends_search`): no level there
-    // can be verified beyond the direct solve's gap tolerance (its γ is the LMI optimum over the
+    // Below a verified direct solution of a robust design (not certified at the seed above), the
+    // first failed level ends the search (note `first_failure_ends_search`): no level there can
+    // be verified beyond the direct solve's gap tolerance (its γ is the LMI optimum over the
     // active vertices to that tolerance, and more vertices only raise it), so the levels serve
     // only as infeasibility verdicts for the lower end; once one fails, the solver cannot resolve
     // the remaining gap. On the robust TWIP designs (18 active vertices) every level within 1e-3
-    // of the direct solution failed — six per design, 1.1 s, `gamma_best` unchanged — while on
-    // the 4,096-vertex plant of `scripts/bench-many-vertices` the levels decide and close the
-    // bracket. Failed levels are then not approached in geometric steps either.
+    // of the direct solution failed — six per design, 1.1 s, `gamma_best` unchanged. Failed
+    // levels are then not approached in geometric steps either.
     let first_failure_ends = seeded && !run.points.is_nominal();
     // Downwards from the best level: close to a verified direct solution first (γ* is usually
     // within 10·rtol … 100·rtol of it), then in large steps.
