@@ -153,11 +153,16 @@ pub const LEVEL_MAX_COND: f64 = 1.0 / f64::EPSILON;
 /// and 22 undecided SDPs, with this limit none.
 pub const LEVEL_RECENTER_MAX_COND: f64 = 1e6;
 
+/// Rows of one point's full bounded-real matrix, `n + nw + nz` (the size that decides whether
+/// sign levels and certifying margin SDPs are posed).
+fn bounded_real_rows(run: &Run) -> usize {
+    let p = &run.points.uncertain_plant().nominal;
+    p.n_states() + p.b1.ncols() + p.c1.nrows()
+}
+
 /// Whether this run's bisection poses its levels as sign levels (see [`SIGN_LEVEL_MAX_ROWS`]).
 fn poses_sign_levels(run: &Run) -> bool {
-    let p = &run.points.uncertain_plant().nominal;
-    let rows = p.n_states() + p.b1.ncols() + p.c1.nrows();
-    run.points.is_nominal() && rows <= SIGN_LEVEL_MAX_ROWS
+    run.points.is_nominal() && bounded_real_rows(run) <= SIGN_LEVEL_MAX_ROWS
 }
 
 /// One level as a sign level (`HinfGoal::Level` of [`super::margin`]: max t with
@@ -230,11 +235,16 @@ fn raised_to_level_bound(
 }
 
 /// Tests `target` below the best verified level; when the solver fails there (rather than
-/// proving infeasibility), first steps towards it from `best` in two geometric steps — each
-/// verified step recentres the coordinates — and tries `target` once more.
-fn probe(run: &mut Run, target: f64, best: &mut Certificate) -> Result<LevelOutcome, SynthError> {
+/// proving infeasibility) and `approach` is set, first steps towards it from `best` in two
+/// geometric steps — each verified step recentres the coordinates — and tries `target` once more.
+fn probe(
+    run: &mut Run,
+    target: f64,
+    best: &mut Certificate,
+    approach: bool,
+) -> Result<LevelOutcome, SynthError> {
     let first = test_level(run, target, Some(best))?;
-    if !matches!(first, LevelOutcome::Failed(_)) {
+    if !approach || !matches!(first, LevelOutcome::Failed(_)) {
         return Ok(first);
     }
     for fraction in [1.0 / 3.0, 2.0 / 3.0] {
@@ -436,12 +446,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
             lo = None;
             break;
         }
-        let outcome = if first_failure_ends {
-            test_level(run, g, Some(&best))?
-        } else {
-            probe(run, g, &mut best)?
-        };
-        match outcome {
+        match probe(run, g, &mut best, !first_failure_ends)? {
             LevelOutcome::Feasible(c) => best = c,
             LevelOutcome::Infeasible { .. } => lo = Some((g, LowerEnd::Infeasible)),
             LevelOutcome::Failed(_) => lo = Some((g, LowerEnd::Failed)),
@@ -491,12 +496,7 @@ fn bisect(run: &mut Run) -> Result<SynthResult, SynthError> {
         };
         steps += 1;
         failures_in_a_row += 1;
-        let outcome = if first_failure_ends {
-            test_level(run, mid, Some(&best))?
-        } else {
-            probe(run, mid, &mut best)?
-        };
-        match outcome {
+        match probe(run, mid, &mut best, !first_failure_ends)? {
             LevelOutcome::Feasible(c) => {
                 best = c;
                 failures_in_a_row = 0;
@@ -633,24 +633,13 @@ pub const CERTIFY_MAX_ITERATIONS: u32 = 40;
 /// active) it certifies the direct solution, on the robust TWIP designs it fails at every γ.
 pub const CERTIFY_MAX_ROWS: usize = 48;
 
-/// Rows of one point's bounded-real matrix in a certifying margin SDP, `n + nw + nz`.
-fn certifying_rows(run: &Run) -> usize {
-    let p = &run.points.uncertain_plant().nominal;
-    p.n_states() + p.b1.ncols() + p.c1.nrows()
-}
-
-/// Whether this run poses certifying margin SDPs (at most [`CERTIFY_MAX_ROWS`] rows a point).
-fn certifies_at_this_size(run: &Run) -> bool {
-    certifying_rows(run) <= CERTIFY_MAX_ROWS
-}
-
 /// The certified lower bound of the bracket's lower end `l`: the repaired dual bound of the
 /// margin SDP at `l` (in the run's current coordinates, centred at the best certificate). Its
 /// repair is rigorous on either side of γ*; `None` when Clarabel gives no usable dual or the
 /// repair does not go through ([`super::dual_bound::DualBoundError`]).
 fn certify_lower(run: &mut Run, l: f64) -> Result<Option<DualBound>, SynthError> {
-    if !certifies_at_this_size(run) {
-        let rows = certifying_rows(run);
+    let rows = bounded_real_rows(run);
+    if rows > CERTIFY_MAX_ROWS {
         if !run
             .notes
             .iter()
@@ -981,24 +970,18 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
     let started = Instant::now();
     let outcome = run.quadratic_stabilizability()?;
     if let (Some(g), LevelOutcome::Feasible(_)) = (failed_up_to, &outcome) {
-        let mut r = failure(run, format!("the box is quadratically stabilisable, but no gamma level up to {g:e} was verified: the solver failed at the largest levels tried instead of deciding, so nothing is claimed about feasibility"));
-        r.stats = run.stats.clone();
-        return Ok(r);
+        return Ok(failure(run, format!("the box is quadratically stabilisable, but no gamma level up to {g:e} was verified: the solver failed at the largest levels tried instead of deciding, so nothing is claimed about feasibility")));
     }
     if let Some(why) = unproven_infeasibility(&run.points, &outcome, "quadratic-stabilisability") {
-        let mut r = failure(
+        return Ok(failure(
             run,
             format!("no gamma level was verified, and {why}: nothing is claimed about feasibility"),
-        );
-        r.stats = run.stats.clone();
-        return Ok(r);
+        ));
     }
     let reason = match outcome {
         LevelOutcome::Infeasible { .. } => {
             let Some(proof) = run.stabilizability_proof else {
-                let mut r = failure(run, "no gamma level was verified, and the quadratic-stabilisability SDP's infeasibility verdict has no proof: nothing is claimed about feasibility".into());
-                r.stats = run.stats.clone();
-                return Ok(r);
+                return Ok(failure(run, "no gamma level was verified, and the quadratic-stabilisability SDP's infeasibility verdict has no proof: nothing is claimed about feasibility".into()));
             };
             return Ok(not_quadratically_stabilizable(
                 run.options,
@@ -1013,9 +996,7 @@ fn explain_infeasible(run: &mut Run, failed_up_to: Option<f64>) -> Result<SynthR
             run.options.gamma_max
         ),
         LevelOutcome::Failed(status) => {
-            let mut r = failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP failed ({status:?})"));
-            r.stats = run.stats.clone();
-            return Ok(r);
+            return Ok(failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP failed ({status:?})")));
         }
     };
     let stats = run.stats.clone();

@@ -387,15 +387,13 @@ fn dual(run: &mut Run) -> Result<SynthResult, SynthError> {
             // The search stopped on undecided levels, not at gamma_max: say what was tried
             // (the robust TWIP: margin SDPs up to γ = 25 "almost solved" or failed, where the
             // bisection verifies 10.83).
-            let mut r = failure(
+            return Ok(failure(
                 run,
                 format!(
                     "the margin SDPs up to gamma = {highest_tried:.6e} gave no usable answer ({} undecided, none verified): nothing is claimed about feasibility; try --search bisect",
                     bracket.undecided
                 ),
-            );
-            r.stats = run.stats.clone();
-            return Ok(r);
+            ));
         }
         return explain_infeasible(run);
     };
@@ -585,12 +583,10 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
     let started = Instant::now();
     let outcome = run.quadratic_stabilizability_margin()?;
     if let Some(why) = unproven_infeasibility(&run.points, &outcome, "quadratic-stabilisability") {
-        let mut r = failure(
+        return Ok(failure(
             run,
             format!("no gamma level was verified, and {why}: nothing is claimed about feasibility"),
-        );
-        r.stats = run.stats.clone();
-        return Ok(r);
+        ));
     }
     match outcome {
         LevelOutcome::Infeasible { .. } => match run.stabilizability_proof {
@@ -602,23 +598,17 @@ fn explain_infeasible(run: &mut Run) -> Result<SynthResult, SynthError> {
                 started,
             )),
             None => {
-                let mut r = failure(run, "no gamma level was verified, and the quadratic-stabilisability SDP's infeasibility verdict has no proof: nothing is claimed about feasibility".into());
-                r.stats = run.stats.clone();
-                Ok(r)
+                Ok(failure(run, "no gamma level was verified, and the quadratic-stabilisability SDP's infeasibility verdict has no proof: nothing is claimed about feasibility".into()))
             }
         },
         LevelOutcome::Feasible(_) => {
-            let mut r = failure(run, format!(
+            Ok(failure(run, format!(
                 "the box is quadratically stabilisable, but no gamma up to {:e} was verified: nothing is claimed about feasibility",
                 run.options.gamma_max
-            ));
-            r.stats = run.stats.clone();
-            Ok(r)
+            )))
         }
         LevelOutcome::Failed(status) => {
-            let mut r = failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP did not decide ({status:?})"));
-            r.stats = run.stats.clone();
-            Ok(r)
+            Ok(failure(run, format!("no gamma was feasible, and the quadratic-stabilisability SDP did not decide ({status:?})")))
         }
     }
 }
